@@ -1,0 +1,103 @@
+//! Binds the part of Debian's SUNDIALS that sundials-sys 0.6 leaves out (ARKODE's ERKStep),
+//! re-using sundials-sys's core types, and exposes the SUNDIALS major version as a cfg.
+//!
+//! Nothing is vendored or built from source: the headers are Debian's `libsundials-dev`
+//! (`SUNDIALS_INCLUDE_DIR`, set in `.cargo/config.toml`), and the library is the shared
+//! `libsundials_arkode.so` that sundials-sys links with its `arkode` feature.
+use std::env;
+use std::path::{Path, PathBuf};
+
+/// Core SUNDIALS types that sundials-sys already binds; the generated file imports them
+/// (`raw_line`) instead of redefining them, so both bindings share one `N_Vector`.
+const CORE_TYPES: &[&str] = &[
+    "N_Vector",
+    "_generic_N_Vector.*",
+    "N_Vector_ID",
+    "N_VectorContent",
+    "SUNContext",
+    "_SUNContext",
+    "realtype",
+    "sunrealtype",
+    "sunindextype",
+    "booleantype",
+    "sunbooleantype",
+    "SUNMatrix",
+    "_generic_SUNMatrix.*",
+    "SUNLinearSolver",
+    "_generic_SUNLinearSolver.*",
+    "SUNNonlinearSolver",
+    "_generic_SUNNonlinearSolver.*",
+    "SUNOutputFormat",
+    "FILE",
+    "_IO_.*",
+    "__off.*",
+    "_IO_lock_t",
+    "SUNProfiler",
+    "_SUNProfiler",
+    "SUNLogger",
+    "_SUNLogger",
+    "SUNAdaptController",
+];
+
+fn main() {
+    println!("cargo:rerun-if-changed=wrapper.h");
+    println!("cargo:rerun-if-changed=build.rs");
+    println!("cargo:rerun-if-env-changed=SUNDIALS_INCLUDE_DIR");
+
+    let include_dir = env::var("SUNDIALS_INCLUDE_DIR").unwrap_or_else(|_| "/usr/include".into());
+    let header = Path::new(&include_dir).join("arkode/arkode_erkstep.h");
+    if !header.exists() {
+        panic!(
+            "\n\nSUNDIALS headers not found: {} is missing.\n\
+             Install Debian's SUNDIALS and libclang (for bindgen):\n\
+             \n    sudo apt-get install libsundials-dev libclang-dev\n\n\
+             or run `bash scripts/setup.sh`, which installs them.\n",
+            header.display()
+        );
+    }
+
+    let mut builder = bindgen::Builder::default()
+        .header("wrapper.h")
+        .clang_arg(format!("-I{include_dir}"))
+        .allowlist_function("ERKStep.*")
+        .allowlist_type("ARKODE_.*")
+        .allowlist_var("ARK_.*")
+        .allowlist_var("ARKODE_.*")
+        .allowlist_var("SUNDIALS_VERSION_.*")
+        .prepend_enum_name(false)
+        .layout_tests(false)
+        .raw_line("#[allow(unused_imports)]")
+        .raw_line("use sundials_sys::*;");
+    for ty in CORE_TYPES {
+        builder = builder.blocklist_type(ty);
+    }
+    let bindings = builder
+        .generate()
+        .expect("bindgen could not parse Debian's ARKODE headers (is libclang-dev installed?)");
+
+    let out = PathBuf::from(env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
+    let path = out.join("arkode_bindings.rs");
+    bindings
+        .write_to_file(&path)
+        .expect("could not write the ARKODE bindings");
+
+    // The major version, read from the bindings just generated: a later SUNDIALS 7 becomes
+    // `#[cfg(sundials_major = "7")]` branches, not a rewrite.
+    let text = std::fs::read_to_string(&path).expect("bindings were just written");
+    let major = text
+        .lines()
+        .find(|l| l.contains("SUNDIALS_VERSION_MAJOR"))
+        .and_then(|l| l.rsplit('=').next())
+        .map(|v| v.trim().trim_end_matches(';').trim().to_string())
+        .expect("SUNDIALS_VERSION_MAJOR not found in the bindings");
+    println!("cargo::rustc-check-cfg=cfg(sundials_major, values(\"6\", \"7\"))");
+    println!("cargo:rustc-cfg=sundials_major=\"{major}\"");
+    let version = text
+        .lines()
+        .find(|l| l.contains("pub const SUNDIALS_VERSION:"))
+        .and_then(|l| l.split("b\"").nth(1))
+        .and_then(|l| l.split('\\').next())
+        .unwrap_or("unknown")
+        .to_string();
+    println!("cargo:rustc-env=SPACE_ELEVATOR_SUNDIALS_VERSION={version}");
+}

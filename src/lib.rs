@@ -1,0 +1,12 @@
+//! # space-elevator
+//!
+//! Dynamics of a space elevator after the thesis *Dynamics of a Space Elevator*
+//! (Cohen, McGill University): design properties (Ch. 2) and the models of Chs. 3–6,
+//! integrated by SUNDIALS (CVODE for stiff runs, ARKODE's explicit Runge–Kutta for baselines)
+//! through the safe layer in [`solver`].
+//!
+//! All `unsafe` code lives in the [`sundials`] module.
+#![deny(unsafe_code)]
+
+pub mod solver;
+pub mod sundials;

@@ -1,0 +1,215 @@
+//! The solver layer every model and benchmark plugs into: one ODE-system trait, the
+//! integrators SUNDIALS provides (CVODE BDF/Adams, ARKODE ERKStep), their options, statistics
+//! and errors. This module is safe Rust; the FFI lives in [`crate::sundials`].
+
+mod error;
+mod matrix;
+mod options;
+pub mod problems;
+
+pub use error::{ModelError, SolverError};
+pub use matrix::{JacobianMatrix, JacobianStructure};
+pub use options::{ErkTable, JacobianMode, Method, SolverOptions, Tolerance};
+
+use serde::Serialize;
+
+/// Name and unit of one state component, for output headers.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct StateInfo {
+    pub name: String,
+    pub unit: String,
+}
+
+/// What the integration does after a root (event) fires.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RootAction {
+    /// Record the event and carry on to the next output time.
+    Continue,
+    /// Record the event and end the integration there.
+    Stop,
+}
+
+/// An ODE system `y' = f(t, y)`, the seam between models and integrators.
+///
+/// Callbacks take `&mut self` so that a model can keep its workspaces and reuse them: a
+/// right-hand side should allocate nothing.
+pub trait OdeSystem {
+    /// Number of states.
+    fn dim(&self) -> usize;
+
+    /// Writes `f(t, y)` into `ydot` (both of length [`dim`](Self::dim)).
+    fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError>;
+
+    /// Whether [`jacobian`](Self::jacobian) is implemented. Without it CVODE uses its
+    /// difference quotients, whatever [`JacobianMode`] asks.
+    fn has_jacobian(&self) -> bool {
+        false
+    }
+
+    /// Storage of the Jacobian and so of CVODE's direct linear solver: dense, or banded with
+    /// the given bandwidths (the band solver is used even with difference quotients).
+    fn jacobian_structure(&self) -> JacobianStructure {
+        JacobianStructure::Dense
+    }
+
+    /// Writes `∂f/∂y` at `(t, y)` into `jac`, whose entries start at zero; `fy` is `f(t, y)`.
+    fn jacobian(
+        &mut self,
+        _t: f64,
+        _y: &[f64],
+        _fy: &[f64],
+        _jac: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        Err(ModelError::fatal("this system has no analytic Jacobian"))
+    }
+
+    /// Number of root (event) functions.
+    fn num_roots(&self) -> usize {
+        0
+    }
+
+    /// Writes the root functions `g_i(t, y)` into `g` (length [`num_roots`](Self::num_roots));
+    /// an event fires where one changes sign.
+    fn roots(&mut self, _t: f64, _y: &[f64], _g: &mut [f64]) -> Result<(), ModelError> {
+        Ok(())
+    }
+
+    /// Called after roots fire; `fired[i]` is +1 or −1 (direction of `g_i`) or 0.
+    fn on_root(&mut self, _t: f64, _y: &[f64], _fired: &[i32]) -> RootAction {
+        RootAction::Continue
+    }
+
+    /// Name and unit of state `i`.
+    fn state_info(&self, i: usize) -> StateInfo {
+        StateInfo {
+            name: format!("y{i}"),
+            unit: "1".into(),
+        }
+    }
+}
+
+/// A root that fired during the integration.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RootEvent {
+    pub t: f64,
+    pub y: Vec<f64>,
+    /// Per root function: +1 (g rising), −1 (falling) or 0 (did not fire).
+    pub fired: Vec<i32>,
+}
+
+/// Counters read from the integrator at the end of a run (SUNDIALS's own names in the docs).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct SolverStats {
+    /// Internal steps taken (`nst`).
+    pub steps: u64,
+    /// Step attempts, successful or not (ERKStep only; for CVODE steps + failures).
+    pub step_attempts: u64,
+    /// Right-hand-side evaluations by the integrator itself (`nfe`).
+    pub rhs_evals: u64,
+    /// Right-hand-side evaluations spent on difference-quotient Jacobians (`nfeLS`).
+    pub rhs_evals_jacobian: u64,
+    /// Jacobian evaluations, analytic or by difference quotients (`nje`).
+    pub jac_evals: u64,
+    /// Linear-solver setups (`nsetups`).
+    pub lin_setups: u64,
+    /// Nonlinear (Newton) iterations (`nni`).
+    pub nonlin_iters: u64,
+    /// Nonlinear convergence failures (`ncfn`).
+    pub nonlin_conv_fails: u64,
+    /// Error-test failures (`netf`).
+    pub err_test_fails: u64,
+    /// Root-function evaluations (`nge`).
+    pub root_evals: u64,
+    /// Order reductions by BDF stability-limit detection.
+    pub stab_lim_order_reductions: u64,
+    /// Method order of the last step (fixed for ERK).
+    pub last_order: i32,
+    /// Size of the last step taken.
+    pub last_step: f64,
+    /// Initial step actually used.
+    pub initial_step: f64,
+    /// The integrator's current internal time at the end.
+    pub current_time: f64,
+}
+
+impl SolverStats {
+    /// All right-hand-side evaluations, including those of difference-quotient Jacobians.
+    pub fn total_rhs_evals(&self) -> u64 {
+        self.rhs_evals + self.rhs_evals_jacobian
+    }
+}
+
+/// States at the requested output times, events and statistics of one integration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    /// Output times reached (all requested ones unless a root stopped the run).
+    pub t: Vec<f64>,
+    /// States, row `k` (`dim` values) at `t[k]`.
+    pub y: Vec<Vec<f64>>,
+    /// Roots in the order they fired.
+    pub events: Vec<RootEvent>,
+    /// Whether a root with [`RootAction::Stop`] ended the run early.
+    pub stopped_by_root: bool,
+    pub stats: SolverStats,
+    /// Warnings SUNDIALS reported on the way (for example `t + h = t`).
+    pub warnings: Vec<String>,
+}
+
+impl Solution {
+    /// The last state reached.
+    pub fn last(&self) -> Option<&[f64]> {
+        self.y.last().map(Vec::as_slice)
+    }
+}
+
+/// Integrates `system` from `(t0, y0)` and returns the states at each of `output_times`
+/// (increasing, not before `t0`).
+pub fn solve(
+    system: &mut dyn OdeSystem,
+    t0: f64,
+    y0: &[f64],
+    output_times: &[f64],
+    options: &SolverOptions,
+) -> Result<Solution, SolverError> {
+    solve_observed(system, t0, y0, output_times, options, &mut |_, _| {})
+}
+
+/// As [`solve`], calling `observer(t, y)` at each output time (progress bars, streaming).
+pub fn solve_observed(
+    system: &mut dyn OdeSystem,
+    t0: f64,
+    y0: &[f64],
+    output_times: &[f64],
+    options: &SolverOptions,
+    observer: &mut dyn FnMut(f64, &[f64]),
+) -> Result<Solution, SolverError> {
+    options.validate(system.dim())?;
+    if y0.len() != system.dim() {
+        return Err(SolverError::Input(format!(
+            "initial state has {} components, the system has {}",
+            y0.len(),
+            system.dim()
+        )));
+    }
+    if y0.iter().any(|v| !v.is_finite()) || !t0.is_finite() {
+        return Err(SolverError::Input("initial time and state must be finite".into()));
+    }
+    let mut previous = t0;
+    for &t in output_times {
+        if !t.is_finite() || t < previous {
+            return Err(SolverError::Input(format!(
+                "output times must be finite and increasing from t0 = {t0}; found {t} after {previous}"
+            )));
+        }
+        previous = t;
+    }
+    if let JacobianStructure::Band { upper, lower } = system.jacobian_structure() {
+        let n = system.dim();
+        if upper >= n.max(1) || lower >= n.max(1) {
+            return Err(SolverError::Input(format!(
+                "band widths (upper {upper}, lower {lower}) must be below the dimension {n}"
+            )));
+        }
+    }
+    crate::sundials::integrate(system, t0, y0, output_times, options, observer)
+}

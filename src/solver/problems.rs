@@ -1,0 +1,277 @@
+//! Reference problems with known answers, used by the golden tests and the benchmarks.
+//! Each is written from its mathematical definition (the SUNDIALS example it mirrors is
+//! named so that its `.out` file can serve as a golden).
+
+use super::{JacobianMatrix, JacobianStructure, ModelError, OdeSystem, StateInfo};
+
+/// Robertson's three-species kinetics (SUNDIALS `cvRoberts_dns.c`):
+/// y1' = −0.04 y1 + 1e4 y2 y3, y2' = 0.04 y1 − 1e4 y2 y3 − 3e7 y2², y3' = 3e7 y2²,
+/// with roots g1 = y1 − 1e-4 and g2 = y3 − 0.01.
+#[derive(Debug, Default, Clone)]
+pub struct Robertson;
+
+impl OdeSystem for Robertson {
+    fn dim(&self) -> usize {
+        3
+    }
+
+    fn rhs(&mut self, _t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        let yd1 = -0.04 * y[0] + 1.0e4 * y[1] * y[2];
+        let yd3 = 3.0e7 * y[1] * y[1];
+        ydot[0] = yd1;
+        ydot[1] = -yd1 - yd3;
+        ydot[2] = yd3;
+        Ok(())
+    }
+
+    fn has_jacobian(&self) -> bool {
+        true
+    }
+
+    fn jacobian(
+        &mut self,
+        _t: f64,
+        y: &[f64],
+        _fy: &[f64],
+        j: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        j.set(0, 0, -0.04);
+        j.set(0, 1, 1.0e4 * y[2]);
+        j.set(0, 2, 1.0e4 * y[1]);
+        j.set(1, 0, 0.04);
+        j.set(1, 1, -1.0e4 * y[2] - 6.0e7 * y[1]);
+        j.set(1, 2, -1.0e4 * y[1]);
+        j.set(2, 0, 0.0);
+        j.set(2, 1, 6.0e7 * y[1]);
+        j.set(2, 2, 0.0);
+        Ok(())
+    }
+
+    fn num_roots(&self) -> usize {
+        2
+    }
+
+    fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
+        g[0] = y[0] - 1.0e-4;
+        g[1] = y[2] - 0.01;
+        Ok(())
+    }
+}
+
+/// The scalar nonlinear problem of SUNDIALS `ark_analytic_nonlin.c`:
+/// y' = (t + 1) e^(−y), y(0) = 0, with solution y = ln(t²/2 + t + 1).
+#[derive(Debug, Default, Clone)]
+pub struct AnalyticNonlinear;
+
+impl AnalyticNonlinear {
+    pub fn exact(t: f64) -> f64 {
+        (0.5 * t * t + t + 1.0).ln()
+    }
+}
+
+impl OdeSystem for AnalyticNonlinear {
+    fn dim(&self) -> usize {
+        1
+    }
+
+    fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        ydot[0] = (t + 1.0) * (-y[0]).exp();
+        Ok(())
+    }
+}
+
+/// The Kværnø–Prothero–Robinson problem (stiff and oscillatory, with exact solution) in the
+/// form SUNDIALS uses (`ark_kpr_mri.c`):
+///
+/// ```text
+/// [u]' = [G  e] [(−1 + u² − r)/(2u)] + [r'(t)/(2u)             ]
+/// [v]    [e −1] [(−2 + v² − s)/(2v)]   [s'(t)/(2 sqrt(2 + s))  ]
+/// ```
+/// with r = cos(t)/2, s = cos(ωt); exact u = sqrt(1 + r), v = sqrt(2 + s).
+/// The Jacobian's eigenvalues are about G and −1, so G ≪ −1 makes it stiff.
+#[derive(Debug, Clone)]
+pub struct KvaernoProtheroRobinson {
+    pub g: f64,
+    pub e: f64,
+    pub omega: f64,
+}
+
+impl Default for KvaernoProtheroRobinson {
+    fn default() -> Self {
+        Self {
+            g: -1.0e4,
+            e: 0.5,
+            omega: 5.0,
+        }
+    }
+}
+
+impl KvaernoProtheroRobinson {
+    fn r(&self, t: f64) -> f64 {
+        0.5 * t.cos()
+    }
+    fn rdot(&self, t: f64) -> f64 {
+        -0.5 * t.sin()
+    }
+    fn s(&self, t: f64) -> f64 {
+        (self.omega * t).cos()
+    }
+    fn sdot(&self, t: f64) -> f64 {
+        -self.omega * (self.omega * t).sin()
+    }
+
+    /// The exact solution (u, v).
+    pub fn exact(&self, t: f64) -> [f64; 2] {
+        [(1.0 + self.r(t)).sqrt(), (2.0 + self.s(t)).sqrt()]
+    }
+}
+
+impl OdeSystem for KvaernoProtheroRobinson {
+    fn dim(&self) -> usize {
+        2
+    }
+
+    fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        let (u, v) = (y[0], y[1]);
+        let a = (-1.0 + u * u - self.r(t)) / (2.0 * u);
+        let b = (-2.0 + v * v - self.s(t)) / (2.0 * v);
+        ydot[0] = self.g * a + self.e * b + self.rdot(t) / (2.0 * u);
+        ydot[1] = self.e * a - b + self.sdot(t) / (2.0 * (2.0 + self.s(t)).sqrt());
+        Ok(())
+    }
+
+    fn has_jacobian(&self) -> bool {
+        true
+    }
+
+    fn jacobian(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        _fy: &[f64],
+        j: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        let (u, v) = (y[0], y[1]);
+        // d/du [(−1 + u² − r)/(2u)] = 1/2 + (1 + r)/(2u²), likewise for v.
+        let da = 0.5 + (1.0 + self.r(t)) / (2.0 * u * u);
+        let db = 0.5 + (2.0 + self.s(t)) / (2.0 * v * v);
+        j.set(0, 0, self.g * da - self.rdot(t) / (2.0 * u * u));
+        j.set(0, 1, self.e * db);
+        j.set(1, 0, self.e * da);
+        j.set(1, 1, -db);
+        Ok(())
+    }
+
+    fn state_info(&self, i: usize) -> StateInfo {
+        StateInfo {
+            name: ["u", "v"][i].into(),
+            unit: "1".into(),
+        }
+    }
+}
+
+/// The 2-D advection–diffusion problem of SUNDIALS `cvAdvDiff_bnd.c`:
+/// u_t = u_xx + 0.5 u_x + u_yy on [0, 2] × [0, 1], homogeneous Dirichlet boundaries,
+/// u(x, y, 0) = x(2 − x) y(1 − y) e^(5xy), central differences on an `mx × my` interior grid.
+/// Unknowns are ordered by y within x, so the Jacobian is banded with widths `my`.
+#[derive(Debug, Clone)]
+pub struct AdvectionDiffusion {
+    pub mx: usize,
+    pub my: usize,
+    hdcoef: f64,
+    hacoef: f64,
+    vdcoef: f64,
+}
+
+impl AdvectionDiffusion {
+    pub fn new(mx: usize, my: usize) -> Self {
+        let dx = 2.0 / (mx as f64 + 1.0);
+        let dy = 1.0 / (my as f64 + 1.0);
+        Self {
+            mx,
+            my,
+            hdcoef: 1.0 / (dx * dx),
+            hacoef: 0.5 / (2.0 * dx),
+            vdcoef: 1.0 / (dy * dy),
+        }
+    }
+
+    /// The initial profile.
+    pub fn initial_state(&self) -> Vec<f64> {
+        let dx = 2.0 / (self.mx as f64 + 1.0);
+        let dy = 1.0 / (self.my as f64 + 1.0);
+        let mut u = vec![0.0; self.mx * self.my];
+        for i in 0..self.mx {
+            let x = (i + 1) as f64 * dx;
+            for j in 0..self.my {
+                let y = (j + 1) as f64 * dy;
+                u[j + i * self.my] = x * (2.0 - x) * y * (1.0 - y) * (5.0 * x * y).exp();
+            }
+        }
+        u
+    }
+}
+
+impl OdeSystem for AdvectionDiffusion {
+    fn dim(&self) -> usize {
+        self.mx * self.my
+    }
+
+    fn rhs(&mut self, _t: f64, u: &[f64], udot: &mut [f64]) -> Result<(), ModelError> {
+        let (mx, my) = (self.mx, self.my);
+        for i in 0..mx {
+            for j in 0..my {
+                let k = j + i * my;
+                let uij = u[k];
+                let udn = if j == 0 { 0.0 } else { u[k - 1] };
+                let uup = if j == my - 1 { 0.0 } else { u[k + 1] };
+                let ult = if i == 0 { 0.0 } else { u[k - my] };
+                let urt = if i == mx - 1 { 0.0 } else { u[k + my] };
+                udot[k] = self.hdcoef * (ult - 2.0 * uij + urt)
+                    + self.hacoef * (urt - ult)
+                    + self.vdcoef * (uup - 2.0 * uij + udn);
+            }
+        }
+        Ok(())
+    }
+
+    fn has_jacobian(&self) -> bool {
+        true
+    }
+
+    fn jacobian_structure(&self) -> JacobianStructure {
+        JacobianStructure::Band {
+            upper: self.my,
+            lower: self.my,
+        }
+    }
+
+    fn jacobian(
+        &mut self,
+        _t: f64,
+        _u: &[f64],
+        _fu: &[f64],
+        jac: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        let (mx, my) = (self.mx, self.my);
+        for i in 0..mx {
+            for j in 0..my {
+                let k = j + i * my;
+                jac.set(k, k, -2.0 * (self.vdcoef + self.hdcoef));
+                if i != 0 {
+                    jac.set(k - my, k, self.hdcoef + self.hacoef);
+                }
+                if i != mx - 1 {
+                    jac.set(k + my, k, self.hdcoef - self.hacoef);
+                }
+                if j != 0 {
+                    jac.set(k - 1, k, self.vdcoef);
+                }
+                if j != my - 1 {
+                    jac.set(k + 1, k, self.vdcoef);
+                }
+            }
+        }
+        Ok(())
+    }
+}
