@@ -14,6 +14,7 @@ const CORE_TYPES: &[&str] = &[
     "_generic_N_Vector.*",
     "N_Vector_ID",
     "N_VectorContent",
+    "N_Vector_Ops",
     "SUNContext",
     "_SUNContext",
     "realtype",
@@ -63,7 +64,7 @@ fn main() {
         .allowlist_type("ARKODE_.*")
         .allowlist_var("ARK_.*")
         .allowlist_var("ARKODE_.*")
-        .allowlist_var("SUNDIALS_VERSION_.*")
+        .allowlist_var("SUNDIALS_VERSION.*")
         .prepend_enum_name(false)
         .layout_tests(false)
         .raw_line("#[allow(unused_imports)]")

@@ -8,5 +8,9 @@
 //! All `unsafe` code lives in the [`sundials`] module.
 #![deny(unsafe_code)]
 
+pub mod design;
+pub mod earth;
+pub mod quadrature;
+pub mod scenario;
 pub mod solver;
 pub mod sundials;

@@ -31,7 +31,10 @@ impl ModelError {
 /// and SUNDIALS's own message.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SolverError {
-    #[error("{function} failed at t = {t} with {flag_name} ({flag}){}", suffix(message))]
+    #[error(
+        "{function} failed at t = {t} with {flag_name} ({flag}){}",
+        suffix(message)
+    )]
     Sundials {
         function: &'static str,
         flag: i32,

@@ -3,7 +3,10 @@
 pub enum JacobianStructure {
     Dense,
     /// Nonzeros only for `j − upper ≤ i ≤ j + lower` (row `i`, column `j`).
-    Band { upper: usize, lower: usize },
+    Band {
+        upper: usize,
+        lower: usize,
+    },
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

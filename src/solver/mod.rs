@@ -3,6 +3,7 @@
 //! and errors. This module is safe Rust; the FFI lives in [`crate::sundials`].
 
 mod error;
+pub mod goldens;
 mod matrix;
 mod options;
 pub mod problems;
@@ -192,7 +193,9 @@ pub fn solve_observed(
         )));
     }
     if y0.iter().any(|v| !v.is_finite()) || !t0.is_finite() {
-        return Err(SolverError::Input("initial time and state must be finite".into()));
+        return Err(SolverError::Input(
+            "initial time and state must be finite".into(),
+        ));
     }
     let mut previous = t0;
     for &t in output_times {

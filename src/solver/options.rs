@@ -133,7 +133,10 @@ impl SolverOptions {
                 return bad(format!("max_order must be in [1, {limit}], found {q}"));
             }
         }
-        for (name, v) in [("initial_step", self.initial_step), ("max_step", self.max_step)] {
+        for (name, v) in [
+            ("initial_step", self.initial_step),
+            ("max_step", self.max_step),
+        ] {
             if let Some(h) = v {
                 if !(h > 0.0 && h.is_finite()) {
                     return bad(format!("{name} must be > 0, found {h}"));

@@ -580,7 +580,12 @@ impl<'a> CvodeSession<'a> {
             (_, Some(v)) => call!(d, pkg, t0, CVodeSVtolerances(m, options.rtol, v.0))?,
             (Tolerance::PerComponent(_), None) => unreachable!("made above"),
         };
-        call!(d, pkg, t0, CVodeSetMaxNumSteps(m, options.max_steps as c_long))?;
+        call!(
+            d,
+            pkg,
+            t0,
+            CVodeSetMaxNumSteps(m, options.max_steps as c_long)
+        )?;
         if let Some(q) = options.max_order {
             call!(d, pkg, t0, CVodeSetMaxOrd(m, q as c_int))?;
         }
@@ -597,11 +602,21 @@ impl<'a> CvodeSession<'a> {
             call!(d, pkg, t0, CVodeSetStabLimDet(m, 1))?;
         }
         if nroots > 0 {
-            call!(d, pkg, t0, CVodeRootInit(m, nroots as c_int, Some(root_callback)))?;
+            call!(
+                d,
+                pkg,
+                t0,
+                CVodeRootInit(m, nroots as c_int, Some(root_callback))
+            )?;
         }
         let matrix = Matrix::new(&ctx, n, structure)?;
         let linear_solver = LinearSolver::new(&ctx, &y, &matrix, structure)?;
-        call!(d, pkg, t0, CVodeSetLinearSolver(m, linear_solver.0, matrix.0))?;
+        call!(
+            d,
+            pkg,
+            t0,
+            CVodeSetLinearSolver(m, linear_solver.0, matrix.0)
+        )?;
         if analytic {
             call!(d, pkg, t0, CVodeSetJacFn(m, Some(jacobian_callback)))?;
         }
@@ -651,7 +666,12 @@ impl<'a> Stepper<'a> for CvodeSession<'a> {
         let mut s = SolverStats::default();
         let t = {
             let mut t = 0.0;
-            call!(&mut self.data, pkg, f64::NAN, CVodeGetCurrentTime(m, &mut t))?;
+            call!(
+                &mut self.data,
+                pkg,
+                f64::NAN,
+                CVodeGetCurrentTime(m, &mut t)
+            )?;
             t
         };
         let mut get = |f: unsafe extern "C" fn(*mut c_void, *mut c_long) -> c_int,
@@ -669,8 +689,10 @@ impl<'a> Stepper<'a> for CvodeSession<'a> {
         s.jac_evals = get(CVodeGetNumJacEvals, "CVodeGetNumJacEvals")?;
         s.lin_setups = get(CVodeGetNumLinSolvSetups, "CVodeGetNumLinSolvSetups")?;
         s.nonlin_iters = get(CVodeGetNumNonlinSolvIters, "CVodeGetNumNonlinSolvIters")?;
-        s.nonlin_conv_fails =
-            get(CVodeGetNumNonlinSolvConvFails, "CVodeGetNumNonlinSolvConvFails")?;
+        s.nonlin_conv_fails = get(
+            CVodeGetNumNonlinSolvConvFails,
+            "CVodeGetNumNonlinSolvConvFails",
+        )?;
         s.err_test_fails = get(CVodeGetNumErrTestFails, "CVodeGetNumErrTestFails")?;
         if self.nroots > 0 {
             s.root_evals = get(CVodeGetNumGEvals, "CVodeGetNumGEvals")?;
@@ -681,8 +703,18 @@ impl<'a> Stepper<'a> for CvodeSession<'a> {
         let mut order: c_int = 0;
         call!(&mut self.data, pkg, t, CVodeGetLastOrder(m, &mut order))?;
         s.last_order = order;
-        call!(&mut self.data, pkg, t, CVodeGetLastStep(m, &mut s.last_step))?;
-        call!(&mut self.data, pkg, t, CVodeGetActualInitStep(m, &mut s.initial_step))?;
+        call!(
+            &mut self.data,
+            pkg,
+            t,
+            CVodeGetLastStep(m, &mut s.last_step)
+        )?;
+        call!(
+            &mut self.data,
+            pkg,
+            t,
+            CVodeGetActualInitStep(m, &mut s.initial_step)
+        )?;
         s.current_time = t;
         Ok(s)
     }
@@ -724,17 +756,34 @@ impl<'a> ErkSession<'a> {
         let ud = data.as_ptr();
         let m = mem.0;
         let d = &mut data;
-        call!(d, pkg, t0, ERKStepSetErrHandlerFn(m, Some(error_handler), ud))?;
+        call!(
+            d,
+            pkg,
+            t0,
+            ERKStepSetErrHandlerFn(m, Some(error_handler), ud)
+        )?;
         call!(d, pkg, t0, ERKStepSetUserData(m, ud))?;
         match (&options.atol, &atol) {
-            (Tolerance::Scalar(a), _) => call!(d, pkg, t0, ERKStepSStolerances(m, options.rtol, *a))?,
+            (Tolerance::Scalar(a), _) => {
+                call!(d, pkg, t0, ERKStepSStolerances(m, options.rtol, *a))?
+            }
             (_, Some(v)) => call!(d, pkg, t0, ERKStepSVtolerances(m, options.rtol, v.0))?,
             (Tolerance::PerComponent(_), None) => unreachable!("made above"),
         };
         if table == ErkTable::DormandPrince {
-            call!(d, pkg, t0, ERKStepSetTableNum(m, ARKODE_DORMAND_PRINCE_7_4_5))?;
+            call!(
+                d,
+                pkg,
+                t0,
+                ERKStepSetTableNum(m, ARKODE_DORMAND_PRINCE_7_4_5)
+            )?;
         }
-        call!(d, pkg, t0, ERKStepSetMaxNumSteps(m, options.max_steps as c_long))?;
+        call!(
+            d,
+            pkg,
+            t0,
+            ERKStepSetMaxNumSteps(m, options.max_steps as c_long)
+        )?;
         if let Some(h) = options.initial_step {
             call!(d, pkg, t0, ERKStepSetInitStep(m, h))?;
         }
@@ -745,7 +794,12 @@ impl<'a> ErkSession<'a> {
             call!(d, pkg, t0, ERKStepSetStopTime(m, ts))?;
         }
         if nroots > 0 {
-            call!(d, pkg, t0, ERKStepRootInit(m, nroots as c_int, Some(root_callback)))?;
+            call!(
+                d,
+                pkg,
+                t0,
+                ERKStepRootInit(m, nroots as c_int, Some(root_callback))
+            )?;
         }
         Ok(Self {
             mem,
@@ -790,7 +844,12 @@ impl<'a> Stepper<'a> for ErkSession<'a> {
         let m = self.mem.0;
         let mut s = SolverStats::default();
         let mut t = 0.0;
-        call!(&mut self.data, pkg, f64::NAN, ERKStepGetCurrentTime(m, &mut t))?;
+        call!(
+            &mut self.data,
+            pkg,
+            f64::NAN,
+            ERKStepGetCurrentTime(m, &mut t)
+        )?;
         let mut v: c_long = 0;
         call!(&mut self.data, pkg, t, ERKStepGetNumSteps(m, &mut v))?;
         s.steps = v as u64;
@@ -804,10 +863,25 @@ impl<'a> Stepper<'a> for ErkSession<'a> {
             call!(&mut self.data, pkg, t, ERKStepGetNumGEvals(m, &mut v))?;
             s.root_evals = v as u64;
         }
-        call!(&mut self.data, pkg, t, ERKStepGetLastStep(m, &mut s.last_step))?;
-        call!(&mut self.data, pkg, t, ERKStepGetActualInitStep(m, &mut s.initial_step))?;
+        call!(
+            &mut self.data,
+            pkg,
+            t,
+            ERKStepGetLastStep(m, &mut s.last_step)
+        )?;
+        call!(
+            &mut self.data,
+            pkg,
+            t,
+            ERKStepGetActualInitStep(m, &mut s.initial_step)
+        )?;
         let mut table: ARKodeButcherTable = ptr::null_mut();
-        call!(&mut self.data, pkg, t, ERKStepGetCurrentButcherTable(m, &mut table))?;
+        call!(
+            &mut self.data,
+            pkg,
+            t,
+            ERKStepGetCurrentButcherTable(m, &mut table)
+        )?;
         if !table.is_null() {
             // SAFETY: ERKStep returned its own live table; we only read its order field.
             s.last_order = unsafe { (*table).q };

@@ -1,0 +1,214 @@
+//! `space-elevator design`: the properties of Chapter 2.
+use super::{emit, Failure, ScenarioArgs};
+use space_elevator::design::DesignReport;
+use space_elevator::scenario::Override;
+
+/// Design flags (SI scenario keys in convenient units); a flag overrides the scenario file,
+/// and --set overrides both.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct DesignArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// L, stretched ribbon length (km) [ribbon.length_m; default 100,000 km].
+    #[arg(long, allow_hyphen_values = true, value_name = "KM")]
+    pub length_km: Option<f64>,
+    /// σ0, nominal stress (GPa) [ribbon.stress_pa; default 35 GPa].
+    #[arg(long, allow_hyphen_values = true, value_name = "GPA")]
+    pub stress_gpa: Option<f64>,
+    /// γ, bulk density (kg/m³) [ribbon.density_kg_m3; default 1300].
+    #[arg(long, allow_hyphen_values = true, value_name = "KG_M3")]
+    pub density_kg_m3: Option<f64>,
+    /// E, modulus of elasticity (GPa) [ribbon.modulus_pa; default 1000 GPa].
+    #[arg(long, allow_hyphen_values = true, value_name = "GPA")]
+    pub modulus_gpa: Option<f64>,
+    /// A_m, maximum cross-section (mm²) [ribbon.max_area_m2; default 10 mm²].
+    #[arg(long, allow_hyphen_values = true, value_name = "MM2")]
+    pub max_area_mm2: Option<f64>,
+    /// m_e, a climber mass to check against the limit (kg) [operations.climber_mass_kg].
+    #[arg(long, allow_hyphen_values = true, value_name = "KG")]
+    pub climber_kg: Option<f64>,
+    /// ν, allowed stress increase due to a climber, fraction of σ0 in (0, 1]
+    /// [operations.max_stress_increase_fraction; default 0.1].
+    #[arg(long, allow_hyphen_values = true, value_name = "FRACTION")]
+    pub nu: Option<f64>,
+    /// C_e, electricity cost (USD/MJ) [operations.electricity_usd_per_mj; default 0.012].
+    #[arg(long, allow_hyphen_values = true, value_name = "USD_PER_MJ")]
+    pub electricity_usd_per_mj: Option<f64>,
+    /// η, overall efficiency in (0, 1] [operations.efficiency; default 0.3].
+    #[arg(long, allow_hyphen_values = true, value_name = "FRACTION")]
+    pub efficiency: Option<f64>,
+    /// M̄p, payload over climber mass in (0, 1] [operations.payload_fraction; default 0.65].
+    #[arg(long, allow_hyphen_values = true, value_name = "FRACTION")]
+    pub payload_fraction: Option<f64>,
+    /// Print SI values as JSON instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl DesignArgs {
+    fn overrides(&self) -> Vec<Override> {
+        let conversions = [
+            ("ribbon.length_m", self.length_km, 1e3),
+            ("ribbon.stress_pa", self.stress_gpa, 1e9),
+            ("ribbon.density_kg_m3", self.density_kg_m3, 1.0),
+            ("ribbon.modulus_pa", self.modulus_gpa, 1e9),
+            ("ribbon.max_area_m2", self.max_area_mm2, 1e-6),
+            ("operations.climber_mass_kg", self.climber_kg, 1.0),
+            ("operations.max_stress_increase_fraction", self.nu, 1.0),
+            (
+                "operations.electricity_usd_per_mj",
+                self.electricity_usd_per_mj,
+                1.0,
+            ),
+            ("operations.efficiency", self.efficiency, 1.0),
+            ("operations.payload_fraction", self.payload_fraction, 1.0),
+        ];
+        conversions
+            .into_iter()
+            .filter_map(|(key, v, factor)| v.map(|v| Override::number(key, v * factor)))
+            .collect()
+    }
+}
+
+pub fn run(args: DesignArgs) -> Result<(), Failure> {
+    let scenario = args.scenario.load(args.overrides())?;
+    let report = DesignReport::new(scenario.earth, scenario.ribbon, scenario.operations)
+        .map_err(Failure::input)?;
+    if args.json {
+        let json = serde_json::to_string_pretty(&report).map_err(Failure::run)?;
+        emit(&format!("{json}\n"))
+    } else {
+        emit(&table(&report))
+    }
+}
+
+fn table(r: &DesignReport) -> String {
+    let km = |m: f64| m / 1e3;
+    let t = |kg: f64| kg / 1e3;
+    let mj = |j: f64| j / 1e6;
+    let e = &r.earth;
+    let mut out = String::new();
+    out.push_str("Space-elevator design (thesis Ch. 2)\n");
+    out.push_str(&format!(
+        "  Earth: μ = {:.9e} m³/s², R = {:.3} km, Ω = {:.10e} rad/s\n",
+        e.gravitational_parameter_m3_s2,
+        km(e.radius_m),
+        e.rotation_rate_rad_s
+    ));
+    out.push_str(&format!(
+        "  Ribbon: L = {:.1} km, σ0 = {} GPa, γ = {} kg/m³, E = {} GPa, A_m = {} mm²\n\n",
+        km(r.stretched_length_m),
+        r.ribbon.stress_pa / 1e9,
+        r.ribbon.density_kg_m3,
+        r.ribbon.modulus_pa / 1e9,
+        r.ribbon.max_area_m2 * 1e6
+    ));
+    let mut line = |label: &str, value: String, eq: &str| {
+        out.push_str(&format!("  {label:<50} {value:>18}   {eq}\n").replace("   \n", "\n"));
+    };
+    line(
+        "geosynchronous radius R_G",
+        format!("{:.1} km", km(r.geosynchronous_radius_m)),
+        "Eq. (2.4)",
+    );
+    line(
+        "self-balanced length L",
+        format!("{:.1} km", km(r.self_balanced_length_m)),
+        "Eq. (2.3)",
+    );
+    line(
+        "  (L + R)/R_G",
+        format!("{:.4}", r.self_balanced_radius_over_geosynchronous),
+        "",
+    );
+    line(
+        "nominal strain ε0 = σ0/E",
+        format!("{:.4}", r.nominal_strain),
+        "Eq. (2.5)",
+    );
+    line(
+        "unstretched length L0",
+        format!("{:.1} km", km(r.unstretched_length_m)),
+        "Eq. (2.7)",
+    );
+    line(
+        "characteristic height h̄",
+        format!("{:.1} km", km(r.characteristic_height_m)),
+        "Eq. (2.14)",
+    );
+    line(
+        "taper ratio A_m/A0 (with 1+ε0)",
+        format!("{:.4}", r.taper_ratio),
+        "Eq. (2.22)",
+    );
+    line(
+        "taper ratio, Pearson's form (no 1+ε0)",
+        format!("{:.4}", r.taper_ratio_pearson),
+        "",
+    );
+    line(
+        "base cross-section A0",
+        format!("{:.4} mm²", r.base_area_m2 * 1e6),
+        "",
+    );
+    line(
+        "ribbon mass m_t",
+        format!("{:.1} t", t(r.ribbon_mass_kg)),
+        "Eq. (2.25)",
+    );
+    line(
+        "counterweight mass m_c",
+        format!("{:.1} t", t(r.counterweight_mass_kg)),
+        "Eq. (2.27)",
+    );
+    line("total mass", format!("{:.1} t", t(r.total_mass_kg)), "");
+    line(
+        &format!(
+            "max climber mass (ν = {})",
+            r.operations.max_stress_increase_fraction
+        ),
+        format!("{:.1} kg", r.max_climber_mass_kg),
+        "Eq. (2.29)",
+    );
+    line(
+        "  per unit ν",
+        format!("{:.3} t", t(r.max_climber_mass_per_nu_kg)),
+        "",
+    );
+    if let (Some(m), Some(f)) = (
+        r.operations.climber_mass_kg,
+        r.climber_stress_increase_fraction,
+    ) {
+        let verdict = if f <= r.operations.max_stress_increase_fraction {
+            "within ν"
+        } else {
+            "EXCEEDS ν"
+        };
+        line(
+            &format!("stress increase by a {m} kg climber at the base"),
+            format!("{:.2} % ({verdict})", 100.0 * f),
+            "Eq. (2.28)",
+        );
+    }
+    line(
+        "work to GEO per kg",
+        format!("{:.2} MJ/kg", mj(r.work_to_geo_j_per_kg)),
+        "Eq. (2.32)",
+    );
+    line(
+        "energy gain to GEO per kg",
+        format!("{:.2} MJ/kg", mj(r.energy_gain_to_geo_j_per_kg)),
+        "Eq. (2.34)",
+    );
+    line(
+        "  of which from the Earth's spin",
+        format!("{:.2} MJ/kg", mj(r.energy_from_earth_spin_j_per_kg)),
+        "",
+    );
+    line(
+        "energy cost to GEO",
+        format!("{:.2} USD/kg", r.cost_to_geo_usd_per_kg),
+        "Eq. (2.35)",
+    );
+    out
+}

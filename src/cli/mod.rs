@@ -1,0 +1,126 @@
+//! Command-line definitions and dispatch. The library never depends on clap or anyhow.
+mod design;
+mod selftest;
+
+use clap::{Parser, Subcommand};
+use space_elevator::scenario::{Override, Scenario, ScenarioError};
+use std::path::PathBuf;
+
+/// Space-elevator dynamics on SUNDIALS (after the thesis "Dynamics of a Space Elevator").
+///
+/// Scenario files are TOML with SI units in their key names (see scenarios/ and the README's
+/// "Scenario schema"); any key can be overridden with --set key.path=value.
+///
+/// Exit codes: 0 success, 1 a run failed, 2 bad input or usage.
+#[derive(Debug, Parser)]
+#[command(
+    name = "space-elevator",
+    version = concat!(env!("CARGO_PKG_VERSION"), " (SUNDIALS ", env!("SPACE_ELEVATOR_SUNDIALS_VERSION"), ")"),
+    about,
+    long_about
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Design properties of Chapter 2: self-balanced length, taper, masses, climber limit,
+    /// energy and cost (the default command: with no arguments it prints the thesis baseline).
+    Design(Box<design::DesignArgs>),
+    /// Check the linked SUNDIALS against its own example outputs (cvRoberts_dns,
+    /// ark_analytic_nonlin, cvAdvDiff_bnd): values to every printed digit, exact counters.
+    Selftest,
+}
+
+/// Whether a failure is the user's input (exit 2) or a run that failed (exit 1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FailureKind {
+    Input,
+    Run,
+}
+
+#[derive(Debug)]
+pub struct Failure {
+    pub kind: FailureKind,
+    pub error: anyhow::Error,
+}
+
+impl Failure {
+    pub fn exit_code(&self) -> u8 {
+        match self.kind {
+            FailureKind::Input => 2,
+            FailureKind::Run => 1,
+        }
+    }
+
+    pub fn input(error: impl Into<anyhow::Error>) -> Self {
+        Self {
+            kind: FailureKind::Input,
+            error: error.into(),
+        }
+    }
+
+    pub fn run(error: impl Into<anyhow::Error>) -> Self {
+        Self {
+            kind: FailureKind::Run,
+            error: error.into(),
+        }
+    }
+}
+
+impl From<ScenarioError> for Failure {
+    fn from(e: ScenarioError) -> Self {
+        Failure::input(e)
+    }
+}
+
+pub fn run(cli: Cli) -> Result<(), Failure> {
+    match cli.command {
+        Some(Command::Design(args)) => design::run(*args),
+        Some(Command::Selftest) => selftest::run(),
+        None => design::run(design::DesignArgs::default()),
+    }
+}
+
+/// Scenario options shared by every command that takes one.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct ScenarioArgs {
+    /// Scenario file (TOML). Without one the built-in defaults are used (the thesis baseline
+    /// design with the sidereal Earth rate).
+    pub scenario: Option<PathBuf>,
+    /// Override a scenario key, e.g. --set ribbon.length_m=1.2e8 (repeatable; applied last).
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    pub set: Vec<String>,
+}
+
+impl ScenarioArgs {
+    /// Loads the scenario with `flag_overrides` (from unit-converting flags) applied first and
+    /// the explicit --set overrides last.
+    pub fn load(&self, flag_overrides: Vec<Override>) -> Result<Scenario, Failure> {
+        let mut overrides = flag_overrides;
+        for s in &self.set {
+            overrides.push(Override::parse(s)?);
+        }
+        let scenario = match &self.scenario {
+            Some(path) => Scenario::load(path, &overrides)?,
+            None => Scenario::default_with(&overrides)?,
+        };
+        Ok(scenario)
+    }
+}
+
+/// Writes results to stdout. A closed pipe (`space-elevator … | head`) ends the program quietly
+/// with success, as for any Unix filter, instead of a panic.
+pub fn emit(text: &str) -> Result<(), Failure> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
+        Err(e) => Err(Failure::run(
+            anyhow::Error::new(e).context("cannot write to stdout"),
+        )),
+    }
+}

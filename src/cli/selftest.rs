@@ -1,0 +1,103 @@
+//! `space-elevator selftest`: the linked SUNDIALS against its own example outputs.
+use super::{emit, Failure};
+use space_elevator::solver::goldens::*;
+use space_elevator::solver::SolverError;
+use space_elevator::sundials::SUNDIALS_VERSION;
+
+struct Check {
+    problem: &'static str,
+    method: &'static str,
+    ok: bool,
+    detail: String,
+}
+
+fn roberts() -> Result<Check, SolverError> {
+    let sol = run_roberts()?;
+    let mut ok = sol.t.len() == ROBERTS_OUTPUT.len();
+    for (y, (_, g)) in sol.y.iter().zip(ROBERTS_OUTPUT.iter()) {
+        ok &= (0..3).all(|c| agrees_to_printed_digits(y[c], g[c], 7));
+    }
+    ok &= sol.events.len() == 2
+        && sol
+            .events
+            .iter()
+            .zip(ROBERTS_ROOTS)
+            .all(|(e, (t, _, f))| agrees_to_printed_digits(e.t, t, 5) && e.fired == f);
+    let s = &sol.stats;
+    let counts = (s.steps, s.rhs_evals, s.jac_evals);
+    ok &= counts == ROBERTS_COUNTS;
+    Ok(Check {
+        problem: "cvRoberts_dns",
+        method: "CVODE BDF, dense, user Jacobian, 2 roots",
+        ok,
+        detail: format!(
+            "steps/RHS/Jacobians {}/{}/{} (golden {}/{}/{})",
+            counts.0, counts.1, counts.2, ROBERTS_COUNTS.0, ROBERTS_COUNTS.1, ROBERTS_COUNTS.2
+        ),
+    })
+}
+
+fn analytic() -> Result<Check, SolverError> {
+    let sol = run_analytic_nonlin()?;
+    let mut ok = sol
+        .y
+        .iter()
+        .zip(ANALYTIC_NONLIN_OUTPUT)
+        .all(|(y, (_, u))| (y[0] - u).abs() <= 5e-7);
+    let s = &sol.stats;
+    let counts = (s.steps, s.step_attempts, s.rhs_evals, s.err_test_fails);
+    ok &= counts == ANALYTIC_NONLIN_COUNTS;
+    Ok(Check {
+        problem: "ark_analytic_nonlin",
+        method: "ARKODE ERKStep, default table",
+        ok,
+        detail: format!(
+            "steps/RHS {}/{} (golden {}/{})",
+            counts.0, counts.2, ANALYTIC_NONLIN_COUNTS.0, ANALYTIC_NONLIN_COUNTS.2
+        ),
+    })
+}
+
+fn adv_diff() -> Result<Check, SolverError> {
+    let (u0, sol) = run_adv_diff()?;
+    let mut ok = agrees_to_printed_digits(max_norm(&u0), ADV_DIFF_INITIAL_MAX, 7);
+    ok &= sol
+        .y
+        .iter()
+        .zip(ADV_DIFF_OUTPUT)
+        .all(|(y, (m, _))| agrees_to_printed_digits(max_norm(y), m, 7));
+    let golden_steps = ADV_DIFF_OUTPUT[9].1;
+    ok &= sol.stats.steps == golden_steps;
+    Ok(Check {
+        problem: "cvAdvDiff_bnd",
+        method: "CVODE BDF, band, user Jacobian",
+        ok,
+        detail: format!("steps {} (golden {golden_steps})", sol.stats.steps),
+    })
+}
+
+pub fn run() -> Result<(), Failure> {
+    let mut text = format!(
+        "SUNDIALS {SUNDIALS_VERSION} (Debian libsundials-dev), against its example outputs:\n"
+    );
+    let mut all_ok = true;
+    for check in [roberts, analytic, adv_diff] {
+        let c = check().map_err(Failure::run)?;
+        all_ok &= c.ok;
+        text.push_str(&format!(
+            "  {:<20} {:<42} {:<4} {}\n",
+            c.problem,
+            c.method,
+            if c.ok { "ok" } else { "FAIL" },
+            c.detail
+        ));
+    }
+    emit(&text)?;
+    if all_ok {
+        Ok(())
+    } else {
+        Err(Failure::run(anyhow::anyhow!(
+            "the linked SUNDIALS does not reproduce its own example outputs"
+        )))
+    }
+}

@@ -1,0 +1,206 @@
+//! A model error or a panic inside a callback comes back as an `Err` naming the callback, the
+//! time and SUNDIALS's flag; the process goes on and every SUNDIALS object is freed.
+//! (One test function: it reads a process-wide counter of live SUNDIALS objects.)
+
+use space_elevator::solver::problems::Robertson;
+use space_elevator::solver::{
+    solve, ErkTable, JacobianMatrix, Method, ModelError, OdeSystem, SolverError, SolverOptions,
+};
+use space_elevator::sundials::live_objects;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+static DROPS: AtomicUsize = AtomicUsize::new(0);
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Fault {
+    RhsError,
+    RhsPanic,
+    JacobianPanic,
+    RootPanic,
+    RecoverableOnce,
+}
+
+/// Exponential decay that fails as told once t passes 1.
+struct Faulty {
+    fault: Fault,
+    recovered: bool,
+}
+
+impl Drop for Faulty {
+    fn drop(&mut self) {
+        DROPS.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
+impl OdeSystem for Faulty {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        if t > 1.0 {
+            match self.fault {
+                Fault::RhsError => return Err(ModelError::fatal("density went negative")),
+                Fault::RhsPanic => panic!("index out of range in the model"),
+                Fault::RecoverableOnce if !self.recovered => {
+                    self.recovered = true;
+                    return Err(ModelError::recoverable("step too large"));
+                }
+                _ => {}
+            }
+        }
+        ydot[0] = -y[0];
+        ydot[1] = -2.0 * y[1];
+        Ok(())
+    }
+    fn has_jacobian(&self) -> bool {
+        true
+    }
+    fn jacobian(
+        &mut self,
+        t: f64,
+        _y: &[f64],
+        _fy: &[f64],
+        j: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        if self.fault == Fault::JacobianPanic && t > 1.0 {
+            panic!("Jacobian bug");
+        }
+        j.set(0, 0, -1.0);
+        j.set(1, 1, -2.0);
+        Ok(())
+    }
+    fn num_roots(&self) -> usize {
+        1
+    }
+    fn roots(&mut self, t: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
+        if self.fault == Fault::RootPanic && t > 1.0 {
+            panic!("root bug");
+        }
+        g[0] = y[0] - 1e-9;
+        Ok(())
+    }
+}
+
+fn run(fault: Fault, method: Method) -> Result<(), SolverError> {
+    let mut model = Faulty {
+        fault,
+        recovered: false,
+    };
+    let options = SolverOptions::new(method, 1e-6, 1e-10);
+    solve(&mut model, 0.0, &[1.0, 1.0], &[0.5, 2.0, 4.0], &options).map(|_| ())
+}
+
+#[test]
+fn failures_become_errors_and_everything_is_freed() {
+    let before = live_objects();
+    let drops_before = DROPS.load(Ordering::SeqCst);
+    let methods = [Method::Bdf, Method::Erk(ErkTable::DormandPrince)];
+    let mut runs = 0;
+    for method in methods {
+        for fault in [Fault::RhsError, Fault::RhsPanic, Fault::RootPanic] {
+            let err = run(fault, method).expect_err("the fault must surface");
+            runs += 1;
+            match &err {
+                SolverError::Callback {
+                    callback,
+                    t,
+                    cause,
+                    panicked,
+                    flag,
+                    flag_name,
+                    ..
+                } => {
+                    assert!(*t > 1.0 && *t < 4.0, "time reached {t}");
+                    assert!(*flag < 0);
+                    assert!(!flag_name.is_empty());
+                    match fault {
+                        Fault::RhsError => {
+                            assert_eq!(*callback, "right-hand side");
+                            assert_eq!(cause, "density went negative");
+                            assert!(!panicked);
+                        }
+                        Fault::RhsPanic => {
+                            assert_eq!(*callback, "right-hand side");
+                            assert!(cause.contains("index out of range"));
+                            assert!(*panicked);
+                        }
+                        Fault::RootPanic => {
+                            assert_eq!(*callback, "root functions");
+                            assert!(*panicked);
+                        }
+                        _ => unreachable!(),
+                    }
+                    let text = err.to_string();
+                    assert!(text.contains("at t = "), "{text}");
+                }
+                other => panic!("expected a callback error, got {other:?}"),
+            }
+            assert_eq!(live_objects(), before, "objects leaked after {fault:?}");
+        }
+    }
+    // The Jacobian is CVODE's only.
+    let err = run(Fault::JacobianPanic, Method::Bdf).expect_err("Jacobian panic surfaces");
+    runs += 1;
+    assert!(
+        matches!(
+            &err,
+            SolverError::Callback {
+                callback: "Jacobian",
+                panicked: true,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("CVode"), "{err}");
+    assert_eq!(live_objects(), before);
+
+    // A recoverable failure that CVODE recovers from is no error at all.
+    run(Fault::RecoverableOnce, Method::Bdf).expect("CVODE retries a recoverable failure");
+    runs += 1;
+    assert_eq!(live_objects(), before);
+    assert_eq!(DROPS.load(Ordering::SeqCst) - drops_before, runs);
+
+    // A SUNDIALS failure of its own (too much work) reports the flag, time and message.
+    let options = SolverOptions {
+        max_steps: 10,
+        ..SolverOptions::new(Method::Bdf, 1e-4, 1e-8)
+    };
+    let err = solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &[4.0e10], &options)
+        .expect_err("10 steps cannot reach 4e10");
+    match &err {
+        SolverError::Sundials {
+            function,
+            flag_name,
+            t,
+            message,
+            ..
+        } => {
+            assert_eq!(*function, "CVode");
+            assert_eq!(flag_name, "CV_TOO_MUCH_WORK");
+            assert!(*t > 0.0 && *t < 4.0e10);
+            assert!(
+                message.as_deref().unwrap_or("").contains("mxstep"),
+                "{message:?}"
+            );
+        }
+        other => panic!("expected a SUNDIALS error, got {other:?}"),
+    }
+    assert_eq!(err.flag(), Some(-1));
+    assert_eq!(live_objects(), before);
+}
+
+#[test]
+fn bad_inputs_are_refused_before_sundials_is_called() {
+    let options = SolverOptions::new(Method::Bdf, 1e-6, 1e-10);
+    let e = solve(&mut Robertson, 0.0, &[1.0, 0.0], &[1.0], &options).unwrap_err();
+    assert!(e.to_string().contains("3"), "{e}");
+    let e = solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &[2.0, 1.0], &options).unwrap_err();
+    assert!(e.to_string().contains("increasing"), "{e}");
+    let bad = SolverOptions {
+        max_order: Some(9),
+        ..options.clone()
+    };
+    let e = solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &[1.0], &bad).unwrap_err();
+    assert!(e.to_string().contains("max_order"), "{e}");
+}
