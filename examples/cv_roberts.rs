@@ -2,20 +2,10 @@
 //! Debian's `cvRoberts_dns.out` (compare with
 //! `/usr/share/doc/libsundials-dev/examples/cvode/serial/cvRoberts_dns.out`).
 //! CI runs it under valgrind to show the layer frees everything it allocates.
-use space_elevator::solver::problems::Robertson;
-use space_elevator::solver::{solve, JacobianMode, Method, SolverOptions, Tolerance};
+use space_elevator::solver::goldens::run_roberts;
 
 fn main() {
-    let options = SolverOptions {
-        method: Method::Bdf,
-        rtol: 1.0e-4,
-        atol: Tolerance::PerComponent(vec![1.0e-8, 1.0e-14, 1.0e-6]),
-        max_steps: 500,
-        jacobian: JacobianMode::Analytic,
-        ..SolverOptions::default()
-    };
-    let times: Vec<f64> = (0..12).map(|k| 0.4 * 10f64.powi(k)).collect();
-    let sol = match solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &times, &options) {
+    let sol = match run_roberts() {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
