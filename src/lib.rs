@@ -8,9 +8,16 @@
 //! All `unsafe` code lives in the [`sundials`] module.
 #![deny(unsafe_code)]
 
+pub mod ad;
+pub mod aero;
+pub mod climber;
 pub mod design;
 pub mod earth;
+pub mod output;
 pub mod quadrature;
+pub mod rigid;
+pub mod run;
 pub mod scenario;
+pub mod scenario_run;
 pub mod solver;
 pub mod sundials;

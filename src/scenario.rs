@@ -4,8 +4,11 @@
 //! The schema is documented in the README ("Scenario schema"); `scenarios/thesis-baseline.toml`
 //! shows every key with its default.
 
-use crate::design::{DesignError, OperationsParams, RibbonParams};
+use crate::aero::AeroParams;
+use crate::design::{DesignError, OperationsParams, Ribbon, RibbonParams};
 use crate::earth::Earth;
+use crate::rigid::{BaseParams, RigidModel};
+use crate::scenario_run::{ClimberSpec, InitialState, ModelKind, RunParams};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use thiserror::Error;
@@ -23,6 +26,30 @@ pub struct Scenario {
     pub ribbon: RibbonParams,
     #[serde(default)]
     pub operations: OperationsParams,
+    /// The model a `run` integrates.
+    #[serde(default)]
+    pub model: ModelKind,
+    #[serde(default)]
+    pub base: BaseParams,
+    #[serde(default)]
+    pub climbers: Vec<ClimberSpec>,
+    /// Aerodynamic loads; none without this table.
+    #[serde(default)]
+    pub aerodynamics: Option<AeroParams>,
+    #[serde(default)]
+    pub initial: InitialState,
+    #[serde(default)]
+    pub run: RunParams,
+}
+
+/// A validated rigid-model setup: the model, its initial state and warnings.
+#[derive(Debug, Clone)]
+pub struct RigidSetup {
+    pub model: RigidModel,
+    /// Initial state in model units.
+    pub y0: Vec<f64>,
+    /// Non-fatal findings (for example an accepted overstress).
+    pub warnings: Vec<String>,
 }
 
 /// Why a scenario could not be used.
@@ -144,8 +171,96 @@ impl Scenario {
     /// Range checks of every section (the design's own checks included).
     pub fn validate(&self) -> Result<(), ScenarioError> {
         self.operations.validate()?;
-        crate::design::Ribbon::new(self.earth, self.ribbon)?;
+        Ribbon::new(self.earth, self.ribbon)?;
+        if !self.climbers.is_empty() || self.aerodynamics.is_some() {
+            self.rigid_setup()?;
+        }
+        let key = |(k, m): (String, String)| ScenarioError::Key { key: k, message: m };
+        self.base.validate().map_err(key)?;
+        self.run.validate().map_err(key)?;
         Ok(())
+    }
+
+    /// The rigid model of this scenario (Ch. 3: ε0 = 0, L0 = L), with every climber checked
+    /// against the ribbon and against m_e,max of Eq. (2.29).
+    pub fn rigid_setup(&self) -> Result<RigidSetup, ScenarioError> {
+        let key = |(k, m): (String, String)| ScenarioError::Key { key: k, message: m };
+        self.base.validate().map_err(key)?;
+        let ribbon = Ribbon::rigid(self.earth, self.ribbon)?;
+        let omega = self.earth.rotation_rate_rad_s;
+        let length = ribbon.unstretched_length_m;
+        let nu = self.operations.max_stress_increase_fraction;
+        let limit = ribbon.max_climber_mass_kg(nu);
+        let mut warnings = Vec::new();
+        let mut climbers = Vec::with_capacity(self.climbers.len());
+        for (i, spec) in self.climbers.iter().enumerate() {
+            let c = spec
+                .to_climber(omega, length)
+                .map_err(|(k, m)| ScenarioError::Key {
+                    key: format!("climbers[{i}].{k}"),
+                    message: m,
+                })?;
+            if c.mass_kg > limit {
+                let ratio = c.mass_kg / limit;
+                let text = format!(
+                    "climbers[{i}].mass_kg = {} kg exceeds m_e,max = {limit:.1} kg of Eq. (2.29) for ν = {nu} by a factor {ratio:.3}: the base stress would rise by {:.1} % of σ0",
+                    c.mass_kg,
+                    100.0 * ratio * nu
+                );
+                if !self.run.accept_overstress {
+                    return Err(ScenarioError::Key {
+                        key: format!("climbers[{i}].mass_kg"),
+                        message: format!(
+                            "{text}; lower the mass, raise operations.max_stress_increase_fraction, or set run.accept_overstress = true"
+                        ),
+                    });
+                }
+                warnings.push(format!("overstress accepted: {text}"));
+            }
+            climbers.push(c);
+        }
+        if let Some(a) = &self.aerodynamics {
+            a.validate(length).map_err(key)?;
+        }
+        let model = RigidModel::new(ribbon, self.base, climbers, self.aerodynamics.clone());
+        let i = &self.initial;
+        for (k, v) in [
+            ("initial.alpha_rad", i.alpha_rad),
+            ("initial.alpha_rate_rad_s", i.alpha_rate_rad_s),
+            ("initial.base_displacement_m", i.base_displacement_m),
+            ("initial.base_velocity_m_s", i.base_velocity_m_s),
+        ] {
+            if !v.is_finite() {
+                return Err(ScenarioError::Key {
+                    key: k.into(),
+                    message: format!("must be finite, found {v}"),
+                });
+            }
+        }
+        if i.alpha_rad.abs() > 0.5 {
+            return Err(ScenarioError::Key {
+                key: "initial.alpha_rad".into(),
+                message: format!(
+                    "= {} rad is outside the model's range (|α| ≤ 0.5 rad; the thesis expects milliradians)",
+                    i.alpha_rad
+                ),
+            });
+        }
+        let mut y0 = vec![i.alpha_rad, i.alpha_rate_rad_s / omega];
+        if !self.base.fixed {
+            y0.push(i.base_displacement_m / self.base.displacement_scale_m);
+            y0.push(i.base_velocity_m_s / (self.base.displacement_scale_m * omega));
+        } else if i.base_displacement_m != 0.0 || i.base_velocity_m_s != 0.0 {
+            return Err(ScenarioError::Key {
+                key: "initial.base_displacement_m".into(),
+                message: "must be 0 with base.fixed = true".into(),
+            });
+        }
+        Ok(RigidSetup {
+            model,
+            y0,
+            warnings,
+        })
     }
 
     /// The resolved scenario as TOML (for manifests).

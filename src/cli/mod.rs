@@ -1,5 +1,6 @@
 //! Command-line definitions and dispatch. The library never depends on clap or anyhow.
 mod design;
+mod run;
 mod selftest;
 
 use clap::{Parser, Subcommand};
@@ -29,6 +30,9 @@ enum Command {
     /// Design properties of Chapter 2: self-balanced length, taper, masses, climber limit,
     /// energy and cost (the default command: with no arguments it prints the thesis baseline).
     Design(Box<design::DesignArgs>),
+    /// Integrate a scenario (rigid ribbon with mobile base, Chs. 3–4) and write timeseries.csv,
+    /// summary.json, manifest.json and plot.svg.
+    Run(Box<run::RunArgs>),
     /// Check the linked SUNDIALS against its own example outputs (cvRoberts_dns,
     /// ark_analytic_nonlin, cvAdvDiff_bnd): values to every printed digit, exact counters.
     Selftest,
@@ -80,6 +84,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Some(Command::Design(args)) => design::run(*args),
         Some(Command::Selftest) => selftest::run(),
+        Some(Command::Run(args)) => run::run(*args),
         None => design::run(design::DesignArgs::default()),
     }
 }

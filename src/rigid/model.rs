@@ -1,0 +1,475 @@
+use super::params::{BaseParams, ThrustReaction};
+use crate::ad::Real;
+use crate::aero::{AeroFrame, AeroParams, AeroTable};
+use crate::climber::Climber;
+use crate::design::Ribbon;
+use crate::quadrature::GaussLegendre;
+use crate::solver::{JacobianMatrix, ModelError, OdeSystem, StateInfo};
+use num_dual::DualSVec64;
+
+/// States of the mobile-base model: [α, α', D_b, D_b'] (τ-derivatives, D_b = d_b/h).
+/// With a fixed base only the first two.
+pub const RIGID_STATE_NAMES: [&str; 4] = ["alpha", "alpha_prime", "base_d", "base_d_prime"];
+
+/// The model of one design and one set of climbers, with every constant built once.
+#[derive(Debug, Clone)]
+pub struct RigidModel {
+    pub ribbon: Ribbon,
+    pub base: BaseParams,
+    pub climbers: Vec<Climber>,
+    aero: Option<AeroTable>,
+    /// Ω (rad/s), the time scale: τ = Ωt.
+    pub omega: f64,
+    /// L0 = L (m): no strain in the rigid ribbon (Ch. 3).
+    pub l0: f64,
+    /// h (m), the base displacement scale.
+    pub h: f64,
+    /// m_tot = m_b + m_c + Σ m_e + I_1 (kg), Eq. (3.10).
+    pub m_tot_kg: f64,
+    /// ρ_m = γ A_m (kg/m).
+    pub rho_m: f64,
+    /// R_L = R/L0, h_L = h/L0, λ = μ/(Ω²R³), Eqs. (3.13), (3.19).
+    pub r_l: f64,
+    pub h_l: f64,
+    pub lambda: f64,
+    /// M_b, M_c, M_p, Eq. (3.11), and M_e of each climber.
+    pub mb: f64,
+    pub mc: f64,
+    pub mp: f64,
+    pub me: Vec<f64>,
+    /// Î_1, Î_2, Î_3, Eq. (3.20).
+    pub i_hat: [f64; 3],
+    /// K_b, C_b, K_t, Eq. (3.18).
+    pub kb: f64,
+    pub cb: f64,
+    pub kt: f64,
+    /// Ribbon quadrature: ξ_k and W_k = w_k exp F(ξ_k), so ∫₀¹ e^F φ dξ ≈ Σ W_k φ(ξ_k).
+    nodes: Vec<f64>,
+    weights: Vec<f64>,
+    /// Workspace: (D_e, D_e', D_e'') of each climber at the current τ.
+    kin: Vec<[f64; 3]>,
+}
+
+/// Ribbon quadrature: panels graded geometrically towards the base, where the gravity
+/// integrands vary on the scale R_L = R/L0, and 16 Gauss points per panel (converged to
+/// round-off, see the tests).
+fn ribbon_rule(r_l: f64, points: usize, refine: usize) -> Vec<(f64, f64)> {
+    let mut edges = vec![0.0];
+    let mut e = 0.25 * r_l;
+    while e < 1.0 {
+        edges.push(e);
+        e *= 2.0;
+    }
+    edges.push(1.0);
+    let rule = GaussLegendre::new(points);
+    let mut out = Vec::new();
+    for pair in edges.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        for k in 0..refine {
+            let lo = a + (b - a) * k as f64 / refine as f64;
+            let hi = a + (b - a) * (k + 1) as f64 / refine as f64;
+            for (x, w) in rule.nodes().iter().zip(rule.weights()) {
+                out.push((0.5 * (lo + hi) + 0.5 * (hi - lo) * x, 0.5 * (hi - lo) * w));
+            }
+        }
+    }
+    out
+}
+
+impl RigidModel {
+    /// Builds the model. `ribbon` should be [`Ribbon::rigid`] (ε0 = 0, L0 = L).
+    pub fn new(
+        ribbon: Ribbon,
+        base: BaseParams,
+        climbers: Vec<Climber>,
+        aero: Option<AeroParams>,
+    ) -> Self {
+        Self::with_rule(ribbon, base, climbers, aero, 16, 1)
+    }
+
+    fn with_rule(
+        ribbon: Ribbon,
+        base: BaseParams,
+        climbers: Vec<Climber>,
+        aero: Option<AeroParams>,
+        points: usize,
+        refine: usize,
+    ) -> Self {
+        let earth = ribbon.earth;
+        let omega = earth.rotation_rate_rad_s;
+        let l0 = ribbon.unstretched_length_m;
+        let h = base.displacement_scale_m;
+        let r_l = earth.radius_m / l0;
+        let rho_m = ribbon.params.density_kg_m3 * ribbon.params.max_area_m2;
+        let mut nodes = Vec::new();
+        let mut weights = Vec::new();
+        for (xi, w) in ribbon_rule(r_l, points, refine) {
+            nodes.push(xi);
+            weights.push(w * ribbon.taper_exponent(xi * l0).exp());
+        }
+        let mut i_hat = [0.0; 3];
+        for (xi, w) in nodes.iter().zip(&weights) {
+            i_hat[0] += w;
+            i_hat[1] += w * xi;
+            i_hat[2] += w * xi * xi;
+        }
+        let m_c = ribbon.counterweight_mass_kg();
+        let m_e_total: f64 = climbers.iter().map(|c| c.mass_kg).sum();
+        let m_tot = base.mass_kg + m_c + m_e_total + rho_m * l0 * i_hat[0];
+        let (kb, cb, kt) = if base.fixed {
+            (
+                0.0,
+                0.0,
+                base.torsional_stiffness_n_m_rad / (m_tot * omega * omega * l0 * l0),
+            )
+        } else {
+            (
+                base.anchor_stiffness_n_m / (m_tot * omega * omega),
+                base.anchor_damping_n_s_m / (m_tot * omega),
+                base.torsional_stiffness_n_m_rad / (m_tot * omega * omega * l0 * l0),
+            )
+        };
+        let n = climbers.len();
+        Self {
+            me: climbers.iter().map(|c| c.mass_kg / m_tot).collect(),
+            kin: vec![[0.0; 3]; n],
+            climbers,
+            aero: aero.map(AeroTable::new),
+            omega,
+            l0,
+            h,
+            m_tot_kg: m_tot,
+            rho_m,
+            r_l,
+            h_l: h / l0,
+            lambda: earth.gravitational_parameter_m3_s2 / (omega * omega * earth.radius_m.powi(3)),
+            mb: base.mass_kg / m_tot,
+            mc: m_c / m_tot,
+            mp: rho_m * l0 / m_tot,
+            i_hat,
+            kb,
+            cb,
+            kt,
+            nodes,
+            weights,
+            ribbon,
+            base,
+        }
+    }
+
+    /// Number of states: 4, or 2 with a fixed base.
+    pub fn state_dim(&self) -> usize {
+        if self.base.fixed {
+            2
+        } else {
+            4
+        }
+    }
+
+    /// ∫₀¹ exp F(ξ) f(ξ) dξ by the model's ribbon quadrature.
+    pub fn ribbon_integral(&self, f: impl Fn(f64) -> f64) -> f64 {
+        self.nodes
+            .iter()
+            .zip(&self.weights)
+            .map(|(&x, &w)| w * f(x))
+            .sum()
+    }
+
+    /// I_1 ρ_m L0: the ribbon's mass by this model's quadrature (kg).
+    pub fn ribbon_mass_kg(&self) -> f64 {
+        self.rho_m * self.l0 * self.i_hat[0]
+    }
+
+    /// m_c (kg).
+    pub fn counterweight_mass_kg(&self) -> f64 {
+        self.mc * self.m_tot_kg
+    }
+
+    /// Fills the climbers' kinematics at τ.
+    pub fn set_time(&mut self, tau: f64) {
+        for (k, c) in self.climbers.iter().enumerate() {
+            self.kin[k] = c.kinematics(tau);
+        }
+    }
+
+    /// Kinematics of climber k at the time last set.
+    pub fn climber_kinematics(&self, k: usize) -> [f64; 3] {
+        self.kin[k]
+    }
+
+    /// Σ m ρ⁻³ and Σ m ξ ρ⁻³ over the ribbon, counterweight, climbers and base (ρ = |r|/L0),
+    /// the two sums the gravity terms need.
+    fn gravity_sums<D: Real>(&self, ca: D, sa: D, hdb: D) -> (D, D) {
+        let inv3 = |xi: f64| {
+            let rv = ca * xi + self.r_l;
+            let rh = sa * xi + hdb;
+            let r2 = rv * rv + rh * rh;
+            (r2 * r2.sqrt()).recip()
+        };
+        let mut s0 = D::from(0.0);
+        let mut s1 = D::from(0.0);
+        for (&xi, &w) in self.nodes.iter().zip(&self.weights) {
+            let g = inv3(xi) * (w * self.mp);
+            s0 += g;
+            s1 += g * xi;
+        }
+        let gc = inv3(1.0) * self.mc;
+        s0 += gc;
+        s1 += gc;
+        for (k, &me) in self.me.iter().enumerate() {
+            let de = self.kin[k][0];
+            let g = inv3(de) * me;
+            s0 += g;
+            s1 += g * de;
+        }
+        s0 += inv3(0.0) * self.mb;
+        (s0, s1)
+    }
+
+    /// (α'', D_b'') at the time last set, for any scalar type (f64, or dual numbers for the
+    /// Jacobian). With a fixed base D_b ≡ 0 and D_b'' is returned as 0.
+    pub fn accelerations<D: Real>(&self, tau: f64, y: [D; 4]) -> (D, D) {
+        let [alpha, ap, db, dbp] = y;
+        let (sa, ca) = alpha.sin_cos();
+        let w1 = ap + 1.0;
+        let lr3 = self.lambda * self.r_l.powi(3);
+        // Sums over masses of ξ (S1) and ξ² (J), Coriolis and climber-acceleration sums.
+        let mut s1 = self.mc + self.mp * self.i_hat[1];
+        let mut j = self.mc + self.mp * self.i_hat[2];
+        let (mut cor, mut acc, mut vel) = (0.0, 0.0, 0.0);
+        for (k, &me) in self.me.iter().enumerate() {
+            let [de, dep, depp] = self.kin[k];
+            s1 += me * de;
+            j += me * de * de;
+            cor += me * de * dep;
+            acc += me * depp;
+            vel += me * dep;
+        }
+        let hdb = db * self.h_l;
+        let (g0, g1) = self.gravity_sums(ca, sa, hdb);
+        // Generalized forces, Table 3.1 (aerodynamics; the thrust term below).
+        let (mut qa, mut qb) = (D::from(0.0), D::from(0.0));
+        if let Some(table) = &self.aero {
+            let t = tau / self.omega;
+            let frame = AeroFrame {
+                radius_m: self.ribbon.earth.radius_m,
+            };
+            let (fa, fb) = table.generalized_forces(
+                &frame,
+                table.params.wind_at(t),
+                alpha,
+                ap * self.omega,
+                db * self.h,
+                dbp * (self.h * self.omega),
+            );
+            let w2 = self.omega * self.omega;
+            qa = fa * (1.0 / (self.m_tot_kg * w2 * self.l0 * self.l0));
+            qb = fb * (1.0 / (self.m_tot_kg * w2 * self.h));
+        }
+        // α equation, Eq. (3.17): J α'' + h_L S1 cos α D_b'' = r1.
+        let ga = (hdb * ca - sa * self.r_l) * g1 * lr3;
+        let r1 = qa
+            - alpha * self.kt
+            - w1 * (2.0 * cor)
+            - (dbp * sa * (2.0 * self.h_l) - hdb * ca + sa * self.r_l) * s1
+            - ga;
+        if self.base.fixed {
+            return (r1 * (1.0 / j), D::from(0.0));
+        }
+        // D_b equation, Eq. (3.16): (S1 cos α/h_L) α'' + m22 D_b'' = r2.
+        let gb = (db * g0 + sa * (g1 * (1.0 / self.h_l))) * lr3;
+        let mut r2 = qb - db * self.kb - dbp * self.cb + db
+            - ((sa * acc + ca * w1 * (2.0 * vel)) - w1 * w1 * sa * s1) * (1.0 / self.h_l)
+            - gb;
+        let mut m22 = D::from(1.0);
+        if self.base.thrust_reaction == ThrustReaction::ThesisExternal {
+            // Q_db = Σ F_T sin α: F_T/(m_tot Ω² h) = (M_e/h_L)(i·A)/(Ω² L0), whose D_b'' part
+            // h_L D_b'' sin α moves to the left-hand side.
+            for (k, &me) in self.me.iter().enumerate() {
+                let [de, _, depp] = self.kin[k];
+                let rv = ca * de + self.r_l;
+                let rh = sa * de + hdb;
+                let r2e = rv * rv + rh * rh;
+                let grav = (ca * self.r_l + hdb * sa + de) * (r2e * r2e.sqrt()).recip() * lr3;
+                let rest = -(w1 * w1) * de - hdb * sa - ca * (dbp * (2.0 * self.h_l) + self.r_l)
+                    + grav
+                    + depp;
+                r2 += rest * sa * (me / self.h_l);
+                m22 -= sa * sa * me;
+            }
+        }
+        let m12 = ca * (self.h_l * s1);
+        let m21 = ca * (s1 / self.h_l);
+        let det = m22 * j - m12 * m21;
+        let app = (r1 * m22 - m12 * r2) / det;
+        let dbpp = (r2 * j - m21 * r1) / det;
+        (app, dbpp)
+    }
+
+    fn full_state(&self, y: &[f64]) -> [f64; 4] {
+        if self.base.fixed {
+            [y[0], y[1], 0.0, 0.0]
+        } else {
+            [y[0], y[1], y[2], y[3]]
+        }
+    }
+
+    /// Thrust each climber's motor must give (N), F_T = m_e (i·A), Eq. (3.15), at state y.
+    pub fn thrust_n(&mut self, tau: f64, y: &[f64], out: &mut [f64]) {
+        self.set_time(tau);
+        let s = self.full_state(y);
+        let (_, dbpp) = self.accelerations(tau, s);
+        let [alpha, ap, db, dbp] = s;
+        let (sa, ca) = alpha.sin_cos();
+        let lr3 = self.lambda * self.r_l.powi(3);
+        let hdb = self.h_l * db;
+        for (k, c) in self.climbers.iter().enumerate() {
+            let [de, _, depp] = self.kin[k];
+            let rv = self.r_l + de * ca;
+            let rh = hdb + de * sa;
+            let r = (rv * rv + rh * rh).sqrt();
+            let nd = depp - (1.0 + ap).powi(2) * de + self.h_l * (dbpp - db) * sa
+                - (2.0 * self.h_l * dbp + self.r_l) * ca
+                + lr3 * (de + self.r_l * ca + hdb * sa) / r.powi(3);
+            out[k] = c.mass_kg * self.omega * self.omega * self.l0 * nd;
+        }
+    }
+
+    /// Altitude of a point at ribbon coordinate ξ (m), for state y.
+    pub fn altitude_m(&self, xi: f64, y: &[f64]) -> f64 {
+        let [alpha, _, db, _] = self.full_state(y);
+        let rv = self.r_l + xi * alpha.cos();
+        let rh = self.h_l * db + xi * alpha.sin();
+        (rv * rv + rh * rh).sqrt() * self.l0 - self.ribbon.earth.radius_m
+    }
+
+    /// The Jacobi integral (energy in the rotating frame) over m_tot Ω² L0², conserved when
+    /// the climbers are parked and nothing does work (no wind, no damping):
+    /// ½ Σ m |ṙ_rel|² − Σ m (μ/|r| + ½ Ω²|r|²) + ½ k_b d_b² + ½ k_t α².
+    pub fn jacobi_integral(&mut self, tau: f64, y: &[f64]) -> f64 {
+        self.set_time(tau);
+        let [alpha, ap, db, dbp] = self.full_state(y);
+        let (sa, ca) = alpha.sin_cos();
+        let lr3 = self.lambda * self.r_l.powi(3);
+        let hdb = self.h_l * db;
+        let hdbp = self.h_l * dbp;
+        let point = |xi: f64, xip: f64, m: f64| {
+            let rv = self.r_l + xi * ca;
+            let rh = hdb + xi * sa;
+            let r2 = rv * rv + rh * rh;
+            // ṙ_rel = ḋ_b e_h + ṡ i + s α̇ j.
+            let vv = xip * ca - xi * ap * sa;
+            let vh = hdbp + xip * sa + xi * ap * ca;
+            m * (0.5 * (vv * vv + vh * vh) - lr3 / r2.sqrt() - 0.5 * r2)
+        };
+        let mut e = 0.0;
+        for (&xi, &w) in self.nodes.iter().zip(&self.weights) {
+            e += point(xi, 0.0, w * self.mp);
+        }
+        e += point(1.0, 0.0, self.mc) + point(0.0, 0.0, self.mb);
+        for (k, &me) in self.me.iter().enumerate() {
+            e += point(self.kin[k][0], self.kin[k][1], me);
+        }
+        e + 0.5 * self.kb * hdb * hdb + 0.5 * self.kt * alpha * alpha
+    }
+
+    fn jacobian_n<const N: usize>(&self, tau: f64, y: &[f64], jac: &mut JacobianMatrix<'_>) {
+        let mut d: [DualSVec64<N>; 4] = [DualSVec64::from(0.0); 4];
+        for i in 0..N {
+            d[i] = DualSVec64::from(y[i]).derivative(i);
+        }
+        let (app, dbpp) = self.accelerations(tau, d);
+        let rows: [&DualSVec64<N>; 2] = [&app, &dbpp];
+        // ydot = [α', α'', D_b', D_b''].
+        for c in 0..N {
+            let e = |v: &DualSVec64<N>| v.eps.unwrap_generic(nalgebra::Const::<N>, nalgebra::U1)[c];
+            jac.set(0, c, if c == 1 { 1.0 } else { 0.0 });
+            jac.set(1, c, e(rows[0]));
+            if N == 4 {
+                jac.set(2, c, if c == 3 { 1.0 } else { 0.0 });
+                jac.set(3, c, e(rows[1]));
+            }
+        }
+    }
+}
+
+impl OdeSystem for RigidModel {
+    fn dim(&self) -> usize {
+        self.state_dim()
+    }
+
+    fn rhs(&mut self, tau: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        self.set_time(tau);
+        let s = self.full_state(y);
+        let (app, dbpp) = self.accelerations(tau, s);
+        ydot[0] = y[1];
+        ydot[1] = app;
+        if !self.base.fixed {
+            ydot[2] = y[3];
+            ydot[3] = dbpp;
+        }
+        if !(app.is_finite() && dbpp.is_finite()) {
+            return Err(ModelError::recoverable(format!(
+                "non-finite acceleration at τ = {tau} (α = {}, D_b = {})",
+                s[0], s[2]
+            )));
+        }
+        Ok(())
+    }
+
+    fn has_jacobian(&self) -> bool {
+        true
+    }
+
+    fn jacobian(
+        &mut self,
+        tau: f64,
+        y: &[f64],
+        _fy: &[f64],
+        jac: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        self.set_time(tau);
+        if self.base.fixed {
+            self.jacobian_n::<2>(tau, y, jac);
+        } else {
+            self.jacobian_n::<4>(tau, y, jac);
+        }
+        Ok(())
+    }
+
+    fn state_info(&self, i: usize) -> StateInfo {
+        let units = ["rad", "rad per τ", "h", "h per τ"];
+        StateInfo {
+            name: RIGID_STATE_NAMES[i].into(),
+            unit: units[i].into(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::design::RibbonParams;
+    use crate::earth::Earth;
+
+    fn model(rule: (usize, usize)) -> RigidModel {
+        let ribbon = Ribbon::rigid(Earth::default(), RibbonParams::default()).unwrap();
+        RigidModel::with_rule(ribbon, BaseParams::default(), vec![], None, rule.0, rule.1)
+    }
+
+    #[test]
+    fn ribbon_integrals_are_converged_and_match_the_design() {
+        let a = model((16, 1));
+        let b = model((24, 4));
+        for i in 0..3 {
+            assert!(((a.i_hat[i] - b.i_hat[i]) / b.i_hat[i]).abs() < 1e-14);
+        }
+        let design = a.ribbon.ribbon_mass_kg();
+        assert!(((a.ribbon_mass_kg() - design) / design).abs() < 1e-12);
+        // Gravity sums at a tilted, displaced state.
+        let (ca, sa) = (0.01f64.cos(), 0.01f64.sin());
+        let ga = a.gravity_sums(ca, sa, 3e-6);
+        let gb = b.gravity_sums(ca, sa, 3e-6);
+        assert!(((ga.0 - gb.0) / gb.0).abs() < 1e-13 && ((ga.1 - gb.1) / gb.1).abs() < 1e-13);
+    }
+}

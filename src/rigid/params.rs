@@ -1,0 +1,84 @@
+use serde::{Deserialize, Serialize};
+
+/// Whether the climber's thrust loads the base (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ThrustReaction {
+    /// Thrust and its reaction on the ribbon cancel: Q_db gets no thrust term.
+    #[default]
+    Internal,
+    /// Table 3.1: Q_db = F_T sin α, as if the thrust were external.
+    ThesisExternal,
+}
+
+/// The base, its anchor and the ribbon's attachment (scenario table `[base]`, Eq. 3.18).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BaseParams {
+    /// m_b (kg); 50,000 t, an oil tanker (thesis §4.2).
+    pub mass_kg: f64,
+    /// h, scale of the base displacement D_b = d_b/h (m); 10 m in the thesis. Changes only
+    /// the scaling, not the physics.
+    pub displacement_scale_m: f64,
+    /// k_b, anchor spring (N/m); 0 = no anchor.
+    pub anchor_stiffness_n_m: f64,
+    /// c_b, anchor damper (N·s/m).
+    pub anchor_damping_n_s_m: f64,
+    /// k_t, torsional spring of the ribbon's attachment (N·m/rad).
+    pub torsional_stiffness_n_m_rad: f64,
+    /// Hold the base in place (d_b ≡ 0): the fixed-base model of Ch. 4's closed forms.
+    pub fixed: bool,
+    pub thrust_reaction: ThrustReaction,
+}
+
+impl Default for BaseParams {
+    fn default() -> Self {
+        Self {
+            mass_kg: 5.0e7,
+            displacement_scale_m: 10.0,
+            anchor_stiffness_n_m: 0.0,
+            anchor_damping_n_s_m: 0.0,
+            torsional_stiffness_n_m_rad: 0.0,
+            fixed: false,
+            thrust_reaction: ThrustReaction::Internal,
+        }
+    }
+}
+
+impl BaseParams {
+    /// Range checks: (key, message).
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let check = |k: &str, v: f64, positive: bool, unit: &str| {
+            let ok = v.is_finite() && if positive { v > 0.0 } else { v >= 0.0 };
+            if ok {
+                Ok(())
+            } else {
+                let bound = if positive { "> 0" } else { "≥ 0" };
+                Err((
+                    format!("base.{k}"),
+                    format!("must be a finite number {bound} ({unit}), found {v}"),
+                ))
+            }
+        };
+        check("mass_kg", self.mass_kg, true, "kg")?;
+        check("displacement_scale_m", self.displacement_scale_m, true, "m")?;
+        check(
+            "anchor_stiffness_n_m",
+            self.anchor_stiffness_n_m,
+            false,
+            "N/m",
+        )?;
+        check(
+            "anchor_damping_n_s_m",
+            self.anchor_damping_n_s_m,
+            false,
+            "N·s/m",
+        )?;
+        check(
+            "torsional_stiffness_n_m_rad",
+            self.torsional_stiffness_n_m_rad,
+            false,
+            "N·m/rad",
+        )
+    }
+}

@@ -1,0 +1,347 @@
+//! Scenario sections of a simulation run: model, climbers, initial state, solver settings
+//! (all SI), and their conversion to the non-dimensional model.
+
+use crate::climber::{Climber, Leg};
+use crate::solver::{ErkTable, JacobianMode, Method, SolverOptions, Tolerance};
+use serde::{Deserialize, Serialize};
+
+/// Which model a run integrates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModelKind {
+    /// Rigid ribbon, mobile base (Chs. 3–4).
+    #[default]
+    Rigid,
+}
+
+/// One leg of a climber's path (scenario `[[climbers]]` … `legs = [{…}]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct LegSpec {
+    /// Destination as a fraction of the ribbon length, in [0, 1] …
+    pub to_fraction: Option<f64>,
+    /// … or as a distance along the ribbon from the base (m): the altitude of a vertical ribbon.
+    pub to_altitude_m: Option<f64>,
+    /// V_c, cruise speed (km/h), > 0.
+    pub speed_km_h: f64,
+    /// T_R = T_a/T_c ≥ 0, Eq. (3.37); 0 is constant speed.
+    pub time_ratio: f64,
+    /// Rest before this leg (s), ≥ 0.
+    #[serde(default)]
+    pub dwell_s: f64,
+    /// Departure time of this leg (s); by default the previous arrival plus `dwell_s`.
+    pub start_s: Option<f64>,
+}
+
+/// A climber (scenario `[[climbers]]`): a single leg given inline (`to_fraction`,
+/// `speed_km_h`, `time_ratio`) or a list of `legs`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ClimberSpec {
+    /// m_e (kg), > 0, at most m_e,max of Eq. (2.29) unless `run.accept_overstress`.
+    pub mass_kg: f64,
+    /// Departure time (s), ≥ 0.
+    #[serde(default)]
+    pub start_s: f64,
+    /// Starting point, a fraction of the ribbon length in [0, 1] (default 0) …
+    pub from_fraction: Option<f64>,
+    /// … or a distance along the ribbon (m).
+    pub from_altitude_m: Option<f64>,
+    pub to_fraction: Option<f64>,
+    pub to_altitude_m: Option<f64>,
+    pub speed_km_h: Option<f64>,
+    pub time_ratio: Option<f64>,
+    #[serde(default)]
+    pub legs: Vec<LegSpec>,
+}
+
+/// Initial state (scenario `[initial]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct InitialState {
+    pub alpha_rad: f64,
+    pub alpha_rate_rad_s: f64,
+    pub base_displacement_m: f64,
+    pub base_velocity_m_s: f64,
+}
+
+/// Integrator names accepted in scenarios and on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum MethodName {
+    /// CVODE BDF.
+    #[default]
+    Bdf,
+    /// CVODE Adams–Moulton.
+    Adams,
+    /// ARKODE ERK, Dormand–Prince 5(4) (MATLAB's ode45).
+    ErkDp,
+    /// ARKODE ERK, its default table.
+    ErkDefault,
+}
+
+impl MethodName {
+    pub fn method(self) -> Method {
+        match self {
+            Self::Bdf => Method::Bdf,
+            Self::Adams => Method::Adams,
+            Self::ErkDp => Method::Erk(ErkTable::DormandPrince),
+            Self::ErkDefault => Method::Erk(ErkTable::ArkodeDefault),
+        }
+    }
+}
+
+/// Solver and output settings (scenario `[run]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunParams {
+    /// Length of the run (s); default: the last arrival plus 10 days (30 days without climbers).
+    pub duration_s: Option<f64>,
+    /// Spacing of the output rows (s).
+    pub output_interval_s: f64,
+    pub method: MethodName,
+    pub rtol: f64,
+    pub atol_alpha_rad: f64,
+    pub atol_alpha_rate_rad_s: f64,
+    pub atol_base_m: f64,
+    pub atol_base_velocity_m_s: f64,
+    pub jacobian: JacobianMode,
+    /// Internal steps allowed per output interval.
+    pub max_steps: u64,
+    pub max_step_s: Option<f64>,
+    pub max_order: Option<u32>,
+    pub stability_limit_detection: bool,
+    /// Run climbers heavier than m_e,max of Eq. (2.29) (with a warning naming the ratio).
+    pub accept_overstress: bool,
+}
+
+impl Default for RunParams {
+    fn default() -> Self {
+        Self {
+            duration_s: None,
+            output_interval_s: 3600.0,
+            method: MethodName::Bdf,
+            rtol: 1e-9,
+            atol_alpha_rad: 1e-12,
+            atol_alpha_rate_rad_s: 1e-17,
+            atol_base_m: 1e-6,
+            atol_base_velocity_m_s: 1e-11,
+            jacobian: JacobianMode::Analytic,
+            max_steps: 100_000,
+            max_step_s: None,
+            max_order: None,
+            stability_limit_detection: false,
+            accept_overstress: false,
+        }
+    }
+}
+
+/// (key, message) of a range error.
+pub type SpecError = (String, String);
+
+fn fraction_or_altitude(
+    key: &str,
+    fraction: Option<f64>,
+    altitude: Option<f64>,
+    length_m: f64,
+    default: Option<f64>,
+) -> Result<f64, SpecError> {
+    match (fraction, altitude) {
+        (Some(_), Some(_)) => Err((
+            format!("{key}_fraction"),
+            format!("give {key}_fraction or {key}_altitude_m, not both"),
+        )),
+        (Some(f), None) => {
+            if (0.0..=1.0).contains(&f) {
+                Ok(f)
+            } else {
+                Err((
+                    format!("{key}_fraction"),
+                    format!("must be in [0, 1] (fraction of the ribbon length), found {f}"),
+                ))
+            }
+        }
+        (None, Some(a)) => {
+            if (0.0..=length_m).contains(&a) {
+                Ok(a / length_m)
+            } else {
+                Err((
+                    format!("{key}_altitude_m"),
+                    format!("must be in [0, {length_m}] (m along the ribbon), found {a}"),
+                ))
+            }
+        }
+        (None, None) => default.ok_or_else(|| {
+            (
+                format!("{key}_fraction"),
+                format!("is required (or {key}_altitude_m)"),
+            )
+        }),
+    }
+}
+
+impl ClimberSpec {
+    /// The climber in model units (τ = Ωt, fractions of L0), or the key and reason of an error
+    /// (keys relative to this climber).
+    pub fn to_climber(&self, omega: f64, length_m: f64) -> Result<Climber, SpecError> {
+        if !(self.mass_kg.is_finite() && self.mass_kg > 0.0) {
+            return Err((
+                "mass_kg".into(),
+                format!("must be > 0 (kg), found {}", self.mass_kg),
+            ));
+        }
+        if !(self.start_s.is_finite() && self.start_s >= 0.0) {
+            return Err((
+                "start_s".into(),
+                format!("must be ≥ 0 (s), found {}", self.start_s),
+            ));
+        }
+        let inline = self.to_fraction.is_some()
+            || self.to_altitude_m.is_some()
+            || self.speed_km_h.is_some()
+            || self.time_ratio.is_some();
+        let legs: Vec<(String, LegSpec)> = match (inline, self.legs.is_empty()) {
+            (true, false) => {
+                return Err((
+                    "legs".into(),
+                    "give either an inline leg (to_fraction, speed_km_h, time_ratio) or legs, not both"
+                        .into(),
+                ))
+            }
+            (false, true) => return Err(("legs".into(), "a climber needs a destination: to_fraction (or to_altitude_m), speed_km_h and time_ratio, or legs".into())),
+            (true, true) => vec![(
+                String::new(),
+                LegSpec {
+                    to_fraction: self.to_fraction,
+                    to_altitude_m: self.to_altitude_m,
+                    speed_km_h: self.speed_km_h.ok_or(("speed_km_h".to_string(), "is required (km/h)".to_string()))?,
+                    time_ratio: self.time_ratio.ok_or(("time_ratio".to_string(), "is required (T_R ≥ 0, dimensionless)".to_string()))?,
+                    dwell_s: 0.0,
+                    start_s: None,
+                },
+            )],
+            (false, false) => self
+                .legs
+                .iter()
+                .enumerate()
+                .map(|(i, l)| (format!("legs[{i}]."), l.clone()))
+                .collect(),
+        };
+        let mut from = fraction_or_altitude(
+            "from",
+            self.from_fraction,
+            self.from_altitude_m,
+            length_m,
+            Some(0.0),
+        )?;
+        let mut t = self.start_s;
+        let mut out = Vec::new();
+        for (prefix, l) in legs {
+            let k = |name: &str| format!("{prefix}{name}");
+            let to = fraction_or_altitude("to", l.to_fraction, l.to_altitude_m, length_m, None)
+                .map_err(|(key, m)| (k(&key), m))?;
+            if !(l.speed_km_h.is_finite() && l.speed_km_h > 0.0) {
+                return Err((
+                    k("speed_km_h"),
+                    format!("must be > 0 (km/h), found {}", l.speed_km_h),
+                ));
+            }
+            if !(l.time_ratio.is_finite() && l.time_ratio >= 0.0) {
+                return Err((
+                    k("time_ratio"),
+                    format!("must be ≥ 0 (T_R, dimensionless), found {}", l.time_ratio),
+                ));
+            }
+            if !(l.dwell_s.is_finite() && l.dwell_s >= 0.0) {
+                return Err((
+                    k("dwell_s"),
+                    format!("must be ≥ 0 (s), found {}", l.dwell_s),
+                ));
+            }
+            if to == from {
+                return Err((
+                    k("to_fraction"),
+                    format!("equals the starting point {from}: a leg must move"),
+                ));
+            }
+            let start =
+                match l.start_s {
+                    Some(s) if !(s.is_finite() && s >= t + l.dwell_s) => return Err((
+                        k("start_s"),
+                        format!(
+                            "= {s} s overlaps the previous leg, which ends (with dwell) at {} s",
+                            t + l.dwell_s
+                        ),
+                    )),
+                    Some(s) => s,
+                    None => t + l.dwell_s,
+                };
+            let leg = Leg {
+                start: start * omega,
+                from,
+                to,
+                cruise_speed: l.speed_km_h / 3.6 / (length_m * omega),
+                time_ratio: l.time_ratio,
+            };
+            t = leg.arrival() / omega;
+            from = to;
+            out.push(leg);
+        }
+        Ok(Climber {
+            mass_kg: self.mass_kg,
+            legs: out,
+        })
+    }
+}
+
+impl RunParams {
+    pub fn validate(&self) -> Result<(), SpecError> {
+        let pos = |k: &str, v: f64, unit: &str| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err((
+                    format!("run.{k}"),
+                    format!("must be > 0 ({unit}), found {v}"),
+                ))
+            }
+        };
+        if let Some(d) = self.duration_s {
+            pos("duration_s", d, "s")?;
+        }
+        pos("output_interval_s", self.output_interval_s, "s")?;
+        pos("rtol", self.rtol, "dimensionless")?;
+        pos("atol_alpha_rad", self.atol_alpha_rad, "rad")?;
+        pos("atol_alpha_rate_rad_s", self.atol_alpha_rate_rad_s, "rad/s")?;
+        pos("atol_base_m", self.atol_base_m, "m")?;
+        pos("atol_base_velocity_m_s", self.atol_base_velocity_m_s, "m/s")?;
+        if let Some(h) = self.max_step_s {
+            pos("max_step_s", h, "s")?;
+        }
+        if self.max_steps == 0 {
+            return Err(("run.max_steps".into(), "must be at least 1".into()));
+        }
+        Ok(())
+    }
+
+    /// Solver options for the non-dimensional rigid model (τ = Ωt; D_b = d_b/h).
+    pub fn solver_options(&self, omega: f64, h: f64, fixed_base: bool) -> SolverOptions {
+        let mut atol = vec![self.atol_alpha_rad, self.atol_alpha_rate_rad_s / omega];
+        if !fixed_base {
+            atol.push(self.atol_base_m / h);
+            atol.push(self.atol_base_velocity_m_s / (h * omega));
+        }
+        SolverOptions {
+            method: self.method.method(),
+            rtol: self.rtol,
+            atol: Tolerance::PerComponent(atol),
+            max_steps: self.max_steps,
+            max_order: self.max_order,
+            initial_step: None,
+            max_step: self.max_step_s.map(|s| s * omega),
+            stop_time: None,
+            stability_limit_detection: self.stability_limit_detection,
+            jacobian: self.jacobian,
+        }
+    }
+}
