@@ -264,18 +264,19 @@ impl ClimberSpec {
                     format!("equals the starting point {from}: a leg must move"),
                 ));
             }
-            let start =
-                match l.start_s {
-                    Some(s) if !(s.is_finite() && s >= t + l.dwell_s) => return Err((
+            let start = match l.start_s {
+                Some(s) if !(s.is_finite() && s >= t + l.dwell_s) => {
+                    return Err((
                         k("start_s"),
                         format!(
                             "= {s} s overlaps the previous leg, which ends (with dwell) at {} s",
                             t + l.dwell_s
                         ),
-                    )),
-                    Some(s) => s,
-                    None => t + l.dwell_s,
-                };
+                    ))
+                }
+                Some(s) => s,
+                None => t + l.dwell_s,
+            };
             let leg = Leg {
                 start: start * omega,
                 from,
