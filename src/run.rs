@@ -337,6 +337,17 @@ pub fn run_rigid(
                 .fold(0.0, f64::max),
         })
         .collect();
+    let mut warnings = setup.warnings.clone();
+    if let Some(la) = last_arrival {
+        if la > tau_end {
+            warnings.push(format!(
+                "the run ends at {:.3} days, before the last arrival at {:.3} days: no residual \
+                 libration is reported (raise run.duration_s)",
+                t_end / DAY_S,
+                la / omega / DAY_S
+            ));
+        }
+    }
     let summary = RunSummary {
         model: "rigid",
         method: format!("{:?}", run.method),
@@ -365,7 +376,7 @@ pub fn run_rigid(
         climbers,
         arrivals,
         solver: stats,
-        warnings: setup.warnings.clone(),
+        warnings,
     };
     Ok(RunResult { rows, summary })
 }

@@ -85,7 +85,7 @@ impl Override {
             .split_once('=')
             .ok_or_else(|| ScenarioError::OverrideSyntax(text.into()))?;
         let key = key.trim();
-        if key.is_empty() || key.split('.').any(str::is_empty) {
+        if key.is_empty() || key.split('.').any(|p| p.is_empty() || p.starts_with('[')) {
             return Err(ScenarioError::OverrideSyntax(text.into()));
         }
         let raw = raw.trim();
@@ -108,24 +108,57 @@ impl Override {
     }
 
     fn apply(&self, table: &mut toml::Table) -> Result<(), ScenarioError> {
-        let mut parts: Vec<&str> = self.key.split('.').collect();
-        let last = parts.pop().expect("non-empty key");
+        // Segments are `name` or `name[index]` (arrays of tables, e.g. climbers[0]).
+        let mut segments: Vec<(&str, Option<usize>)> = Vec::new();
+        for part in self.key.split('.') {
+            match part.split_once('[') {
+                Some((name, rest)) => {
+                    let index = rest
+                        .strip_suffix(']')
+                        .and_then(|i| i.parse::<usize>().ok())
+                        .ok_or_else(|| ScenarioError::OverrideSyntax(self.key.clone()))?;
+                    segments.push((name, Some(index)));
+                }
+                None => segments.push((part, None)),
+            }
+        }
+        let (last, last_index) = segments.pop().expect("non-empty key");
+        if last_index.is_some() {
+            return Err(ScenarioError::Key {
+                key: self.key.clone(),
+                message: "an override must end at a key, not at an array element".into(),
+            });
+        }
         let mut node = table;
         let mut walked = String::new();
-        for part in parts {
+        for (name, index) in segments {
             if !walked.is_empty() {
                 walked.push('.');
             }
-            walked.push_str(part);
+            walked.push_str(name);
             let entry = node
-                .entry(part.to_string())
+                .entry(name.to_string())
                 .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            let entry = match index {
+                None => entry,
+                Some(i) => {
+                    walked.push_str(&format!("[{i}]"));
+                    let array = entry.as_array_mut().ok_or_else(|| ScenarioError::Key {
+                        key: walked.clone(),
+                        message: "is not an array in this scenario".into(),
+                    })?;
+                    let len = array.len();
+                    array.get_mut(i).ok_or_else(|| ScenarioError::Key {
+                        key: walked.clone(),
+                        message: format!("does not exist: the scenario has {len} element(s)"),
+                    })?
+                }
+            };
             node = entry.as_table_mut().ok_or_else(|| ScenarioError::Key {
                 key: walked.clone(),
                 message: "is a value, not a table, so it has no sub-keys".into(),
             })?;
         }
-        // Integers where the schema wants floats are accepted by serde; keep the value as is.
         node.insert(last.to_string(), self.value.clone());
         Ok(())
     }
@@ -312,6 +345,33 @@ mod tests {
         assert!(Override::parse("a..b=1").is_err());
         let e = Scenario::default_with(&[Override::parse("description.x=1").unwrap()]);
         assert!(e.is_err());
+    }
+
+    #[test]
+    fn overrides_reach_array_elements() {
+        let text = "[[climbers]]\nmass_kg = 500.0\nto_fraction = 1.0\nspeed_km_h = 200.0\ntime_ratio = 0.1\n\n[run]\naccept_overstress = false\n";
+        let s = Scenario::from_toml(
+            text,
+            "t",
+            &[Override::parse("climbers[0].time_ratio=1.5").unwrap()],
+        )
+        .unwrap();
+        assert_eq!(s.climbers[0].time_ratio, Some(1.5));
+        let e = Scenario::from_toml(
+            text,
+            "t",
+            &[Override::parse("climbers[3].mass_kg=1").unwrap()],
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("climbers[3]"), "{e}");
+        assert!(e.to_string().contains("1 element"), "{e}");
+        let e = Scenario::from_toml(
+            text,
+            "t",
+            &[Override::parse("climbers[0].speed_km_h=-3").unwrap()],
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("climbers[0].speed_km_h"), "{e}");
     }
 
     #[test]

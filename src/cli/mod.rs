@@ -1,5 +1,6 @@
 //! Command-line definitions and dispatch. The library never depends on clap or anyhow.
 mod design;
+mod rigid_tools;
 mod run;
 mod selftest;
 
@@ -33,6 +34,15 @@ enum Command {
     /// Integrate a scenario (rigid ribbon with mobile base, Chs. 3–4) and write timeseries.csv,
     /// summary.json, manifest.json and plot.svg.
     Run(Box<run::RunArgs>),
+    /// Libration frequency W, M̄e, Eq. (4.10)'s coefficients and the eigenvalues of the
+    /// linearised climber–ribbon system (Ch. 4.1).
+    Stability(Box<rigid_tools::StabilityArgs>),
+    /// Climbing procedures of §4.3: cancel a residual libration with one climber, or phase
+    /// several climbers so that they leave none; write them as runnable scenarios.
+    #[command(subcommand)]
+    Plan(rigid_tools::PlanKind),
+    /// Run a scenario over a grid of parameter values in parallel, one summary row per case.
+    Sweep(Box<rigid_tools::SweepArgs>),
     /// Check the linked SUNDIALS against its own example outputs (cvRoberts_dns,
     /// ark_analytic_nonlin, cvAdvDiff_bnd): values to every printed digit, exact counters.
     Selftest,
@@ -85,6 +95,9 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Design(args)) => design::run(*args),
         Some(Command::Selftest) => selftest::run(),
         Some(Command::Run(args)) => run::run(*args),
+        Some(Command::Stability(args)) => rigid_tools::stability(*args),
+        Some(Command::Plan(kind)) => rigid_tools::plan(kind),
+        Some(Command::Sweep(args)) => rigid_tools::sweep(*args),
         None => design::run(design::DesignArgs::default()),
     }
 }

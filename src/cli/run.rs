@@ -70,6 +70,14 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         eprintln!("warning: {w}");
     }
     let result = simulate(&scenario, true)?;
+    for w in result
+        .summary
+        .warnings
+        .iter()
+        .filter(|w| !w.starts_with("overstress"))
+    {
+        eprintln!("warning: {w}");
+    }
     write_outputs(&args.out, &scenario, &result)?;
     let summary = serde_json::to_string_pretty(&result.summary).map_err(Failure::run)?;
     if args.json {

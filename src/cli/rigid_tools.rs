@@ -1,0 +1,448 @@
+//! `stability`, `plan` and `sweep`: the rigid model's closed forms, climbing procedures and
+//! parameter studies.
+use super::run::simulate;
+use super::{emit, Failure, ScenarioArgs};
+use space_elevator::design::Ribbon;
+use space_elevator::output::write_atomic;
+use space_elevator::rigid::closed_form::{cancellation, phasing};
+use space_elevator::rigid::RigidModel;
+use space_elevator::scenario::{Override, Scenario};
+use space_elevator::scenario_run::{ClimberSpec, LegSpec};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+const DAY_S: f64 = 86_400.0;
+
+/// The scenario's design and base as a climber-free rigid model.
+fn bare_model(scenario: &Scenario) -> Result<RigidModel, Failure> {
+    let ribbon = Ribbon::rigid(scenario.earth, scenario.ribbon).map_err(Failure::input)?;
+    Ok(RigidModel::new(ribbon, scenario.base, vec![], None))
+}
+
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct StabilityArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Climber mass for M̄e and Eq. (4.10) (kg); default: the scenario's first climber, else 800.
+    #[arg(long, value_name = "KG")]
+    pub climber_kg: Option<f64>,
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn stability(args: StabilityArgs) -> Result<(), Failure> {
+    let scenario = args.scenario.load(Vec::new())?;
+    let m_e = args
+        .climber_kg
+        .or(scenario.climbers.first().map(|c| c.mass_kg))
+        .unwrap_or(800.0);
+    if !(m_e.is_finite() && m_e > 0.0) {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--climber-kg must be > 0 (kg), found {m_e}"
+        )));
+    }
+    let model = bare_model(&scenario)?;
+    let st = model.stability(m_e);
+    let w = model.libration_frequency();
+    // C over the thesis's range of lengths, 75,000–120,000 km.
+    let c_by_length: Vec<[f64; 2]> = (0..=9)
+        .map(|k| {
+            let length = 7.5e7 + 5.0e6 * k as f64;
+            let mut s = scenario.clone();
+            s.ribbon.length_m = length;
+            bare_model(&s).map(|m| [length, m.stability(m_e).c])
+        })
+        .collect::<Result<_, _>>()?;
+    let value = serde_json::json!({
+        "libration_frequency_w": w,
+        "libration_period_days": model.libration_period_days(),
+        "climber_mass_kg": m_e,
+        "mass_ratio_bar": model.mass_ratio_bar(m_e),
+        "coefficients": { "a": st.a, "b": st.b, "c": st.c, "d": st.d },
+        "eigenvalues_per_tau": st.eigenvalues,
+        "c_by_length_m": c_by_length,
+        "counterweight_mass_kg": model.counterweight_mass_kg(),
+        "ribbon_mass_kg": model.ribbon_mass_kg(),
+        "rotation_rate_rad_s": model.omega,
+    });
+    if args.json {
+        return emit(&format!(
+            "{}\n",
+            serde_json::to_string_pretty(&value).map_err(Failure::run)?
+        ));
+    }
+    let mut out = format!(
+        "Rigid ribbon (Ch. 4), L0 = {:.0} km, Ω = {:.10e} rad/s\n",
+        model.l0 / 1e3,
+        model.omega
+    );
+    out.push_str(&format!(
+        "  W (Eq. 4.16)                {w:.5}   libration period {:.3} days\n",
+        model.libration_period_days()
+    ));
+    out.push_str(&format!(
+        "  M̄e (Eq. 4.20), m_e = {m_e} kg  {:.5}\n",
+        model.mass_ratio_bar(m_e)
+    ));
+    out.push_str(&format!(
+        "  Eq. (4.10): A = {:.4}, B = {:.4}, C = {:.5}, D = {:.4e}\n",
+        st.a, st.b, st.c, st.d
+    ));
+    out.push_str("  eigenvalues (per τ):");
+    for e in &st.eigenvalues {
+        out.push_str(&format!("  {:+.5}{:+.5}i", e[0], e[1]));
+    }
+    out.push_str("\n  C against ribbon length:");
+    for [l, c] in &c_by_length {
+        out.push_str(&format!("  {:.0} km: {c:.5}", l / 1e3));
+    }
+    out.push('\n');
+    emit(&out)
+}
+
+#[derive(Debug, Clone, clap::Subcommand)]
+pub enum PlanKind {
+    /// §4.3.2: cancel a residual libration with one climber (Eqs. 4.32, 4.34).
+    Cancel {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// α_res to cancel (rad).
+        #[arg(long, allow_hyphen_values = true)]
+        alpha_res_rad: f64,
+        /// Start, fraction of the ribbon.
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+        from: f64,
+        /// End, fraction of the ribbon.
+        #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+        to: f64,
+        /// n = 1, 2, 3… (transit of n libration periods).
+        #[arg(long, default_value_t = 1)]
+        n: u32,
+        #[command(flatten)]
+        output: PlanOutput,
+    },
+    /// §4.3.3: phase p identical climbers so that they leave no libration (Eq. 4.36). The
+    /// scenario's first climber is the template.
+    Phase {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// p, the number of climbers.
+        #[arg(long)]
+        climbers: usize,
+        /// n = 0, 1, 2…
+        #[arg(long, default_value_t = 0)]
+        n: u32,
+        #[command(flatten)]
+        output: PlanOutput,
+    },
+}
+
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct PlanOutput {
+    /// Write the plan as a runnable scenario (TOML).
+    #[arg(long, value_name = "FILE")]
+    pub write: Option<PathBuf>,
+    /// Simulate the plan and print the residual libration it leaves.
+    #[arg(long)]
+    pub simulate: bool,
+}
+
+fn finish_plan(mut text: String, scenario: &Scenario, output: &PlanOutput) -> Result<(), Failure> {
+    if let Some(path) = &output.write {
+        let header = "# Written by `space-elevator plan`; run it with `space-elevator run`.\n";
+        write_atomic(path, format!("{header}{}", scenario.to_toml()).as_bytes()).map_err(|e| {
+            Failure::run(anyhow::Error::new(e).context(format!("cannot write {}", path.display())))
+        })?;
+        text.push_str(&format!("  wrote {}\n", path.display()));
+    }
+    if output.simulate {
+        let r = simulate(scenario, false)?;
+        let s = &r.summary;
+        text.push_str(&format!(
+            "  simulated: residual libration {:.4e} rad after the last arrival (Eq. 4.23), max |α| in transit {:.4e} rad\n",
+            s.residual_libration_rad.unwrap_or(f64::NAN),
+            s.max_abs_libration_in_transit_rad
+        ));
+    }
+    emit(&text)
+}
+
+pub fn plan(kind: PlanKind) -> Result<(), Failure> {
+    match kind {
+        PlanKind::Cancel {
+            scenario,
+            alpha_res_rad,
+            from,
+            to,
+            n,
+            output,
+        } => {
+            let mut s = scenario.load(Vec::new())?;
+            if !(0.0..=1.0).contains(&from) || !(0.0..=1.0).contains(&to) || from == to {
+                return Err(Failure::input(anyhow::anyhow!(
+                    "--from and --to must be distinct fractions of the ribbon in [0, 1], found {from} and {to}"
+                )));
+            }
+            if n == 0 || !(alpha_res_rad.is_finite() && alpha_res_rad > 0.0) {
+                return Err(Failure::input(anyhow::anyhow!(
+                    "--n must be ≥ 1 and --alpha-res-rad > 0 (rad)"
+                )));
+            }
+            let model = bare_model(&s)?;
+            let (speed, mass) = cancellation(&model, alpha_res_rad, from, to, n);
+            let speed_km_h = speed.abs() * model.l0 * model.omega * 3.6;
+            let transit_s = (to - from).abs() / speed.abs() / model.omega;
+            // The release condition α = +α_res, α' = 0 as the initial state; constant speed,
+            // as Eqs. (4.30)–(4.34) assume.
+            s.initial.alpha_rad = alpha_res_rad;
+            s.initial.alpha_rate_rad_s = 0.0;
+            s.climbers = vec![ClimberSpec {
+                mass_kg: mass,
+                from_fraction: Some(from),
+                to_fraction: Some(to),
+                speed_km_h: Some(speed_km_h),
+                time_ratio: Some(0.0),
+                ..ClimberSpec::default()
+            }];
+            s.run.duration_s = Some(transit_s + 10.0 * DAY_S);
+            s.description = Some(format!(
+                "Plan (§4.3.2): cancel α_res = {alpha_res_rad} rad with one climber {from} → {to}, n = {n}"
+            ));
+            let limit = model
+                .ribbon
+                .max_climber_mass_kg(s.operations.max_stress_increase_fraction);
+            let text = format!(
+                "Cancel α_res = {alpha_res_rad:e} rad with one climber from {from} to {to} (n = {n}):\n  \
+                 cruise speed V_c = {:.6} (Eq. 4.32) = {speed_km_h:.2} km/h\n  \
+                 climber mass m_e = {mass:.2} kg (Eq. 4.34){}\n  \
+                 transit {:.3} days = {n} libration period(s)\n  \
+                 release when α = +α_res (maximum eastward displacement), α' = 0\n",
+                speed.abs(),
+                if mass > limit {
+                    format!(", above m_e,max = {limit:.1} kg: larger n lowers it")
+                } else {
+                    String::new()
+                },
+                transit_s / DAY_S
+            );
+            if mass > limit {
+                s.run.accept_overstress = true;
+            }
+            finish_plan(text, &s, &output)
+        }
+        PlanKind::Phase {
+            scenario,
+            climbers,
+            n,
+            output,
+        } => {
+            let mut s = scenario.load(Vec::new())?;
+            if climbers == 0 {
+                return Err(Failure::input(anyhow::anyhow!("--climbers must be ≥ 1")));
+            }
+            let template = s.climbers.first().cloned().ok_or_else(|| {
+                Failure::input(anyhow::anyhow!(
+                    "the scenario has no [[climbers]] entry to use as the template"
+                ))
+            })?;
+            let model = bare_model(&s)?;
+            let w = model.libration_frequency();
+            let starts = phasing(w, climbers, n);
+            s.climbers = starts
+                .iter()
+                .map(|tau| {
+                    let mut c = template.clone();
+                    c.start_s = template.start_s + tau / model.omega;
+                    c.legs = template
+                        .legs
+                        .iter()
+                        .map(|l| LegSpec {
+                            start_s: None,
+                            ..l.clone()
+                        })
+                        .collect();
+                    c
+                })
+                .collect();
+            let spacing_days = starts.get(1).map_or(0.0, |t| t / model.omega / DAY_S);
+            if let Some(d) = s.run.duration_s.as_mut() {
+                *d += starts.last().copied().unwrap_or(0.0) / model.omega;
+            }
+            s.description = Some(format!(
+                "Plan (§4.3.3): {climbers} climbers phased by Eq. (4.36), n = {n}"
+            ));
+            let mut text = format!(
+                "Phase {climbers} climbers (Eq. 4.36, n = {n}): W = {w:.5}, departures every {spacing_days:.4} days = (pn+1)/(pW) × 2π/Ω\n"
+            );
+            for (i, t) in starts.iter().enumerate() {
+                text.push_str(&format!(
+                    "  climber {i}: departs at {:.1} s ({:.4} days)\n",
+                    t / model.omega,
+                    t / model.omega / DAY_S
+                ));
+            }
+            finish_plan(text, &s, &output)
+        }
+    }
+}
+
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct SweepArgs {
+    /// Scenario file (TOML).
+    pub scenario: PathBuf,
+    /// A parameter and its values, `key.path=v1,v2,…` (repeatable: the cases are the
+    /// Cartesian product). Keys as for --set, e.g. climbers[0].time_ratio=0.001,0.1,1.5.
+    #[arg(long = "param", value_name = "KEY=V1,V2,…", required = true)]
+    pub params: Vec<String>,
+    /// Overrides applied to every case.
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    pub set: Vec<String>,
+    /// CSV file for the summary rows.
+    #[arg(long, default_value = "sweep.csv")]
+    pub out: PathBuf,
+    /// Parallel jobs (default: all cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+}
+
+/// One case's summary row, or why it failed.
+type CaseOutcome = Option<Result<Vec<f64>, String>>;
+
+const SWEEP_COLUMNS: [&str; 10] = [
+    "residual_libration_rad",
+    "post_arrival_max_abs_libration_rad",
+    "max_abs_libration_rad",
+    "max_abs_libration_in_transit_rad",
+    "max_abs_base_displacement_m",
+    "first_departure_days",
+    "last_arrival_days",
+    "transit_days",
+    "steps",
+    "rhs_evals",
+];
+
+pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
+    let mut axes: Vec<(String, Vec<String>)> = Vec::new();
+    for p in &args.params {
+        let (key, values) = p.split_once('=').ok_or_else(|| {
+            Failure::input(anyhow::anyhow!("--param {p}: expected key.path=v1,v2,…"))
+        })?;
+        let values: Vec<String> = values.split(',').map(|v| v.trim().to_string()).collect();
+        if values.iter().any(String::is_empty) {
+            return Err(Failure::input(anyhow::anyhow!("--param {p}: empty value")));
+        }
+        axes.push((key.trim().to_string(), values));
+    }
+    let mut cases: Vec<Vec<String>> = vec![vec![]];
+    for (_, values) in &axes {
+        cases = cases
+            .into_iter()
+            .flat_map(|c| {
+                values.iter().map(move |v| {
+                    let mut c = c.clone();
+                    c.push(v.clone());
+                    c
+                })
+            })
+            .collect();
+    }
+    let base: Vec<Override> = args
+        .set
+        .iter()
+        .map(|s| Override::parse(s))
+        .collect::<Result<_, _>>()?;
+    // Validate every case before running any.
+    let scenarios: Vec<Scenario> = cases
+        .iter()
+        .map(|values| {
+            let mut o = base.clone();
+            for ((key, _), v) in axes.iter().zip(values) {
+                o.push(Override::parse(&format!("{key}={v}"))?);
+            }
+            let s = Scenario::load(&args.scenario, &o)?;
+            s.rigid_setup()?;
+            Ok(s)
+        })
+        .collect::<Result<_, Failure>>()?;
+    let jobs = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<CaseOutcome>> = Mutex::new(vec![None; cases.len()]);
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.min(cases.len()) {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::SeqCst);
+                if i >= scenarios.len() {
+                    break;
+                }
+                let row = simulate(&scenarios[i], false)
+                    .map(|r| {
+                        let s = r.summary;
+                        let first = s
+                            .climbers
+                            .iter()
+                            .map(|c| c.departure_days)
+                            .fold(f64::INFINITY, f64::min);
+                        let last = s.last_arrival_days.unwrap_or(f64::NAN);
+                        vec![
+                            s.residual_libration_rad.unwrap_or(f64::NAN),
+                            s.post_arrival_max_abs_libration_rad.unwrap_or(f64::NAN),
+                            s.max_abs_libration_rad,
+                            s.max_abs_libration_in_transit_rad,
+                            s.max_abs_base_displacement_m,
+                            first,
+                            last,
+                            last - first,
+                            s.solver.steps as f64,
+                            s.solver.rhs_evals as f64,
+                        ]
+                    })
+                    .map_err(|f| format!("{:#}", f.error));
+                results.lock().expect("no panics while locked")[i] = Some(row);
+            });
+        }
+    });
+    let results = results.into_inner().expect("threads joined");
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header: Vec<String> = axes.iter().map(|(k, _)| k.clone()).collect();
+    header.extend(SWEEP_COLUMNS.iter().map(|s| s.to_string()));
+    w.write_record(&header).map_err(Failure::run)?;
+    let mut table = header.join("  ") + "\n";
+    let mut failures = Vec::new();
+    for (i, (values, r)) in cases.iter().zip(results).enumerate() {
+        match r.expect("every case ran") {
+            Ok(row) => {
+                let mut rec = values.clone();
+                rec.extend(row.iter().map(|v| format!("{v:e}")));
+                table.push_str(&rec.join("  "));
+                table.push('\n');
+                w.write_record(&rec).map_err(Failure::run)?;
+            }
+            Err(e) => failures.push(format!("case {i} ({}): {e}", values.join(", "))),
+        }
+    }
+    let bytes = w
+        .into_inner()
+        .map_err(|e| Failure::run(anyhow::anyhow!("{e}")))?;
+    write_atomic(&args.out, &bytes).map_err(|e| {
+        Failure::run(anyhow::Error::new(e).context(format!("cannot write {}", args.out.display())))
+    })?;
+    table.push_str(&format!(
+        "wrote {} ({} cases)\n",
+        args.out.display(),
+        cases.len()
+    ));
+    emit(&table)?;
+    if failures.is_empty() {
+        Ok(())
+    } else {
+        Err(Failure::run(anyhow::anyhow!(
+            "{} case(s) failed:\n{}",
+            failures.len(),
+            failures.join("\n")
+        )))
+    }
+}
