@@ -5,9 +5,10 @@
 //! Arrivals are known in closed form (Eq. 3.37), so each one ends a segment and its state is
 //! recorded exactly there; CVODE's rootfinding is kept for events that depend on the state.
 
+use crate::launch::{orbit_from_state, rigid_point_state, static_release, Orbit};
 use crate::rigid::closed_form::{residual, ConstantSpeedTransit};
 use crate::scenario::RigidSetup;
-use crate::scenario_run::RunParams;
+use crate::scenario_run::{ReleaseSpec, ReleaseTrigger, RunParams};
 use crate::solver::{solve_observed, SolverError, SolverStats};
 use serde::Serialize;
 use std::fmt;
@@ -64,6 +65,28 @@ pub struct Arrival {
     pub alpha_rate_rad_s: f64,
 }
 
+/// A payload release and the orbit it starts (thesis §6.2).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Release {
+    pub release: usize,
+    pub climber: usize,
+    pub trigger: ReleaseTrigger,
+    pub t_s: f64,
+    pub t_days: f64,
+    pub alpha_rad: f64,
+    pub alpha_rate_rad_s: f64,
+    pub altitude_m: f64,
+    /// Inertial speed along the ribbon of the climber at release (m/s).
+    pub climber_speed_m_s: f64,
+    /// The orbit from the full inertial state (libration, base motion, climber speed).
+    pub orbit: Orbit,
+    /// The orbit of a release at the same altitude from the static ribbon (§6.1).
+    pub static_orbit: Orbit,
+    /// |v − v_static|: the impulse that would give the static release's orbit (m/s);
+    /// Ω W α_res d0 (Eq. 6.3) for a vertical release of a swinging ribbon.
+    pub correction_impulse_m_s: f64,
+}
+
 /// The closed-form prediction of Eqs. (4.22)–(4.24) for a single constant-speed climber.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ClosedFormSummary {
@@ -108,6 +131,7 @@ pub struct RunSummary {
     pub closed_form: Option<ClosedFormSummary>,
     pub climbers: Vec<ClimberSummary>,
     pub arrivals: Vec<Arrival>,
+    pub releases: Vec<Release>,
     pub solver: SolverStats,
     pub warnings: Vec<String>,
 }
@@ -139,10 +163,29 @@ fn add_stats(total: &mut SolverStats, s: &SolverStats) {
     total.current_time = s.current_time;
 }
 
+/// What happens at a segment end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Mark {
+    None,
+    Arrival(usize, usize),
+    Release(usize),
+}
+
 /// Integrates the rigid model of `setup`; `progress(fraction)` is called as output rows come.
 pub fn run_rigid(
     setup: &mut RigidSetup,
     run: &RunParams,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunResult, RunError> {
+    run_rigid_with_releases(setup, run, &[], progress)
+}
+
+/// As [`run_rigid`], with payload releases (thesis §6.2). `releases` are the scenario's; the
+/// model's root functions must be those [`crate::scenario::Scenario::rigid_setup`] built.
+pub fn run_rigid_with_releases(
+    setup: &mut RigidSetup,
+    run: &RunParams,
+    releases: &[ReleaseSpec],
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunResult, RunError> {
     let model = &mut setup.model;
@@ -166,16 +209,46 @@ pub fn run_rigid(
         .collect();
     grid.push(tau_end);
     // Breakpoints: where some climber's acceleration or speed jumps.
-    let mut breaks: Vec<(f64, Option<(usize, usize)>)> = Vec::new();
+    let mut breaks: Vec<(f64, Mark)> = Vec::new();
     for (ci, c) in model.climbers.iter().enumerate() {
         for (li, leg) in c.legs.iter().enumerate() {
             let b = leg.breakpoints();
             for (k, &t) in b.iter().enumerate() {
-                breaks.push((t, if k == 3 { Some((ci, li)) } else { None }));
+                breaks.push((
+                    t,
+                    if k == 3 {
+                        Mark::Arrival(ci, li)
+                    } else {
+                        Mark::None
+                    },
+                ));
             }
         }
     }
-    breaks.retain(|(t, _)| *t > 0.0 && *t < tau_end);
+    for (i, r) in releases.iter().enumerate() {
+        if r.trigger == ReleaseTrigger::Time {
+            breaks.push((r.time_s.unwrap_or(0.0) * omega, Mark::Release(i)));
+        }
+    }
+    // Root index → release index, in the order the setup built the root functions.
+    let root_release: Vec<usize> = releases
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.trigger != ReleaseTrigger::Time)
+        .map(|(i, _)| i)
+        .collect();
+    let mut released: Vec<Option<(f64, Vec<f64>)>> = vec![None; releases.len()];
+    let time_release_at_start: Vec<usize> = breaks
+        .iter()
+        .filter_map(|(t, m)| match m {
+            Mark::Release(i) if *t <= 0.0 => Some(*i),
+            _ => None,
+        })
+        .collect();
+    for i in time_release_at_start {
+        released[i] = Some((0.0, setup.y0.clone()));
+    }
+    breaks.retain(|(t, _)| *t > 0.0 && *t <= tau_end);
     breaks.sort_by(|a, b| a.0.total_cmp(&b.0));
     let options = run.solver_options(omega, h, fixed);
 
@@ -206,14 +279,25 @@ pub fn run_rigid(
     let mut states: Vec<(f64, Vec<f64>)> = vec![(0.0, y.clone())];
     let mut arrivals_raw: Vec<(usize, usize, f64, Vec<f64>)> = Vec::new();
     let mut stats = SolverStats::default();
-    let mut seg_ends: Vec<(f64, Option<(usize, usize)>)> = breaks.clone();
-    seg_ends.push((tau_end, None));
+    let mut seg_ends: Vec<(f64, Mark)> = breaks.clone();
+    seg_ends.push((tau_end, Mark::None));
     let mut gi = 1;
-    for (b, arrival) in seg_ends {
-        if b <= t0 {
-            if let Some((ci, li)) = arrival {
-                arrivals_raw.push((ci, li, b, y.clone()));
+    let record = |mark: Mark,
+                  b: f64,
+                  y: &[f64],
+                  arrivals: &mut Vec<(usize, usize, f64, Vec<f64>)>,
+                  released: &mut [Option<(f64, Vec<f64>)>]| match mark {
+        Mark::Arrival(ci, li) => arrivals.push((ci, li, b, y.to_vec())),
+        Mark::Release(i) => {
+            if released[i].is_none() {
+                released[i] = Some((b, y.to_vec()));
             }
+        }
+        Mark::None => {}
+    };
+    for (b, mark) in seg_ends {
+        if b <= t0 {
+            record(mark, b, &y, &mut arrivals_raw, &mut released);
             continue;
         }
         let mut times: Vec<f64> = Vec::new();
@@ -231,6 +315,15 @@ pub fn run_rigid(
             source,
         })?;
         add_stats(&mut stats, &sol.stats);
+        for ev in &sol.events {
+            for (k, &f) in ev.fired.iter().enumerate() {
+                let i = root_release[k];
+                let after = releases[i].time_s.unwrap_or(0.0) * omega;
+                if f != 0 && released[i].is_none() && ev.t >= after {
+                    released[i] = Some((ev.t, ev.y.clone()));
+                }
+            }
+        }
         let n = sol.t.len();
         for k in 0..n - 1 {
             states.push((sol.t[k], sol.y[k].clone()));
@@ -242,9 +335,7 @@ pub fn run_rigid(
         } else if b == tau_end {
             states.push((b, y.clone()));
         }
-        if let Some((ci, li)) = arrival {
-            arrivals_raw.push((ci, li, b, y.clone()));
-        }
+        record(mark, b, &y, &mut arrivals_raw, &mut released);
         t0 = b;
     }
 
@@ -338,6 +429,46 @@ pub fn run_rigid(
         })
         .collect();
     let mut warnings = setup.warnings.clone();
+    let earth = model.ribbon.earth;
+    let mut release_records = Vec::new();
+    for (i, r) in releases.iter().enumerate() {
+        let Some((tau, s)) = &released[i] else {
+            warnings.push(format!(
+                "releases[{i}] ({:?}) did not happen before the run ended at {:.3} days",
+                r.trigger,
+                t_end / DAY_S
+            ));
+            continue;
+        };
+        model.set_time(*tau);
+        let [xi, xip, _] = model.climber_kinematics(r.climber);
+        let (pos, vel) = rigid_point_state(model, s, xi, xip);
+        let orbit = orbit_from_state(&earth, pos, vel);
+        let altitude = model.altitude_m(xi, s);
+        let still = static_release(&earth, altitude);
+        // The static release moves at Ω r horizontally; compare in the local (radial,
+        // horizontal) basis of the actual release point.
+        let rr = (pos[0] * pos[0] + pos[1] * pos[1]).sqrt();
+        let vr = (vel[0] * pos[0] + vel[1] * pos[1]) / rr;
+        let vh = (vel[1] * pos[0] - vel[0] * pos[1]) / rr;
+        let dv = (vr.powi(2)
+            + (vh - earth.rotation_rate_rad_s * (earth.radius_m + altitude)).powi(2))
+        .sqrt();
+        release_records.push(Release {
+            release: i,
+            climber: r.climber,
+            trigger: r.trigger,
+            t_s: tau / omega,
+            t_days: tau / omega / DAY_S,
+            alpha_rad: s[0],
+            alpha_rate_rad_s: s[1] * omega,
+            altitude_m: altitude,
+            climber_speed_m_s: xip * l0 * omega,
+            orbit,
+            static_orbit: still,
+            correction_impulse_m_s: dv,
+        });
+    }
     if let Some(la) = last_arrival {
         if la > tau_end {
             warnings.push(format!(
@@ -375,6 +506,7 @@ pub fn run_rigid(
         }),
         climbers,
         arrivals,
+        releases: release_records,
         solver: stats,
         warnings,
     };

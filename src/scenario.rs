@@ -7,8 +7,10 @@
 use crate::aero::AeroParams;
 use crate::design::{DesignError, OperationsParams, Ribbon, RibbonParams};
 use crate::earth::Earth;
-use crate::rigid::{BaseParams, RigidModel};
-use crate::scenario_run::{ClimberSpec, InitialState, ModelKind, RunParams};
+use crate::rigid::{BaseParams, RigidModel, RootSpec};
+use crate::scenario_run::{
+    ClimberSpec, InitialState, ModelKind, ReleaseSpec, ReleaseTrigger, RunParams,
+};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use thiserror::Error;
@@ -38,6 +40,9 @@ pub struct Scenario {
     pub aerodynamics: Option<AeroParams>,
     #[serde(default)]
     pub initial: InitialState,
+    /// Payload releases during a run (thesis §6.2).
+    #[serde(default)]
+    pub releases: Vec<ReleaseSpec>,
     #[serde(default)]
     pub run: RunParams,
 }
@@ -205,7 +210,7 @@ impl Scenario {
     pub fn validate(&self) -> Result<(), ScenarioError> {
         self.operations.validate()?;
         Ribbon::new(self.earth, self.ribbon)?;
-        if !self.climbers.is_empty() || self.aerodynamics.is_some() {
+        if !self.climbers.is_empty() || self.aerodynamics.is_some() || !self.releases.is_empty() {
             self.rigid_setup()?;
         }
         let key = |(k, m): (String, String)| ScenarioError::Key { key: k, message: m };
@@ -255,7 +260,80 @@ impl Scenario {
         if let Some(a) = &self.aerodynamics {
             a.validate(length).map_err(key)?;
         }
-        let model = RigidModel::new(ribbon, self.base, climbers, self.aerodynamics.clone());
+        let duration = self.run.duration_s.unwrap_or_else(|| {
+            let last = climbers
+                .iter()
+                .map(|c| c.final_arrival())
+                .fold(0.0, f64::max)
+                / omega;
+            if climbers.is_empty() {
+                30.0 * 86_400.0
+            } else {
+                last + 10.0 * 86_400.0
+            }
+        });
+        for (i, r) in self.releases.iter().enumerate() {
+            let k = |f: &str| format!("releases[{i}].{f}");
+            if r.climber >= climbers.len() {
+                return Err(ScenarioError::Key {
+                    key: k("climber"),
+                    message: format!(
+                        "= {} but the scenario has {} climber(s)",
+                        r.climber,
+                        climbers.len()
+                    ),
+                });
+            }
+            if let Some(t) = r.time_s {
+                if !(t.is_finite() && (0.0..=duration).contains(&t)) {
+                    return Err(ScenarioError::Key {
+                        key: k("time_s"),
+                        message: format!("= {t} s is outside the run, [0, {duration}] s"),
+                    });
+                }
+            } else if r.trigger == ReleaseTrigger::Time {
+                return Err(ScenarioError::Key {
+                    key: k("time_s"),
+                    message: "is required for trigger = \"time\" (s)".into(),
+                });
+            }
+            match (r.trigger, r.altitude_m) {
+                (ReleaseTrigger::Altitude, Some(a))
+                    if !(a.is_finite() && a > 0.0 && a < length) =>
+                {
+                    return Err(ScenarioError::Key {
+                        key: k("altitude_m"),
+                        message: format!("= {a} m is outside the ribbon, (0, {length}) m"),
+                    })
+                }
+                (ReleaseTrigger::Altitude, None) => {
+                    return Err(ScenarioError::Key {
+                        key: k("altitude_m"),
+                        message: "is required for trigger = \"altitude\" (m)".into(),
+                    })
+                }
+                (ReleaseTrigger::Time | ReleaseTrigger::Vertical, Some(_)) => {
+                    return Err(ScenarioError::Key {
+                        key: k("altitude_m"),
+                        message: "applies to trigger = \"altitude\" only".into(),
+                    })
+                }
+                _ => {}
+            }
+        }
+        let mut model = RigidModel::new(ribbon, self.base, climbers, self.aerodynamics.clone());
+        model.roots = self
+            .releases
+            .iter()
+            .filter_map(|r| match r.trigger {
+                ReleaseTrigger::Vertical => Some(RootSpec::Vertical),
+                ReleaseTrigger::Altitude => Some(RootSpec::Altitude {
+                    climber: r.climber,
+                    altitude_m: r.altitude_m.unwrap_or(0.0),
+                }),
+                ReleaseTrigger::Time => None,
+            })
+            .collect();
         let i = &self.initial;
         for (k, v) in [
             ("initial.alpha_rad", i.alpha_rad),

@@ -346,3 +346,26 @@ impl RunParams {
         }
     }
 }
+
+/// What triggers a payload release (scenario `[[releases]]`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReleaseTrigger {
+    /// At `time_s`.
+    Time,
+    /// At the first instant at or after `time_s` (default 0) when the ribbon is vertical.
+    Vertical,
+    /// When the climber first reaches `altitude_m`, at or after `time_s`.
+    Altitude,
+}
+
+/// A payload released from a climber; its orbit is reported in `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReleaseSpec {
+    /// Index of the climber in `[[climbers]]`.
+    pub climber: usize,
+    pub trigger: ReleaseTrigger,
+    pub time_s: Option<f64>,
+    pub altitude_m: Option<f64>,
+}

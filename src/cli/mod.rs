@@ -1,5 +1,6 @@
 //! Command-line definitions and dispatch. The library never depends on clap or anyhow.
 mod design;
+mod launch;
 mod rigid_tools;
 mod run;
 mod selftest;
@@ -43,6 +44,9 @@ enum Command {
     Plan(rigid_tools::PlanKind),
     /// Run a scenario over a grid of parameter values in parallel, one summary row per case.
     Sweep(Box<rigid_tools::SweepArgs>),
+    /// Orbits of payloads released from the ribbon (Ch. 6): free orbits by altitude, the
+    /// parabolic and lowest useful release, circularisation costs, the effect of libration.
+    Launch(Box<launch::LaunchArgs>),
     /// Check the linked SUNDIALS against its own example outputs (cvRoberts_dns,
     /// ark_analytic_nonlin, cvAdvDiff_bnd): values to every printed digit, exact counters.
     Selftest,
@@ -98,6 +102,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Stability(args)) => rigid_tools::stability(*args),
         Some(Command::Plan(kind)) => rigid_tools::plan(kind),
         Some(Command::Sweep(args)) => rigid_tools::sweep(*args),
+        Some(Command::Launch(args)) => launch::run(*args),
         None => design::run(design::DesignArgs::default()),
     }
 }

@@ -2,7 +2,7 @@
 use super::{emit, Failure, ScenarioArgs};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use space_elevator::output::{rigid_plot_svg, timeseries_csv, write_atomic};
-use space_elevator::run::{run_rigid, RunResult};
+use space_elevator::run::{run_rigid_with_releases, RunResult};
 use space_elevator::scenario::Scenario;
 use space_elevator::scenario_run::MethodName;
 use std::path::{Path, PathBuf};
@@ -53,7 +53,7 @@ pub fn simulate(scenario: &Scenario, show_progress: bool) -> Result<RunResult, F
         ProgressStyle::with_template("{bar:40} {percent:>3}% simulated, eta {eta}")
             .expect("static template"),
     );
-    let result = run_rigid(&mut setup, &scenario.run, &mut |f| {
+    let result = run_rigid_with_releases(&mut setup, &scenario.run, &scenario.releases, &mut |f| {
         bar.set_position((f * 1000.0) as u64)
     })
     .map_err(Failure::run)?;
@@ -153,6 +153,14 @@ fn digest(result: &RunResult, dir: &Path) -> String {
         out.push_str(&format!(
             "  climber {k}: {} kg, M̄e = {:.5}, departs {:.3} d, arrives {:.3} d, ramp {:.1} h, max thrust {:.1} N\n",
             c.mass_kg, c.mass_ratio_bar, c.departure_days, c.arrival_days, c.first_ramp_hours, c.max_abs_thrust_n
+        ));
+    }
+    for r in &s.releases {
+        out.push_str(&format!(
+            "  release {} ({:?}, climber {}): t = {:.3} d, altitude {:.1} km, α = {:.3e} rad → a = {:.1} km, e = {:.3e}, perigee {:.1} km ({:?}); static ribbon: a = {:.1} km, e = {:.3e}; correction {:.3} m/s\n",
+            r.release, r.trigger, r.climber, r.t_days, r.altitude_m / 1e3, r.alpha_rad,
+            r.orbit.semi_major_axis_m / 1e3, r.orbit.eccentricity, r.orbit.perigee_altitude_m / 1e3, r.orbit.kind,
+            r.static_orbit.semi_major_axis_m / 1e3, r.static_orbit.eccentricity, r.correction_impulse_m_s
         ));
     }
     let st = &s.solver;

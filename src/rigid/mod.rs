@@ -33,5 +33,5 @@ pub mod closed_form;
 mod model;
 mod params;
 
-pub use model::{RigidModel, RIGID_STATE_NAMES};
+pub use model::{RigidModel, RootSpec, RIGID_STATE_NAMES};
 pub use params::{BaseParams, ThrustReaction};

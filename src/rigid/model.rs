@@ -11,6 +11,15 @@ use num_dual::DualSVec64;
 /// With a fixed base only the first two.
 pub const RIGID_STATE_NAMES: [&str; 4] = ["alpha", "alpha_prime", "base_d", "base_d_prime"];
 
+/// A state event watched by rootfinding.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RootSpec {
+    /// The ribbon is vertical: α = 0.
+    Vertical,
+    /// Climber `climber` is at `altitude_m`.
+    Altitude { climber: usize, altitude_m: f64 },
+}
+
 /// The model of one design and one set of climbers, with every constant built once.
 #[derive(Debug, Clone)]
 pub struct RigidModel {
@@ -48,6 +57,8 @@ pub struct RigidModel {
     weights: Vec<f64>,
     /// Workspace: (D_e, D_e', D_e'') of each climber at the current τ.
     kin: Vec<[f64; 3]>,
+    /// Events located by CVODE's rootfinding.
+    pub roots: Vec<RootSpec>,
 }
 
 /// Ribbon quadrature: panels graded geometrically towards the base, where the gravity
@@ -154,6 +165,7 @@ impl RigidModel {
             weights,
             ribbon,
             base,
+            roots: Vec::new(),
         }
     }
 
@@ -433,6 +445,24 @@ impl OdeSystem for RigidModel {
             self.jacobian_n::<2>(tau, y, jac);
         } else {
             self.jacobian_n::<4>(tau, y, jac);
+        }
+        Ok(())
+    }
+
+    fn num_roots(&self) -> usize {
+        self.roots.len()
+    }
+
+    fn roots(&mut self, tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
+        self.set_time(tau);
+        for (k, r) in self.roots.iter().enumerate() {
+            g[k] = match *r {
+                RootSpec::Vertical => y[0],
+                RootSpec::Altitude {
+                    climber,
+                    altitude_m,
+                } => (self.altitude_m(self.kin[climber][0], y) - altitude_m) / self.l0,
+            };
         }
         Ok(())
     }
