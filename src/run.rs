@@ -6,7 +6,7 @@
 //! recorded exactly there; CVODE's rootfinding is kept for events that depend on the state.
 
 use crate::launch::{orbit_from_state, rigid_point_state, static_release, Orbit};
-use crate::rigid::closed_form::{residual, ConstantSpeedTransit};
+use crate::rigid::closed_form::{residual, wind_coefficient, ConstantSpeedTransit, Stability};
 use crate::scenario::RigidSetup;
 use crate::scenario_run::{ReleaseSpec, ReleaseTrigger, RunParams};
 use crate::solver::{solve_observed, SolverError, SolverStats};
@@ -117,6 +117,11 @@ pub struct RunSummary {
     /// W, Eq. (4.16), and the libration period (days of 86,400 s).
     pub libration_frequency_w: f64,
     pub libration_period_days: f64,
+    /// Eq. (4.10) and the eigenvalues of the linearised system for the heaviest climber
+    /// (800 kg when there is none).
+    pub stability: Stability,
+    /// Eq. (4.42) for a constant wind: the peak 2 k b_eff v_w² of α(τ) = k b_eff v_w² (1 − cos Wτ).
+    pub wind_closed_form_peak_rad: Option<f64>,
     /// Amplitude and phase after the last arrival from the state there, Eq. (4.23).
     pub residual_libration_rad: Option<f64>,
     pub residual_phase_rad: Option<f64>,
@@ -485,6 +490,26 @@ pub fn run_rigid_with_releases(
         rtol: run.rtol,
         libration_frequency_w: w,
         libration_period_days: model.libration_period_days(),
+        stability: model.stability(
+            model
+                .climbers
+                .iter()
+                .map(|c| c.mass_kg)
+                .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))))
+                .unwrap_or(800.0),
+        ),
+        wind_closed_form_peak_rad: model.aero_params().and_then(|a| {
+            a.wind_eastward_m_s.map(|v| {
+                2.0 * wind_coefficient(
+                    model,
+                    a.drag_coefficient,
+                    a.sea_level_density_kg_m3,
+                    a.scale_height_m,
+                ) * a.effective_width_m
+                    * v
+                    * v
+            })
+        }),
         residual_libration_rad: res,
         residual_phase_rad: phase,
         post_arrival_max_abs_libration_rad: post,

@@ -379,3 +379,21 @@ fn thesis_thrust_convention_changes_the_base_a_little() {
     assert!(rel_alpha < 1e-3);
     assert!(rel_base > 0.0);
 }
+
+#[test]
+fn fig_4_6_wind_response_matches_eq_4_42() {
+    let s = Scenario::load(std::path::Path::new("scenarios/thesis-fig4-6.toml"), &[]).unwrap();
+    let mut setup = s.rigid_setup().unwrap();
+    let r = run_rigid(&mut setup, &s.run, &mut |_| {}).unwrap();
+    let predicted = r.summary.wind_closed_form_peak_rad.unwrap();
+    let peak = r.summary.max_abs_libration_rad;
+    assert!(
+        ((peak - predicted) / predicted).abs() < 2e-3,
+        "{peak:e} vs {predicted:e}"
+    );
+    // Westward wind pushes the ribbon westward (negative α).
+    assert!(r.rows.iter().all(|row| row.alpha_rad <= 1e-12));
+    // And the thesis's "8e-5" does not follow from Eq. (4.42): the coefficient is 3.4e-5.
+    let k = predicted / (2.0 * 0.05 * 900.0);
+    assert!((k - 3.42e-5).abs() < 0.02e-5, "k = {k:e}");
+}

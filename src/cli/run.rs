@@ -136,6 +136,13 @@ fn digest(result: &RunResult, dir: &Path) -> String {
         mrad(s.residual_libration_rad),
         mrad(s.post_arrival_max_abs_libration_rad)
     ));
+    if let Some(p) = s.wind_closed_form_peak_rad {
+        out.push_str(&format!(
+            "  wind closed form (Eq. 4.42): peak {:.4} mrad, numerical peak {:.4} mrad\n",
+            p * 1e3,
+            s.max_abs_libration_rad * 1e3
+        ));
+    }
     if let Some(cf) = &s.closed_form {
         out.push_str(&format!(
             "  closed form (Eq. 4.24, constant speed): residual {:.4} mrad, transit {:.2} days\n",

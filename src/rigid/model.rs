@@ -169,6 +169,11 @@ impl RigidModel {
         }
     }
 
+    /// The aerodynamic parameters, if the model has aerodynamics.
+    pub fn aero_params(&self) -> Option<&AeroParams> {
+        self.aero.as_ref().map(|t| &t.params)
+    }
+
     /// Number of states: 4, or 2 with a fixed base.
     pub fn state_dim(&self) -> usize {
         if self.base.fixed {
