@@ -13,6 +13,7 @@ pub mod aero;
 pub mod climber;
 pub mod design;
 pub mod earth;
+pub mod elastic;
 pub mod launch;
 pub mod output;
 pub mod quadrature;

@@ -1,0 +1,4 @@
+//! The elastic-ribbon, fixed-base model of thesis Ch. 5 (assumed modes).
+pub mod basis;
+mod model;
+pub use model::{ElasticModel, ModeSet};

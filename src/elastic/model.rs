@@ -1,0 +1,780 @@
+//! Equations of the elastic ribbon (thesis §5.3), derived, not transcribed.
+//!
+//! Every mass element (ribbon quadrature nodes, counterweight, climbers) sits at
+//! r = R_L e_v + x i + y j with x = ξ + U(ξ), y = V(ξ) (non-dimensional, Eq. 5.10). Lagrange's
+//! equations of the energies (5.10)–(5.14) are written as Newton's law in the Earth's frame
+//! projected on the virtual displacements ∂r/∂q (Kane's form, identical to Lagrange's for these
+//! holonomic coordinates):
+//!
+//!   R(q, q', q'') = Σ m Jᵀ A + ∂P_el/∂q + K_t α e_α − Q = 0,
+//!
+//! with, in the ribbon's (i, j) basis and τ = Ωt,
+//!   A_i = ẍ − α''y − 2(1+α')ẏ − (1+α')²x − R_L cos α + G (R_L cos α + x),
+//!   A_j = ÿ + α''x + 2(1+α')ẋ − (1+α')²y + R_L sin α + G (y − R_L sin α),
+//! G = λR_L³/|r|³, and J's columns (−y, x) for α, (φ_k, 0) for A_k, (0, sin kπξ) for B_k,
+//! (0, V_a) for C. The mass matrix is Σ m Jᵀ J: symmetric positive definite, its A, B and C
+//! blocks constant except for the climbers' terms.
+//!
+//! Strain energy. The OCR'd Eq. (5.14) is a fourth-order truncation (after Min et al.) whose
+//! v_s⁴ coefficient (½) is not the expansion of any axial strain (¼ for both the engineering
+//! strain and Green–Lagrange). The model uses the exact engineering strain of the element,
+//! ε = sqrt((1 + U_ξ)² + V_ξ²) − 1, with σ = E(ε + η ε̇) (Kelvin–Voigt when η > 0):
+//! P_el = ½ Ω̄a² ∫ e^F ε² dξ (Ω̄a of Eq. 5.34). Its lateral tension about equilibrium is
+//! ε0/(1 + ε0) where the thesis's (5.44) has ε0 − ε0²: they differ by O(ε0³) (≈ 4e-5 of ε0).
+//!
+//! The thrust acts between climber and ribbon (internal, as in the rigid model): it loads no
+//! ribbon coordinate. Table 5.1's F_t v_de and F_t d_e^k treat it as external.
+
+use super::basis::{aero_basis, LongitudinalBasis};
+use crate::ad::Real;
+use crate::aero::AeroParams;
+use crate::climber::Climber;
+use crate::design::Ribbon;
+use crate::quadrature::GaussLegendre;
+use crate::solver::{JacobianMatrix, ModelError, OdeSystem, StateInfo};
+use nalgebra::{Cholesky, DMatrix, DVector};
+use num_dual::DualSVec64;
+
+/// Size of the dual-number chunks of the Jacobian.
+const CHUNK: usize = 8;
+type Dual8 = DualSVec64<CHUNK>;
+
+/// The elastic model's choices of modes (scenario table `[elastic]`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModeSet {
+    pub longitudinal: usize,
+    pub lateral: usize,
+    pub aerodynamic: bool,
+    pub basis: LongitudinalBasis,
+}
+
+/// Basis values at one material point.
+#[derive(Debug, Clone)]
+struct PointBasis {
+    phi: Vec<f64>,
+    dphi: Vec<f64>,
+    ddphi: Vec<f64>,
+    s: Vec<f64>,
+    ds: Vec<f64>,
+    dds: Vec<f64>,
+    va: [f64; 3],
+}
+
+impl PointBasis {
+    fn new(set: &ModeSet) -> Self {
+        Self {
+            phi: vec![0.0; set.longitudinal],
+            dphi: vec![0.0; set.longitudinal],
+            ddphi: vec![0.0; set.longitudinal],
+            s: vec![0.0; set.lateral],
+            ds: vec![0.0; set.lateral],
+            dds: vec![0.0; set.lateral],
+            va: [0.0; 3],
+        }
+    }
+
+    fn fill(&mut self, set: &ModeSet, xi: f64, l0_over_h: f64) {
+        set.basis.eval(
+            set.longitudinal,
+            xi,
+            &mut self.phi,
+            &mut self.dphi,
+            &mut self.ddphi,
+        );
+        for k in 0..set.lateral {
+            let w = (k + 1) as f64 * std::f64::consts::PI;
+            let (sn, cs) = (w * xi).sin_cos();
+            self.s[k] = sn;
+            self.ds[k] = w * cs;
+            self.dds[k] = -w * w * sn;
+        }
+        self.va = if set.aerodynamic {
+            aero_basis(xi, l0_over_h)
+        } else {
+            [0.0; 3]
+        };
+    }
+}
+
+/// A quadrature node of the ribbon.
+#[derive(Debug, Clone)]
+struct Node {
+    xi: f64,
+    /// M_p w e^F: the node's mass over m_tot.
+    mass: f64,
+    /// Ω̄a² w e^F: its axial stiffness.
+    stiffness: f64,
+    basis: PointBasis,
+}
+
+/// Reusable buffers (the right-hand side allocates nothing).
+#[derive(Debug, Clone)]
+struct Work {
+    mass: Option<DMatrix<f64>>,
+    rhs: DVector<f64>,
+    res: Vec<f64>,
+    /// Basis values at each climber's material point, filled by `set_time`.
+    climbers: Vec<PointBasis>,
+    kin: Vec<[f64; 3]>,
+    zeros: Vec<f64>,
+    dq: Vec<Dual8>,
+    dres: Vec<Dual8>,
+    qpp: Vec<f64>,
+    cols: DMatrix<f64>,
+}
+
+/// The elastic model of one design, mode set and set of climbers.
+#[derive(Debug, Clone)]
+pub struct ElasticModel {
+    pub ribbon: Ribbon,
+    pub modes: ModeSet,
+    pub climbers: Vec<Climber>,
+    pub aero: Option<AeroParams>,
+    /// Number of generalized coordinates n = 1 + N + M (+ 1).
+    pub n: usize,
+    pub omega: f64,
+    /// L0 = L/(1 + ε0) (m).
+    pub l0: f64,
+    pub eps0: f64,
+    pub m_tot_kg: f64,
+    pub rho_m: f64,
+    pub r_l: f64,
+    pub lambda: f64,
+    pub mc: f64,
+    pub mp: f64,
+    pub me: Vec<f64>,
+    /// Ω̄a², Eq. (5.34).
+    pub omega_a2: f64,
+    pub kt: f64,
+    /// η, the Kelvin–Voigt time constant over 1/Ω (0: undamped).
+    pub eta: f64,
+    /// L0/H of the aerodynamic basis.
+    pub l0_over_h: f64,
+    nodes: Vec<Node>,
+    tip: PointBasis,
+    /// Mass-matrix blocks of ribbon and counterweight in the A, B, C coordinates.
+    mass_const: DMatrix<f64>,
+    work: Work,
+}
+
+/// Quadrature of the elastic ribbon: panels graded geometrically towards the base (the
+/// gravity scale R_L and, with the aerodynamic mode, the boundary layer H/L0 of V_a), then
+/// uniform panels short enough for sin(Mπξ)·sin(Mπξ); `points` Gauss nodes each.
+fn elastic_rule(
+    r_l: f64,
+    lateral: usize,
+    layer: Option<f64>,
+    points: usize,
+    refine: usize,
+) -> Vec<(f64, f64)> {
+    let mut edges = vec![0.0];
+    let mut e = match layer {
+        Some(h) => 0.05 * h,
+        None => 0.25 * r_l,
+    };
+    let uniform = 1.0 / (2.0 * lateral.max(4) as f64);
+    while e < uniform.min(r_l) {
+        edges.push(e);
+        e *= 2.0;
+    }
+    let mut x = *edges.last().unwrap_or(&0.0);
+    let panels = ((1.0 - x) / uniform).ceil() as usize;
+    let step = (1.0 - x) / panels as f64;
+    for _ in 0..panels {
+        x += step;
+        edges.push(x);
+    }
+    *edges.last_mut().expect("edges") = 1.0;
+    let rule = GaussLegendre::new(points);
+    let mut out = Vec::new();
+    for pair in edges.windows(2) {
+        for k in 0..refine {
+            let lo = pair[0] + (pair[1] - pair[0]) * k as f64 / refine as f64;
+            let hi = pair[0] + (pair[1] - pair[0]) * (k + 1) as f64 / refine as f64;
+            for (t, w) in rule.nodes().iter().zip(rule.weights()) {
+                out.push((0.5 * (lo + hi) + 0.5 * (hi - lo) * t, 0.5 * (hi - lo) * w));
+            }
+        }
+    }
+    out
+}
+
+/// Local kinematics of one material point (non-dimensional), generic for AD.
+struct Point<D> {
+    x: D,
+    y: D,
+    xd: D,
+    yd: D,
+    xdd: D,
+    ydd: D,
+}
+
+impl ElasticModel {
+    /// Builds the model. `ribbon` is the elastic ribbon ([`Ribbon::new`]); `eta` the
+    /// Kelvin–Voigt time constant over 1/Ω; `scale_height_m` the H of V_a.
+    pub fn new(
+        ribbon: Ribbon,
+        modes: ModeSet,
+        climbers: Vec<Climber>,
+        aero: Option<AeroParams>,
+        torsional_stiffness_n_m_rad: f64,
+        eta: f64,
+        scale_height_m: f64,
+    ) -> Self {
+        Self::with_rule(
+            ribbon,
+            modes,
+            climbers,
+            aero,
+            torsional_stiffness_n_m_rad,
+            eta,
+            scale_height_m,
+            12,
+            1,
+        )
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn with_rule(
+        ribbon: Ribbon,
+        modes: ModeSet,
+        climbers: Vec<Climber>,
+        aero: Option<AeroParams>,
+        kt_si: f64,
+        eta: f64,
+        scale_height_m: f64,
+        points: usize,
+        refine: usize,
+    ) -> Self {
+        let earth = ribbon.earth;
+        let omega = earth.rotation_rate_rad_s;
+        let l0 = ribbon.unstretched_length_m;
+        let r_l = earth.radius_m / l0;
+        let rho_m = ribbon.params.density_kg_m3 * ribbon.params.max_area_m2;
+        let m_c = ribbon.counterweight_mass_kg();
+        let m_e: f64 = climbers.iter().map(|c| c.mass_kg).sum();
+        let raw = elastic_rule(
+            r_l,
+            modes.lateral,
+            modes.aerodynamic.then_some(scale_height_m / l0),
+            points,
+            refine,
+        );
+        let i1: f64 = raw
+            .iter()
+            .map(|(x, w)| w * ribbon.taper_exponent(x * l0).exp())
+            .sum();
+        // m_tot excludes the base (§5.3).
+        let m_tot = m_c + m_e + rho_m * l0 * i1;
+        let mp = rho_m * l0 / m_tot;
+        let omega_a2 =
+            ribbon.params.modulus_pa * ribbon.params.max_area_m2 / (m_tot * l0 * omega * omega);
+        let l0_over_h = l0 / scale_height_m;
+        let nodes: Vec<Node> = raw
+            .iter()
+            .map(|&(xi, w)| {
+                let ef = w * ribbon.taper_exponent(xi * l0).exp();
+                let mut basis = PointBasis::new(&modes);
+                basis.fill(&modes, xi, l0_over_h);
+                Node {
+                    xi,
+                    mass: mp * ef,
+                    stiffness: omega_a2 * ef,
+                    basis,
+                }
+            })
+            .collect();
+        let mut tip = PointBasis::new(&modes);
+        tip.fill(&modes, 1.0, l0_over_h);
+        let n = 1 + modes.longitudinal + modes.lateral + usize::from(modes.aerodynamic);
+        let mc = m_c / m_tot;
+        let mut model = Self {
+            me: climbers.iter().map(|c| c.mass_kg / m_tot).collect(),
+            work: Work {
+                mass: Some(DMatrix::zeros(n, n)),
+                rhs: DVector::zeros(n),
+                res: vec![0.0; n],
+                climbers: vec![PointBasis::new(&modes); climbers.len()],
+                kin: vec![[0.0; 3]; climbers.len()],
+                zeros: vec![0.0; n],
+                dq: vec![Dual8::from(0.0); 2 * n],
+                dres: vec![Dual8::from(0.0); n],
+                qpp: vec![0.0; n],
+                cols: DMatrix::zeros(n, 2 * n),
+            },
+            climbers,
+            aero,
+            n,
+            omega,
+            l0,
+            eps0: ribbon.strain,
+            m_tot_kg: m_tot,
+            rho_m,
+            r_l,
+            lambda: earth.gravitational_parameter_m3_s2 / (omega * omega * earth.radius_m.powi(3)),
+            mc,
+            mp,
+            omega_a2,
+            kt: kt_si / (m_tot * omega * omega * l0 * l0),
+            eta,
+            l0_over_h,
+            nodes,
+            tip,
+            mass_const: DMatrix::zeros(n, n),
+            modes,
+            ribbon,
+        };
+        model.mass_const = model.constant_mass();
+        model
+    }
+
+    /// Index of A_1, B_1 and C in q.
+    pub fn ia(&self) -> usize {
+        1
+    }
+    pub fn ib(&self) -> usize {
+        1 + self.modes.longitudinal
+    }
+    pub fn ic(&self) -> Option<usize> {
+        self.modes
+            .aerodynamic
+            .then_some(1 + self.modes.longitudinal + self.modes.lateral)
+    }
+
+    /// The equilibrium of Eq. (5.36): α = 0, U = ε0 ξ, V = 0 (as coordinates q).
+    pub fn equilibrium(&self) -> Vec<f64> {
+        let mut q = vec![0.0; self.n];
+        // ε0 ξ is φ_1 in both bases.
+        if self.modes.longitudinal > 0 {
+            q[self.ia()] = self.eps0;
+        }
+        q
+    }
+
+    /// Σ over nodes of f(node) (ribbon integrals with the model's quadrature).
+    pub fn ribbon_integral(&self, f: impl Fn(f64) -> f64) -> f64 {
+        self.nodes.iter().map(|n| n.mass / self.mp * f(n.xi)).sum()
+    }
+
+    /// Mass-matrix blocks that do not change: ribbon and counterweight in A, B, C.
+    fn constant_mass(&self) -> DMatrix<f64> {
+        let n = self.n;
+        let mut m = DMatrix::zeros(n, n);
+        let mut add = |b: &PointBasis, mass: f64| {
+            let na = self.modes.longitudinal;
+            for i in 0..na {
+                for k in 0..na {
+                    m[(1 + i, 1 + k)] += mass * b.phi[i] * b.phi[k];
+                }
+            }
+            let mut lat: Vec<f64> = b.s.clone();
+            if self.modes.aerodynamic {
+                lat.push(b.va[0]);
+            }
+            for i in 0..lat.len() {
+                for k in 0..lat.len() {
+                    m[(1 + na + i, 1 + na + k)] += mass * lat[i] * lat[k];
+                }
+            }
+        };
+        for node in &self.nodes {
+            add(&node.basis, node.mass);
+        }
+        add(&self.tip, self.mc);
+        m
+    }
+
+    /// Fills the climbers' kinematics at τ.
+    pub fn set_time(&mut self, tau: f64) {
+        for (k, c) in self.climbers.iter().enumerate() {
+            let kin = c.kinematics(tau);
+            self.work.kin[k] = kin;
+            self.work.climbers[k].fill(&self.modes, kin[0], self.l0_over_h);
+        }
+    }
+
+    fn point<D: Real>(
+        &self,
+        b: &PointBasis,
+        q: &[D],
+        qp: &[D],
+        qpp: &[f64],
+        xi: f64,
+        xi_rate: f64,
+        xi_acc: f64,
+    ) -> (Point<D>, D, D, D, D) {
+        let (na, nb) = (self.modes.longitudinal, self.modes.lateral);
+        let zero = D::from(0.0);
+        let (mut u, mut ud, mut udd, mut us, mut usd, mut uss) =
+            (zero, zero, 0.0, zero, zero, zero);
+        for k in 0..na {
+            let (a, ap) = (q[1 + k], qp[1 + k]);
+            u += a * b.phi[k];
+            ud += ap * b.phi[k];
+            udd += qpp[1 + k] * b.phi[k];
+            us += a * b.dphi[k];
+            usd += ap * b.dphi[k];
+            uss += a * b.ddphi[k];
+        }
+        let (mut v, mut vd, mut vdd, mut vs, mut vsd, mut vss) =
+            (zero, zero, 0.0, zero, zero, zero);
+        for k in 0..nb {
+            let j = 1 + na + k;
+            v += q[j] * b.s[k];
+            vd += qp[j] * b.s[k];
+            vdd += qpp[j] * b.s[k];
+            vs += q[j] * b.ds[k];
+            vsd += qp[j] * b.ds[k];
+            vss += q[j] * b.dds[k];
+        }
+        if self.modes.aerodynamic {
+            let j = 1 + na + nb;
+            v += q[j] * b.va[0];
+            vd += qp[j] * b.va[0];
+            vdd += qpp[j] * b.va[0];
+            vs += q[j] * b.va[1];
+            vsd += qp[j] * b.va[1];
+            vss += q[j] * b.va[2];
+        }
+        let p = Point {
+            x: u + xi,
+            y: v,
+            xd: (us + 1.0) * xi_rate + ud,
+            yd: vs * xi_rate + vd,
+            xdd: (us + 1.0) * xi_acc + uss * (xi_rate * xi_rate) + usd * (2.0 * xi_rate) + udd,
+            ydd: vs * xi_acc + vss * (xi_rate * xi_rate) + vsd * (2.0 * xi_rate) + vdd,
+        };
+        (p, us, vs, usd, vsd)
+    }
+
+    /// A = r̈ + 2Ω×ṙ − Ω²r + μr/|r|³ in (i, j), for α'' given.
+    fn accel<D: Real>(&self, p: &Point<D>, ca: D, sa: D, w1: D, app: f64) -> (D, D) {
+        let rx = ca * self.r_l + p.x;
+        let ry = p.y - sa * self.r_l;
+        let r2 = rx * rx + ry * ry;
+        let g = (r2 * r2.sqrt()).recip() * (self.lambda * self.r_l.powi(3));
+        let ai = p.xdd - p.y * app - w1 * p.yd * 2.0 - w1 * w1 * p.x - ca * self.r_l + g * rx;
+        let aj = p.ydd + p.x * app + w1 * p.xd * 2.0 - w1 * w1 * p.y + sa * self.r_l + g * ry;
+        (ai, aj)
+    }
+
+    /// Adds m Jᵀ A of one point to `out`.
+    fn project<D: Real>(&self, b: &PointBasis, p: &Point<D>, ai: D, aj: D, m: f64, out: &mut [D]) {
+        let (na, nb) = (self.modes.longitudinal, self.modes.lateral);
+        out[0] += (aj * p.x - ai * p.y) * m;
+        let (mai, maj) = (ai * m, aj * m);
+        for k in 0..na {
+            out[1 + k] += mai * b.phi[k];
+        }
+        for k in 0..nb {
+            out[1 + na + k] += maj * b.s[k];
+        }
+        if self.modes.aerodynamic {
+            out[1 + na + nb] += maj * b.va[0];
+        }
+    }
+
+    /// The equations of motion's residual R(q, q', q'') (see the module docs), for the time
+    /// last set; `qpp` is given (f64). Generic so that dual numbers give ∂R/∂(q, q').
+    fn residual<D: Real>(&self, q: &[D], qp: &[D], qpp: &[f64], out: &mut [D]) {
+        let (na, nb) = (self.modes.longitudinal, self.modes.lateral);
+        for o in out.iter_mut() {
+            *o = D::from(0.0);
+        }
+        let (sa, ca) = q[0].sin_cos();
+        let w1 = qp[0] + 1.0;
+        let app = qpp[0];
+        for node in &self.nodes {
+            let (p, us, vs, usd, vsd) = self.point(&node.basis, q, qp, qpp, node.xi, 0.0, 0.0);
+            let (ai, aj) = self.accel(&p, ca, sa, w1, app);
+            self.project(&node.basis, &p, ai, aj, node.mass, out);
+            // Strain, ε = |∂r/∂ξ| − 1, and its rate.
+            let e1 = us + 1.0;
+            let len = (e1 * e1 + vs * vs).sqrt();
+            let eps = len - 1.0;
+            let epsd = (e1 * usd + vs * vsd) / len;
+            let c = (eps + epsd * self.eta) * node.stiffness / len;
+            let (ce1, ce2) = (c * e1, c * vs);
+            let b = &node.basis;
+            for k in 0..na {
+                out[1 + k] += ce1 * b.dphi[k];
+            }
+            for k in 0..nb {
+                out[1 + na + k] += ce2 * b.ds[k];
+            }
+            if self.modes.aerodynamic {
+                out[1 + na + nb] += ce2 * b.va[1];
+            }
+        }
+        let (p, ..) = self.point(&self.tip, q, qp, qpp, 1.0, 0.0, 0.0);
+        let (ai, aj) = self.accel(&p, ca, sa, w1, app);
+        self.project(&self.tip, &p, ai, aj, self.mc, out);
+        for (k, &me) in self.me.iter().enumerate() {
+            let [xi, xr, xa] = self.work.kin[k];
+            let b = &self.work.climbers[k];
+            let (p, ..) = self.point(b, q, qp, qpp, xi, xr, xa);
+            let (ai, aj) = self.accel(&p, ca, sa, w1, app);
+            self.project(b, &p, ai, aj, me, out);
+        }
+        out[0] += q[0] * self.kt;
+    }
+
+    /// The mass matrix Σ m Jᵀ J at q (time last set) into `m`.
+    fn mass_into(&self, q: &[f64], m: &mut DMatrix<f64>) {
+        let (na, nb) = (self.modes.longitudinal, self.modes.lateral);
+        m.copy_from(&self.mass_const);
+        let row = |b: &PointBasis, x: f64, y: f64, mass: f64, m: &mut DMatrix<f64>| {
+            m[(0, 0)] += mass * (x * x + y * y);
+            for k in 0..na {
+                let v = -mass * y * b.phi[k];
+                m[(0, 1 + k)] += v;
+                m[(1 + k, 0)] += v;
+            }
+            for k in 0..nb {
+                let v = mass * x * b.s[k];
+                m[(0, 1 + na + k)] += v;
+                m[(1 + na + k, 0)] += v;
+            }
+            if self.modes.aerodynamic {
+                let v = mass * x * b.va[0];
+                m[(0, 1 + na + nb)] += v;
+                m[(1 + na + nb, 0)] += v;
+            }
+        };
+        let disp = |b: &PointBasis| {
+            let mut u = 0.0;
+            for k in 0..na {
+                u += q[1 + k] * b.phi[k];
+            }
+            let mut v = 0.0;
+            for k in 0..nb {
+                v += q[1 + na + k] * b.s[k];
+            }
+            if self.modes.aerodynamic {
+                v += q[1 + na + nb] * b.va[0];
+            }
+            (u, v)
+        };
+        for node in &self.nodes {
+            let (u, v) = disp(&node.basis);
+            row(&node.basis, node.xi + u, v, node.mass, m);
+        }
+        let (u, v) = disp(&self.tip);
+        row(&self.tip, 1.0 + u, v, self.mc, m);
+        for (k, &me) in self.me.iter().enumerate() {
+            let xi = self.work.kin[k][0];
+            let b = &self.work.climbers[k];
+            let (u, v) = disp(b);
+            row(b, xi + u, v, me, m);
+            for i in 0..na {
+                for j in 0..na {
+                    m[(1 + i, 1 + j)] += me * b.phi[i] * b.phi[j];
+                }
+            }
+            let nl = nb + usize::from(self.modes.aerodynamic);
+            let lat = |i: usize| if i < nb { b.s[i] } else { b.va[0] };
+            for i in 0..nl {
+                for j in 0..nl {
+                    m[(1 + na + i, 1 + na + j)] += me * lat(i) * lat(j);
+                }
+            }
+        }
+    }
+
+    /// The mass matrix at q and time τ (for tests and modal analysis).
+    pub fn mass_matrix(&mut self, tau: f64, q: &[f64]) -> DMatrix<f64> {
+        self.set_time(tau);
+        let mut m = DMatrix::zeros(self.n, self.n);
+        self.mass_into(q, &mut m);
+        m
+    }
+
+    /// q'' at (τ, q, q'): solves M q'' = −R(q, q', 0).
+    fn accelerations(&mut self, q: &[f64], qp: &[f64], qpp: &mut [f64]) -> Result<(), ModelError> {
+        let n = self.n;
+        let mut res = std::mem::take(&mut self.work.res);
+        self.residual(q, qp, &self.work.zeros, &mut res);
+        let mut m = self
+            .work
+            .mass
+            .take()
+            .unwrap_or_else(|| DMatrix::zeros(n, n));
+        self.mass_into(q, &mut m);
+        for i in 0..n {
+            self.work.rhs[i] = -res[i];
+        }
+        self.work.res = res;
+        let chol = match Cholesky::new(m) {
+            Some(c) => c,
+            None => {
+                return Err(ModelError::recoverable(
+                    "the mass matrix is not positive definite at this state",
+                ))
+            }
+        };
+        chol.solve_mut(&mut self.work.rhs);
+        self.work.mass = Some(chol.unpack());
+        qpp.copy_from_slice(self.work.rhs.as_slice());
+        Ok(())
+    }
+
+    /// The Jacobi integral over m_tot Ω² L0² (conserved with parked climbers, no damping,
+    /// no wind): ½ Σ m |ṙ|² − Σ m (λR_L³/|r| + ½|r|²) + ½ Ω̄a² ∫ e^F ε² + ½ K_t α².
+    pub fn jacobi_integral(&mut self, tau: f64, y: &[f64]) -> f64 {
+        self.set_time(tau);
+        let n = self.n;
+        let (q, qp) = (&y[..n], &y[n..]);
+        let zeros = vec![0.0; n];
+        let (sa, ca) = q[0].sin_cos();
+        let lr3 = self.lambda * self.r_l.powi(3);
+        let energy = |p: &Point<f64>, m: f64| {
+            // ṙ = (ẋ − α'y) i + (ẏ + α'x) j.
+            let vi = p.xd - qp[0] * p.y;
+            let vj = p.yd + qp[0] * p.x;
+            let rx = self.r_l * ca + p.x;
+            let ry = p.y - self.r_l * sa;
+            let r2 = rx * rx + ry * ry;
+            m * (0.5 * (vi * vi + vj * vj) - lr3 / r2.sqrt() - 0.5 * r2)
+        };
+        let mut e = 0.5 * self.kt * q[0] * q[0];
+        for node in &self.nodes {
+            let (p, us, vs, _, _) = self.point(&node.basis, q, qp, &zeros, node.xi, 0.0, 0.0);
+            e += energy(&p, node.mass);
+            let eps = ((1.0 + us).powi(2) + vs * vs).sqrt() - 1.0;
+            e += 0.5 * node.stiffness * eps * eps;
+        }
+        let (p, ..) = self.point(&self.tip, q, qp, &zeros, 1.0, 0.0, 0.0);
+        e += energy(&p, self.mc);
+        for (k, &me) in self.me.iter().enumerate() {
+            let [xi, xr, xa] = self.work.kin[k];
+            let (p, ..) = self.point(&self.work.climbers[k], q, qp, &zeros, xi, xr, xa);
+            e += energy(&p, me);
+        }
+        e
+    }
+
+    /// ∂R/∂y (y = [q, q']) at fixed q'' by forward-mode AD in chunks of 8 directions.
+    fn residual_jacobian(&mut self, q: &[f64], qp: &[f64], qpp: &[f64], out: &mut DMatrix<f64>) {
+        let n = self.n;
+        let mut dq = std::mem::take(&mut self.work.dq);
+        let mut dres = std::mem::take(&mut self.work.dres);
+        for start in (0..2 * n).step_by(CHUNK) {
+            for i in 0..2 * n {
+                let v = if i < n { q[i] } else { qp[i - n] };
+                dq[i] = Dual8::from(v);
+                if i >= start && i < start + CHUNK {
+                    dq[i] = dq[i].derivative(i - start);
+                }
+            }
+            let (dqa, dqb) = dq.split_at(n);
+            self.residual(dqa, dqb, qpp, &mut dres);
+            for r in 0..n {
+                let eps = dres[r]
+                    .eps
+                    .unwrap_generic(nalgebra::Const::<CHUNK>, nalgebra::U1);
+                for c in start..(start + CHUNK).min(2 * n) {
+                    out[(r, c)] = eps[c - start];
+                }
+            }
+        }
+        self.work.dq = dq;
+        self.work.dres = dres;
+    }
+
+    /// K = ∂R/∂q at (q, q' = 0, q'' = 0): the stiffness about a static state (with q at
+    /// equilibrium, the linearised model's stiffness; the gyroscopic part is ∂R/∂q').
+    pub fn stiffness_and_gyroscopic(
+        &mut self,
+        tau: f64,
+        q: &[f64],
+    ) -> (DMatrix<f64>, DMatrix<f64>) {
+        self.set_time(tau);
+        let n = self.n;
+        let mut d = DMatrix::zeros(n, 2 * n);
+        let zeros = vec![0.0; n];
+        self.residual_jacobian(q, &zeros, &zeros, &mut d);
+        (d.columns(0, n).into_owned(), d.columns(n, n).into_owned())
+    }
+}
+
+impl OdeSystem for ElasticModel {
+    fn dim(&self) -> usize {
+        2 * self.n
+    }
+
+    fn rhs(&mut self, tau: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        self.set_time(tau);
+        let n = self.n;
+        ydot[..n].copy_from_slice(&y[n..]);
+        let (q, qp) = y.split_at(n);
+        let mut qpp = std::mem::take(&mut self.work.qpp);
+        let r = self.accelerations(q, qp, &mut qpp);
+        ydot[n..].copy_from_slice(&qpp);
+        self.work.qpp = qpp;
+        r?;
+        if ydot.iter().any(|v| !v.is_finite()) {
+            return Err(ModelError::recoverable(format!(
+                "non-finite acceleration at τ = {tau}"
+            )));
+        }
+        Ok(())
+    }
+
+    fn has_jacobian(&self) -> bool {
+        true
+    }
+
+    fn jacobian(
+        &mut self,
+        tau: f64,
+        y: &[f64],
+        fy: &[f64],
+        jac: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        self.set_time(tau);
+        let n = self.n;
+        let (q, qp) = y.split_at(n);
+        let mut cols = std::mem::replace(&mut self.work.cols, DMatrix::zeros(0, 0));
+        self.residual_jacobian(q, qp, &fy[n..], &mut cols);
+        // ∂q''/∂y = −M⁻¹ ∂R/∂y (implicit function theorem on R(y, q''(y)) = 0).
+        let mut m = self
+            .work
+            .mass
+            .take()
+            .unwrap_or_else(|| DMatrix::zeros(n, n));
+        self.mass_into(q, &mut m);
+        let chol = Cholesky::new(m)
+            .ok_or_else(|| ModelError::recoverable("mass matrix not positive definite"))?;
+        chol.solve_mut(&mut cols);
+        self.work.mass = Some(chol.unpack());
+        for i in 0..n {
+            jac.set(i, n + i, 1.0);
+        }
+        for r in 0..n {
+            for c in 0..2 * n {
+                jac.set(n + r, c, -cols[(r, c)]);
+            }
+        }
+        self.work.cols = cols;
+        Ok(())
+    }
+
+    fn state_info(&self, i: usize) -> StateInfo {
+        let n = self.n;
+        let (k, rate) = if i < n { (i, "") } else { (i - n, "_prime") };
+        let (na, nb) = (self.modes.longitudinal, self.modes.lateral);
+        let name = if k == 0 {
+            "alpha".to_string()
+        } else if k <= na {
+            format!("A{k}")
+        } else if k <= na + nb {
+            format!("B{}", k - na)
+        } else {
+            "C".into()
+        };
+        StateInfo {
+            name: format!("{name}{rate}"),
+            unit: "1".into(),
+        }
+    }
+}
