@@ -190,3 +190,111 @@ fn jacobi_integral_is_conserved_over_30_days() {
         sol.stats.steps
     );
 }
+
+mod modal {
+    use super::*;
+    use space_elevator::elastic::modes::{generalized_eigen, TensionFactor};
+
+    fn thesis_model(na: usize, nb: usize, basis: LongitudinalBasis) -> ElasticModel {
+        model(na, nb, false, basis, vec![], 0.0)
+    }
+
+    fn longitudinal(na: usize, basis: LongitudinalBasis) -> Vec<f64> {
+        let m = thesis_model(na, 2, basis);
+        let (mm, kk) = m.longitudinal_matrices();
+        generalized_eigen(&mm, &kk)
+            .expect("positive definite")
+            .frequencies
+    }
+
+    #[test]
+    fn table_5_2_with_the_thesis_monomials() {
+        // Thesis Table 5.2 (Ω = 2π/86400 s). N = 3 reproduces to its printed digits; for
+        // N = 4, 5 the higher modes differ where the thesis's matrices lost accuracy.
+        let f = longitudinal(3, LongitudinalBasis::Monomial);
+        for (got, want) in f.iter().zip([4.52, 12.85, 24.76]) {
+            assert!((got - want).abs() < 0.006, "{got} vs {want}");
+        }
+        let f5 = longitudinal(5, LongitudinalBasis::Monomial);
+        for (got, want) in f5.iter().zip([4.41, 12.73, 24.36]) {
+            assert!((got - want).abs() < 0.006, "{got} vs {want}");
+        }
+        // Same space, same answer: monomials and integrated Legendre agree for N = 5.
+        let l5 = longitudinal(5, LongitudinalBasis::Legendre);
+        for (a, b) in f5.iter().zip(&l5) {
+            assert!(((a - b) / b).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn longitudinal_and_lateral_frequencies_converge() {
+        let (a20, a40) = (
+            longitudinal(20, LongitudinalBasis::Legendre),
+            longitudinal(40, LongitudinalBasis::Legendre),
+        );
+        for k in 0..5 {
+            assert!(
+                ((a20[k] - a40[k]) / a40[k]).abs() < 1e-3,
+                "mode {k}: {} vs {}",
+                a20[k],
+                a40[k]
+            );
+            assert!(a20[k] > 0.0);
+        }
+        let lat = |nb: usize| {
+            let m = thesis_model(2, nb, LongitudinalBasis::Legendre);
+            let (mm, kk) = m.lateral_matrices(TensionFactor::Exact);
+            generalized_eigen(&mm, &kk).unwrap().frequencies
+        };
+        let (b20, b40, b80) = (lat(20), lat(40), lat(80));
+        // Sinusoidal modes 1–5: < 0.1 % from M = 20 to 40.
+        for k in 1..=5 {
+            assert!(
+                ((b20[k] - b40[k]) / b40[k]).abs() < 1e-3,
+                "lateral {k}: {} vs {}",
+                b20[k],
+                b40[k]
+            );
+        }
+        // The pendulum (zeroth) mode converges more slowly, about as 1/M² (its shape bends
+        // where the transverse gravity gradient is strong, near the base): 0.85 % from 20 to 40,
+        // 0.25 % from 40 to 80. Thesis: 0.16, against the rigid ribbon's 0.183.
+        assert!(
+            ((b40[0] - b80[0]) / b80[0]).abs() < 3e-3,
+            "{} vs {}",
+            b40[0],
+            b80[0]
+        );
+        assert!(((b20[0] - b40[0]) / b40[0]).abs() > ((b40[0] - b80[0]) / b80[0]).abs() * 2.0);
+        assert!((b80[0] - 0.159).abs() < 0.001, "zeroth mode {}", b80[0]);
+    }
+
+    #[test]
+    fn modal_problems_equal_the_linearised_time_domain_model() {
+        let mut m = thesis_model(4, 6, LongitudinalBasis::Legendre);
+        let (ma, ka) = m.longitudinal_matrices();
+        let (mb, kb) = m.lateral_matrices(TensionFactor::Exact);
+        let mut modal: Vec<f64> = generalized_eigen(&ma, &ka)
+            .unwrap()
+            .frequencies
+            .into_iter()
+            .chain(generalized_eigen(&mb, &kb).unwrap().frequencies)
+            .collect();
+        modal.sort_by(|a, b| a.total_cmp(b));
+        let jac = m.linearised_frequencies(false);
+        assert_eq!(modal.len(), jac.len());
+        for (a, b) in modal.iter().zip(&jac) {
+            assert!(((a - b) / b).abs() < 1e-8, "{a} vs {b}");
+        }
+        // The gyroscopic coupling moves the pendulum mode down by several percent.
+        let gyro = m.linearised_frequencies(true);
+        assert!(gyro[0] < 0.95 * jac[0], "{} vs {}", gyro[0], jac[0]);
+        // The thesis's tension ε0 − ε0² differs from the exact ε0/(1+ε0) at O(ε0³).
+        let (mt, kt) = m.lateral_matrices(TensionFactor::Thesis);
+        let thesis = generalized_eigen(&mt, &kt).unwrap().frequencies;
+        let exact = generalized_eigen(&mb, &kb).unwrap().frequencies;
+        for (a, b) in thesis.iter().zip(&exact).skip(1) {
+            assert!(((a - b) / b).abs() < 1e-3, "{a} vs {b}");
+        }
+    }
+}

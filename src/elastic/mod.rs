@@ -1,4 +1,5 @@
 //! The elastic-ribbon, fixed-base model of thesis Ch. 5 (assumed modes).
 pub mod basis;
 mod model;
+pub mod modes;
 pub use model::{ElasticModel, ModeSet};

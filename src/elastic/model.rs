@@ -328,6 +328,14 @@ impl ElasticModel {
         model
     }
 
+    /// The ribbon quadrature as (ξ, w e^F) pairs.
+    pub fn ribbon_nodes(&self) -> Vec<(f64, f64)> {
+        self.nodes
+            .iter()
+            .map(|n| (n.xi, n.mass / self.mp))
+            .collect()
+    }
+
     /// Index of A_1, B_1 and C in q.
     pub fn ia(&self) -> usize {
         1

@@ -1,0 +1,180 @@
+//! Modal analysis of the elastic ribbon (thesis §5.5.2–5.5.3).
+//!
+//! Two independent routes that must agree:
+//! * the generalized eigenproblems (5.41)–(5.44), written here for any longitudinal basis φ_k
+//!   (the thesis's monomials give its Eq. 5.42 exactly), K x = ω² M x;
+//! * the eigenvalues of the time-domain model's Jacobian at the equilibrium (5.36), with or
+//!   without its gyroscopic (Coriolis, ∂R/∂q') coupling.
+//!
+//! The lateral tension factor is ε0/(1 + ε0) for the model's exact strain energy and ε0 − ε0²
+//! for the thesis's (5.14); [`TensionFactor`] picks one.
+
+use super::ElasticModel;
+use nalgebra::{DMatrix, SymmetricEigen};
+use serde::Serialize;
+
+/// Tension of the lateral stiffness about equilibrium, k_{k,i} of Eq. (5.44).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TensionFactor {
+    /// ε0/(1 + ε0), the model's exact strain.
+    Exact,
+    /// ε0 − ε0², Eq. (5.44) as printed.
+    Thesis,
+}
+
+/// Frequencies (non-dimensional, per τ) and mode shapes (columns, normalised).
+#[derive(Debug, Clone, Serialize)]
+pub struct Modes {
+    pub frequencies: Vec<f64>,
+    /// Eigenvalues ω² (negative ones reported, not hidden).
+    pub eigenvalues: Vec<f64>,
+    #[serde(skip)]
+    pub shapes: DMatrix<f64>,
+}
+
+/// K x = ω² M x for symmetric K and SPD M, by Cholesky M = L Lᵀ and the symmetric
+/// L⁻¹ K L⁻ᵀ; None if M is not numerically positive definite.
+pub fn generalized_eigen(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Option<Modes> {
+    let chol = m.clone().cholesky()?;
+    let l = chol.l();
+    let linv = l.clone().try_inverse()?;
+    let mut c = &linv * k * linv.transpose();
+    c = (&c + c.transpose()) * 0.5;
+    let eig = SymmetricEigen::new(c);
+    let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
+    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+    let n = order.len();
+    let mut shapes = DMatrix::zeros(n, n);
+    let mut eigenvalues = Vec::with_capacity(n);
+    for (j, &i) in order.iter().enumerate() {
+        let x = linv.transpose() * eig.eigenvectors.column(i);
+        let norm = x.norm();
+        let sign = if x[x.iamax()] < 0.0 { -1.0 } else { 1.0 };
+        shapes.set_column(j, &(x * (sign / norm)));
+        eigenvalues.push(eig.eigenvalues[i]);
+    }
+    Some(Modes {
+        frequencies: eigenvalues
+            .iter()
+            .map(|&l| l.signum() * l.abs().sqrt())
+            .collect(),
+        eigenvalues,
+        shapes,
+    })
+}
+
+impl ElasticModel {
+    /// M^A and K^A of Eqs. (5.41)–(5.42) for the model's longitudinal basis.
+    pub fn longitudinal_matrices(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        let na = self.modes.longitudinal;
+        let (rl, e0) = (self.r_l, self.eps0);
+        let lr3 = self.lambda * rl.powi(3);
+        let (mut m, mut k) = (DMatrix::zeros(na, na), DMatrix::zeros(na, na));
+        let mut phi = vec![0.0; na];
+        let mut dphi = vec![0.0; na];
+        let mut dd = vec![0.0; na];
+        let mut tip = vec![0.0; na];
+        self.modes.basis.eval(na, 1.0, &mut tip, &mut dphi, &mut dd);
+        for (xi, w) in self.quadrature() {
+            self.modes.basis.eval(na, xi, &mut phi, &mut dphi, &mut dd);
+            let r = rl + xi * (1.0 + e0);
+            for i in 0..na {
+                for j in 0..na {
+                    let pp = w * phi[i] * phi[j];
+                    m[(i, j)] += self.mp * pp;
+                    k[(i, j)] += self.omega_a2 * w * dphi[i] * dphi[j] / self.mp * self.mp
+                        - self.mp * pp
+                        - 2.0 * lr3 * self.mp * pp / r.powi(3);
+                }
+            }
+        }
+        let rc = rl + 1.0 + e0;
+        for i in 0..na {
+            for j in 0..na {
+                let tt = tip[i] * tip[j];
+                m[(i, j)] += self.mc * tt;
+                k[(i, j)] += -self.mc * tt - 2.0 * lr3 * self.mc * tt / rc.powi(3);
+            }
+        }
+        (m, k)
+    }
+
+    /// M^B and K^B of Eqs. (5.43)–(5.44): coordinates (α, B_1 … B_M).
+    pub fn lateral_matrices(&self, tension: TensionFactor) -> (DMatrix<f64>, DMatrix<f64>) {
+        let nb = self.modes.lateral;
+        let (rl, e0) = (self.r_l, self.eps0);
+        let lam = self.lambda;
+        let t = match tension {
+            TensionFactor::Exact => e0 / (1.0 + e0),
+            TensionFactor::Thesis => e0 - e0 * e0,
+        };
+        let nn = nb + 1;
+        let (mut m, mut k) = (DMatrix::zeros(nn, nn), DMatrix::zeros(nn, nn));
+        let pi = std::f64::consts::PI;
+        let mut s = vec![0.0; nb];
+        let mut ds = vec![0.0; nb];
+        for (xi, w) in self.quadrature() {
+            let x0 = xi * (1.0 + e0);
+            let r = rl + x0;
+            let g = lam * rl.powi(3) / r.powi(3);
+            for i in 0..nb {
+                let wv = (i + 1) as f64 * pi;
+                s[i] = (wv * xi).sin();
+                ds[i] = wv * (wv * xi).cos();
+            }
+            let mpw = self.mp * w;
+            m[(0, 0)] += mpw * x0 * x0;
+            k[(0, 0)] += mpw * (rl * x0 - lam * rl.powi(4) * x0 / r.powi(3));
+            for i in 0..nb {
+                m[(0, 1 + i)] += mpw * x0 * s[i];
+                k[(0, 1 + i)] += mpw * (rl * s[i] - lam * rl.powi(4) * s[i] / r.powi(3));
+                for j in 0..nb {
+                    m[(1 + i, 1 + j)] += mpw * s[i] * s[j];
+                    k[(1 + i, 1 + j)] += self.omega_a2 * w * t * ds[i] * ds[j]
+                        + mpw * (g * s[i] * s[j] - s[i] * s[j]);
+                }
+            }
+        }
+        let rc = rl + 1.0 + e0;
+        m[(0, 0)] += self.mc * (1.0 + e0).powi(2);
+        k[(0, 0)] += self.mc * (1.0 + e0) * (rl - lam * rl.powi(4) / rc.powi(3)) + self.kt;
+        for i in 0..nb {
+            m[(1 + i, 0)] = m[(0, 1 + i)];
+            k[(1 + i, 0)] = k[(0, 1 + i)];
+        }
+        (m, k)
+    }
+
+    /// Eigenvalues of the time-domain Jacobian at the equilibrium (5.36): frequencies |Im λ|
+    /// (per τ), sorted. Without gyroscopic coupling the ∂R/∂q' block is dropped.
+    pub fn linearised_frequencies(&mut self, gyroscopic: bool) -> Vec<f64> {
+        let n = self.n;
+        let q = self.equilibrium();
+        let (k, g) = self.stiffness_and_gyroscopic(0.0, &q);
+        let m = self.mass_matrix(0.0, &q);
+        let minv = m.clone().cholesky().expect("SPD mass matrix").inverse();
+        let mut a = DMatrix::zeros(2 * n, 2 * n);
+        for i in 0..n {
+            a[(i, n + i)] = 1.0;
+        }
+        let mk = -&minv * k;
+        a.view_mut((n, 0), (n, n)).copy_from(&mk);
+        if gyroscopic {
+            let mg = -&minv * g;
+            a.view_mut((n, n), (n, n)).copy_from(&mg);
+        }
+        let mut f: Vec<f64> = a
+            .complex_eigenvalues()
+            .iter()
+            .filter(|z| z.im > 0.0 || (z.im == 0.0 && z.re <= 0.0))
+            .map(|z| z.im)
+            .collect();
+        f.sort_by(|a, b| a.total_cmp(b));
+        f
+    }
+
+    /// The model's quadrature as (ξ, w e^F) pairs.
+    fn quadrature(&self) -> Vec<(f64, f64)> {
+        self.ribbon_nodes()
+    }
+}
