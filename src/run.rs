@@ -9,7 +9,9 @@ use crate::launch::{orbit_from_state, rigid_point_state, static_release, Orbit};
 use crate::rigid::closed_form::{residual, wind_coefficient, ConstantSpeedTransit, Stability};
 use crate::scenario::RigidSetup;
 use crate::scenario_run::{ReleaseSpec, ReleaseTrigger, RunParams};
-use crate::solver::{solve_observed, SolverError, SolverStats};
+use crate::solver::{
+    solve_observed, OdeSystem, RootEvent, SolverError, SolverOptions, SolverStats,
+};
 use serde::Serialize;
 use std::fmt;
 
@@ -168,6 +170,96 @@ fn add_stats(total: &mut SolverStats, s: &SolverStats) {
     total.current_time = s.current_time;
 }
 
+/// A segmented integration: states on the output grid, states at tagged segment ends,
+/// root events, and the summed solver statistics.
+#[derive(Debug, Clone)]
+pub struct Segmented {
+    /// (τ, y) at t = 0, every output time and the end.
+    pub states: Vec<(f64, Vec<f64>)>,
+    /// (tag, τ, y) at every segment end that carried a tag.
+    pub marks: Vec<(usize, f64, Vec<f64>)>,
+    pub events: Vec<RootEvent>,
+    pub stats: SolverStats,
+}
+
+/// Integrates `system` from τ = 0 to `tau_end`, restarting the solver at each break (where
+/// prescribed inputs are not smooth), with outputs every `dt`. Breaks are (τ, tag).
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_segmented(
+    system: &mut dyn OdeSystem,
+    y0: &[f64],
+    tau_end: f64,
+    dt: f64,
+    breaks: &[(f64, Option<usize>)],
+    options: &SolverOptions,
+    omega: f64,
+    progress: &mut dyn FnMut(f64),
+) -> Result<Segmented, RunError> {
+    let mut grid: Vec<f64> = (0..)
+        .map(|k| k as f64 * dt)
+        .take_while(|&t| t < tau_end * (1.0 - 1e-12))
+        .collect();
+    grid.push(tau_end);
+    let mut ends: Vec<(f64, Option<usize>)> = breaks
+        .iter()
+        .copied()
+        .filter(|(t, _)| *t > 0.0 && *t <= tau_end)
+        .collect();
+    ends.sort_by(|a, b| a.0.total_cmp(&b.0));
+    ends.push((tau_end, None));
+    let mut out = Segmented {
+        states: vec![(0.0, y0.to_vec())],
+        marks: Vec::new(),
+        events: Vec::new(),
+        stats: SolverStats::default(),
+    };
+    for (t, tag) in breaks {
+        if *t <= 0.0 {
+            if let Some(tag) = tag {
+                out.marks.push((*tag, 0.0, y0.to_vec()));
+            }
+        }
+    }
+    let mut y = y0.to_vec();
+    let mut t0 = 0.0;
+    let mut gi = 1;
+    for (b, tag) in ends {
+        if b > t0 {
+            let mut times: Vec<f64> = Vec::new();
+            while gi < grid.len() && grid[gi] < b * (1.0 - 1e-14) {
+                times.push(grid[gi]);
+                gi += 1;
+            }
+            times.push(b);
+            let sol = solve_observed(system, t0, &y, &times, options, &mut |t, _| {
+                progress(t / tau_end)
+            })
+            .map_err(|source| RunError {
+                t_s: source.time_reached().unwrap_or(t0) / omega,
+                source,
+            })?;
+            add_stats(&mut out.stats, &sol.stats);
+            out.events.extend(sol.events.iter().cloned());
+            let n = sol.t.len();
+            for k in 0..n - 1 {
+                out.states.push((sol.t[k], sol.y[k].clone()));
+            }
+            y = sol.y[n - 1].clone();
+            if gi < grid.len() && (grid[gi] - b).abs() <= 1e-12 * b.max(1.0) {
+                out.states.push((b, y.clone()));
+                gi += 1;
+            } else if b == tau_end {
+                out.states.push((b, y.clone()));
+            }
+            t0 = b;
+        }
+        if let Some(tag) = tag {
+            out.marks.push((tag, b, y.clone()));
+        }
+    }
+    Ok(out)
+}
+
 /// What happens at a segment end.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Mark {
@@ -208,11 +300,6 @@ pub fn run_rigid_with_releases(
     });
     let tau_end = t_end * omega;
     let dt = run.output_interval_s * omega;
-    let mut grid: Vec<f64> = (0..)
-        .map(|k| k as f64 * dt)
-        .take_while(|&t| t < tau_end * (1.0 - 1e-12))
-        .collect();
-    grid.push(tau_end);
     // Breakpoints: where some climber's acceleration or speed jumps.
     let mut breaks: Vec<(f64, Mark)> = Vec::new();
     for (ci, c) in model.climbers.iter().enumerate() {
@@ -235,6 +322,7 @@ pub fn run_rigid_with_releases(
             breaks.push((r.time_s.unwrap_or(0.0) * omega, Mark::Release(i)));
         }
     }
+    breaks.retain(|(t, _)| *t <= tau_end);
     // Root index → release index, in the order the setup built the root functions.
     let root_release: Vec<usize> = releases
         .iter()
@@ -279,69 +367,37 @@ pub fn run_rigid_with_releases(
         (leg, transit, a0, a0p)
     });
 
-    let mut y = setup.y0.clone();
-    let mut t0 = 0.0;
-    let mut states: Vec<(f64, Vec<f64>)> = vec![(0.0, y.clone())];
+    let tags: Vec<Mark> = breaks.iter().map(|(_, m)| *m).collect();
+    let tagged: Vec<(f64, Option<usize>)> = breaks
+        .iter()
+        .enumerate()
+        .map(|(i, (t, m))| (*t, (*m != Mark::None).then_some(i)))
+        .collect();
+    let seg = integrate_segmented(
+        model, &setup.y0, tau_end, dt, &tagged, &options, omega, progress,
+    )?;
+    let stats = seg.stats;
+    let states = seg.states;
     let mut arrivals_raw: Vec<(usize, usize, f64, Vec<f64>)> = Vec::new();
-    let mut stats = SolverStats::default();
-    let mut seg_ends: Vec<(f64, Mark)> = breaks.clone();
-    seg_ends.push((tau_end, Mark::None));
-    let mut gi = 1;
-    let record = |mark: Mark,
-                  b: f64,
-                  y: &[f64],
-                  arrivals: &mut Vec<(usize, usize, f64, Vec<f64>)>,
-                  released: &mut [Option<(f64, Vec<f64>)>]| match mark {
-        Mark::Arrival(ci, li) => arrivals.push((ci, li, b, y.to_vec())),
-        Mark::Release(i) => {
-            if released[i].is_none() {
-                released[i] = Some((b, y.to_vec()));
-            }
-        }
-        Mark::None => {}
-    };
-    for (b, mark) in seg_ends {
-        if b <= t0 {
-            record(mark, b, &y, &mut arrivals_raw, &mut released);
-            continue;
-        }
-        let mut times: Vec<f64> = Vec::new();
-        while gi < grid.len() && grid[gi] < b * (1.0 - 1e-14) {
-            times.push(grid[gi]);
-            gi += 1;
-        }
-        times.push(b);
-        let total = tau_end;
-        let sol = solve_observed(model, t0, &y, &times, &options, &mut |t, _| {
-            progress(t / total)
-        })
-        .map_err(|source| RunError {
-            t_s: source.time_reached().unwrap_or(t0) / omega,
-            source,
-        })?;
-        add_stats(&mut stats, &sol.stats);
-        for ev in &sol.events {
-            for (k, &f) in ev.fired.iter().enumerate() {
-                let i = root_release[k];
-                let after = releases[i].time_s.unwrap_or(0.0) * omega;
-                if f != 0 && released[i].is_none() && ev.t >= after {
-                    released[i] = Some((ev.t, ev.y.clone()));
+    for (tag, b, y) in seg.marks {
+        match tags[tag] {
+            Mark::Arrival(ci, li) => arrivals_raw.push((ci, li, b, y)),
+            Mark::Release(i) => {
+                if released[i].is_none() {
+                    released[i] = Some((b, y));
                 }
             }
+            Mark::None => {}
         }
-        let n = sol.t.len();
-        for k in 0..n - 1 {
-            states.push((sol.t[k], sol.y[k].clone()));
+    }
+    for ev in &seg.events {
+        for (k, &f) in ev.fired.iter().enumerate() {
+            let i = root_release[k];
+            let after = releases[i].time_s.unwrap_or(0.0) * omega;
+            if f != 0 && released[i].is_none() && ev.t >= after {
+                released[i] = Some((ev.t, ev.y.clone()));
+            }
         }
-        y = sol.y[n - 1].clone();
-        if gi < grid.len() && (grid[gi] - b).abs() <= 1e-12 * b.max(1.0) {
-            states.push((b, y.clone()));
-            gi += 1;
-        } else if b == tau_end {
-            states.push((b, y.clone()));
-        }
-        record(mark, b, &y, &mut arrivals_raw, &mut released);
-        t0 = b;
     }
 
     // Rows in SI.
