@@ -227,3 +227,170 @@ pub fn rigid_plot_svg(result: &RunResult, title: &str) -> Result<String, String>
     }
     Ok(svg)
 }
+
+/// `timeseries.csv` of an elastic run.
+pub fn elastic_csv(
+    rows: &[crate::elastic::run::ElasticRow],
+    na: usize,
+    nb: usize,
+    aero: bool,
+    altitudes_m: &[f64],
+) -> Vec<u8> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header: Vec<String> = [
+        "t_s",
+        "t_days",
+        "alpha_rad",
+        "alpha_rate_rad_s",
+        "alpha_rigid_rad",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    header.extend((1..=na).map(|k| format!("A{k}")));
+    header.extend((1..=na).map(|k| format!("A{k}_bar")));
+    header.extend((1..=nb).map(|k| format!("B{k}")));
+    if aero {
+        header.push("C".into());
+    }
+    header.push("tip_extension_m".into());
+    header.extend(
+        altitudes_m
+            .iter()
+            .map(|a| format!("lateral_displacement_at_{:.0}_km_m", a / 1e3)),
+    );
+    header.push("tension_base_n".into());
+    header.push("tension_geo_n".into());
+    let nc = rows.first().map_or(0, |r| r.climbers.len());
+    for k in 0..nc {
+        for col in ["position_m", "altitude_m", "speed_m_s", "thrust_n"] {
+            header.push(format!("climber{k}_{col}"));
+        }
+    }
+    w.write_record(&header).expect("in-memory CSV");
+    for r in rows {
+        let mut rec = vec![
+            format!("{}", r.t_s),
+            format!("{}", r.t_s / 86_400.0),
+            format!("{:e}", r.alpha_rad),
+            format!("{:e}", r.alpha_rate_rad_s),
+            format!("{:e}", r.alpha_rigid_rad),
+        ];
+        rec.extend(r.q[..na].iter().map(|v| format!("{v:e}")));
+        rec.extend(r.a_bar.iter().map(|v| format!("{v:e}")));
+        rec.extend(r.q[na..].iter().map(|v| format!("{v:e}")));
+        rec.push(format!("{:e}", r.tip_extension_m));
+        rec.extend(r.lateral_m.iter().map(|v| format!("{v:e}")));
+        rec.push(format!("{:e}", r.tension_base_n));
+        rec.push(format!("{:e}", r.tension_geo_n));
+        for c in &r.climbers {
+            rec.extend(c.iter().map(|v| format!("{v:e}")));
+        }
+        w.write_record(&rec).expect("in-memory CSV");
+    }
+    w.into_inner().expect("in-memory CSV")
+}
+
+/// Figs. 5.5–5.6 as SVG: libration of the elastic and rigid ribbons, Ā_k and B_k against days.
+pub fn elastic_plot_svg(
+    rows: &[crate::elastic::run::ElasticRow],
+    na: usize,
+    nb: usize,
+    title: &str,
+) -> Result<String, String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 1000)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let root = root
+            .titled(title, ("sans-serif", 20))
+            .map_err(|e| e.to_string())?;
+        let panels = root.split_evenly((3, 1));
+        let days: Vec<f64> = rows.iter().map(|r| r.t_s / 86_400.0).collect();
+        let (d0, d1) = (days[0], *days.last().unwrap_or(&1.0));
+        let colors = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
+        let series: [(&str, &str, Vec<(String, Vec<f64>)>); 3] = [
+            (
+                "(a) libration: elastic (blue) and rigid (red)",
+                "alpha (mrad)",
+                vec![
+                    (
+                        "elastic".into(),
+                        rows.iter().map(|r| r.alpha_rad * 1e3).collect(),
+                    ),
+                    (
+                        "rigid".into(),
+                        rows.iter().map(|r| r.alpha_rigid_rad * 1e3).collect(),
+                    ),
+                ],
+            ),
+            (
+                "(b) longitudinal coordinates A_k − A_k,eq",
+                "A_bar",
+                (0..na)
+                    .map(|k| {
+                        (
+                            format!("A{}_bar", k + 1),
+                            rows.iter().map(|r| r.a_bar[k]).collect(),
+                        )
+                    })
+                    .collect(),
+            ),
+            (
+                "(c) lateral coordinates B_k",
+                "B",
+                (0..nb.min(6))
+                    .map(|k| {
+                        (
+                            format!("B{}", k + 1),
+                            rows.iter().map(|r| r.q[na + k]).collect(),
+                        )
+                    })
+                    .collect(),
+            ),
+        ];
+        for (panel, (caption, ylabel, lines)) in panels.iter().zip(series.iter()) {
+            let (lo, hi) = range(
+                lines
+                    .iter()
+                    .flat_map(|(_, v)| v.iter().copied())
+                    .filter(|v| v.is_finite()),
+            );
+            let mut chart = ChartBuilder::on(panel)
+                .margin(10)
+                .x_label_area_size(35)
+                .y_label_area_size(80)
+                .caption(*caption, ("sans-serif", 16))
+                .build_cartesian_2d(d0..d1, lo..hi)
+                .map_err(|e| e.to_string())?;
+            chart
+                .configure_mesh()
+                .x_desc("t (days)")
+                .y_desc(*ylabel)
+                .y_label_formatter(&|v| format!("{v:.2e}"))
+                .draw()
+                .map_err(|e| e.to_string())?;
+            for (i, (name, v)) in lines.iter().enumerate() {
+                let c = colors[i % colors.len()];
+                chart
+                    .draw_series(LineSeries::new(
+                        days.iter()
+                            .zip(v)
+                            .filter(|(_, y)| y.is_finite())
+                            .map(|(d, y)| (*d, *y)),
+                        c,
+                    ))
+                    .map_err(|e| e.to_string())?
+                    .label(name.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+            }
+            chart
+                .configure_series_labels()
+                .border_style(BLACK)
+                .draw()
+                .map_err(|e| e.to_string())?;
+        }
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(svg)
+}

@@ -7,9 +7,10 @@
 use crate::aero::AeroParams;
 use crate::design::{DesignError, OperationsParams, Ribbon, RibbonParams};
 use crate::earth::Earth;
+use crate::elastic::{ElasticModel, ModeSet};
 use crate::rigid::{BaseParams, RigidModel, RootSpec};
 use crate::scenario_run::{
-    ClimberSpec, InitialState, ModelKind, ReleaseSpec, ReleaseTrigger, RunParams,
+    ClimberSpec, ElasticParams, InitialState, ModelKind, ReleaseSpec, ReleaseTrigger, RunParams,
 };
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -34,6 +35,8 @@ pub struct Scenario {
     #[serde(default)]
     pub base: BaseParams,
     #[serde(default)]
+    pub elastic: ElasticParams,
+    #[serde(default)]
     pub climbers: Vec<ClimberSpec>,
     /// Aerodynamic loads; none without this table.
     #[serde(default)]
@@ -45,6 +48,19 @@ pub struct Scenario {
     pub releases: Vec<ReleaseSpec>,
     #[serde(default)]
     pub run: RunParams,
+}
+
+/// A validated elastic-model setup.
+#[derive(Debug, Clone)]
+pub struct ElasticSetup {
+    pub model: ElasticModel,
+    /// Initial state [q, q'] (the equilibrium of Eq. 5.36 with the scenario's α).
+    pub y0: Vec<f64>,
+    pub warnings: Vec<String>,
+    /// The rigid model of the same scenario, for comparison.
+    pub rigid: RigidSetup,
+    /// ζ of the first longitudinal mode.
+    pub damping_ratio: f64,
 }
 
 /// A validated rigid-model setup: the model, its initial state and warnings.
@@ -210,13 +226,132 @@ impl Scenario {
     pub fn validate(&self) -> Result<(), ScenarioError> {
         self.operations.validate()?;
         Ribbon::new(self.earth, self.ribbon)?;
-        if !self.climbers.is_empty() || self.aerodynamics.is_some() || !self.releases.is_empty() {
+        if self.model == ModelKind::Elastic {
+            self.elastic_setup()?;
+        } else if !self.climbers.is_empty()
+            || self.aerodynamics.is_some()
+            || !self.releases.is_empty()
+        {
             self.rigid_setup()?;
         }
         let key = |(k, m): (String, String)| ScenarioError::Key { key: k, message: m };
         self.base.validate().map_err(key)?;
         self.run.validate().map_err(key)?;
         Ok(())
+    }
+
+    /// The elastic model of this scenario (Ch. 5: fixed base, ε0 = σ0/E, L0 = L/(1 + ε0)).
+    pub fn elastic_setup(&self) -> Result<ElasticSetup, ScenarioError> {
+        let key = |k: &str, m: String| ScenarioError::Key {
+            key: format!("elastic.{k}"),
+            message: m,
+        };
+        let e = &self.elastic;
+        if !(1..=crate::elastic::basis::MAX_LONGITUDINAL_MODES).contains(&e.longitudinal_modes) {
+            return Err(key(
+                "longitudinal_modes",
+                format!(
+                    "must be in [1, {}], found {}: the basis needs φ_1 = ξ to represent the equilibrium U = ε0 ξ (Eq. 5.36)",
+                    crate::elastic::basis::MAX_LONGITUDINAL_MODES,
+                    e.longitudinal_modes
+                ),
+            ));
+        }
+        if e.lateral_modes > 400 {
+            return Err(key(
+                "lateral_modes",
+                format!("must be in [0, 400], found {}", e.lateral_modes),
+            ));
+        }
+        if !(e.damping_ratio.is_finite() && (0.0..1.0).contains(&e.damping_ratio)) {
+            return Err(key(
+                "damping_ratio",
+                format!(
+                    "must be in [0, 1) (fraction of critical, first longitudinal mode), found {}",
+                    e.damping_ratio
+                ),
+            ));
+        }
+        if e.aerodynamic_mode && self.aerodynamics.is_none() {
+            return Err(key(
+                "aerodynamic_mode",
+                "needs an [aerodynamics] table with wind data (wind_eastward_m_s or wind_table)"
+                    .into(),
+            ));
+        }
+        let rigid = {
+            let mut s = self.clone();
+            s.model = ModelKind::Rigid;
+            s.base.fixed = true;
+            s.releases.clear();
+            s.rigid_setup()?
+        };
+        let ribbon = Ribbon::new(self.earth, self.ribbon)?;
+        let length = ribbon.params.length_m;
+        for (i, a) in e.output_altitudes_m.iter().enumerate() {
+            if !(a.is_finite() && *a >= 0.0 && *a <= length) {
+                return Err(key(
+                    &format!("output_altitudes_m[{i}]"),
+                    format!("= {a} m is outside the ribbon, [0, {length}] m"),
+                ));
+            }
+        }
+        let omega = self.earth.rotation_rate_rad_s;
+        let mut climbers = Vec::new();
+        for (i, spec) in self.climbers.iter().enumerate() {
+            // Fractions of the material coordinate; speeds over the stretched length L.
+            climbers.push(
+                spec.to_climber(omega, length)
+                    .map_err(|(k, m)| ScenarioError::Key {
+                        key: format!("climbers[{i}].{k}"),
+                        message: m,
+                    })?,
+            );
+        }
+        if let Some(a) = &self.aerodynamics {
+            a.validate(length)
+                .map_err(|(k, m)| ScenarioError::Key { key: k, message: m })?;
+        }
+        let modes = ModeSet {
+            longitudinal: e.longitudinal_modes,
+            lateral: e.lateral_modes,
+            aerodynamic: e.aerodynamic_mode,
+            basis: e.basis,
+        };
+        let h = self
+            .aerodynamics
+            .as_ref()
+            .map_or(7074.0, |a| a.scale_height_m);
+        let mut model = ElasticModel::new(
+            ribbon,
+            modes,
+            climbers,
+            self.aerodynamics.clone(),
+            self.base.torsional_stiffness_n_m_rad,
+            0.0,
+            h,
+        );
+        if e.damping_ratio > 0.0 {
+            let (m, k) = model.longitudinal_matrices();
+            let first = crate::elastic::modes::generalized_eigen(&m, &k)
+                .and_then(|md| md.frequencies.first().copied())
+                .filter(|w| *w > 0.0)
+                .ok_or_else(|| key("longitudinal_modes", "the longitudinal modal problem has no positive first frequency with this basis".into()))?;
+            // Kelvin–Voigt: ζ_1 = η ω_1 / 2.
+            model.eta = 2.0 * e.damping_ratio / first;
+        }
+        let n = model.n;
+        let mut y0 = model.equilibrium();
+        y0[0] = self.initial.alpha_rad;
+        y0.extend(vec![0.0; n]);
+        y0[n] = self.initial.alpha_rate_rad_s / omega;
+        Ok(ElasticSetup {
+            model,
+            y0,
+            warnings: rigid.warnings.clone(),
+            rigid,
+            damping_ratio: e.damping_ratio,
+        })
     }
 
     /// The rigid model of this scenario (Ch. 3: ε0 = 0, L0 = L), with every climber checked

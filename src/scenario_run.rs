@@ -12,6 +12,39 @@ pub enum ModelKind {
     /// Rigid ribbon, mobile base (Chs. 3–4).
     #[default]
     Rigid,
+    /// Elastic ribbon by assumed modes, fixed base (Ch. 5).
+    Elastic,
+}
+
+/// The elastic model's modes and damping (scenario table `[elastic]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ElasticParams {
+    /// N, longitudinal assumed modes, 1 to 60.
+    pub longitudinal_modes: usize,
+    /// M, lateral sinusoidal modes, 0 to 400.
+    pub lateral_modes: usize,
+    /// Add the aerodynamic lateral basis V_a (Eq. 5.6); needs `[aerodynamics]` with wind.
+    pub aerodynamic_mode: bool,
+    /// Longitudinal basis: "legendre" (well conditioned) or "monomial" (the thesis's).
+    pub basis: crate::elastic::basis::LongitudinalBasis,
+    /// ζ, Kelvin–Voigt damping as the damping ratio of the first longitudinal mode, [0, 1).
+    pub damping_ratio: f64,
+    /// Altitudes (m along the ribbon) whose lateral displacement is written out.
+    pub output_altitudes_m: Vec<f64>,
+}
+
+impl Default for ElasticParams {
+    fn default() -> Self {
+        Self {
+            longitudinal_modes: 3,
+            lateral_modes: 3,
+            aerodynamic_mode: false,
+            basis: crate::elastic::basis::LongitudinalBasis::Legendre,
+            damping_ratio: 0.0,
+            output_altitudes_m: vec![1.0e5, 3.5786e7],
+        }
+    }
 }
 
 /// One leg of a climber's path (scenario `[[climbers]]` … `legs = [{…}]`).
@@ -105,6 +138,9 @@ pub struct RunParams {
     pub atol_alpha_rate_rad_s: f64,
     pub atol_base_m: f64,
     pub atol_base_velocity_m_s: f64,
+    /// Absolute tolerance of the elastic model's modal coordinates A_k, B_k, C and their
+    /// τ-rates (dimensionless: strains and lengths over L0).
+    pub atol_modal: f64,
     pub jacobian: JacobianMode,
     /// Internal steps allowed per output interval.
     pub max_steps: u64,
@@ -126,6 +162,7 @@ impl Default for RunParams {
             atol_alpha_rate_rad_s: 1e-17,
             atol_base_m: 1e-6,
             atol_base_velocity_m_s: 1e-11,
+            atol_modal: 1e-12,
             jacobian: JacobianMode::Analytic,
             max_steps: 100_000,
             max_step_s: None,
@@ -316,6 +353,7 @@ impl RunParams {
         pos("atol_alpha_rate_rad_s", self.atol_alpha_rate_rad_s, "rad/s")?;
         pos("atol_base_m", self.atol_base_m, "m")?;
         pos("atol_base_velocity_m_s", self.atol_base_velocity_m_s, "m/s")?;
+        pos("atol_modal", self.atol_modal, "dimensionless")?;
         if let Some(h) = self.max_step_s {
             pos("max_step_s", h, "s")?;
         }
@@ -323,6 +361,17 @@ impl RunParams {
             return Err(("run.max_steps".into(), "must be at least 1".into()));
         }
         Ok(())
+    }
+
+    /// Solver options for the elastic model with n generalized coordinates.
+    pub fn elastic_solver_options(&self, omega: f64, n: usize) -> SolverOptions {
+        let mut atol = vec![self.atol_modal; 2 * n];
+        atol[0] = self.atol_alpha_rad;
+        atol[n] = self.atol_alpha_rate_rad_s / omega;
+        SolverOptions {
+            atol: Tolerance::PerComponent(atol),
+            ..self.solver_options(omega, 1.0, true)
+        }
     }
 
     /// Solver options for the non-dimensional rigid model (τ = Ωt; D_b = d_b/h).

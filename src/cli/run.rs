@@ -66,6 +66,9 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     if let Some(m) = args.method {
         scenario.run.method = m.into();
     }
+    if scenario.model == space_elevator::scenario_run::ModelKind::Elastic {
+        return run_elastic_cli(&args, &scenario);
+    }
     for w in scenario.rigid_setup()?.warnings {
         eprintln!("warning: {w}");
     }
@@ -180,4 +183,93 @@ fn digest(result: &RunResult, dir: &Path) -> String {
         dir.display()
     ));
     out
+}
+
+fn run_elastic_cli(args: &RunArgs, scenario: &Scenario) -> Result<(), Failure> {
+    use space_elevator::elastic::run::run_elastic;
+    use space_elevator::output::{elastic_csv, elastic_plot_svg};
+    let mut setup = scenario.elastic_setup()?;
+    for w in &setup.warnings {
+        eprintln!("warning: {w}");
+    }
+    let bar = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {percent:>3}% simulated, eta {eta}")
+            .expect("static template"),
+    );
+    let alts = scenario.elastic.output_altitudes_m.clone();
+    let (rows, summary) = run_elastic(&mut setup, &scenario.run, &alts, &mut |f| {
+        bar.set_position((f * 1000.0) as u64)
+    })
+    .map_err(Failure::run)?;
+    bar.finish_and_clear();
+    let (na, nb, aero) = (
+        summary.longitudinal_modes,
+        summary.lateral_modes,
+        summary.aerodynamic_mode,
+    );
+    std::fs::create_dir_all(&args.out).map_err(|e| {
+        Failure::input(
+            anyhow::Error::new(e).context(format!("cannot create {}", args.out.display())),
+        )
+    })?;
+    let title = scenario
+        .description
+        .clone()
+        .unwrap_or_else(|| "elastic ribbon".into());
+    let svg = elastic_plot_svg(&rows, na, nb, &title)
+        .map_err(|e| Failure::run(anyhow::anyhow!("plot: {e}")))?;
+    let manifest = serde_json::json!({
+        "space_elevator_version": env!("CARGO_PKG_VERSION"),
+        "sundials_version": space_elevator::sundials::SUNDIALS_VERSION,
+        "command_line": std::env::args().collect::<Vec<_>>(),
+        "scenario_resolved_toml": scenario.to_toml(),
+    });
+    let json = serde_json::to_vec_pretty(&summary).map_err(Failure::run)?;
+    let files: [(&str, Vec<u8>); 4] = [
+        ("timeseries.csv", elastic_csv(&rows, na, nb, aero, &alts)),
+        ("summary.json", json.clone()),
+        (
+            "manifest.json",
+            serde_json::to_vec_pretty(&manifest).map_err(Failure::run)?,
+        ),
+        ("plot.svg", svg.into_bytes()),
+    ];
+    for (name, bytes) in files {
+        let path = args.out.join(name);
+        write_atomic(&path, &bytes).map_err(|e| {
+            Failure::run(anyhow::Error::new(e).context(format!("cannot write {}", path.display())))
+        })?;
+    }
+    if args.json {
+        return emit(&format!("{}\n", String::from_utf8_lossy(&json)));
+    }
+    let mrad = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.4} mrad", v * 1e3));
+    let st = &summary.solver;
+    let text = format!(
+        "elastic ribbon, N = {na}, M = {nb}{}, {} basis, ζ = {}: Ω̄a = {:.3}, pendulum mode {:.4} (period {:.3} days)\n  \
+         residual libration {} (rigid model, W = {:.4}: {})\n  \
+         max |alpha| {:.4} mrad, max |Ā_k| {:?}, max |B_k| {:?}\n  \
+         base tension {:.1}–{:.1} N, max |tip extension| {:.3} m\n  \
+         solver: {} steps, {} RHS (+{} for Jacobians), {} Jacobians, {} setups, {} error-test and {} convergence failures\n  \
+         wrote {}/timeseries.csv, summary.json, manifest.json, plot.svg\n",
+        if aero { " + V_a" } else { "" },
+        summary.basis,
+        summary.damping_ratio,
+        summary.axial_frequency_ratio,
+        summary.pendulum_frequency,
+        summary.libration_period_days,
+        mrad(summary.residual_libration_rad),
+        summary.rigid_libration_frequency_w,
+        mrad(summary.rigid_residual_libration_rad),
+        summary.max_abs_libration_rad * 1e3,
+        summary.max_abs_a_bar.iter().map(|v| format!("{v:.2e}")).collect::<Vec<_>>(),
+        summary.max_abs_b.iter().take(5).map(|v| format!("{v:.2e}")).collect::<Vec<_>>(),
+        summary.min_tension_base_n,
+        summary.max_tension_base_n,
+        summary.max_abs_tip_extension_m,
+        st.steps, st.rhs_evals, st.rhs_evals_jacobian, st.jac_evals, st.lin_setups, st.err_test_fails, st.nonlin_conv_fails,
+        args.out.display()
+    );
+    emit(&text)
 }

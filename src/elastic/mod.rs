@@ -2,4 +2,5 @@
 pub mod basis;
 mod model;
 pub mod modes;
+pub mod run;
 pub use model::{ElasticModel, ModeSet};

@@ -336,6 +336,48 @@ impl ElasticModel {
             .collect()
     }
 
+    /// (U, V, U_ξ, V_ξ) at material coordinate ξ for coordinates q.
+    pub fn field_at(&self, xi: f64, q: &[f64]) -> [f64; 4] {
+        let mut b = PointBasis::new(&self.modes);
+        b.fill(&self.modes, xi, self.l0_over_h);
+        let zeros = vec![0.0; self.n];
+        let (p, us, vs, _, _) = self.point(&b, q, &zeros, &zeros, xi, 0.0, 0.0);
+        [p.x - xi, p.y, us, vs]
+    }
+
+    /// Tension E A(s) ε at material coordinate ξ (N).
+    pub fn tension_n(&self, xi: f64, q: &[f64]) -> f64 {
+        let [_, _, us, vs] = self.field_at(xi, q);
+        let eps = ((1.0 + us).powi(2) + vs * vs).sqrt() - 1.0;
+        self.ribbon.params.modulus_pa * self.ribbon.area_m2(xi * self.l0) * eps
+    }
+
+    /// Kinematics (ξ_e, ξ_e', ξ_e'') of climber k at the time last set.
+    pub fn climber_kinematics(&self, k: usize) -> [f64; 3] {
+        self.work.kin[k]
+    }
+
+    /// Thrust each climber needs along the local ribbon tangent (N), from its own equation
+    /// of motion (5.27) at state y.
+    pub fn thrust_n(&mut self, tau: f64, y: &[f64], out: &mut [f64]) -> Result<(), ModelError> {
+        let n = self.n;
+        let mut ydot = vec![0.0; 2 * n];
+        self.rhs(tau, y, &mut ydot)?;
+        let (q, qp) = y.split_at(n);
+        let qpp = &ydot[n..];
+        let (sa, ca) = q[0].sin_cos();
+        let w1 = qp[0] + 1.0;
+        for (k, c) in self.climbers.iter().enumerate() {
+            let [xi, xr, xa] = self.work.kin[k];
+            let (p, us, vs, _, _) = self.point(&self.work.climbers[k], q, qp, qpp, xi, xr, xa);
+            let (ai, aj) = self.accel(&p, ca, sa, w1, qpp[0]);
+            let t = ((1.0 + us).powi(2) + vs * vs).sqrt();
+            out[k] =
+                c.mass_kg * self.omega * self.omega * self.l0 * (ai * (1.0 + us) + aj * vs) / t;
+        }
+        Ok(())
+    }
+
     /// Index of A_1, B_1 and C in q.
     pub fn ia(&self) -> usize {
         1
