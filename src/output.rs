@@ -291,6 +291,9 @@ pub fn elastic_csv(
     w.into_inner().expect("in-memory CSV")
 }
 
+/// A plot panel: caption, y label and named series.
+type Panel<'a> = (&'a str, &'a str, Vec<(String, Vec<f64>)>);
+
 /// Figs. 5.5–5.6 as SVG: libration of the elastic and rigid ribbons, Ā_k and B_k against days.
 pub fn elastic_plot_svg(
     rows: &[crate::elastic::run::ElasticRow],
@@ -309,7 +312,7 @@ pub fn elastic_plot_svg(
         let days: Vec<f64> = rows.iter().map(|r| r.t_s / 86_400.0).collect();
         let (d0, d1) = (days[0], *days.last().unwrap_or(&1.0));
         let colors = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
-        let series: [(&str, &str, Vec<(String, Vec<f64>)>); 3] = [
+        let series: [Panel; 3] = [
             (
                 "(a) libration: elastic (blue) and rigid (red)",
                 "alpha (mrad)",
