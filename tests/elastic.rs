@@ -298,3 +298,61 @@ mod modal {
         }
     }
 }
+
+mod runs {
+    use space_elevator::elastic::run::run_elastic;
+    use space_elevator::scenario::{Override, Scenario};
+
+    fn fig55(extra: &[&str]) -> Scenario {
+        let o: Vec<Override> = extra.iter().map(|s| Override::parse(s).unwrap()).collect();
+        Scenario::load(std::path::Path::new("scenarios/thesis-fig5-5.toml"), &o).unwrap()
+    }
+
+    fn libration_gap(s: &Scenario) -> (f64, f64, f64) {
+        let mut setup = s.elastic_setup().unwrap();
+        let (rows, summary) = run_elastic(&mut setup, &s.run, &[], &mut |_| {}).unwrap();
+        let peak = rows.iter().map(|r| r.alpha_rigid_rad.abs()).fold(0.0, f64::max);
+        let gap = rows
+            .iter()
+            .map(|r| (r.alpha_rad - r.alpha_rigid_rad).abs())
+            .fold(0.0, f64::max);
+        (gap / peak, summary.pendulum_frequency, summary.rigid_libration_frequency_w)
+    }
+
+    #[test]
+    fn rigid_limit_e_times_1000_without_lateral_modes() {
+        let base = ["ribbon.modulus_pa=1.0e15", "elastic.basis=\"legendre\"", "run.duration_s=1.6e6"];
+        let mut no_lateral = base.to_vec();
+        no_lateral.push("elastic.lateral_modes=0");
+        let (gap, _, _) = libration_gap(&fig55(&no_lateral));
+        assert!(gap < 0.01, "elastic (E×1000, M = 0) departs from the rigid model by {:.3} %", gap * 100.0);
+        // With lateral modes the pendulum mode stays softer whatever E: lateral stiffness
+        // comes from tension, not from E.
+        let (gap3, pend, w) = libration_gap(&fig55(&base));
+        eprintln!("E×1000: M = 0 gap {:.3} %, M = 3 gap {:.1} %, pendulum {pend:.4} vs rigid W {w:.4}", gap * 100.0, gap3 * 100.0);
+        assert!(pend < 0.97 * w);
+        assert!(gap3 > 5.0 * gap);
+    }
+
+    #[test]
+    fn fig_5_5_elastic_libration_is_like_the_rigid_one_with_a_longer_period() {
+        let s = fig55(&[]);
+        let mut setup = s.elastic_setup().unwrap();
+        let (rows, summary) = run_elastic(&mut setup, &s.run, &[1.0e5], &mut |_| {}).unwrap();
+        // Longer period than the rigid ribbon's (thesis: 0.16 against 0.183).
+        assert!(summary.pendulum_frequency < summary.rigid_libration_frequency_w);
+        // All Ā_k ≪ ε0 ≈ 0.035.
+        for a in &summary.max_abs_a_bar {
+            assert!(*a < 0.03 * summary.nominal_strain, "Ā = {a:e}");
+        }
+        // Residual of the same order as the rigid one (thesis: somewhat less here).
+        let (e, r) = (summary.residual_libration_rad.unwrap(), summary.rigid_residual_libration_rad.unwrap());
+        assert!(e > 0.5 * r && e < 1.2 * r, "elastic {e:e} vs rigid {r:e}");
+        // Base tension: σ0 A0 at equilibrium, plus the climber's load.
+        let t0 = rows[0].tension_base_n;
+        let ribbon = space_elevator::design::Ribbon::new(s.earth, s.ribbon).unwrap();
+        let nominal = s.ribbon.stress_pa * ribbon.base_area_m2();
+        assert!(((t0 - nominal) / nominal).abs() < 1e-9, "{t0} vs {nominal}");
+        assert!(summary.max_tension_base_n > nominal);
+    }
+}
