@@ -311,25 +311,44 @@ mod runs {
     fn libration_gap(s: &Scenario) -> (f64, f64, f64) {
         let mut setup = s.elastic_setup().unwrap();
         let (rows, summary) = run_elastic(&mut setup, &s.run, &[], &mut |_| {}).unwrap();
-        let peak = rows.iter().map(|r| r.alpha_rigid_rad.abs()).fold(0.0, f64::max);
+        let peak = rows
+            .iter()
+            .map(|r| r.alpha_rigid_rad.abs())
+            .fold(0.0, f64::max);
         let gap = rows
             .iter()
             .map(|r| (r.alpha_rad - r.alpha_rigid_rad).abs())
             .fold(0.0, f64::max);
-        (gap / peak, summary.pendulum_frequency, summary.rigid_libration_frequency_w)
+        (
+            gap / peak,
+            summary.pendulum_frequency,
+            summary.rigid_libration_frequency_w,
+        )
     }
 
     #[test]
     fn rigid_limit_e_times_1000_without_lateral_modes() {
-        let base = ["ribbon.modulus_pa=1.0e15", "elastic.basis=\"legendre\"", "run.duration_s=1.6e6"];
+        let base = [
+            "ribbon.modulus_pa=1.0e15",
+            "elastic.basis=\"legendre\"",
+            "run.duration_s=1.6e6",
+        ];
         let mut no_lateral = base.to_vec();
         no_lateral.push("elastic.lateral_modes=0");
         let (gap, _, _) = libration_gap(&fig55(&no_lateral));
-        assert!(gap < 0.01, "elastic (E×1000, M = 0) departs from the rigid model by {:.3} %", gap * 100.0);
+        assert!(
+            gap < 0.01,
+            "elastic (E×1000, M = 0) departs from the rigid model by {:.3} %",
+            gap * 100.0
+        );
         // With lateral modes the pendulum mode stays softer whatever E: lateral stiffness
         // comes from tension, not from E.
         let (gap3, pend, w) = libration_gap(&fig55(&base));
-        eprintln!("E×1000: M = 0 gap {:.3} %, M = 3 gap {:.1} %, pendulum {pend:.4} vs rigid W {w:.4}", gap * 100.0, gap3 * 100.0);
+        eprintln!(
+            "E×1000: M = 0 gap {:.3} %, M = 3 gap {:.1} %, pendulum {pend:.4} vs rigid W {w:.4}",
+            gap * 100.0,
+            gap3 * 100.0
+        );
         assert!(pend < 0.97 * w);
         assert!(gap3 > 5.0 * gap);
     }
@@ -346,7 +365,10 @@ mod runs {
             assert!(*a < 0.03 * summary.nominal_strain, "Ā = {a:e}");
         }
         // Residual of the same order as the rigid one (thesis: somewhat less here).
-        let (e, r) = (summary.residual_libration_rad.unwrap(), summary.rigid_residual_libration_rad.unwrap());
+        let (e, r) = (
+            summary.residual_libration_rad.unwrap(),
+            summary.rigid_residual_libration_rad.unwrap(),
+        );
         assert!(e > 0.5 * r && e < 1.2 * r, "elastic {e:e} vs rigid {r:e}");
         // Base tension: σ0 A0 at equilibrium, plus the climber's load.
         let t0 = rows[0].tension_base_n;

@@ -3,12 +3,22 @@ use super::{emit, Failure, ScenarioArgs};
 use space_elevator::design::DesignReport;
 use space_elevator::scenario::Override;
 
-/// Design flags (SI scenario keys in convenient units); a flag overrides the scenario file,
-/// and --set overrides both.
+/// `design` arguments.
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct DesignArgs {
     #[command(flatten)]
     pub scenario: ScenarioArgs,
+    #[command(flatten)]
+    pub flags: DesignFlags,
+    /// Print SI values as JSON instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Design flags (SI scenario keys in convenient units); a flag overrides the scenario file,
+/// and --set overrides both.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct DesignFlags {
     /// L, stretched ribbon length (km) [ribbon.length_m; default 100,000 km].
     #[arg(long, allow_hyphen_values = true, value_name = "KM")]
     pub length_km: Option<f64>,
@@ -40,13 +50,11 @@ pub struct DesignArgs {
     /// M̄p, payload over climber mass in (0, 1] [operations.payload_fraction; default 0.65].
     #[arg(long, allow_hyphen_values = true, value_name = "FRACTION")]
     pub payload_fraction: Option<f64>,
-    /// Print SI values as JSON instead of the table.
-    #[arg(long)]
-    pub json: bool,
 }
 
-impl DesignArgs {
-    fn overrides(&self) -> Vec<Override> {
+impl DesignFlags {
+    /// The flags as scenario overrides in SI.
+    pub fn overrides(&self) -> Vec<Override> {
         let conversions = [
             ("ribbon.length_m", self.length_km, 1e3),
             ("ribbon.stress_pa", self.stress_gpa, 1e9),
@@ -71,7 +79,7 @@ impl DesignArgs {
 }
 
 pub fn run(args: DesignArgs) -> Result<(), Failure> {
-    let scenario = args.scenario.load(args.overrides())?;
+    let scenario = args.scenario.load(args.flags.overrides())?;
     let report = DesignReport::new(scenario.earth, scenario.ribbon, scenario.operations)
         .map_err(Failure::input)?;
     if args.json {

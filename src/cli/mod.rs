@@ -1,6 +1,7 @@
 //! Command-line definitions and dispatch. The library never depends on clap or anyhow.
 mod design;
 mod launch;
+mod modes;
 mod rigid_tools;
 mod run;
 mod selftest;
@@ -47,6 +48,9 @@ enum Command {
     /// Orbits of payloads released from the ribbon (Ch. 6): free orbits by altitude, the
     /// parabolic and lowest useful release, circularisation costs, the effect of libration.
     Launch(Box<launch::LaunchArgs>),
+    /// Modes of the elastic ribbon (Ch. 5): longitudinal and lateral frequencies and shapes,
+    /// the linearised time-domain model with and without gyroscopic coupling, convergence.
+    Modes(Box<modes::ModesArgs>),
     /// Check the linked SUNDIALS against its own example outputs (cvRoberts_dns,
     /// ark_analytic_nonlin, cvAdvDiff_bnd): values to every printed digit, exact counters.
     Selftest,
@@ -103,6 +107,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Plan(kind)) => rigid_tools::plan(kind),
         Some(Command::Sweep(args)) => rigid_tools::sweep(*args),
         Some(Command::Launch(args)) => launch::run(*args),
+        Some(Command::Modes(args)) => modes::run(*args),
         None => design::run(design::DesignArgs::default()),
     }
 }

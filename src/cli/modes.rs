@@ -1,0 +1,243 @@
+//! `space-elevator modes`: modal analysis of the elastic ribbon (thesis §5.5.2–5.5.3).
+use super::design::DesignFlags;
+use super::{emit, Failure, ScenarioArgs};
+use space_elevator::design::Ribbon;
+use space_elevator::elastic::basis::LongitudinalBasis;
+use space_elevator::elastic::modes::{generalized_eigen, Modes, TensionFactor};
+use space_elevator::elastic::{ElasticModel, ModeSet};
+use space_elevator::scenario::Scenario;
+
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct ModesArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    #[command(flatten)]
+    pub flags: DesignFlags,
+    /// N, longitudinal modes (default: the scenario's [elastic] value).
+    #[arg(long)]
+    pub longitudinal_modes: Option<usize>,
+    /// M, lateral modes.
+    #[arg(long)]
+    pub lateral_modes: Option<usize>,
+    /// Longitudinal basis: legendre or monomial.
+    #[arg(long, value_enum)]
+    pub basis: Option<BasisArg>,
+    /// Also the convergence tables (N = 5…40, M = 10…160) and the thesis's Table 5.2 (monomials).
+    #[arg(long)]
+    pub convergence: bool,
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum BasisArg {
+    Legendre,
+    Monomial,
+}
+
+fn build(
+    s: &Scenario,
+    na: usize,
+    nb: usize,
+    basis: LongitudinalBasis,
+) -> Result<ElasticModel, Failure> {
+    let ribbon = Ribbon::new(s.earth, s.ribbon).map_err(Failure::input)?;
+    let modes = ModeSet {
+        longitudinal: na,
+        lateral: nb,
+        aerodynamic: false,
+        basis,
+    };
+    Ok(ElasticModel::new(
+        ribbon,
+        modes,
+        vec![],
+        None,
+        s.base.torsional_stiffness_n_m_rad,
+        0.0,
+        7074.0,
+    ))
+}
+
+fn solve_pair(m: &ElasticModel) -> Result<(Option<Modes>, Modes, Modes), Failure> {
+    let (ma, ka) = m.longitudinal_matrices();
+    let (mb, kb) = m.lateral_matrices(TensionFactor::Exact);
+    let (tb, tk) = m.lateral_matrices(TensionFactor::Thesis);
+    let lat = generalized_eigen(&mb, &kb).ok_or_else(|| {
+        Failure::run(anyhow::anyhow!(
+            "the lateral mass matrix is not positive definite"
+        ))
+    })?;
+    let lat_thesis = generalized_eigen(&tb, &tk).ok_or_else(|| {
+        Failure::run(anyhow::anyhow!(
+            "the lateral mass matrix is not positive definite"
+        ))
+    })?;
+    Ok((generalized_eigen(&ma, &ka), lat, lat_thesis))
+}
+
+pub fn run(args: ModesArgs) -> Result<(), Failure> {
+    let s = args.scenario.load(args.flags.overrides())?;
+    let na = args
+        .longitudinal_modes
+        .unwrap_or(s.elastic.longitudinal_modes);
+    let nb = args.lateral_modes.unwrap_or(s.elastic.lateral_modes);
+    if !(1..=space_elevator::elastic::basis::MAX_LONGITUDINAL_MODES).contains(&na) || nb > 400 {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--longitudinal-modes must be in [1, {}] and --lateral-modes in [0, 400], found {na} and {nb}",
+            space_elevator::elastic::basis::MAX_LONGITUDINAL_MODES
+        )));
+    }
+    let basis = match args.basis {
+        Some(BasisArg::Monomial) => LongitudinalBasis::Monomial,
+        Some(BasisArg::Legendre) => LongitudinalBasis::Legendre,
+        None => s.elastic.basis,
+    };
+    let mut m = build(&s, na, nb, basis)?;
+    let omega = m.omega;
+    let hours = |f: f64| 2.0 * std::f64::consts::PI / (f * omega) / 3600.0;
+    let (lon, lat, lat_thesis) = solve_pair(&m)?;
+    let lin = m.linearised_frequencies(false);
+    let gyro = m.linearised_frequencies(true);
+    // Closeness of the lateral modal matrix to the identity.
+    let n_show = (nb + 1).min(10);
+    let diag: Vec<f64> = (0..n_show).map(|j| lat.shapes[(j, j)].abs()).collect();
+    let mut off: f64 = 0.0;
+    for j in 0..nb + 1 {
+        for i in 0..nb + 1 {
+            if i != j {
+                off = off.max(lat.shapes[(i, j)].abs());
+            }
+        }
+    }
+    let mut conv_lon = Vec::new();
+    let mut conv_lat = Vec::new();
+    let mut table52 = Vec::new();
+    if args.convergence {
+        for n in [5, 10, 20, 40] {
+            let mm = build(&s, n, 1, LongitudinalBasis::Legendre)?;
+            conv_lon.push((
+                n,
+                solve_pair(&mm)?
+                    .0
+                    .map(|md| md.frequencies.into_iter().take(5).collect::<Vec<_>>()),
+            ));
+        }
+        for nl in [10, 20, 40, 80, 160] {
+            let mm = build(&s, 1, nl, LongitudinalBasis::Legendre)?;
+            conv_lat.push((
+                nl,
+                solve_pair(&mm)?
+                    .1
+                    .frequencies
+                    .into_iter()
+                    .take(6)
+                    .collect::<Vec<_>>(),
+            ));
+        }
+        for n in [3, 4, 5, 6, 8, 10, 12, 20] {
+            let mm = build(&s, n, 1, LongitudinalBasis::Monomial)?;
+            let r = solve_pair(&mm)?.0;
+            table52.push((
+                n,
+                r.map(|md| {
+                    (
+                        md.frequencies.into_iter().take(5).collect::<Vec<_>>(),
+                        md.eigenvalues.iter().any(|&l| l < 0.0),
+                    )
+                }),
+            ));
+        }
+    }
+    let value = serde_json::json!({
+        "rotation_rate_rad_s": omega,
+        "axial_frequency_ratio": m.omega_a2.sqrt(),
+        "nominal_strain": m.eps0,
+        "basis": format!("{basis:?}").to_lowercase(),
+        "longitudinal_frequencies": lon.as_ref().map(|l| l.frequencies.clone()),
+        "longitudinal_periods_h": lon.as_ref().map(|l| l.frequencies.iter().map(|&f| hours(f)).collect::<Vec<_>>()),
+        "lateral_frequencies": lat.frequencies,
+        "lateral_periods_h": lat.frequencies.iter().map(|&f| hours(f)).collect::<Vec<_>>(),
+        "lateral_frequencies_thesis_tension": lat_thesis.frequencies,
+        "lateral_modal_matrix_abs_diagonal": diag,
+        "lateral_modal_matrix_max_abs_off_diagonal": off,
+        "linearised_frequencies_without_gyroscopic": lin,
+        "linearised_frequencies_with_gyroscopic": gyro,
+        "convergence_longitudinal_legendre": conv_lon,
+        "convergence_lateral": conv_lat,
+        "table_5_2_monomials": table52,
+    });
+    if args.json {
+        return emit(&format!(
+            "{}\n",
+            serde_json::to_string_pretty(&value).map_err(Failure::run)?
+        ));
+    }
+    let fmt = |v: &[f64], k: usize| {
+        v.iter()
+            .take(k)
+            .map(|f| format!("{f:.4}"))
+            .collect::<Vec<_>>()
+            .join("  ")
+    };
+    let mut out = format!(
+        "Elastic ribbon modes (Ch. 5), Ω = {:.10e} rad/s, Ω̄a = {:.4}, ε0 = {:.4}, N = {na} ({basis:?}), M = {nb}\n",
+        omega,
+        m.omega_a2.sqrt(),
+        m.eps0
+    );
+    match &lon {
+        Some(l) => out.push_str(&format!(
+            "  longitudinal (5.41):          {}\n  periods (h):                  {}\n",
+            fmt(&l.frequencies, 8),
+            l.frequencies.iter().take(8).map(|&f| format!("{:.3}", hours(f))).collect::<Vec<_>>().join("  ")
+        )),
+        None => out.push_str("  longitudinal (5.41): the mass matrix is not numerically positive definite with this basis\n"),
+    }
+    out.push_str(&format!(
+        "  lateral (5.43), mode 0 = α:   {}\n  periods (h):                  {}\n  lateral, thesis tension ε0−ε0²: {}\n",
+        fmt(&lat.frequencies, 8),
+        lat.frequencies.iter().take(8).map(|&f| format!("{:.3}", hours(f))).collect::<Vec<_>>().join("  "),
+        fmt(&lat_thesis.frequencies, 8)
+    ));
+    if nb >= 99 {
+        out.push_str(&format!("  lateral mode 99: {:.2}\n", lat.frequencies[99]));
+    }
+    out.push_str(&format!(
+        "  lateral modal matrix: |diagonal| {:?}, max |off-diagonal| {off:.3}\n",
+        diag.iter()
+            .map(|d| (d * 100.0).round() / 100.0)
+            .collect::<Vec<_>>()
+    ));
+    out.push_str(&format!(
+        "  time-domain Jacobian at equilibrium, no gyroscopic coupling: {}\n  with gyroscopic coupling:                                   {}\n",
+        fmt(&lin, 8),
+        fmt(&gyro, 8)
+    ));
+    for (n, f) in &conv_lon {
+        out.push_str(&format!(
+            "  convergence, longitudinal N = {n:>3}: {}\n",
+            f.as_ref().map_or("failed".into(), |f| fmt(f, 5))
+        ));
+    }
+    for (n, f) in &conv_lat {
+        out.push_str(&format!(
+            "  convergence, lateral M = {n:>3}:      {}\n",
+            fmt(f, 6)
+        ));
+    }
+    for (n, r) in &table52 {
+        out.push_str(&format!(
+            "  monomials N = {n:>2}: {}\n",
+            match r {
+                Some((f, neg)) => format!(
+                    "{}{}",
+                    fmt(f, 5),
+                    if *neg { "  (negative eigenvalues)" } else { "" }
+                ),
+                None => "mass matrix not numerically positive definite".into(),
+            }
+        ));
+    }
+    emit(&out)
+}
