@@ -24,6 +24,9 @@ pub enum AeroForceModel {
     Thesis,
     /// Cross-flow (flat-plate normal force): C_D ½ρ v_n |v_n| n b_eff ds, v_n = v_rel·n.
     CrossFlow,
+    /// The drag of Eq. (3.28) alone, along the relative wind: C_D ½ρ v_n² v̂_rel b_eff ds
+    /// (the load of the thesis's wind-bubble analysis, Eq. 5.49).
+    DragOnly,
 }
 
 /// Aerodynamic parameters (scenario table `[aerodynamics]`).
@@ -256,6 +259,11 @@ impl AeroTable {
                     rho * 0.5 * p.drag_coefficient * vn * vn.abs() * da,
                     D::from(0.0),
                 ),
+                AeroForceModel::DragOnly => {
+                    let vt = vv * ca + vh * sa;
+                    let k = rho * 0.5 * p.drag_coefficient * vn * vn * da / v2.sqrt();
+                    (vn * k, vt * k)
+                }
             };
             // Q_α = ∫ s j·dF, Q_db = ∫ e_h·dF (e_h·i = sin α, e_h·j = cos α).
             q_alpha += fj * s;

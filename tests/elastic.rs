@@ -378,3 +378,56 @@ mod runs {
         assert!(summary.max_tension_base_n > nominal);
     }
 }
+
+mod bubble {
+    use space_elevator::elastic::run::run_elastic;
+    use space_elevator::scenario::{Override, Scenario};
+
+    const BUBBLE: &str = "model = \"elastic\"\n[earth]\nrotation_rate_rad_s = 7.27220521664304e-5\n[base]\ntorsional_stiffness_n_m_rad = 1.0e15\n[elastic]\nlongitudinal_modes = 1\nlateral_modes = 0\naerodynamic_mode = true\ndamping_ratio = 0.05\n[aerodynamics]\neffective_width_m = 0.05\nwind_eastward_m_s = -30.0\nforce_model = \"drag-only\"\n[run]\nduration_s = 1.0e5\noutput_interval_s = 600.0\nrtol = 1e-8\n";
+
+    fn settle(wind: f64) -> (f64, f64, f64) {
+        let o = [Override::parse(&format!("aerodynamics.wind_eastward_m_s={wind}")).unwrap()];
+        let s = Scenario::from_toml(BUBBLE, "bubble", &o).unwrap();
+        let mut setup = s.elastic_setup().unwrap();
+        let steady = setup.model.steady_bubble(wind).unwrap();
+        let (rows, _) =
+            run_elastic(&mut setup, &s.run, &[steady.bubble_position_m], &mut |_| {}).unwrap();
+        let last = rows.last().unwrap();
+        (last.q[1], steady.c_ss, last.lateral_m[0])
+    }
+
+    #[test]
+    fn damped_time_domain_run_reaches_the_steady_bubble_in_the_linear_regime() {
+        // 2 m/s: the base departure angle C V_a'(0) is about 0.01 rad, so the linearised
+        // strain of Eq. (5.48) holds and the exact-strain time-domain model must agree.
+        let (c, steady, d) = settle(-2.0);
+        assert!(
+            ((c - steady) / steady).abs() < 0.02,
+            "time domain {c:e} vs steady {steady:e}"
+        );
+        assert!(d < 0.0, "the bubble goes westward: {d} m");
+        // 30 m/s: tilts of tens of degrees near the base stretch the ribbon in the exact
+        // strain, which one polynomial longitudinal mode cannot relieve locally; Eq. (5.52),
+        // first-order in the strain, does not see it and gives a larger bubble.
+        let (c30, steady30, d30) = settle(-30.0);
+        eprintln!("30 m/s: time domain C = {c30:e}, Eq. (5.52) {steady30:e} (ratio {:.2}), bubble {:.1} km", steady30 / c30, d30 / 1e3);
+        assert!(c30 < steady30 && c30 > 0.1 * steady30);
+        assert!(d30 < -1000.0, "kilometres of lateral displacement: {d30} m");
+    }
+
+    #[test]
+    fn bubble_is_quadratic_at_low_wind_and_quasi_linear_at_high() {
+        let s = Scenario::from_toml(
+            BUBBLE,
+            "bubble",
+            &[Override::parse("run.duration_s=1.0").unwrap()],
+        )
+        .unwrap();
+        let mut setup = s.elastic_setup().unwrap();
+        let mut c = |v: f64| setup.model.steady_bubble(v).unwrap().c_ss.abs();
+        let (c1, c2) = (c(-1.0), c(-2.0));
+        assert!((c2 / c1 - 4.0).abs() < 0.05, "low wind ratio {}", c2 / c1);
+        let (c40, c80) = (c(-40.0), c(-80.0));
+        assert!(c80 / c40 < 3.0, "high wind ratio {}", c80 / c40);
+    }
+}

@@ -107,6 +107,15 @@ struct Node {
     basis: PointBasis,
 }
 
+/// A quadrature node of the aerodynamic loads (lowest `top_altitude_m` of the ribbon).
+#[derive(Debug, Clone)]
+struct AeroNode {
+    xi: f64,
+    /// w (material length over L0).
+    weight: f64,
+    basis: PointBasis,
+}
+
 /// Reusable buffers (the right-hand side allocates nothing).
 #[derive(Debug, Clone)]
 struct Work {
@@ -151,9 +160,12 @@ pub struct ElasticModel {
     /// L0/H of the aerodynamic basis.
     pub l0_over_h: f64,
     nodes: Vec<Node>,
+    aero_nodes: Vec<AeroNode>,
     tip: PointBasis,
     /// Mass-matrix blocks of ribbon and counterweight in the A, B, C coordinates.
     mass_const: DMatrix<f64>,
+    /// Time (s) of the last `set_time`, for the wind table.
+    work_time: f64,
     work: Work,
 }
 
@@ -286,6 +298,28 @@ impl ElasticModel {
             .collect();
         let mut tip = PointBasis::new(&modes);
         tip.fill(&modes, 1.0, l0_over_h);
+        // Aerodynamic nodes: panels of a quarter scale height, 8 Gauss points each.
+        let mut aero_nodes = Vec::new();
+        if let Some(a) = &aero {
+            let top = a.top_altitude_m / l0;
+            let panels = (a.top_altitude_m / (0.25 * a.scale_height_m))
+                .ceil()
+                .max(1.0) as usize;
+            let h = top / panels as f64;
+            let g = GaussLegendre::new(8);
+            for p in 0..panels {
+                for (t, w) in g.nodes().iter().zip(g.weights()) {
+                    let xi = (p as f64 + 0.5) * h + 0.5 * h * t;
+                    let mut basis = PointBasis::new(&modes);
+                    basis.fill(&modes, xi, l0_over_h);
+                    aero_nodes.push(AeroNode {
+                        xi,
+                        weight: 0.5 * h * w,
+                        basis,
+                    });
+                }
+            }
+        }
         let n = 1 + modes.longitudinal + modes.lateral + usize::from(modes.aerodynamic);
         let mc = m_c / m_tot;
         let mut model = Self {
@@ -319,8 +353,10 @@ impl ElasticModel {
             eta,
             l0_over_h,
             nodes,
+            aero_nodes,
             tip,
             mass_const: DMatrix::zeros(n, n),
+            work_time: 0.0,
             modes,
             ribbon,
         };
@@ -436,6 +472,7 @@ impl ElasticModel {
 
     /// Fills the climbers' kinematics at τ.
     pub fn set_time(&mut self, tau: f64) {
+        self.work_time = tau / self.omega;
         for (k, c) in self.climbers.iter().enumerate() {
             let kin = c.kinematics(tau);
             self.work.kin[k] = kin;
@@ -567,6 +604,75 @@ impl ElasticModel {
             self.project(b, &p, ai, aj, me, out);
         }
         out[0] += q[0] * self.kt;
+        if let Some(a) = &self.aero {
+            self.subtract_aero(a, q, qp, out);
+        }
+    }
+
+    /// Subtracts the aerodynamic generalized forces (§3.4 on the deformed ribbon: local
+    /// normal and tangent from ∂r/∂ξ; Table 5.1's projections) from `out`.
+    fn subtract_aero<D: Real>(&self, a: &AeroParams, q: &[D], qp: &[D], out: &mut [D]) {
+        let (na, nb) = (self.modes.longitudinal, self.modes.lateral);
+        let (sa, ca) = q[0].sin_cos();
+        let v0 = self.l0 * self.omega;
+        let wind = a.wind_at(self.work_time);
+        // Force over m_tot Ω² L0 per unit of the generalized coordinates' L0-scaled motion.
+        let scale = 1.0 / (self.m_tot_kg * self.omega * self.omega * self.l0);
+        for node in &self.aero_nodes {
+            let zeros = &self.work.zeros;
+            let (p, us, vs, _, _) = self.point(&node.basis, q, qp, zeros, node.xi, 0.0, 0.0);
+            // Altitude from the position in the Earth's frame.
+            let rv = ca * p.x - sa * p.y + self.r_l;
+            let rh = sa * p.x + ca * p.y;
+            let alt = ((rv * rv + rh * rh).sqrt() - self.r_l) * self.l0;
+            if alt.re() > a.top_altitude_m {
+                continue;
+            }
+            let rho = (alt * (-1.0 / a.scale_height_m)).exp() * a.sea_level_density_kg_m3;
+            // Relative air velocity in the ribbon's (i, j) basis (m/s): wind e_h minus the
+            // element's velocity (ẋ − α'y) i + (ẏ + α'x) j relative to the Earth.
+            let vi = sa * wind - (p.xd - qp[0] * p.y) * v0;
+            let vj = ca * wind - (p.yd + qp[0] * p.x) * v0;
+            let e1 = us + 1.0;
+            let len = (e1 * e1 + vs * vs).sqrt();
+            let (ti, tj) = (e1 / len, vs / len);
+            let (ni, nj) = (-tj, ti);
+            let vn = vi * ni + vj * nj;
+            let vt = vi * ti + vj * tj;
+            let v2 = vn * vn + vt * vt;
+            if v2.re() == 0.0 {
+                continue;
+            }
+            // Exposed area b_eff × stretched length.
+            let da = len * (node.weight * self.l0 * a.effective_width_m);
+            let (fnorm, ftan) = match a.force_model {
+                crate::aero::AeroForceModel::Thesis => {
+                    let k = rho * a.drag_coefficient * da / v2.sqrt();
+                    (vn * (vn * vn - vt * vt) * k * 0.5, vn * vn * vt * k)
+                }
+                crate::aero::AeroForceModel::CrossFlow => (
+                    rho * 0.5 * a.drag_coefficient * vn * vn.abs() * da,
+                    D::from(0.0),
+                ),
+                crate::aero::AeroForceModel::DragOnly => {
+                    let k = rho * 0.5 * a.drag_coefficient * vn * vn * da / v2.sqrt();
+                    (vn * k, vt * k)
+                }
+            };
+            let fi = (fnorm * ni + ftan * ti) * scale;
+            let fj = (fnorm * nj + ftan * tj) * scale;
+            let b = &node.basis;
+            out[0] -= fj * p.x - fi * p.y;
+            for k in 0..na {
+                out[1 + k] -= fi * b.phi[k];
+            }
+            for k in 0..nb {
+                out[1 + na + k] -= fj * b.s[k];
+            }
+            if self.modes.aerodynamic {
+                out[1 + na + nb] -= fj * b.va[0];
+            }
+        }
     }
 
     /// The mass matrix Σ m Jᵀ J at q (time last set) into `m`.
