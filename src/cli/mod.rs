@@ -1,4 +1,5 @@
 //! Command-line definitions and dispatch. The library never depends on clap or anyhow.
+mod bubble;
 mod design;
 mod launch;
 mod modes;
@@ -51,6 +52,9 @@ enum Command {
     /// Modes of the elastic ribbon (Ch. 5): longitudinal and lateral frequencies and shapes,
     /// the linearised time-domain model with and without gyroscopic coupling, convergence.
     Modes(Box<modes::ModesArgs>),
+    /// The wind bubble of the elastic ribbon (§5.5.4): steady lateral displacement of the
+    /// aerodynamic mode against wind speed (Fig. 5.4).
+    Bubble(Box<bubble::BubbleArgs>),
     /// Check the linked SUNDIALS against its own example outputs (cvRoberts_dns,
     /// ark_analytic_nonlin, cvAdvDiff_bnd): values to every printed digit, exact counters.
     Selftest,
@@ -108,6 +112,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Sweep(args)) => rigid_tools::sweep(*args),
         Some(Command::Launch(args)) => launch::run(*args),
         Some(Command::Modes(args)) => modes::run(*args),
+        Some(Command::Bubble(args)) => bubble::run(*args),
         None => design::run(design::DesignArgs::default()),
     }
 }

@@ -1,0 +1,138 @@
+//! `space-elevator bubble`: the wind bubble of the elastic ribbon (thesis §5.5.4, Fig. 5.4).
+use super::design::DesignFlags;
+use super::{emit, Failure, ScenarioArgs};
+use plotters::prelude::*;
+use space_elevator::aero::AeroParams;
+use space_elevator::design::Ribbon;
+use space_elevator::elastic::basis::LongitudinalBasis;
+use space_elevator::elastic::bubble::Bubble;
+use space_elevator::elastic::{ElasticModel, ModeSet};
+use space_elevator::output::write_atomic;
+use std::path::PathBuf;
+
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct BubbleArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    #[command(flatten)]
+    pub flags: DesignFlags,
+    /// Westward wind speeds (m/s), comma-separated; default 0.5 to 60 m/s.
+    #[arg(long, value_delimiter = ',', value_name = "M_S,…")]
+    pub wind_m_s: Vec<f64>,
+    /// Effective width b_eff (m), overriding the scenario's [aerodynamics] (default 0.05).
+    #[arg(long)]
+    pub width_m: Option<f64>,
+    /// Write Fig. 5.4 (C_ss and the bubble's displacement against wind speed) as SVG.
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(args: BubbleArgs) -> Result<(), Failure> {
+    let s = args.scenario.load(args.flags.overrides())?;
+    let mut aero = s.aerodynamics.clone().unwrap_or_else(|| AeroParams {
+        wind_eastward_m_s: Some(-30.0),
+        ..AeroParams::default()
+    });
+    if let Some(b) = args.width_m {
+        if !(b.is_finite() && b > 0.0) {
+            return Err(Failure::input(anyhow::anyhow!(
+                "--width-m must be > 0 (m), found {b}"
+            )));
+        }
+        aero.effective_width_m = b;
+    }
+    let winds: Vec<f64> = if args.wind_m_s.is_empty() {
+        [
+            0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 40.0, 50.0, 60.0,
+        ]
+        .to_vec()
+    } else {
+        args.wind_m_s.clone()
+    };
+    if winds.iter().any(|w| !(w.is_finite() && *w >= 0.0)) {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--wind-m-s takes speeds ≥ 0 (m/s, westward)"
+        )));
+    }
+    let ribbon = Ribbon::new(s.earth, s.ribbon).map_err(Failure::input)?;
+    let modes = ModeSet {
+        longitudinal: 1,
+        lateral: 0,
+        aerodynamic: true,
+        basis: LongitudinalBasis::Legendre,
+    };
+    let h = aero.scale_height_m;
+    let mut model = ElasticModel::new(ribbon, modes, vec![], Some(aero.clone()), 0.0, 0.0, h);
+    let rows: Vec<Bubble> = winds
+        .iter()
+        .map(|&w| {
+            model
+                .steady_bubble(-w)
+                .ok_or_else(|| Failure::run(anyhow::anyhow!("no aerodynamic mode")))
+        })
+        .collect::<Result<_, _>>()?;
+    if let Some(path) = &args.plot {
+        let svg = plot(&rows).map_err(|e| Failure::run(anyhow::anyhow!("plot: {e}")))?;
+        write_atomic(path, svg.as_bytes()).map_err(|e| {
+            Failure::run(anyhow::Error::new(e).context(format!("cannot write {}", path.display())))
+        })?;
+    }
+    if args.json {
+        return emit(&format!(
+            "{}\n",
+            serde_json::to_string_pretty(&rows).map_err(Failure::run)?
+        ));
+    }
+    let mut out = format!(
+        "Wind bubble (§5.5.4, Eq. 5.52), b_eff = {} m, C_D = {}, H = {} m; s* = −H ln(H/L0) = {:.2} km (Eq. 5.7)\n  wind_m_s  C_ss         bubble_displacement_km  base_departure_angle_deg\n",
+        aero.effective_width_m,
+        aero.drag_coefficient,
+        h,
+        rows.first().map_or(f64::NAN, |b| b.bubble_position_m / 1e3)
+    );
+    for (w, b) in winds.iter().zip(&rows) {
+        out.push_str(&format!(
+            "  {:<9} {:<12.4e} {:<23.3} {:.2}\n",
+            w,
+            b.c_ss,
+            b.bubble_displacement_m / 1e3,
+            b.base_departure_angle_rad.to_degrees()
+        ));
+    }
+    emit(&out)
+}
+
+fn plot(rows: &[Bubble]) -> Result<String, String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (800, 500)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let vmax = rows.iter().map(|b| -b.wind_m_s).fold(1.0, f64::max);
+        let cmax = rows.iter().map(|b| b.c_ss.abs()).fold(1e-12, f64::max);
+        let mut c = ChartBuilder::on(&root)
+            .margin(15)
+            .x_label_area_size(40)
+            .y_label_area_size(80)
+            .caption(
+                "Fig. 5.4: steady coordinate C_ss of V_a against wind speed",
+                ("sans-serif", 18),
+            )
+            .build_cartesian_2d(0.0..vmax, 0.0..cmax * 1.05)
+            .map_err(|e| e.to_string())?;
+        c.configure_mesh()
+            .x_desc("westward wind (m/s)")
+            .y_desc("C_ss")
+            .y_label_formatter(&|v| format!("{v:.1e}"))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        c.draw_series(LineSeries::new(
+            rows.iter().map(|b| (-b.wind_m_s, b.c_ss.abs())),
+            BLUE,
+        ))
+        .map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(svg)
+}
