@@ -272,6 +272,20 @@ impl Scenario {
                 ),
             ));
         }
+        if let Some(t) = e.kelvin_voigt_time_s {
+            if !(t.is_finite() && t >= 0.0) {
+                return Err(key(
+                    "kelvin_voigt_time_s",
+                    format!("must be ≥ 0 (s), found {t}"),
+                ));
+            }
+            if e.damping_ratio > 0.0 {
+                return Err(key(
+                    "kelvin_voigt_time_s",
+                    "give damping_ratio or kelvin_voigt_time_s, not both".into(),
+                ));
+            }
+        }
         if e.aerodynamic_mode && self.aerodynamics.is_none() {
             return Err(key(
                 "aerodynamic_mode",
@@ -339,6 +353,9 @@ impl Scenario {
                 .ok_or_else(|| key("longitudinal_modes", "the longitudinal modal problem has no positive first frequency with this basis".into()))?;
             // Kelvin–Voigt: ζ_1 = η ω_1 / 2.
             model.eta = 2.0 * e.damping_ratio / first;
+        }
+        if let Some(t) = e.kelvin_voigt_time_s {
+            model.eta = t * omega;
         }
         let n = model.n;
         let mut y0 = model.equilibrium();

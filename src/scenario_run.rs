@@ -30,6 +30,9 @@ pub struct ElasticParams {
     pub basis: crate::elastic::basis::LongitudinalBasis,
     /// ζ, Kelvin–Voigt damping as the damping ratio of the first longitudinal mode, [0, 1).
     pub damping_ratio: f64,
+    /// Or the Kelvin–Voigt time constant η of σ = E(ε + η ε̇) directly (s), ≥ 0; exclusive
+    /// with `damping_ratio`.
+    pub kelvin_voigt_time_s: Option<f64>,
     /// Altitudes (m along the ribbon) whose lateral displacement is written out.
     pub output_altitudes_m: Vec<f64>,
 }
@@ -42,6 +45,7 @@ impl Default for ElasticParams {
             aerodynamic_mode: false,
             basis: crate::elastic::basis::LongitudinalBasis::Legendre,
             damping_ratio: 0.0,
+            kelvin_voigt_time_s: None,
             output_altitudes_m: vec![1.0e5, 3.5786e7],
         }
     }

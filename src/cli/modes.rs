@@ -160,6 +160,8 @@ pub fn run(args: ModesArgs) -> Result<(), Failure> {
         "lateral_periods_h": lat.frequencies.iter().map(|&f| hours(f)).collect::<Vec<_>>(),
         "lateral_frequencies_thesis_tension": lat_thesis.frequencies,
         "lateral_modal_matrix_abs_diagonal": diag,
+        "longitudinal_shapes_columns": lon.as_ref().map(|l| (0..l.shapes.ncols()).map(|j| l.shapes.column(j).iter().copied().collect::<Vec<f64>>()).collect::<Vec<_>>()),
+        "lateral_shapes_columns": (0..lat.shapes.ncols().min(20)).map(|j| lat.shapes.column(j).iter().copied().collect::<Vec<f64>>()).collect::<Vec<_>>(),
         "lateral_modal_matrix_max_abs_off_diagonal": off,
         "linearised_frequencies_without_gyroscopic": lin,
         "linearised_frequencies_with_gyroscopic": gyro,
