@@ -89,6 +89,53 @@ pub struct Release {
     pub correction_impulse_m_s: f64,
 }
 
+/// Root-function index → release index (state-triggered releases, in scenario order).
+pub fn release_root_indices(releases: &[ReleaseSpec]) -> Vec<usize> {
+    releases
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.trigger != ReleaseTrigger::Time)
+        .map(|(i, _)| i)
+        .collect()
+}
+
+impl Release {
+    /// The release record for a payload at inertial position `pos` and velocity `vel` (m, m/s,
+    /// planar, origin at the Earth's centre), with libration [α, α̇] at release.
+    pub fn from_state(
+        earth: &crate::earth::Earth,
+        (index, spec): (usize, &ReleaseSpec),
+        t_s: f64,
+        libration: [f64; 2],
+        pos: [f64; 2],
+        vel: [f64; 2],
+        climber_speed_m_s: f64,
+    ) -> Self {
+        let orbit = orbit_from_state(earth, pos, vel);
+        let rr = (pos[0] * pos[0] + pos[1] * pos[1]).sqrt();
+        let altitude = rr - earth.radius_m;
+        // The static release moves at Ω r horizontally; compare in the local (radial,
+        // horizontal) basis of the actual release point.
+        let vr = (vel[0] * pos[0] + vel[1] * pos[1]) / rr;
+        let vh = (vel[1] * pos[0] - vel[0] * pos[1]) / rr;
+        let dv = (vr.powi(2) + (vh - earth.rotation_rate_rad_s * rr).powi(2)).sqrt();
+        Self {
+            release: index,
+            climber: spec.climber,
+            trigger: spec.trigger,
+            t_s,
+            t_days: t_s / DAY_S,
+            alpha_rad: libration[0],
+            alpha_rate_rad_s: libration[1],
+            altitude_m: altitude,
+            climber_speed_m_s,
+            orbit,
+            static_orbit: static_release(earth, altitude),
+            correction_impulse_m_s: dv,
+        }
+    }
+}
+
 /// The closed-form prediction of Eqs. (4.22)–(4.24) for a single constant-speed climber.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ClosedFormSummary {
@@ -324,12 +371,7 @@ pub fn run_rigid_with_releases(
     }
     breaks.retain(|(t, _)| *t <= tau_end);
     // Root index → release index, in the order the setup built the root functions.
-    let root_release: Vec<usize> = releases
-        .iter()
-        .enumerate()
-        .filter(|(_, r)| r.trigger != ReleaseTrigger::Time)
-        .map(|(i, _)| i)
-        .collect();
+    let root_release = release_root_indices(releases);
     let mut released: Vec<Option<(f64, Vec<f64>)>> = vec![None; releases.len()];
     let time_release_at_start: Vec<usize> = breaks
         .iter()
@@ -504,31 +546,15 @@ pub fn run_rigid_with_releases(
         model.set_time(*tau);
         let [xi, xip, _] = model.climber_kinematics(r.climber);
         let (pos, vel) = rigid_point_state(model, s, xi, xip);
-        let orbit = orbit_from_state(&earth, pos, vel);
-        let altitude = model.altitude_m(xi, s);
-        let still = static_release(&earth, altitude);
-        // The static release moves at Ω r horizontally; compare in the local (radial,
-        // horizontal) basis of the actual release point.
-        let rr = (pos[0] * pos[0] + pos[1] * pos[1]).sqrt();
-        let vr = (vel[0] * pos[0] + vel[1] * pos[1]) / rr;
-        let vh = (vel[1] * pos[0] - vel[0] * pos[1]) / rr;
-        let dv = (vr.powi(2)
-            + (vh - earth.rotation_rate_rad_s * (earth.radius_m + altitude)).powi(2))
-        .sqrt();
-        release_records.push(Release {
-            release: i,
-            climber: r.climber,
-            trigger: r.trigger,
-            t_s: tau / omega,
-            t_days: tau / omega / DAY_S,
-            alpha_rad: s[0],
-            alpha_rate_rad_s: s[1] * omega,
-            altitude_m: altitude,
-            climber_speed_m_s: xip * l0 * omega,
-            orbit,
-            static_orbit: still,
-            correction_impulse_m_s: dv,
-        });
+        release_records.push(Release::from_state(
+            &earth,
+            (i, r),
+            tau / omega,
+            [s[0], s[1] * omega],
+            pos,
+            vel,
+            xip * l0 * omega,
+        ));
     }
     if let Some(la) = last_arrival {
         if la > tau_end {

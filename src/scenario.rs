@@ -61,6 +61,8 @@ pub struct ElasticSetup {
     pub rigid: RigidSetup,
     /// ζ of the first longitudinal mode.
     pub damping_ratio: f64,
+    /// Payload releases (thesis §6.2).
+    pub releases: Vec<ReleaseSpec>,
 }
 
 /// A validated rigid-model setup: the model, its initial state and warnings.
@@ -240,6 +242,21 @@ impl Scenario {
         Ok(())
     }
 
+    /// Root functions for the state-triggered releases, in the order of `releases`.
+    fn release_roots(&self) -> Vec<RootSpec> {
+        self.releases
+            .iter()
+            .filter_map(|r| match r.trigger {
+                ReleaseTrigger::Vertical => Some(RootSpec::Vertical),
+                ReleaseTrigger::Altitude => Some(RootSpec::Altitude {
+                    climber: r.climber,
+                    altitude_m: r.altitude_m.unwrap_or(0.0),
+                }),
+                ReleaseTrigger::Time => None,
+            })
+            .collect()
+    }
+
     /// The elastic model of this scenario (Ch. 5: fixed base, ε0 = σ0/E, L0 = L/(1 + ε0)).
     pub fn elastic_setup(&self) -> Result<ElasticSetup, ScenarioError> {
         let key = |k: &str, m: String| ScenarioError::Key {
@@ -297,6 +314,8 @@ impl Scenario {
             let mut s = self.clone();
             s.model = ModelKind::Rigid;
             s.base.fixed = true;
+            // Validates the releases too; the comparison run itself does not release.
+            s.rigid_setup()?;
             s.releases.clear();
             s.rigid_setup()?
         };
@@ -357,6 +376,8 @@ impl Scenario {
         if let Some(t) = e.kelvin_voigt_time_s {
             model.eta = t * omega;
         }
+        // Releases: the rigid setup above validated them against climbers and duration.
+        model.roots = self.release_roots();
         let n = model.n;
         let mut y0 = model.equilibrium();
         y0[0] = self.initial.alpha_rad;
@@ -368,6 +389,7 @@ impl Scenario {
             warnings: rigid.warnings.clone(),
             rigid,
             damping_ratio: e.damping_ratio,
+            releases: self.releases.clone(),
         })
     }
 
@@ -474,18 +496,7 @@ impl Scenario {
             }
         }
         let mut model = RigidModel::new(ribbon, self.base, climbers, self.aerodynamics.clone());
-        model.roots = self
-            .releases
-            .iter()
-            .filter_map(|r| match r.trigger {
-                ReleaseTrigger::Vertical => Some(RootSpec::Vertical),
-                ReleaseTrigger::Altitude => Some(RootSpec::Altitude {
-                    climber: r.climber,
-                    altitude_m: r.altitude_m.unwrap_or(0.0),
-                }),
-                ReleaseTrigger::Time => None,
-            })
-            .collect();
+        model.roots = self.release_roots();
         let i = &self.initial;
         for (k, v) in [
             ("initial.alpha_rad", i.alpha_rad),

@@ -134,3 +134,33 @@ fn bad_elastic_inputs_exit_2() {
             .stderr(predicate::str::contains(needle));
     }
 }
+
+#[test]
+fn releases_from_the_elastic_ribbon_report_orbits() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string("scenarios/release-at-geo.toml").unwrap();
+    let text = base.replace("model = \"rigid\"", "model = \"elastic\"")
+        + "\n[elastic]\nlongitudinal_modes = 3\nlateral_modes = 3\n";
+    let p = dir.path().join("r.toml");
+    std::fs::write(&p, text).unwrap();
+    let a = bin()
+        .args(["run", "--json", "--out"])
+        .arg(dir.path().join("o"))
+        .arg(&p)
+        .assert()
+        .success();
+    let v: Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
+    let r = &v["releases"][0];
+    assert!(
+        r["alpha_rad"].as_f64().unwrap().abs() < 1e-9,
+        "released while vertical"
+    );
+    let a_km = r["orbit"]["semi_major_axis_m"].as_f64().unwrap() / 1e3;
+    let e = r["orbit"]["eccentricity"].as_f64().unwrap();
+    // Near-geosynchronous: tens of metres to km from R_G, small eccentricity.
+    assert!(
+        (a_km - 42_241.1).abs() < 100.0 && e < 5e-3,
+        "a = {a_km} km, e = {e}"
+    );
+    assert!(r["correction_impulse_m_s"].as_f64().unwrap() < 5.0);
+}

@@ -166,6 +166,8 @@ pub struct ElasticModel {
     mass_const: DMatrix<f64>,
     /// Time (s) of the last `set_time`, for the wind table.
     work_time: f64,
+    /// Events located by CVODE's rootfinding (payload releases).
+    pub roots: Vec<crate::rigid::RootSpec>,
     work: Work,
 }
 
@@ -357,6 +359,7 @@ impl ElasticModel {
             tip,
             mass_const: DMatrix::zeros(n, n),
             work_time: 0.0,
+            roots: Vec::new(),
             modes,
             ribbon,
         };
@@ -412,6 +415,28 @@ impl ElasticModel {
                 c.mass_kg * self.omega * self.omega * self.l0 * (ai * (1.0 + us) + aj * vs) / t;
         }
         Ok(())
+    }
+
+    /// Inertial position and velocity (m, m/s; Earth-centred, in the Earth-fixed (e_v, e_h)
+    /// basis at the instant, the frame's rotation included) of climber k at state y.
+    pub fn climber_inertial_state(&self, k: usize, y: &[f64]) -> ([f64; 2], [f64; 2]) {
+        let n = self.n;
+        let (q, qp) = y.split_at(n);
+        let [xi, xr, xa] = self.work.kin[k];
+        let (p, ..) = self.point(&self.work.climbers[k], q, qp, &self.work.zeros, xi, xr, xa);
+        let (sa, ca) = q[0].sin_cos();
+        // r = R_L e_v + x i + y j; ṙ = (ẋ − α'y) i + (ẏ + α'x) j relative to the Earth.
+        let rv = self.r_l + p.x * ca - p.y * sa;
+        let rh = p.x * sa + p.y * ca;
+        let vi = p.xd - qp[0] * p.y;
+        let vj = p.yd + qp[0] * p.x;
+        let (l, w) = (self.l0, self.omega);
+        let pos = [rv * l, rh * l];
+        let vel = [
+            (vi * ca - vj * sa) * l * w - w * pos[1],
+            (vi * sa + vj * ca) * l * w + w * pos[0],
+        ];
+        (pos, vel)
     }
 
     /// Index of A_1, B_1 and C in q.
@@ -912,6 +937,28 @@ impl OdeSystem for ElasticModel {
             }
         }
         self.work.cols = cols;
+        Ok(())
+    }
+
+    fn num_roots(&self) -> usize {
+        self.roots.len()
+    }
+
+    fn roots(&mut self, tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
+        self.set_time(tau);
+        for (k, r) in self.roots.iter().enumerate() {
+            g[k] = match *r {
+                crate::rigid::RootSpec::Vertical => y[0],
+                crate::rigid::RootSpec::Altitude {
+                    climber,
+                    altitude_m,
+                } => {
+                    let (pos, _) = self.climber_inertial_state(climber, y);
+                    let r = (pos[0] * pos[0] + pos[1] * pos[1]).sqrt();
+                    (r - self.ribbon.earth.radius_m - altitude_m) / self.l0
+                }
+            };
+        }
         Ok(())
     }
 

@@ -1,8 +1,9 @@
 //! Runs of the elastic model, with the rigid model's libration for the same transit.
 use super::modes::{generalized_eigen, TensionFactor};
 use crate::rigid::closed_form::residual;
-use crate::run::{integrate_segmented, run_rigid, RunError};
+use crate::run::{integrate_segmented, run_rigid, Release, RunError};
 use crate::scenario::ElasticSetup;
+use crate::scenario_run::ReleaseTrigger;
 use crate::scenario_run::RunParams;
 use crate::solver::SolverStats;
 use serde::Serialize;
@@ -59,6 +60,8 @@ pub struct ElasticSummary {
     /// The rigid fixed-base model of the same scenario.
     pub rigid_libration_frequency_w: f64,
     pub rigid_residual_libration_rad: Option<f64>,
+    /// Payload releases with the orbits they start, from the elastic ribbon's local state.
+    pub releases: Vec<Release>,
     pub solver: SolverStats,
     pub warnings: Vec<String>,
 }
@@ -95,6 +98,14 @@ pub fn run_elastic(
     if let Some(la) = last_arrival {
         breaks.push((la, Some(0)));
     }
+    // Time-triggered releases end segments, tagged 1 + their index.
+    let releases = setup.releases.clone();
+    for (i, r) in releases.iter().enumerate() {
+        if r.trigger == ReleaseTrigger::Time {
+            breaks.push((r.time_s.unwrap_or(0.0) * omega, Some(1 + i)));
+        }
+    }
+    let root_release = crate::run::release_root_indices(&releases);
     let options = run.elastic_solver_options(omega, n);
     let seg = integrate_segmented(
         model,
@@ -162,6 +173,46 @@ pub fn run_elastic(
         .iter()
         .find(|(tag, ..)| *tag == 0)
         .map(|(_, _, y)| y.clone());
+    let mut released: Vec<Option<(f64, Vec<f64>)>> = vec![None; releases.len()];
+    for (tag, tau, y) in &seg.marks {
+        if *tag >= 1 && released[tag - 1].is_none() {
+            released[tag - 1] = Some((*tau, y.clone()));
+        }
+    }
+    for ev in &seg.events {
+        for (k, &f) in ev.fired.iter().enumerate() {
+            let i = root_release[k];
+            if f != 0 && released[i].is_none() && ev.t >= releases[i].time_s.unwrap_or(0.0) * omega
+            {
+                released[i] = Some((ev.t, ev.y.clone()));
+            }
+        }
+    }
+    let mut warnings = setup.warnings.clone();
+    let mut release_records = Vec::new();
+    let earth = model.ribbon.earth;
+    for (i, r) in releases.iter().enumerate() {
+        let Some((tau, y)) = &released[i] else {
+            warnings.push(format!(
+                "releases[{i}] ({:?}) did not happen before the run ended",
+                r.trigger
+            ));
+            continue;
+        };
+        model.set_time(*tau);
+        let (pos, vel) = model.climber_inertial_state(r.climber, y);
+        let [xi, xr, _] = model.climber_kinematics(r.climber);
+        let [_, _, us, _] = model.field_at(xi, &y[..n]);
+        release_records.push(Release::from_state(
+            &earth,
+            (i, r),
+            tau / omega,
+            [y[0], y[n] * omega],
+            pos,
+            vel,
+            xr * (1.0 + us) * l0 * omega,
+        ));
+    }
     let res = arrival_state.map(|y| residual(y[0], y[n], pendulum));
     let na = model.modes.longitudinal;
     let nb = model.modes.lateral;
@@ -201,8 +252,9 @@ pub fn run_elastic(
         last_arrival_days: last_arrival.map(|a| a / omega / DAY_S),
         rigid_libration_frequency_w: rigid.summary.libration_frequency_w,
         rigid_residual_libration_rad: rigid.summary.residual_libration_rad,
+        releases: release_records,
         solver: seg.stats,
-        warnings: setup.warnings.clone(),
+        warnings,
     };
     Ok((rows, summary))
 }
