@@ -10,6 +10,7 @@
 
 pub mod ad;
 pub mod aero;
+pub mod bench;
 pub mod climber;
 pub mod design;
 pub mod earth;

@@ -1,4 +1,5 @@
 //! Command-line definitions and dispatch. The library never depends on clap or anyhow.
+mod bench;
 mod bubble;
 mod design;
 mod launch;
@@ -55,6 +56,9 @@ enum Command {
     /// The wind bubble of the elastic ribbon (§5.5.4): steady lateral displacement of the
     /// aerodynamic mode against wind speed (Fig. 5.4).
     Bubble(Box<bubble::BubbleArgs>),
+    /// Work–precision benchmark: each integrator at several tolerances, errors against a
+    /// tight reference, wall times and counts; writes bench.csv, bench.json and an SVG plot.
+    Bench(Box<bench::BenchArgs>),
     /// Check the linked SUNDIALS against its own example outputs (cvRoberts_dns,
     /// ark_analytic_nonlin, cvAdvDiff_bnd): values to every printed digit, exact counters.
     Selftest,
@@ -113,6 +117,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Launch(args)) => launch::run(*args),
         Some(Command::Modes(args)) => modes::run(*args),
         Some(Command::Bubble(args)) => bubble::run(*args),
+        Some(Command::Bench(args)) => bench::run(*args),
         None => design::run(design::DesignArgs::default()),
     }
 }

@@ -73,7 +73,23 @@ pub fn run_elastic(
     altitudes_m: &[f64],
     progress: &mut dyn FnMut(f64),
 ) -> Result<(Vec<ElasticRow>, ElasticSummary), RunError> {
-    let rigid = run_rigid(&mut setup.rigid, run, &mut |_| {})?;
+    run_elastic_with(setup, run, altitudes_m, true, progress)
+}
+
+/// As [`run_elastic`]; without `compare_rigid` the rigid model is not run (its columns are NaN
+/// and the duration must be given), as the benchmarks need.
+pub fn run_elastic_with(
+    setup: &mut ElasticSetup,
+    run: &RunParams,
+    altitudes_m: &[f64],
+    compare_rigid: bool,
+    progress: &mut dyn FnMut(f64),
+) -> Result<(Vec<ElasticRow>, ElasticSummary), RunError> {
+    let rigid = if compare_rigid {
+        Some(run_rigid(&mut setup.rigid, run, &mut |_| {})?)
+    } else {
+        None
+    };
     let model = &mut setup.model;
     let omega = model.omega;
     let l0 = model.l0;
@@ -85,7 +101,12 @@ pub fn run_elastic(
         .fold(None, |m: Option<f64>, a| {
             Some(m.map_or(a, |m: f64| m.max(a)))
         });
-    let t_end = rigid.summary.duration_days * DAY_S;
+    let t_end = match &rigid {
+        Some(r) => r.summary.duration_days * DAY_S,
+        None => run
+            .duration_s
+            .unwrap_or_else(|| last_arrival.map_or(30.0 * DAY_S, |a| a / omega + 10.0 * DAY_S)),
+    };
     let tau_end = t_end * omega;
     let mut breaks: Vec<(f64, Option<usize>)> = Vec::new();
     for c in &model.climbers {
@@ -165,7 +186,10 @@ pub fn run_elastic(
             tension_base_n: model.tension_n(0.0, q),
             tension_geo_n: model.tension_n(xi_geo, q),
             climbers,
-            alpha_rigid_rad: rigid.rows.get(k).map_or(f64::NAN, |r| r.alpha_rad),
+            alpha_rigid_rad: rigid
+                .as_ref()
+                .and_then(|r| r.rows.get(k))
+                .map_or(f64::NAN, |r| r.alpha_rad),
         });
     }
     let arrival_state = seg
@@ -250,8 +274,12 @@ pub fn run_elastic(
             .fold(f64::INFINITY, f64::min),
         max_abs_tip_extension_m: col_max(&|r| r.tip_extension_m),
         last_arrival_days: last_arrival.map(|a| a / omega / DAY_S),
-        rigid_libration_frequency_w: rigid.summary.libration_frequency_w,
-        rigid_residual_libration_rad: rigid.summary.residual_libration_rad,
+        rigid_libration_frequency_w: rigid
+            .as_ref()
+            .map_or(f64::NAN, |r| r.summary.libration_frequency_w),
+        rigid_residual_libration_rad: rigid
+            .as_ref()
+            .and_then(|r| r.summary.residual_libration_rad),
         releases: release_records,
         solver: seg.stats,
         warnings,

@@ -1,0 +1,59 @@
+//! Cost per call of the right-hand sides and Jacobians of every benchmark model, and a short
+//! full run of each (`cargo bench`). Reported by criterion; tests never time anything.
+use criterion::{criterion_group, criterion_main, Criterion};
+use space_elevator::bench::trajectory;
+use space_elevator::scenario::{Override, Scenario};
+use space_elevator::solver::{JacobianMatrix, OdeSystem};
+use std::hint::black_box;
+use std::path::Path;
+
+fn scenario(name: &str, extra: &[&str]) -> Scenario {
+    let o: Vec<Override> = extra.iter().map(|s| Override::parse(s).unwrap()).collect();
+    Scenario::load(Path::new(&format!("scenarios/bench/{name}.toml")), &o).unwrap()
+}
+
+fn per_call(c: &mut Criterion, label: &str, sys: &mut dyn OdeSystem, y: &[f64], tau: f64) {
+    let n = sys.dim();
+    let mut f = vec![0.0; n];
+    c.bench_function(&format!("{label}/rhs"), |b| {
+        b.iter(|| sys.rhs(black_box(tau), black_box(y), &mut f).unwrap())
+    });
+    sys.rhs(tau, y, &mut f).unwrap();
+    let mut data = vec![0.0; n * n];
+    c.bench_function(&format!("{label}/jacobian"), |b| {
+        b.iter(|| {
+            let mut j = JacobianMatrix::dense(&mut data, n);
+            sys.jacobian(black_box(tau), black_box(y), &f, &mut j)
+                .unwrap()
+        })
+    });
+}
+
+fn models(c: &mut Criterion) {
+    // Mid-transit states: τ = 30 (about 4 days in).
+    let rigid = scenario("rigid-fig4-2", &[]);
+    let mut setup = rigid.rigid_setup().unwrap();
+    let y = vec![-3e-4, -1e-5, 0.1, 0.01];
+    per_call(c, "rigid-fig4-2", &mut setup.model, &y, 30.0);
+    for name in ["elastic-n3-m3", "elastic-n5-m50"] {
+        let s = scenario(name, &[]);
+        let mut setup = s.elastic_setup().unwrap();
+        let mut y = setup.y0.clone();
+        y[0] = -3e-4;
+        per_call(c, name, &mut setup.model, &y, 30.0);
+    }
+    let mut g = c.benchmark_group("full-run");
+    g.sample_size(10);
+    let short = scenario("rigid-fig4-2", &["run.duration_s=2.6e5"]);
+    g.bench_function("rigid-fig4-2/3-days", |b| {
+        b.iter(|| trajectory(&short).unwrap())
+    });
+    let short = scenario("elastic-n3-m3", &["run.duration_s=8.64e4"]);
+    g.bench_function("elastic-n3-m3/1-day", |b| {
+        b.iter(|| trajectory(&short).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, models);
+criterion_main!(benches);

@@ -1,0 +1,364 @@
+//! Work–precision benchmarks: a scenario run with each integrator at several tolerances, its
+//! error measured against a reference solution, wall time and the solvers' counts side by side.
+//!
+//! Times are measured here and only here (tests assert on counts and errors).
+
+use crate::elastic::run::run_elastic_with;
+use crate::run::{run_rigid, RunError};
+use crate::scenario::{Scenario, ScenarioError};
+use crate::scenario_run::{MethodName, ModelKind};
+use crate::solver::{JacobianMode, SolverStats};
+use serde::Serialize;
+use std::time::Instant;
+
+/// The integrator variants compared.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Variant {
+    /// CVODE BDF with the model's exact Jacobian.
+    Bdf,
+    /// CVODE BDF with difference-quotient Jacobians.
+    BdfDq,
+    /// CVODE BDF, max order 2, stability-limit detection (for undamped oscillatory modes).
+    Bdf2Sld,
+    /// CVODE Adams–Moulton.
+    Adams,
+    /// ARKODE ERK, Dormand–Prince 5(4).
+    ErkDp,
+    /// ARKODE's default ERK table.
+    ErkDefault,
+}
+
+impl Variant {
+    pub const ALL: [Variant; 6] = [
+        Variant::Bdf,
+        Variant::BdfDq,
+        Variant::Bdf2Sld,
+        Variant::Adams,
+        Variant::ErkDp,
+        Variant::ErkDefault,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Variant::Bdf => "bdf",
+            Variant::BdfDq => "bdf-dq",
+            Variant::Bdf2Sld => "bdf2-sld",
+            Variant::Adams => "adams",
+            Variant::ErkDp => "erk-dp",
+            Variant::ErkDefault => "erk-default",
+        }
+    }
+
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|v| v.name() == name)
+    }
+
+    pub fn is_explicit(self) -> bool {
+        matches!(self, Variant::ErkDp | Variant::ErkDefault)
+    }
+
+    /// The scenario with this integrator and tolerance; absolute tolerances scale with rtol.
+    fn configure(self, base: &Scenario, rtol: f64) -> Scenario {
+        let mut s = base.clone();
+        let r = &mut s.run;
+        let factor = rtol / r.rtol;
+        r.rtol = rtol;
+        r.atol_alpha_rad *= factor;
+        r.atol_alpha_rate_rad_s *= factor;
+        r.atol_base_m *= factor;
+        r.atol_base_velocity_m_s *= factor;
+        r.atol_modal *= factor;
+        r.jacobian = JacobianMode::Analytic;
+        r.max_order = None;
+        r.stability_limit_detection = false;
+        r.max_steps = r.max_steps.max(1_000_000);
+        r.method = match self {
+            Variant::Bdf => MethodName::Bdf,
+            Variant::BdfDq => {
+                r.jacobian = JacobianMode::DifferenceQuotient;
+                MethodName::Bdf
+            }
+            Variant::Bdf2Sld => {
+                r.max_order = Some(2);
+                r.stability_limit_detection = true;
+                MethodName::Bdf
+            }
+            Variant::Adams => MethodName::Adams,
+            Variant::ErkDp => MethodName::ErkDp,
+            Variant::ErkDefault => MethodName::ErkDefault,
+        };
+        s
+    }
+}
+
+/// Output-time samples of one run.
+#[derive(Debug, Clone)]
+pub struct Trajectory {
+    pub t_s: Vec<f64>,
+    pub alpha_rad: Vec<f64>,
+    /// Modal coordinates (elastic model), one row per output time.
+    pub modal: Vec<Vec<f64>>,
+    pub stats: SolverStats,
+}
+
+/// Why a benchmark could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error("{0}")]
+    Run(#[from] RunError),
+}
+
+/// Integrates a scenario (rigid or elastic) and samples it.
+pub fn trajectory(s: &Scenario) -> Result<Trajectory, BenchError> {
+    match s.model {
+        ModelKind::Rigid => {
+            let mut setup = s.rigid_setup()?;
+            let r = run_rigid(&mut setup, &s.run, &mut |_| {})?;
+            Ok(Trajectory {
+                t_s: r.rows.iter().map(|r| r.t_s).collect(),
+                alpha_rad: r.rows.iter().map(|r| r.alpha_rad).collect(),
+                modal: Vec::new(),
+                stats: r.summary.solver,
+            })
+        }
+        ModelKind::Elastic => {
+            let mut setup = s.elastic_setup()?;
+            let (rows, summary) = run_elastic_with(&mut setup, &s.run, &[], false, &mut |_| {})?;
+            Ok(Trajectory {
+                t_s: rows.iter().map(|r| r.t_s).collect(),
+                alpha_rad: rows.iter().map(|r| r.alpha_rad).collect(),
+                modal: rows.iter().map(|r| r.q.clone()).collect(),
+                stats: summary.solver,
+            })
+        }
+    }
+}
+
+/// (max |Δα| over the output times, max |Δq| over times and modal coordinates).
+pub fn errors(run: &Trajectory, reference: &Trajectory) -> (f64, f64) {
+    let ea = run
+        .alpha_rad
+        .iter()
+        .zip(&reference.alpha_rad)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    let eq = run
+        .modal
+        .iter()
+        .zip(&reference.modal)
+        .flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs()))
+        .fold(0.0, f64::max);
+    (ea, eq)
+}
+
+/// One cell of the benchmark table.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchRow {
+    pub method: &'static str,
+    pub rtol: f64,
+    pub error_alpha_rad: f64,
+    pub error_modal: f64,
+    pub wall_median_s: f64,
+    pub wall_min_s: f64,
+    pub wall_max_s: f64,
+    pub steps: u64,
+    pub rhs_evals: u64,
+    pub rhs_evals_jacobian: u64,
+    pub jac_evals: u64,
+    pub lin_setups: u64,
+    pub err_test_fails: u64,
+    pub nonlin_conv_fails: u64,
+    /// RHS evaluations plus Jacobians weighted by their measured cost in RHS evaluations.
+    pub rhs_equivalent_work: f64,
+}
+
+/// A whole benchmark.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchReport {
+    pub reference_rtol: f64,
+    /// max |Δα| between the BDF and Adams references: the reference's own accuracy.
+    pub reference_check_alpha_rad: f64,
+    /// Cost of one exact Jacobian in right-hand sides (timed at the initial state).
+    pub jacobian_cost_rhs: f64,
+    pub rows: Vec<BenchRow>,
+    /// For each explicit method and each BDF tolerance: (rtol, explicit wall / BDF wall at
+    /// BDF's error, interpolated on the explicit method's work–precision curve).
+    pub ratios: Vec<(String, f64, Option<f64>)>,
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Cost of one Jacobian in RHS evaluations, timed at the scenario's initial state.
+pub fn jacobian_cost(s: &Scenario) -> Result<f64, BenchError> {
+    use crate::solver::{JacobianMatrix, OdeSystem};
+    let time = |sys: &mut dyn OdeSystem, y: &[f64]| {
+        let n = sys.dim();
+        let mut f = vec![0.0; n];
+        let mut data = vec![0.0; n * n];
+        let reps = 20;
+        let t0 = Instant::now();
+        for _ in 0..reps * 10 {
+            let _ = sys.rhs(0.1, y, &mut f);
+        }
+        let rhs = t0.elapsed().as_secs_f64() / (reps * 10) as f64;
+        let t1 = Instant::now();
+        for _ in 0..reps {
+            let mut j = JacobianMatrix::dense(&mut data, n);
+            let _ = sys.jacobian(0.1, y, &f, &mut j);
+        }
+        let jac = t1.elapsed().as_secs_f64() / reps as f64;
+        jac / rhs
+    };
+    Ok(match s.model {
+        ModelKind::Rigid => {
+            let mut setup = s.rigid_setup()?;
+            let y = setup.y0.clone();
+            time(&mut setup.model, &y)
+        }
+        ModelKind::Elastic => {
+            let mut setup = s.elastic_setup()?;
+            let y = setup.y0.clone();
+            time(&mut setup.model, &y)
+        }
+    })
+}
+
+/// log-log interpolation of wall time at `error` on a curve of (error, time) points.
+fn time_at_error(curve: &[(f64, f64)], error: f64) -> Option<f64> {
+    let mut pts: Vec<(f64, f64)> = curve
+        .iter()
+        .filter(|(e, t)| *e > 0.0 && *t > 0.0)
+        .map(|(e, t)| (e.log10(), t.log10()))
+        .collect();
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let x = error.log10();
+    for w in pts.windows(2) {
+        let ((x0, y0), (x1, y1)) = (w[0], w[1]);
+        if x >= x0 && x <= x1 {
+            let y = if x1 == x0 {
+                y0.min(y1)
+            } else {
+                y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+            };
+            return Some(10f64.powf(y));
+        }
+    }
+    // An explicit run at least as accurate as the target: its time bounds the cost from above.
+    pts.iter()
+        .filter(|(e, _)| *e <= x)
+        .map(|(_, t)| 10f64.powf(*t))
+        .fold(None, |m: Option<f64>, t| Some(m.map_or(t, |m| m.min(t))))
+}
+
+/// Runs the benchmark; `progress(message)` reports each run.
+pub fn run_bench(
+    base: &Scenario,
+    variants: &[Variant],
+    rtols: &[f64],
+    repeat: usize,
+    reference_rtol: f64,
+    progress: &mut dyn FnMut(&str),
+) -> Result<BenchReport, BenchError> {
+    progress("reference (BDF)");
+    let reference = trajectory(&Variant::Bdf.configure(base, reference_rtol))?;
+    progress("reference check (Adams)");
+    let check = trajectory(&Variant::Adams.configure(base, reference_rtol))?;
+    let (reference_check_alpha_rad, _) = errors(&check, &reference);
+    let jacobian_cost_rhs = jacobian_cost(base)?;
+    let mut rows = Vec::new();
+    for &v in variants {
+        for &tol in rtols {
+            let s = v.configure(base, tol);
+            let mut times = Vec::new();
+            let mut last = None;
+            for k in 0..repeat.max(1) {
+                progress(&format!(
+                    "{} rtol {tol:e} ({}/{})",
+                    v.name(),
+                    k + 1,
+                    repeat.max(1)
+                ));
+                let t0 = Instant::now();
+                let traj = trajectory(&s)?;
+                times.push(t0.elapsed().as_secs_f64());
+                last = Some(traj);
+            }
+            let traj = last.expect("at least one run");
+            let (ea, eq) = errors(&traj, &reference);
+            let st = &traj.stats;
+            let (lo, hi) = (
+                times.iter().cloned().fold(f64::INFINITY, f64::min),
+                times.iter().cloned().fold(0.0, f64::max),
+            );
+            let jac_work = if v == Variant::Bdf || v == Variant::Bdf2Sld || v == Variant::Adams {
+                st.jac_evals as f64 * jacobian_cost_rhs
+            } else {
+                0.0
+            };
+            rows.push(BenchRow {
+                method: v.name(),
+                rtol: tol,
+                error_alpha_rad: ea,
+                error_modal: eq,
+                wall_median_s: median(&mut times),
+                wall_min_s: lo,
+                wall_max_s: hi,
+                steps: st.steps,
+                rhs_evals: st.rhs_evals,
+                rhs_evals_jacobian: st.rhs_evals_jacobian,
+                jac_evals: st.jac_evals,
+                lin_setups: st.lin_setups,
+                err_test_fails: st.err_test_fails,
+                nonlin_conv_fails: st.nonlin_conv_fails,
+                rhs_equivalent_work: (st.rhs_evals + st.rhs_evals_jacobian) as f64 + jac_work,
+            });
+        }
+    }
+    let mut ratios = Vec::new();
+    let bdf: Vec<&BenchRow> = rows.iter().filter(|r| r.method == "bdf").collect();
+    for explicit in variants.iter().filter(|v| v.is_explicit()) {
+        let curve: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| r.method == explicit.name())
+            .map(|r| (r.error_alpha_rad, r.wall_median_s))
+            .collect();
+        for b in &bdf {
+            let ratio = time_at_error(&curve, b.error_alpha_rad).map(|t| t / b.wall_median_s);
+            ratios.push((format!("{}/bdf", explicit.name()), b.rtol, ratio));
+        }
+    }
+    Ok(BenchReport {
+        reference_rtol,
+        reference_check_alpha_rad,
+        jacobian_cost_rhs,
+        rows,
+        ratios,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interpolation_in_log_log() {
+        let curve = [(1e-4, 1.0), (1e-6, 10.0), (1e-8, 100.0)];
+        let t = time_at_error(&curve, 1e-5).unwrap();
+        assert!((t - 10f64.sqrt()).abs() < 1e-12);
+        // Beyond the most accurate point: no interpolation.
+        assert!(time_at_error(&curve, 1e-10).is_none());
+        // Less accurate than every point: the cheapest point that is at least as accurate.
+        assert_eq!(time_at_error(&curve, 1e-2), Some(1.0));
+    }
+}

@@ -1,0 +1,199 @@
+//! `space-elevator bench`: work–precision of every integrator on a scenario.
+use super::{emit, Failure};
+use plotters::prelude::*;
+use space_elevator::bench::{run_bench, BenchReport, Variant};
+use space_elevator::output::write_atomic;
+use space_elevator::scenario::{Override, Scenario};
+use std::path::PathBuf;
+
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct BenchArgs {
+    /// Scenario file (see scenarios/bench/).
+    pub scenario: PathBuf,
+    /// Relative tolerances (absolute tolerances scale with them).
+    #[arg(long, value_delimiter = ',', default_value = "1e-4,1e-6,1e-8")]
+    pub rtol: Vec<f64>,
+    /// Methods: bdf, bdf-dq, bdf2-sld, adams, erk-dp, erk-default (default: all).
+    #[arg(long, value_delimiter = ',')]
+    pub methods: Vec<String>,
+    /// Runs per cell; the median wall time is reported with the min and max.
+    #[arg(long, default_value_t = 3)]
+    pub repeat: usize,
+    /// Tolerance of the reference solution (default: the smallest rtol / 1000, at least 1e-12).
+    #[arg(long)]
+    pub reference_rtol: Option<f64>,
+    /// Overrides applied to the scenario.
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    pub set: Vec<String>,
+    /// Folder for bench.csv, bench.json and work-precision.svg.
+    #[arg(long, default_value = "bench-out")]
+    pub out: PathBuf,
+}
+
+pub fn run(args: BenchArgs) -> Result<(), Failure> {
+    let overrides: Vec<Override> = args
+        .set
+        .iter()
+        .map(|s| Override::parse(s))
+        .collect::<Result<_, _>>()?;
+    let scenario = Scenario::load(&args.scenario, &overrides)?;
+    if args.rtol.is_empty()
+        || args
+            .rtol
+            .iter()
+            .any(|r| !(r.is_finite() && *r > 0.0 && *r < 1.0))
+    {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--rtol takes tolerances in (0, 1)"
+        )));
+    }
+    let variants: Vec<Variant> = if args.methods.is_empty() {
+        Variant::ALL.to_vec()
+    } else {
+        args.methods
+            .iter()
+            .map(|m| {
+                Variant::parse(m).ok_or_else(|| {
+                    Failure::input(anyhow::anyhow!(
+                        "--methods: unknown method {m:?}; known: bdf, bdf-dq, bdf2-sld, adams, erk-dp, erk-default"
+                    ))
+                })
+            })
+            .collect::<Result<_, _>>()?
+    };
+    let smallest = args.rtol.iter().cloned().fold(1.0, f64::min);
+    let reference = args.reference_rtol.unwrap_or((smallest * 1e-3).max(1e-12));
+    let report = run_bench(
+        &scenario,
+        &variants,
+        &args.rtol,
+        args.repeat,
+        reference,
+        &mut |m| eprintln!("  running {m}"),
+    )
+    .map_err(Failure::run)?;
+    std::fs::create_dir_all(&args.out).map_err(|e| {
+        Failure::input(
+            anyhow::Error::new(e).context(format!("cannot create {}", args.out.display())),
+        )
+    })?;
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in &report.rows {
+        w.serialize(r).map_err(Failure::run)?;
+    }
+    let csv = w
+        .into_inner()
+        .map_err(|e| Failure::run(anyhow::anyhow!("{e}")))?;
+    let json = serde_json::to_vec_pretty(&report).map_err(Failure::run)?;
+    let title = scenario
+        .description
+        .clone()
+        .unwrap_or_else(|| args.scenario.display().to_string());
+    let svg = plot(&report, &title).map_err(|e| Failure::run(anyhow::anyhow!("plot: {e}")))?;
+    for (name, bytes) in [
+        ("bench.csv", csv),
+        ("bench.json", json),
+        ("work-precision.svg", svg.into_bytes()),
+    ] {
+        let path = args.out.join(name);
+        write_atomic(&path, &bytes).map_err(|e| {
+            Failure::run(anyhow::Error::new(e).context(format!("cannot write {}", path.display())))
+        })?;
+    }
+    emit(&table(&report, &title, &args.out))
+}
+
+fn table(r: &BenchReport, title: &str, out: &std::path::Path) -> String {
+    let mut s = format!(
+        "{title}\n  reference: BDF at rtol {:e}, checked by Adams to {:.2e} rad; one Jacobian costs {:.1} RHS\n\n",
+        r.reference_rtol, r.reference_check_alpha_rad, r.jacobian_cost_rhs
+    );
+    s.push_str("  method       rtol     error_alpha_rad  error_modal  wall_s (min–max)         steps    rhs       rhs_jac   jac    setups  netf   ncf   rhs_equiv\n");
+    for x in &r.rows {
+        s.push_str(&format!(
+            "  {:<12} {:<8.0e} {:<16.3e} {:<12.3e} {:<8.3} ({:.3}–{:.3})   {:<8} {:<9} {:<9} {:<6} {:<7} {:<6} {:<5} {:.0}\n",
+            x.method, x.rtol, x.error_alpha_rad, x.error_modal, x.wall_median_s, x.wall_min_s, x.wall_max_s,
+            x.steps, x.rhs_evals, x.rhs_evals_jacobian, x.jac_evals, x.lin_setups, x.err_test_fails, x.nonlin_conv_fails, x.rhs_equivalent_work
+        ));
+    }
+    s.push_str(
+        "\n  explicit RK's wall time over CVODE BDF's at BDF's error (log-log interpolation):\n",
+    );
+    for (name, tol, ratio) in &r.ratios {
+        s.push_str(&format!(
+            "    {name:<18} at BDF rtol {tol:e}: {}\n",
+            ratio.map_or("outside the explicit curve".into(), |v| format!("{v:.2}×"))
+        ));
+    }
+    s.push_str(&format!(
+        "  wrote {0}/bench.csv, {0}/bench.json, {0}/work-precision.svg\n",
+        out.display()
+    ));
+    s
+}
+
+fn plot(r: &BenchReport, title: &str) -> Result<String, String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 600)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let pts: Vec<(f64, f64)> = r
+            .rows
+            .iter()
+            .filter(|x| x.error_alpha_rad > 0.0)
+            .map(|x| (x.wall_median_s.max(1e-6).log10(), x.error_alpha_rad.log10()))
+            .collect();
+        let (x0, x1) = pts
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.0), b.max(p.0))
+            });
+        let (y0, y1) = pts
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.1), b.max(p.1))
+            });
+        let (x0, x1, y0, y1) = if pts.is_empty() {
+            (-1.0, 1.0, -1.0, 1.0)
+        } else {
+            (x0 - 0.2, x1 + 0.2, y0 - 0.5, y1 + 0.5)
+        };
+        let mut c = ChartBuilder::on(&root)
+            .margin(15)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .caption(format!("Work–precision: {title}"), ("sans-serif", 16))
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| e.to_string())?;
+        c.configure_mesh()
+            .x_desc("log10 wall time (s)")
+            .y_desc("log10 max |alpha error| (rad)")
+            .draw()
+            .map_err(|e| e.to_string())?;
+        let colors = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
+        for (i, v) in Variant::ALL.iter().enumerate() {
+            let line: Vec<(f64, f64)> = r
+                .rows
+                .iter()
+                .filter(|x| x.method == v.name() && x.error_alpha_rad > 0.0)
+                .map(|x| (x.wall_median_s.max(1e-6).log10(), x.error_alpha_rad.log10()))
+                .collect();
+            if line.is_empty() {
+                continue;
+            }
+            let col = colors[i % colors.len()];
+            c.draw_series(LineSeries::new(line.clone(), col))
+                .map_err(|e| e.to_string())?
+                .label(v.name())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col));
+            c.draw_series(line.iter().map(|p| Circle::new(*p, 3, col.filled())))
+                .map_err(|e| e.to_string())?;
+        }
+        c.configure_series_labels()
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(svg)
+}
