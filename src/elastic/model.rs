@@ -35,6 +35,9 @@ use crate::solver::{JacobianMatrix, ModelError, OdeSystem, StateInfo};
 use nalgebra::{Cholesky, DMatrix, DVector};
 use num_dual::DualSVec64;
 
+/// Gauss points per panel of the ribbon quadrature (converged to ~1e-12: see the tests).
+const DEFAULT_POINTS: usize = 8;
+
 /// Size of the dual-number chunks of the Jacobian.
 const CHUNK: usize = 8;
 type Dual8 = DualSVec64<CHUNK>;
@@ -173,9 +176,10 @@ pub struct ElasticModel {
 
 /// Quadrature of the elastic ribbon: panels graded geometrically towards the base (the
 /// gravity scale R_L and, with the aerodynamic mode, the boundary layer H/L0 of V_a), then
-/// uniform panels short enough for sin(Mπξ)·sin(Mπξ); `points` Gauss nodes each.
+/// uniform panels short enough for sin(Mπξ)² and degree-2N polynomials; `points` Gauss nodes each.
 fn elastic_rule(
     r_l: f64,
+    longitudinal: usize,
     lateral: usize,
     layer: Option<f64>,
     points: usize,
@@ -186,7 +190,8 @@ fn elastic_rule(
         Some(h) => 0.05 * h,
         None => 0.25 * r_l,
     };
-    let uniform = 1.0 / (2.0 * lateral.max(4) as f64);
+    // Panels short enough for sin(Mπξ)² and for the degree-2N polynomial products.
+    let uniform = 1.0 / (2 * lateral).max(longitudinal).max(8) as f64;
     while e < uniform.min(r_l) {
         edges.push(e);
         e *= 2.0;
@@ -243,7 +248,7 @@ impl ElasticModel {
             torsional_stiffness_n_m_rad,
             eta,
             scale_height_m,
-            12,
+            DEFAULT_POINTS,
             1,
         )
     }
@@ -269,6 +274,7 @@ impl ElasticModel {
         let m_e: f64 = climbers.iter().map(|c| c.mass_kg).sum();
         let raw = elastic_rule(
             r_l,
+            modes.longitudinal,
             modes.lateral,
             modes.aerodynamic.then_some(scale_height_m / l0),
             points,
@@ -979,5 +985,82 @@ impl OdeSystem for ElasticModel {
             name: format!("{name}{rate}"),
             unit: "1".into(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::design::RibbonParams;
+    use crate::earth::Earth;
+
+    fn frequencies(points: usize, refine: usize) -> (Vec<f64>, usize) {
+        let ribbon = Ribbon::new(Earth::default(), RibbonParams::default()).unwrap();
+        let modes = ModeSet {
+            longitudinal: 5,
+            lateral: 50,
+            aerodynamic: false,
+            basis: LongitudinalBasis::Legendre,
+        };
+        let m = ElasticModel::with_rule(
+            ribbon,
+            modes,
+            vec![],
+            None,
+            0.0,
+            0.0,
+            7074.0,
+            points,
+            refine,
+        );
+        let (mb, kb) = m.lateral_matrices(super::super::modes::TensionFactor::Exact);
+        let (ma, ka) = m.longitudinal_matrices();
+        let mut f = super::super::modes::generalized_eigen(&mb, &kb)
+            .unwrap()
+            .frequencies;
+        f.extend(
+            super::super::modes::generalized_eigen(&ma, &ka)
+                .unwrap()
+                .frequencies,
+        );
+        (f, m.nodes.len())
+    }
+
+    fn matrices(points: usize, refine: usize) -> (DMatrix<f64>, DMatrix<f64>, usize) {
+        let ribbon = Ribbon::new(Earth::default(), RibbonParams::default()).unwrap();
+        let modes = ModeSet {
+            longitudinal: 5,
+            lateral: 50,
+            aerodynamic: true,
+            basis: LongitudinalBasis::Legendre,
+        };
+        let mut m = ElasticModel::with_rule(
+            ribbon,
+            modes,
+            vec![],
+            None,
+            0.0,
+            0.0,
+            7074.0,
+            points,
+            refine,
+        );
+        let q = m.equilibrium();
+        let mass = m.mass_matrix(0.0, &q);
+        let (k, _) = m.stiffness_and_gyroscopic(0.0, &q);
+        (mass, k, m.nodes.len())
+    }
+
+    #[test]
+    fn quadrature_is_converged() {
+        // Mass and stiffness matrices (aerodynamic mode included) against a rule with four
+        // times the points: the default rule is converged to ~1e-12 of their largest entries.
+        let (mf, kf, _) = matrices(12, 2);
+        let rel = |a: &DMatrix<f64>, b: &DMatrix<f64>| (a - b).amax() / b.amax();
+        let (m, k, nodes) = matrices(DEFAULT_POINTS, 1);
+        let (em, ek) = (rel(&m, &mf), rel(&k, &kf));
+        eprintln!("{DEFAULT_POINTS} points ({nodes} nodes): mass {em:e}, stiffness {ek:e}");
+        assert!(em < 1e-12 && ek < 1e-12, "mass {em:e}, stiffness {ek:e}");
+        let _ = frequencies;
     }
 }
