@@ -31,11 +31,21 @@ fn per_call(c: &mut Criterion, label: &str, sys: &mut dyn OdeSystem, y: &[f64], 
 
 fn models(c: &mut Criterion) {
     // Mid-transit states: τ = 30 (about 4 days in).
-    let rigid = scenario("rigid-fig4-2", &[]);
-    let mut setup = rigid.rigid_setup().unwrap();
-    let y = vec![-3e-4, -1e-5, 0.1, 0.01];
-    per_call(c, "rigid-fig4-2", &mut setup.model, &y, 30.0);
-    for name in ["elastic-n3-m3", "elastic-n5-m50"] {
+    for name in ["rigid-fig4-2", "rigid-stiff-anchor"] {
+        let rigid = scenario(name, &[]);
+        let mut setup = rigid.rigid_setup().unwrap();
+        let y = vec![-3e-4, -1e-5, 0.1, 0.01];
+        per_call(c, name, &mut setup.model, &y, 30.0);
+    }
+    for name in [
+        "elastic-n3-m3",
+        "elastic-n5-m20",
+        "elastic-n5-m50",
+        "elastic-n5-m100",
+        "elastic-n5-m50-e10",
+        "elastic-n5-m50-e100",
+        "elastic-n5-m50-undamped",
+    ] {
         let s = scenario(name, &[]);
         let mut setup = s.elastic_setup().unwrap();
         let mut y = setup.y0.clone();
