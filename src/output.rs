@@ -98,134 +98,48 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 /// The three panels of the thesis's Fig. 4.2 as SVG: climber speed (km/h), libration (mrad,
 /// with the closed form when there is one) and base position (m) against days.
 pub fn rigid_plot_svg(result: &RunResult, title: &str) -> Result<String, String> {
-    let mut svg = String::new();
+    let rows = &result.rows;
+    let days: Vec<f64> = rows.iter().map(|r| r.t_s / 86_400.0).collect();
+    let nc = rows.first().map_or(0, |r| r.climbers.len());
+    let mut libration = vec![(
+        "numerical".to_string(),
+        rows.iter().map(|r| r.alpha_rad * 1e3).collect(),
+    )];
+    if rows
+        .first()
+        .is_some_and(|r| r.alpha_closed_form_rad.is_some())
     {
-        let root = SVGBackend::with_string(&mut svg, (900, 1000)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let root = root
-            .titled(title, ("sans-serif", 20))
-            .map_err(|e| e.to_string())?;
-        let panels = root.split_evenly((3, 1));
-        let days: Vec<f64> = result.rows.iter().map(|r| r.t_s / 86_400.0).collect();
-        let (d0, d1) = (days[0], *days.last().unwrap_or(&1.0));
-        let colors = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
-        let nc = result.rows[0].climbers.len();
-        // (a) climber speed.
-        let (lo, hi) = range(
-            result
-                .rows
-                .iter()
-                .flat_map(|r| r.climbers.iter().map(|c| c[2] * 3.6))
-                .chain([0.0]),
-        );
-        let mut chart = ChartBuilder::on(&panels[0])
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(70)
-            .caption("(a) climber speed", ("sans-serif", 16))
-            .build_cartesian_2d(d0..d1, lo..hi)
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .x_desc("t (days)")
-            .y_desc("speed (km/h)")
-            .draw()
-            .map_err(|e| e.to_string())?;
-        for k in 0..nc {
-            let c = colors[k % colors.len()];
-            chart
-                .draw_series(LineSeries::new(
-                    days.iter()
-                        .zip(&result.rows)
-                        .map(|(d, r)| (*d, r.climbers[k][2] * 3.6)),
-                    c,
-                ))
-                .map_err(|e| e.to_string())?
-                .label(format!("climber {k}"))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
-        }
-        if nc > 0 {
-            chart
-                .configure_series_labels()
-                .border_style(BLACK)
-                .draw()
-                .map_err(|e| e.to_string())?;
-        }
-        // (b) libration.
-        let (lo, hi) = range(result.rows.iter().flat_map(|r| {
-            [
-                Some(r.alpha_rad * 1e3),
-                r.alpha_closed_form_rad.map(|a| a * 1e3),
-            ]
-            .into_iter()
-            .flatten()
-        }));
-        let mut chart = ChartBuilder::on(&panels[1])
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(70)
-            .caption("(b) libration angle", ("sans-serif", 16))
-            .build_cartesian_2d(d0..d1, lo..hi)
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .x_desc("t (days)")
-            .y_desc("alpha (mrad)")
-            .draw()
-            .map_err(|e| e.to_string())?;
-        chart
-            .draw_series(LineSeries::new(
-                days.iter()
-                    .zip(&result.rows)
-                    .map(|(d, r)| (*d, r.alpha_rad * 1e3)),
-                BLUE,
-            ))
-            .map_err(|e| e.to_string())?
-            .label("numerical")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
-        if result.rows[0].alpha_closed_form_rad.is_some() {
-            chart
-                .draw_series(LineSeries::new(
-                    days.iter()
-                        .zip(&result.rows)
-                        .filter_map(|(d, r)| r.alpha_closed_form_rad.map(|a| (*d, a * 1e3))),
-                    RED,
-                ))
-                .map_err(|e| e.to_string())?
-                .label("closed form, Eq. (4.24)")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
-        }
-        chart
-            .configure_series_labels()
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| e.to_string())?;
-        // (c) base position.
-        let (lo, hi) = range(result.rows.iter().map(|r| r.base_displacement_m));
-        let mut chart = ChartBuilder::on(&panels[2])
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(70)
-            .caption("(c) base position", ("sans-serif", 16))
-            .build_cartesian_2d(d0..d1, lo..hi)
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .x_desc("t (days)")
-            .y_desc("d_b (m)")
-            .draw()
-            .map_err(|e| e.to_string())?;
-        chart
-            .draw_series(LineSeries::new(
-                days.iter()
-                    .zip(&result.rows)
-                    .map(|(d, r)| (*d, r.base_displacement_m)),
-                BLUE,
-            ))
-            .map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())?;
+        libration.push((
+            "closed form, Eq. (4.24)".to_string(),
+            rows.iter()
+                .map(|r| r.alpha_closed_form_rad.unwrap_or(f64::NAN) * 1e3)
+                .collect(),
+        ));
     }
-    Ok(svg)
+    let panels: [Panel; 3] = [
+        (
+            "(a) climber speed",
+            "speed (km/h)",
+            (0..nc)
+                .map(|k| {
+                    (
+                        format!("climber {k}"),
+                        rows.iter().map(|r| r.climbers[k][2] * 3.6).collect(),
+                    )
+                })
+                .collect(),
+        ),
+        ("(b) libration angle", "alpha (mrad)", libration),
+        (
+            "(c) base position",
+            "d_b (m)",
+            vec![(
+                "base".to_string(),
+                rows.iter().map(|r| r.base_displacement_m).collect(),
+            )],
+        ),
+    ];
+    draw_panels(title, &days, &panels)
 }
 
 /// `timeseries.csv` of an elastic run.
@@ -301,6 +215,52 @@ pub fn elastic_plot_svg(
     nb: usize,
     title: &str,
 ) -> Result<String, String> {
+    let days: Vec<f64> = rows.iter().map(|r| r.t_s / 86_400.0).collect();
+    let panels: [Panel; 3] = [
+        (
+            "(a) libration: elastic and rigid",
+            "alpha (mrad)",
+            vec![
+                (
+                    "elastic".into(),
+                    rows.iter().map(|r| r.alpha_rad * 1e3).collect(),
+                ),
+                (
+                    "rigid".into(),
+                    rows.iter().map(|r| r.alpha_rigid_rad * 1e3).collect(),
+                ),
+            ],
+        ),
+        (
+            "(b) longitudinal coordinates A_k − A_k,eq",
+            "A_bar",
+            (0..na)
+                .map(|k| {
+                    (
+                        format!("A{}_bar", k + 1),
+                        rows.iter().map(|r| r.a_bar[k]).collect(),
+                    )
+                })
+                .collect(),
+        ),
+        (
+            "(c) lateral coordinates B_k",
+            "B",
+            (0..nb.min(6))
+                .map(|k| {
+                    (
+                        format!("B{}", k + 1),
+                        rows.iter().map(|r| r.q[na + k]).collect(),
+                    )
+                })
+                .collect(),
+        ),
+    ];
+    draw_panels(title, &days, &panels)
+}
+
+/// Stacked panels of named series against days, as SVG (non-finite values are skipped).
+fn draw_panels(title: &str, days: &[f64], panels: &[Panel]) -> Result<String, String> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (900, 1000)).into_drawing_area();
@@ -308,58 +268,22 @@ pub fn elastic_plot_svg(
         let root = root
             .titled(title, ("sans-serif", 20))
             .map_err(|e| e.to_string())?;
-        let panels = root.split_evenly((3, 1));
-        let days: Vec<f64> = rows.iter().map(|r| r.t_s / 86_400.0).collect();
-        let (d0, d1) = (days[0], *days.last().unwrap_or(&1.0));
+        let areas = root.split_evenly((panels.len(), 1));
+        let (d0, d1) = (
+            days.first().copied().unwrap_or(0.0),
+            days.last().copied().unwrap_or(1.0),
+        );
         let colors = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
-        let series: [Panel; 3] = [
-            (
-                "(a) libration: elastic (blue) and rigid (red)",
-                "alpha (mrad)",
-                vec![
-                    (
-                        "elastic".into(),
-                        rows.iter().map(|r| r.alpha_rad * 1e3).collect(),
-                    ),
-                    (
-                        "rigid".into(),
-                        rows.iter().map(|r| r.alpha_rigid_rad * 1e3).collect(),
-                    ),
-                ],
-            ),
-            (
-                "(b) longitudinal coordinates A_k − A_k,eq",
-                "A_bar",
-                (0..na)
-                    .map(|k| {
-                        (
-                            format!("A{}_bar", k + 1),
-                            rows.iter().map(|r| r.a_bar[k]).collect(),
-                        )
-                    })
-                    .collect(),
-            ),
-            (
-                "(c) lateral coordinates B_k",
-                "B",
-                (0..nb.min(6))
-                    .map(|k| {
-                        (
-                            format!("B{}", k + 1),
-                            rows.iter().map(|r| r.q[na + k]).collect(),
-                        )
-                    })
-                    .collect(),
-            ),
-        ];
-        for (panel, (caption, ylabel, lines)) in panels.iter().zip(series.iter()) {
+        for (area, (caption, ylabel, lines)) in areas.iter().zip(panels) {
             let (lo, hi) = range(
                 lines
                     .iter()
                     .flat_map(|(_, v)| v.iter().copied())
-                    .filter(|v| v.is_finite()),
+                    .filter(|v| v.is_finite())
+                    .chain([0.0]),
             );
-            let mut chart = ChartBuilder::on(panel)
+            let span = hi - lo;
+            let mut chart = ChartBuilder::on(area)
                 .margin(10)
                 .x_label_area_size(35)
                 .y_label_area_size(80)
@@ -370,7 +294,15 @@ pub fn elastic_plot_svg(
                 .configure_mesh()
                 .x_desc("t (days)")
                 .y_desc(*ylabel)
-                .y_label_formatter(&|v| format!("{v:.2e}"))
+                .y_label_formatter(&|v| {
+                    if v.abs() < 1e-9 * span {
+                        "0".to_string()
+                    } else if v.abs() >= 1e-2 {
+                        format!("{v:.3}")
+                    } else {
+                        format!("{v:.2e}")
+                    }
+                })
                 .draw()
                 .map_err(|e| e.to_string())?;
             for (i, (name, v)) in lines.iter().enumerate() {
@@ -387,11 +319,13 @@ pub fn elastic_plot_svg(
                     .label(name.clone())
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
             }
-            chart
-                .configure_series_labels()
-                .border_style(BLACK)
-                .draw()
-                .map_err(|e| e.to_string())?;
+            if !lines.is_empty() {
+                chart
+                    .configure_series_labels()
+                    .border_style(BLACK)
+                    .draw()
+                    .map_err(|e| e.to_string())?;
+            }
         }
         root.present().map_err(|e| e.to_string())?;
     }

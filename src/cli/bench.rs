@@ -2,7 +2,6 @@
 use super::{emit, Failure};
 use plotters::prelude::*;
 use space_elevator::bench::{run_bench, BenchReport, Variant};
-use space_elevator::output::write_atomic;
 use space_elevator::scenario::{Override, Scenario};
 use std::path::PathBuf;
 
@@ -72,11 +71,7 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
         &mut |m| eprintln!("  running {m}"),
     )
     .map_err(Failure::run)?;
-    std::fs::create_dir_all(&args.out).map_err(|e| {
-        Failure::input(
-            anyhow::Error::new(e).context(format!("cannot create {}", args.out.display())),
-        )
-    })?;
+    super::create_output_dir(&args.out)?;
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in &report.rows {
         w.serialize(r).map_err(Failure::run)?;
@@ -96,9 +91,7 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
         ("work-precision.svg", svg.into_bytes()),
     ] {
         let path = args.out.join(name);
-        write_atomic(&path, &bytes).map_err(|e| {
-            Failure::run(anyhow::Error::new(e).context(format!("cannot write {}", path.display())))
-        })?;
+        super::write_output(&path, &bytes)?;
     }
     emit(&table(&report, &title, &args.out))
 }

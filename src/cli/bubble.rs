@@ -7,7 +7,6 @@ use space_elevator::design::Ribbon;
 use space_elevator::elastic::basis::LongitudinalBasis;
 use space_elevator::elastic::bubble::Bubble;
 use space_elevator::elastic::{ElasticModel, ModeSet};
-use space_elevator::output::write_atomic;
 use std::path::PathBuf;
 
 #[derive(Debug, Clone, Default, clap::Args)]
@@ -75,9 +74,7 @@ pub fn run(args: BubbleArgs) -> Result<(), Failure> {
         .collect::<Result<_, _>>()?;
     if let Some(path) = &args.plot {
         let svg = plot(&rows).map_err(|e| Failure::run(anyhow::anyhow!("plot: {e}")))?;
-        write_atomic(path, svg.as_bytes()).map_err(|e| {
-            Failure::run(anyhow::Error::new(e).context(format!("cannot write {}", path.display())))
-        })?;
+        super::write_output(path, svg.as_bytes())?;
     }
     if args.json {
         return emit(&format!(

@@ -7,7 +7,6 @@ use space_elevator::launch::{
     parabolic_release_altitude_m, static_release, vertical_release_with_libration, Circularisation,
     Orbit,
 };
-use space_elevator::output::write_atomic;
 use space_elevator::rigid::{BaseParams, RigidModel};
 use std::path::PathBuf;
 
@@ -167,9 +166,7 @@ pub fn run(args: LaunchArgs) -> Result<(), Failure> {
     if let Some(path) = &args.plot {
         let svg =
             plot(&earth, length, &model).map_err(|e| Failure::run(anyhow::anyhow!("plot: {e}")))?;
-        write_atomic(path, svg.as_bytes()).map_err(|e| {
-            Failure::run(anyhow::Error::new(e).context(format!("cannot write {}", path.display())))
-        })?;
+        super::write_output(path, svg.as_bytes())?;
     }
     if args.json {
         return emit(&format!(

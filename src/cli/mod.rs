@@ -162,3 +162,17 @@ pub fn emit(text: &str) -> Result<(), Failure> {
         )),
     }
 }
+
+/// Writes an output file whole or not at all, naming the path in the error (exit 1).
+pub fn write_output(path: &std::path::Path, bytes: &[u8]) -> Result<(), Failure> {
+    space_elevator::output::write_atomic(path, bytes).map_err(|e| {
+        Failure::run(anyhow::Error::new(e).context(format!("cannot write {}", path.display())))
+    })
+}
+
+/// Creates an output folder, naming it in the error (exit 2: the user chose the path).
+pub fn create_output_dir(dir: &std::path::Path) -> Result<(), Failure> {
+    std::fs::create_dir_all(dir).map_err(|e| {
+        Failure::input(anyhow::Error::new(e).context(format!("cannot create {}", dir.display())))
+    })
+}

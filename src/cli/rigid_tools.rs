@@ -3,7 +3,6 @@
 use super::run::simulate;
 use super::{emit, Failure, ScenarioArgs};
 use space_elevator::design::Ribbon;
-use space_elevator::output::write_atomic;
 use space_elevator::rigid::closed_form::{cancellation, phasing};
 use space_elevator::rigid::RigidModel;
 use space_elevator::scenario::{Override, Scenario};
@@ -151,9 +150,7 @@ pub struct PlanOutput {
 fn finish_plan(mut text: String, scenario: &Scenario, output: &PlanOutput) -> Result<(), Failure> {
     if let Some(path) = &output.write {
         let header = "# Written by `space-elevator plan`; run it with `space-elevator run`.\n";
-        write_atomic(path, format!("{header}{}", scenario.to_toml()).as_bytes()).map_err(|e| {
-            Failure::run(anyhow::Error::new(e).context(format!("cannot write {}", path.display())))
-        })?;
+        super::write_output(path, format!("{header}{}", scenario.to_toml()).as_bytes())?;
         text.push_str(&format!("  wrote {}\n", path.display()));
     }
     if output.simulate {
@@ -427,9 +424,7 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
     let bytes = w
         .into_inner()
         .map_err(|e| Failure::run(anyhow::anyhow!("{e}")))?;
-    write_atomic(&args.out, &bytes).map_err(|e| {
-        Failure::run(anyhow::Error::new(e).context(format!("cannot write {}", args.out.display())))
-    })?;
+    super::write_output(&args.out, &bytes)?;
     table.push_str(&format!(
         "wrote {} ({} cases)\n",
         args.out.display(),

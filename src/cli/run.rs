@@ -1,7 +1,7 @@
 //! `space-elevator run`: integrate a scenario and write its outputs.
 use super::{emit, Failure, ScenarioArgs};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use space_elevator::output::{rigid_plot_svg, timeseries_csv, write_atomic};
+use space_elevator::output::{rigid_plot_svg, timeseries_csv};
 use space_elevator::run::{run_rigid_with_releases, RunResult};
 use space_elevator::scenario::Scenario;
 use space_elevator::scenario_run::MethodName;
@@ -91,9 +91,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
 }
 
 fn write_outputs(dir: &Path, scenario: &Scenario, result: &RunResult) -> Result<(), Failure> {
-    std::fs::create_dir_all(dir).map_err(|e| {
-        Failure::input(anyhow::Error::new(e).context(format!("cannot create {}", dir.display())))
-    })?;
+    super::create_output_dir(dir)?;
     let title = scenario
         .description
         .clone()
@@ -120,9 +118,7 @@ fn write_outputs(dir: &Path, scenario: &Scenario, result: &RunResult) -> Result<
     ];
     for (name, bytes) in files {
         let path = dir.join(name);
-        write_atomic(&path, &bytes).map_err(|e| {
-            Failure::run(anyhow::Error::new(e).context(format!("cannot write {}", path.display())))
-        })?;
+        super::write_output(&path, &bytes)?;
     }
     Ok(())
 }
@@ -208,11 +204,7 @@ fn run_elastic_cli(args: &RunArgs, scenario: &Scenario) -> Result<(), Failure> {
         summary.lateral_modes,
         summary.aerodynamic_mode,
     );
-    std::fs::create_dir_all(&args.out).map_err(|e| {
-        Failure::input(
-            anyhow::Error::new(e).context(format!("cannot create {}", args.out.display())),
-        )
-    })?;
+    super::create_output_dir(&args.out)?;
     let title = scenario
         .description
         .clone()
@@ -237,9 +229,7 @@ fn run_elastic_cli(args: &RunArgs, scenario: &Scenario) -> Result<(), Failure> {
     ];
     for (name, bytes) in files {
         let path = args.out.join(name);
-        write_atomic(&path, &bytes).map_err(|e| {
-            Failure::run(anyhow::Error::new(e).context(format!("cannot write {}", path.display())))
-        })?;
+        super::write_output(&path, &bytes)?;
     }
     if args.json {
         return emit(&format!("{}\n", String::from_utf8_lossy(&json)));
