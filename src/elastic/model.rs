@@ -994,38 +994,6 @@ mod tests {
     use crate::design::RibbonParams;
     use crate::earth::Earth;
 
-    fn frequencies(points: usize, refine: usize) -> (Vec<f64>, usize) {
-        let ribbon = Ribbon::new(Earth::default(), RibbonParams::default()).unwrap();
-        let modes = ModeSet {
-            longitudinal: 5,
-            lateral: 50,
-            aerodynamic: false,
-            basis: LongitudinalBasis::Legendre,
-        };
-        let m = ElasticModel::with_rule(
-            ribbon,
-            modes,
-            vec![],
-            None,
-            0.0,
-            0.0,
-            7074.0,
-            points,
-            refine,
-        );
-        let (mb, kb) = m.lateral_matrices(super::super::modes::TensionFactor::Exact);
-        let (ma, ka) = m.longitudinal_matrices();
-        let mut f = super::super::modes::generalized_eigen(&mb, &kb)
-            .unwrap()
-            .frequencies;
-        f.extend(
-            super::super::modes::generalized_eigen(&ma, &ka)
-                .unwrap()
-                .frequencies,
-        );
-        (f, m.nodes.len())
-    }
-
     fn matrices(points: usize, refine: usize) -> (DMatrix<f64>, DMatrix<f64>, usize) {
         let ribbon = Ribbon::new(Earth::default(), RibbonParams::default()).unwrap();
         let modes = ModeSet {
@@ -1061,6 +1029,5 @@ mod tests {
         let (em, ek) = (rel(&m, &mf), rel(&k, &kf));
         eprintln!("{DEFAULT_POINTS} points ({nodes} nodes): mass {em:e}, stiffness {ek:e}");
         assert!(em < 1e-12 && ek < 1e-12, "mass {em:e}, stiffness {ek:e}");
-        let _ = frequencies;
     }
 }

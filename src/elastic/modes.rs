@@ -82,7 +82,7 @@ impl ElasticModel {
                 for j in 0..na {
                     let pp = w * phi[i] * phi[j];
                     m[(i, j)] += self.mp * pp;
-                    k[(i, j)] += self.omega_a2 * w * dphi[i] * dphi[j] / self.mp * self.mp
+                    k[(i, j)] += self.omega_a2 * w * dphi[i] * dphi[j]
                         - self.mp * pp
                         - 2.0 * lr3 * self.mp * pp / r.powi(3);
                 }
