@@ -164,3 +164,29 @@ fn releases_from_the_elastic_ribbon_report_orbits() {
     );
     assert!(r["correction_impulse_m_s"].as_f64().unwrap() < 5.0);
 }
+
+#[test]
+fn sweep_refuses_elastic_scenarios_and_plan_uses_the_pendulum_mode() {
+    bin()
+        .args([
+            "sweep",
+            "scenarios/thesis-fig5-5.toml",
+            "--param",
+            "elastic.lateral_modes=3,4",
+        ])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("elastic scenario"));
+    // §5.6: the phasing uses the elastic pendulum frequency, not the rigid W.
+    bin()
+        .args([
+            "plan",
+            "phase",
+            "scenarios/thesis-fig5-5.toml",
+            "--climbers",
+            "3",
+        ])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("W = 0.1740"));
+}

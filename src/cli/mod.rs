@@ -35,8 +35,9 @@ enum Command {
     /// Design properties of Chapter 2: self-balanced length, taper, masses, climber limit,
     /// energy and cost (the default command: with no arguments it prints the thesis baseline).
     Design(Box<design::DesignArgs>),
-    /// Integrate a scenario (rigid ribbon with mobile base, Chs. 3–4) and write timeseries.csv,
-    /// summary.json, manifest.json and plot.svg.
+    /// Integrate a scenario — the rigid ribbon with mobile base (Chs. 3–4) or the elastic ribbon
+    /// (Ch. 5, `model = "elastic"`) — and write timeseries.csv, summary.json, manifest.json and
+    /// plot.svg.
     Run(Box<run::RunArgs>),
     /// Libration frequency W, M̄e, Eq. (4.10)'s coefficients and the eigenvalues of the
     /// linearised climber–ribbon system (Ch. 4.1).

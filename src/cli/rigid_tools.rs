@@ -244,7 +244,18 @@ pub fn plan(kind: PlanKind) -> Result<(), Failure> {
                 ))
             })?;
             let model = bare_model(&s)?;
-            let w = model.libration_frequency();
+            // For the elastic ribbon the pendulum (zeroth lateral) mode replaces W (§5.6).
+            let w = if s.model == space_elevator::scenario_run::ModelKind::Elastic {
+                let e = s.elastic_setup()?;
+                let (m, k) = e
+                    .model
+                    .lateral_matrices(space_elevator::elastic::modes::TensionFactor::Exact);
+                space_elevator::elastic::modes::generalized_eigen(&m, &k)
+                    .and_then(|md| md.frequencies.first().copied())
+                    .ok_or_else(|| Failure::run(anyhow::anyhow!("no lateral modes")))?
+            } else {
+                model.libration_frequency()
+            };
             let starts = phasing(w, climbers, n);
             s.climbers = starts
                 .iter()
@@ -358,6 +369,12 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
                 o.push(Override::parse(&format!("{key}={v}"))?);
             }
             let s = Scenario::load(&args.scenario, &o)?;
+            if s.model == space_elevator::scenario_run::ModelKind::Elastic {
+                return Err(Failure::input(anyhow::anyhow!(
+                    "sweep runs the rigid model; {} is an elastic scenario (use run or bench)",
+                    args.scenario.display()
+                )));
+            }
             s.rigid_setup()?;
             Ok(s)
         })

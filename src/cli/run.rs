@@ -41,8 +41,14 @@ impl From<MethodArg> for MethodName {
     }
 }
 
-/// Loads, validates and integrates; shared by `run` and `sweep`.
+/// Loads, validates and integrates a rigid-model scenario; shared by `run`, `plan` and `sweep`.
 pub fn simulate(scenario: &Scenario, show_progress: bool) -> Result<RunResult, Failure> {
+    if scenario.model == space_elevator::scenario_run::ModelKind::Elastic {
+        return Err(Failure::input(anyhow::anyhow!(
+            "`model = \"elastic\"`: sweep and plan --simulate run the rigid model only; use \
+             `space-elevator run` (or `bench`) for elastic scenarios"
+        )));
+    }
     let mut setup = scenario.rigid_setup()?;
     let bar = if show_progress {
         ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr())
