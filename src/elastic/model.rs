@@ -576,26 +576,30 @@ impl ElasticModel {
         (ai, aj)
     }
 
-    /// Adds m Jᵀ A of one point to `out`.
-    fn project<D: Real>(&self, b: &PointBasis, p: &Point<D>, ai: D, aj: D, m: f64, out: &mut [D]) {
+    /// Adds `x` times the longitudinal values `phi` to the A rows and `y` times the lateral
+    /// values `s` (and `va` for C) to the B (and C) rows of `out`.
+    fn scatter<D: Real>(&self, out: &mut [D], x: D, y: D, phi: &[f64], s: &[f64], va: f64) {
         let (na, nb) = (self.modes.longitudinal, self.modes.lateral);
-        out[0] += (aj * p.x - ai * p.y) * m;
-        let (mai, maj) = (ai * m, aj * m);
         for k in 0..na {
-            out[1 + k] += mai * b.phi[k];
+            out[1 + k] += x * phi[k];
         }
         for k in 0..nb {
-            out[1 + na + k] += maj * b.s[k];
+            out[1 + na + k] += y * s[k];
         }
         if self.modes.aerodynamic {
-            out[1 + na + nb] += maj * b.va[0];
+            out[1 + na + nb] += y * va;
         }
+    }
+
+    /// Adds m Jᵀ A of one point to `out`.
+    fn project<D: Real>(&self, b: &PointBasis, p: &Point<D>, ai: D, aj: D, m: f64, out: &mut [D]) {
+        out[0] += (aj * p.x - ai * p.y) * m;
+        self.scatter(out, ai * m, aj * m, &b.phi, &b.s, b.va[0]);
     }
 
     /// The equations of motion's residual R(q, q', q'') (see the module docs), for the time
     /// last set; `qpp` is given (f64). Generic so that dual numbers give ∂R/∂(q, q').
     fn residual<D: Real>(&self, q: &[D], qp: &[D], qpp: &[f64], out: &mut [D]) {
-        let (na, nb) = (self.modes.longitudinal, self.modes.lateral);
         for o in out.iter_mut() {
             *o = D::from(0.0);
         }
@@ -612,17 +616,8 @@ impl ElasticModel {
             let eps = len - 1.0;
             let epsd = (e1 * usd + vs * vsd) / len;
             let c = (eps + epsd * self.eta) * node.stiffness / len;
-            let (ce1, ce2) = (c * e1, c * vs);
             let b = &node.basis;
-            for k in 0..na {
-                out[1 + k] += ce1 * b.dphi[k];
-            }
-            for k in 0..nb {
-                out[1 + na + k] += ce2 * b.ds[k];
-            }
-            if self.modes.aerodynamic {
-                out[1 + na + nb] += ce2 * b.va[1];
-            }
+            self.scatter(out, c * e1, c * vs, &b.dphi, &b.ds, b.va[1]);
         }
         let (p, ..) = self.point(&self.tip, q, qp, qpp, 1.0, 0.0, 0.0);
         let (ai, aj) = self.accel(&p, ca, sa, w1, app);
@@ -643,7 +638,6 @@ impl ElasticModel {
     /// Subtracts the aerodynamic generalized forces (§3.4 on the deformed ribbon: local
     /// normal and tangent from ∂r/∂ξ; Table 5.1's projections) from `out`.
     fn subtract_aero<D: Real>(&self, a: &AeroParams, q: &[D], qp: &[D], out: &mut [D]) {
-        let (na, nb) = (self.modes.longitudinal, self.modes.lateral);
         let (sa, ca) = q[0].sin_cos();
         let v0 = self.l0 * self.omega;
         let wind = a.wind_at(self.work_time);
@@ -694,15 +688,7 @@ impl ElasticModel {
             let fj = (fnorm * nj + ftan * tj) * scale;
             let b = &node.basis;
             out[0] -= fj * p.x - fi * p.y;
-            for k in 0..na {
-                out[1 + k] -= fi * b.phi[k];
-            }
-            for k in 0..nb {
-                out[1 + na + k] -= fj * b.s[k];
-            }
-            if self.modes.aerodynamic {
-                out[1 + na + nb] -= fj * b.va[0];
-            }
+            self.scatter(out, -fi, -fj, &b.phi, &b.s, b.va[0]);
         }
     }
 
