@@ -373,18 +373,7 @@ pub fn run_rigid_with_releases(
     // Root index → release index, in the order the setup built the root functions.
     let root_release = release_root_indices(releases);
     let mut released: Vec<Option<(f64, Vec<f64>)>> = vec![None; releases.len()];
-    let time_release_at_start: Vec<usize> = breaks
-        .iter()
-        .filter_map(|(t, m)| match m {
-            Mark::Release(i) if *t <= 0.0 => Some(*i),
-            _ => None,
-        })
-        .collect();
-    for i in time_release_at_start {
-        released[i] = Some((0.0, setup.y0.clone()));
-    }
-    breaks.retain(|(t, _)| *t > 0.0 && *t <= tau_end);
-    breaks.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Breaks at t ≤ 0 (a release at the start) are recorded at t = 0 by integrate_segmented.
     let options = run.solver_options(omega, h, fixed);
 
     let single = (model.climbers.len() == 1 && model.climbers[0].legs.len() == 1)

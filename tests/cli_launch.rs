@@ -55,7 +55,7 @@ fn launch_reports_the_chapter_6_figures() {
 #[test]
 fn release_events_report_orbits_and_reduce_to_the_static_release() {
     let dir = tempfile::tempdir().unwrap();
-    let text = "model = \"rigid\"\n[earth]\nrotation_rate_rad_s = 7.27220521664304e-5\n[base]\nfixed = true\n[initial]\nalpha_rad = ALPHA\n[[climbers]]\nmass_kg = 500.0\nfrom_fraction = 0.3\nto_altitude_m = 3.5863e7\nspeed_km_h = 100.0\ntime_ratio = 0.1\n[[releases]]\nclimber = 0\ntrigger = \"vertical\"\ntime_s = 3.0e5\n[[releases]]\nclimber = 0\ntrigger = \"altitude\"\naltitude_m = 3.2e7\n[run]\nduration_s = 1.5e6\n";
+    let text = "model = \"rigid\"\n[earth]\nrotation_rate_rad_s = 7.27220521664304e-5\n[base]\nfixed = true\n[initial]\nalpha_rad = ALPHA\n[[climbers]]\nmass_kg = 500.0\nfrom_fraction = 0.3\nto_altitude_m = 3.5863e7\nspeed_km_h = 100.0\ntime_ratio = 0.1\n[[releases]]\nclimber = 0\ntrigger = \"vertical\"\ntime_s = 3.0e5\n[[releases]]\nclimber = 0\ntrigger = \"altitude\"\naltitude_m = 3.2e7\n[[releases]]\nclimber = 0\ntrigger = \"time\"\ntime_s = 0.0\n[run]\nduration_s = 1.5e6\n";
     let mut res = Vec::new();
     for alpha in ["1.0e-3", "1.0e-7"] {
         let p = dir.path().join(format!("r{alpha}.toml"));
@@ -69,7 +69,10 @@ fn release_events_report_orbits_and_reduce_to_the_static_release() {
         res.push(serde_json::from_slice::<Value>(&out.get_output().stdout).unwrap());
     }
     let rel = res[0]["releases"].as_array().unwrap();
-    assert_eq!(rel.len(), 2);
+    assert_eq!(rel.len(), 3);
+    // A release at t = 0 happens at the initial state.
+    assert_eq!(rel[2]["t_s"].as_f64().unwrap(), 0.0);
+    assert_eq!(rel[2]["alpha_rad"].as_f64().unwrap(), 1.0e-3);
     let vertical = &rel[0];
     assert!(
         vertical["alpha_rad"].as_f64().unwrap().abs() < 1e-9,

@@ -762,29 +762,32 @@ impl ElasticModel {
         m
     }
 
-    /// q'' at (τ, q, q'): solves M q'' = −R(q, q', 0).
-    fn accelerations(&mut self, q: &[f64], qp: &[f64], qpp: &mut [f64]) -> Result<(), ModelError> {
+    /// Assembles the mass matrix at q into the reusable buffer and factorises it (Cholesky).
+    /// Give the buffer back with `self.work.mass = Some(chol.unpack())`; if the matrix is not
+    /// positive definite the buffer is lost and the next call allocates a new one.
+    fn factor_mass(&mut self, q: &[f64]) -> Result<Cholesky<f64, nalgebra::Dyn>, ModelError> {
         let n = self.n;
-        let mut res = std::mem::take(&mut self.work.res);
-        self.residual(q, qp, &self.work.zeros, &mut res);
         let mut m = self
             .work
             .mass
             .take()
             .unwrap_or_else(|| DMatrix::zeros(n, n));
         self.mass_into(q, &mut m);
+        Cholesky::new(m).ok_or_else(|| {
+            ModelError::recoverable("the mass matrix is not positive definite at this state")
+        })
+    }
+
+    /// q'' at (τ, q, q'): solves M q'' = −R(q, q', 0).
+    fn accelerations(&mut self, q: &[f64], qp: &[f64], qpp: &mut [f64]) -> Result<(), ModelError> {
+        let n = self.n;
+        let mut res = std::mem::take(&mut self.work.res);
+        self.residual(q, qp, &self.work.zeros, &mut res);
         for i in 0..n {
             self.work.rhs[i] = -res[i];
         }
         self.work.res = res;
-        let chol = match Cholesky::new(m) {
-            Some(c) => c,
-            None => {
-                return Err(ModelError::recoverable(
-                    "the mass matrix is not positive definite at this state",
-                ))
-            }
-        };
+        let chol = self.factor_mass(q)?;
         chol.solve_mut(&mut self.work.rhs);
         self.work.mass = Some(chol.unpack());
         qpp.copy_from_slice(self.work.rhs.as_slice());
@@ -910,14 +913,7 @@ impl OdeSystem for ElasticModel {
         let mut cols = std::mem::replace(&mut self.work.cols, DMatrix::zeros(0, 0));
         self.residual_jacobian(q, qp, &fy[n..], &mut cols);
         // ∂q''/∂y = −M⁻¹ ∂R/∂y (implicit function theorem on R(y, q''(y)) = 0).
-        let mut m = self
-            .work
-            .mass
-            .take()
-            .unwrap_or_else(|| DMatrix::zeros(n, n));
-        self.mass_into(q, &mut m);
-        let chol = Cholesky::new(m)
-            .ok_or_else(|| ModelError::recoverable("mass matrix not positive definite"))?;
+        let chol = self.factor_mass(q)?;
         chol.solve_mut(&mut cols);
         self.work.mass = Some(chol.unpack());
         for i in 0..n {
