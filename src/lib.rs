@@ -11,6 +11,7 @@
 pub mod ad;
 pub mod aero;
 pub mod bench;
+pub mod check;
 pub mod climber;
 pub mod design;
 pub mod earth;
