@@ -12,6 +12,7 @@
 //! order. The default is the thesis's.
 
 use crate::ad::Real;
+use crate::check;
 use crate::quadrature::GaussLegendre;
 use serde::{Deserialize, Serialize};
 
@@ -39,11 +40,13 @@ pub struct AeroParams {
     pub drag_coefficient: f64,
     /// ρ0 of Eq. (3.34) (kg/m³), 1.3 (best fit over 0–100 km).
     pub sea_level_density_kg_m3: f64,
-    /// H of Eq. (3.34) (m), 7074.
+    /// H of Eq. (3.34) (m), 7074; in [100, 1e6] ([`SCALE_HEIGHT_RANGE_M`]).
     pub scale_height_m: f64,
-    /// h_atm, top of the modelled atmosphere (m), 100 km.
+    /// h_atm, top of the modelled atmosphere (m), 100 km; at most the ribbon length and
+    /// [`MAX_ATMOSPHERE_SCALE_HEIGHTS`] scale heights.
     pub top_altitude_m: f64,
     /// Constant wind, positive eastward (m/s); the thesis's Fig. 4.6 is −30 (westward).
+    /// |wind| ≤ [`MAX_WIND_M_S`], here and in `wind_table`.
     pub wind_eastward_m_s: Option<f64>,
     /// Wind as a piecewise-linear table of `[t_s, eastward_m_s]` rows, times increasing
     /// (held constant beyond its ends). Exclusive with `wind_eastward_m_s`.
@@ -69,37 +72,86 @@ impl Default for AeroParams {
 /// A range error in `[aerodynamics]`: (key, message).
 pub type AeroError = (String, String);
 
+/// Strongest wind accepted (m/s, either direction): above the fastest jet-stream and tornado
+/// winds ever measured (~135 m/s).
+pub const MAX_WIND_M_S: f64 = 200.0;
+
+/// Range of the scale height H (m): Earth's is ~7 km; below 100 m (or with h_atm above
+/// [`MAX_ATMOSPHERE_SCALE_HEIGHTS`] H) the quadrature over the atmosphere, whose node count
+/// scales as h_atm/H, would not fit in memory.
+pub const SCALE_HEIGHT_RANGE_M: (f64, f64) = (100.0, 1.0e6);
+
+/// h_atm may be at most this many scale heights (the density there is e^−100 ≈ 4e−44 of ρ0).
+pub const MAX_ATMOSPHERE_SCALE_HEIGHTS: f64 = 100.0;
+
+/// Upper limits of the loads' coefficients, far above any physical value, so that the forces
+/// stay finite: b_eff ≤ 1000 m, C_D ≤ 10, ρ0 ≤ 1000 kg/m³.
+pub const MAX_EFFECTIVE_WIDTH_M: f64 = 1.0e3;
+pub const MAX_DRAG_COEFFICIENT: f64 = 10.0;
+pub const MAX_SEA_LEVEL_DENSITY_KG_M3: f64 = 1.0e3;
+
 impl AeroParams {
+    /// Range checks of `[aerodynamics]` for a ribbon of length `ribbon_length_m`:
+    /// (key, message).
     pub fn validate(&self, ribbon_length_m: f64) -> Result<(), AeroError> {
         let key = |k: &str| format!("aerodynamics.{k}");
-        let positive = |k: &str, v: f64, unit: &str| -> Result<(), AeroError> {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err((
-                    key(k),
-                    format!("must be a finite number > 0 ({unit}), found {v}"),
-                ))
-            }
+        let bounded = |k: &str, v: f64, hi: f64, unit: &str| -> Result<(), AeroError> {
+            check::positive(&key(k), v, unit)?;
+            check::within(&key(k), v, 0.0, hi, unit)
         };
-        positive("effective_width_m", self.effective_width_m, "m")?;
-        positive("drag_coefficient", self.drag_coefficient, "dimensionless")?;
-        positive(
+        bounded(
+            "effective_width_m",
+            self.effective_width_m,
+            MAX_EFFECTIVE_WIDTH_M,
+            "m",
+        )?;
+        bounded(
+            "drag_coefficient",
+            self.drag_coefficient,
+            MAX_DRAG_COEFFICIENT,
+            "dimensionless",
+        )?;
+        bounded(
             "sea_level_density_kg_m3",
             self.sea_level_density_kg_m3,
+            MAX_SEA_LEVEL_DENSITY_KG_M3,
             "kg/m³",
         )?;
-        positive("scale_height_m", self.scale_height_m, "m")?;
-        positive("top_altitude_m", self.top_altitude_m, "m")?;
+        let (lo, hi) = SCALE_HEIGHT_RANGE_M;
+        check::within(&key("scale_height_m"), self.scale_height_m, lo, hi, "m")?;
+        check::positive(&key("top_altitude_m"), self.top_altitude_m, "m")?;
         if self.top_altitude_m > ribbon_length_m {
             return Err((
                 key("top_altitude_m"),
                 format!(
                     "must not exceed the ribbon length {} m, found {}",
-                    ribbon_length_m, self.top_altitude_m
+                    check::show(ribbon_length_m),
+                    check::show(self.top_altitude_m)
                 ),
             ));
         }
+        let scale_heights = self.top_altitude_m / self.scale_height_m;
+        if scale_heights > MAX_ATMOSPHERE_SCALE_HEIGHTS {
+            return Err((
+                key("top_altitude_m"),
+                format!(
+                    "must be at most {} scale heights (aerodynamics.scale_height_m = {} m), found {} m = {} H",
+                    check::show(MAX_ATMOSPHERE_SCALE_HEIGHTS),
+                    check::show(self.scale_height_m),
+                    check::show(self.top_altitude_m),
+                    check::show(scale_heights)
+                ),
+            ));
+        }
+        let wind = |k: &str, v: f64| {
+            check::within(
+                &key(k),
+                v,
+                -MAX_WIND_M_S,
+                MAX_WIND_M_S,
+                "m/s, positive eastward",
+            )
+        };
         match (&self.wind_eastward_m_s, &self.wind_table) {
             (Some(_), Some(_)) => {
                 return Err((
@@ -107,12 +159,7 @@ impl AeroParams {
                     "give either wind_eastward_m_s (constant) or wind_table, not both".into(),
                 ))
             }
-            (Some(w), None) if !w.is_finite() => {
-                return Err((
-                    key("wind_eastward_m_s"),
-                    format!("must be finite (m/s), found {w}"),
-                ))
-            }
+            (Some(w), None) => wind("wind_eastward_m_s", *w)?,
             (None, None) => {
                 return Err((
                     key("wind_eastward_m_s"),
@@ -121,23 +168,34 @@ impl AeroParams {
                         .into(),
                 ))
             }
-            _ => {}
+            (None, Some(_)) => {}
         }
         if let Some(table) = &self.wind_table {
             if table.is_empty() {
-                return Err((key("wind_table"), "must have at least one row".into()));
+                return Err((
+                    key("wind_table"),
+                    "must have at least one [t_s, eastward_m_s] row".into(),
+                ));
             }
             for (i, row) in table.iter().enumerate() {
-                if !row[0].is_finite() || !row[1].is_finite() {
-                    return Err((key(&format!("wind_table[{i}]")), "must be finite".into()));
+                let t_key = format!("wind_table[{i}][0]");
+                if !row[0].is_finite() {
+                    return Err((
+                        key(&t_key),
+                        format!(
+                            "must be a finite time (s), found {} (not a finite number)",
+                            check::show(row[0])
+                        ),
+                    ));
                 }
+                wind(&format!("wind_table[{i}][1]"), row[1])?;
                 if i > 0 && row[0] <= table[i - 1][0] {
                     return Err((
-                        key(&format!("wind_table[{i}][0]")),
+                        key(&t_key),
                         format!(
                             "times must increase (s): {} follows {}",
-                            row[0],
-                            table[i - 1][0]
+                            check::show(row[0]),
+                            check::show(table[i - 1][0])
                         ),
                     ));
                 }

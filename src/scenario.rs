@@ -93,6 +93,35 @@ pub enum ScenarioError {
     Design(#[from] DesignError),
 }
 
+/// Largest scenario file read (bytes): 16 MiB, a thousand times the largest scenario shipped.
+pub const MAX_SCENARIO_BYTES: u64 = 16 << 20;
+
+/// An override value that TOML does not read: a number TOML's grammar refuses but Rust reads
+/// (`.5`, `1.`, `007`, or an integer beyond 64 bits, taken as a float), an error for a number
+/// beyond the range of an f64 (`1e400`), and otherwise the text as a bare string.
+fn bare_value(key: &str, raw: &str) -> Result<toml::Value, ScenarioError> {
+    let numeric = raw.bytes().any(|b| b.is_ascii_digit())
+        && raw
+            .bytes()
+            .all(|b| b.is_ascii_digit() || b"+-._eE".contains(&b));
+    match raw.replace('_', "").parse::<f64>() {
+        Ok(x) if numeric && x.is_finite() => Ok(toml::Value::Float(x)),
+        Ok(_) if numeric => Err(beyond_f64(key, raw)),
+        _ => Ok(toml::Value::String(raw.into())),
+    }
+}
+
+/// The error for a number literal beyond the range of an f64.
+fn beyond_f64(key: &str, raw: &str) -> ScenarioError {
+    ScenarioError::Key {
+        key: key.into(),
+        message: format!(
+            "{raw} is out of the range of a 64-bit float (magnitudes up to {})",
+            crate::check::show(f64::MAX)
+        ),
+    }
+}
+
 /// One `key.path=value` override.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Override {
@@ -112,10 +141,22 @@ impl Override {
             return Err(ScenarioError::OverrideSyntax(text.into()));
         }
         let raw = raw.trim();
-        let value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
-            .ok()
-            .and_then(|mut t| t.remove("v"))
-            .unwrap_or_else(|| toml::Value::String(raw.into()));
+        let value = match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
+            // Exactly one key: a value with a newline cannot smuggle in other keys.
+            Ok(mut t) if t.len() == 1 => t.remove("v"),
+            _ => None,
+        };
+        let value = match value {
+            // TOML reads `-1e400` as −∞ (and refuses `1e400`): only `inf`/`nan` spell them.
+            Some(toml::Value::Float(x))
+                if !x.is_finite()
+                    && !matches!(raw.trim_start_matches(['+', '-']), "inf" | "nan") =>
+            {
+                return Err(beyond_f64(key, raw))
+            }
+            Some(v) => v,
+            None => bare_value(key, raw)?,
+        };
         Ok(Self {
             key: key.into(),
             value,
@@ -177,9 +218,14 @@ impl Override {
                     })?
                 }
             };
+            let message = if entry.is_array() {
+                format!("is an array: name one element, e.g. {walked}[0]")
+            } else {
+                "is a value, not a table, so it has no sub-keys".into()
+            };
             node = entry.as_table_mut().ok_or_else(|| ScenarioError::Key {
                 key: walked.clone(),
-                message: "is a value, not a table, so it has no sub-keys".into(),
+                message,
             })?;
         }
         node.insert(last.to_string(), self.value.clone());
@@ -190,10 +236,23 @@ impl Override {
 impl Scenario {
     /// Reads a scenario file and applies the overrides.
     pub fn load(path: &Path, overrides: &[Override]) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+        use std::io::Read;
+        let io = |source| ScenarioError::Io {
             path: path.display().to_string(),
             source,
-        })?;
+        };
+        // At most MAX_SCENARIO_BYTES (+1 to tell a larger input): `/dev/zero` or a mistyped
+        // path to a data file must not exhaust memory. Pipes such as /dev/stdin still work.
+        let mut text = String::new();
+        std::fs::File::open(path)
+            .and_then(|f| f.take(MAX_SCENARIO_BYTES + 1).read_to_string(&mut text))
+            .map_err(io)?;
+        if text.len() as u64 > MAX_SCENARIO_BYTES {
+            return Err(io(std::io::Error::other(format!(
+                "larger than the limit of {} MiB for scenario files",
+                MAX_SCENARIO_BYTES >> 20
+            ))));
+        }
         Self::from_toml(&text, &path.display().to_string(), overrides)
     }
 
@@ -208,9 +267,16 @@ impl Scenario {
         origin: &str,
         overrides: &[Override],
     ) -> Result<Self, ScenarioError> {
-        let mut table: toml::Table = toml::from_str(text).map_err(|e| ScenarioError::Syntax {
-            origin: origin.into(),
-            message: e.message().to_string(),
+        let mut table: toml::Table = toml::from_str(text).map_err(|e| {
+            let at = e.span().map_or(String::new(), |span| {
+                let before = &text.as_bytes()[..span.start.min(text.len())];
+                let line = 1 + before.iter().filter(|&&b| b == b'\n').count();
+                format!(" (line {line})")
+            });
+            ScenarioError::Syntax {
+                origin: origin.into(),
+                message: format!("{}{at}", e.message().trim_end()),
+            }
         })?;
         for o in overrides {
             o.apply(&mut table)?;

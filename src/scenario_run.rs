@@ -1,6 +1,7 @@
 //! Scenario sections of a simulation run: model, climbers, initial state, solver settings
 //! (all SI), and their conversion to the non-dimensional model.
 
+use crate::check;
 use crate::climber::{Climber, Leg};
 use crate::solver::{ErkTable, JacobianMode, Method, SolverOptions, Tolerance};
 use serde::{Deserialize, Serialize};
@@ -180,6 +181,19 @@ impl Default for RunParams {
 /// (key, message) of a range error.
 pub type SpecError = (String, String);
 
+/// Most output rows a run may write: `run.duration_s / run.output_interval_s` (+1) is refused
+/// beyond this (a row is ~100 bytes of CSV and the rows are held in memory until written).
+pub const MAX_OUTPUT_ROWS: usize = 1_000_000;
+
+/// Fastest climber cruise speed accepted (km/h): 10 km/s, two orders of magnitude above any
+/// climber concept and beyond which a "climber" would be a projectile (escape speed 11.2 km/s).
+pub const MAX_CLIMBER_SPEED_KM_H: f64 = 36_000.0;
+
+/// Tightest and loosest relative tolerance accepted: below ~100 ε (ε = 2.2e-16) SUNDIALS
+/// cannot meet the tolerance and fails with too-much-accuracy errors; above 0.1 nothing
+/// computed is meaningful.
+pub const RTOL_RANGE: (f64, f64) = (1e-14, 1e-1);
+
 fn fraction_or_altitude(
     key: &str,
     fraction: Option<f64>,
@@ -193,24 +207,24 @@ fn fraction_or_altitude(
             format!("give {key}_fraction or {key}_altitude_m, not both"),
         )),
         (Some(f), None) => {
-            if (0.0..=1.0).contains(&f) {
-                Ok(f)
-            } else {
-                Err((
-                    format!("{key}_fraction"),
-                    format!("must be in [0, 1] (fraction of the ribbon length), found {f}"),
-                ))
-            }
+            check::within(
+                &format!("{key}_fraction"),
+                f,
+                0.0,
+                1.0,
+                "fraction of the ribbon length",
+            )?;
+            Ok(f)
         }
         (None, Some(a)) => {
-            if (0.0..=length_m).contains(&a) {
-                Ok(a / length_m)
-            } else {
-                Err((
-                    format!("{key}_altitude_m"),
-                    format!("must be in [0, {length_m}] (m along the ribbon), found {a}"),
-                ))
-            }
+            check::within(
+                &format!("{key}_altitude_m"),
+                a,
+                0.0,
+                length_m,
+                "m along the ribbon",
+            )?;
+            Ok(a / length_m)
         }
         (None, None) => default.ok_or_else(|| {
             (
@@ -221,22 +235,45 @@ fn fraction_or_altitude(
     }
 }
 
+/// A cruise speed (km/h) in (0, [`MAX_CLIMBER_SPEED_KM_H`]].
+fn check_speed(key: &str, v: f64) -> Result<(), SpecError> {
+    check::positive(key, v, "km/h")?;
+    if v > MAX_CLIMBER_SPEED_KM_H {
+        return Err((
+            key.into(),
+            format!(
+                "must be at most {} km/h (10 km/s: a climber, not a projectile), found {}",
+                check::show(MAX_CLIMBER_SPEED_KM_H),
+                check::show(v)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// `duration_s / output_interval_s` must not exceed [`MAX_OUTPUT_ROWS`].
+fn check_row_count(duration_s: f64, output_interval_s: f64) -> Result<(), SpecError> {
+    let rows = duration_s / output_interval_s;
+    if rows > MAX_OUTPUT_ROWS as f64 {
+        return Err((
+            "run.duration_s".into(),
+            format!(
+                "= {} s at run.output_interval_s = {} s gives {} output rows, more than the limit of {MAX_OUTPUT_ROWS}: shorten the run or raise run.output_interval_s",
+                check::show(duration_s),
+                check::show(output_interval_s),
+                check::show(rows.ceil())
+            ),
+        ));
+    }
+    Ok(())
+}
+
 impl ClimberSpec {
     /// The climber in model units (τ = Ωt, fractions of L0), or the key and reason of an error
     /// (keys relative to this climber).
     pub fn to_climber(&self, omega: f64, length_m: f64) -> Result<Climber, SpecError> {
-        if !(self.mass_kg.is_finite() && self.mass_kg > 0.0) {
-            return Err((
-                "mass_kg".into(),
-                format!("must be > 0 (kg), found {}", self.mass_kg),
-            ));
-        }
-        if !(self.start_s.is_finite() && self.start_s >= 0.0) {
-            return Err((
-                "start_s".into(),
-                format!("must be ≥ 0 (s), found {}", self.start_s),
-            ));
-        }
+        check::positive("mass_kg", self.mass_kg, "kg")?;
+        check::non_negative("start_s", self.start_s, "s")?;
         let inline = self.to_fraction.is_some()
             || self.to_altitude_m.is_some()
             || self.speed_km_h.is_some()
@@ -281,28 +318,16 @@ impl ClimberSpec {
             let k = |name: &str| format!("{prefix}{name}");
             let to = fraction_or_altitude("to", l.to_fraction, l.to_altitude_m, length_m, None)
                 .map_err(|(key, m)| (k(&key), m))?;
-            if !(l.speed_km_h.is_finite() && l.speed_km_h > 0.0) {
-                return Err((
-                    k("speed_km_h"),
-                    format!("must be > 0 (km/h), found {}", l.speed_km_h),
-                ));
-            }
-            if !(l.time_ratio.is_finite() && l.time_ratio >= 0.0) {
-                return Err((
-                    k("time_ratio"),
-                    format!("must be ≥ 0 (T_R, dimensionless), found {}", l.time_ratio),
-                ));
-            }
-            if !(l.dwell_s.is_finite() && l.dwell_s >= 0.0) {
-                return Err((
-                    k("dwell_s"),
-                    format!("must be ≥ 0 (s), found {}", l.dwell_s),
-                ));
-            }
+            check_speed(&k("speed_km_h"), l.speed_km_h)?;
+            check::non_negative(&k("time_ratio"), l.time_ratio, "T_R, dimensionless")?;
+            check::non_negative(&k("dwell_s"), l.dwell_s, "s")?;
             if to == from {
                 return Err((
                     k("to_fraction"),
-                    format!("equals the starting point {from}: a leg must move"),
+                    format!(
+                        "equals the starting point {} (fraction of the ribbon length): a leg must move",
+                        check::show(from)
+                    ),
                 ));
             }
             let start = match l.start_s {
@@ -310,8 +335,9 @@ impl ClimberSpec {
                     return Err((
                         k("start_s"),
                         format!(
-                            "= {s} s overlaps the previous leg, which ends (with dwell) at {} s",
-                            t + l.dwell_s
+                            "= {} s overlaps the previous leg, which ends (with dwell) at {} s",
+                            check::show(s),
+                            check::show(t + l.dwell_s)
                         ),
                     ))
                 }
@@ -337,32 +363,66 @@ impl ClimberSpec {
 }
 
 impl RunParams {
+    /// Range checks of `[run]`: (key, message). Documented limits: rtol in [`RTOL_RANGE`],
+    /// at most [`MAX_OUTPUT_ROWS`] output rows, max_order 1–5 (BDF) or 1–12 (Adams).
     pub fn validate(&self) -> Result<(), SpecError> {
-        let pos = |k: &str, v: f64, unit: &str| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err((
-                    format!("run.{k}"),
-                    format!("must be > 0 ({unit}), found {v}"),
-                ))
-            }
-        };
+        let key = |k: &str| format!("run.{k}");
+        check::positive(&key("output_interval_s"), self.output_interval_s, "s")?;
         if let Some(d) = self.duration_s {
-            pos("duration_s", d, "s")?;
+            check::positive(&key("duration_s"), d, "s")?;
+            check_row_count(d, self.output_interval_s)?;
         }
-        pos("output_interval_s", self.output_interval_s, "s")?;
-        pos("rtol", self.rtol, "dimensionless")?;
-        pos("atol_alpha_rad", self.atol_alpha_rad, "rad")?;
-        pos("atol_alpha_rate_rad_s", self.atol_alpha_rate_rad_s, "rad/s")?;
-        pos("atol_base_m", self.atol_base_m, "m")?;
-        pos("atol_base_velocity_m_s", self.atol_base_velocity_m_s, "m/s")?;
-        pos("atol_modal", self.atol_modal, "dimensionless")?;
+        let (lo, hi) = RTOL_RANGE;
+        check::within(&key("rtol"), self.rtol, lo, hi, "dimensionless").map_err(|(k, m)| {
+            (
+                k,
+                format!("{m}: below ~100 machine epsilons SUNDIALS cannot meet it"),
+            )
+        })?;
+        for (k, v, unit) in [
+            ("atol_alpha_rad", self.atol_alpha_rad, "rad"),
+            ("atol_alpha_rate_rad_s", self.atol_alpha_rate_rad_s, "rad/s"),
+            ("atol_base_m", self.atol_base_m, "m"),
+            ("atol_base_velocity_m_s", self.atol_base_velocity_m_s, "m/s"),
+            ("atol_modal", self.atol_modal, "dimensionless"),
+        ] {
+            check::positive(&key(k), v, unit)?;
+        }
         if let Some(h) = self.max_step_s {
-            pos("max_step_s", h, "s")?;
+            check::positive(&key("max_step_s"), h, "s")?;
         }
         if self.max_steps == 0 {
-            return Err(("run.max_steps".into(), "must be at least 1".into()));
+            return Err((
+                key("max_steps"),
+                "must be at least 1 (internal steps per output interval), found 0".into(),
+            ));
+        }
+        if let Some(q) = self.max_order {
+            let limit = match self.method {
+                MethodName::Bdf => 5,
+                MethodName::Adams => 12,
+                MethodName::ErkDp | MethodName::ErkDefault => {
+                    return Err((
+                        key("max_order"),
+                        "applies to method = \"bdf\" (1–5) and \"adams\" (1–12) only; remove it for the explicit methods".into(),
+                    ))
+                }
+            };
+            if !(1..=limit).contains(&q) {
+                return Err((
+                    key("max_order"),
+                    format!(
+                        "must be in [1, {limit}] for method = \"{}\", found {q}",
+                        if limit == 5 { "bdf" } else { "adams" }
+                    ),
+                ));
+            }
+        }
+        if self.stability_limit_detection && self.method != MethodName::Bdf {
+            return Err((
+                key("stability_limit_detection"),
+                "applies to method = \"bdf\" only".into(),
+            ));
         }
         Ok(())
     }

@@ -1,3 +1,4 @@
+use crate::check;
 use serde::{Deserialize, Serialize};
 
 /// Whether the climber's thrust loads the base (see the module docs).
@@ -48,37 +49,20 @@ impl Default for BaseParams {
 impl BaseParams {
     /// Range checks: (key, message).
     pub fn validate(&self) -> Result<(), (String, String)> {
-        let check = |k: &str, v: f64, positive: bool, unit: &str| {
-            let ok = v.is_finite() && if positive { v > 0.0 } else { v >= 0.0 };
-            if ok {
-                Ok(())
-            } else {
-                let bound = if positive { "> 0" } else { "≥ 0" };
-                Err((
-                    format!("base.{k}"),
-                    format!("must be a finite number {bound} ({unit}), found {v}"),
-                ))
-            }
-        };
-        check("mass_kg", self.mass_kg, true, "kg")?;
-        check("displacement_scale_m", self.displacement_scale_m, true, "m")?;
-        check(
-            "anchor_stiffness_n_m",
-            self.anchor_stiffness_n_m,
-            false,
-            "N/m",
-        )?;
-        check(
-            "anchor_damping_n_s_m",
-            self.anchor_damping_n_s_m,
-            false,
-            "N·s/m",
-        )?;
-        check(
-            "torsional_stiffness_n_m_rad",
-            self.torsional_stiffness_n_m_rad,
-            false,
-            "N·m/rad",
-        )
+        let key = |k: &str| format!("base.{k}");
+        check::positive(&key("mass_kg"), self.mass_kg, "kg")?;
+        check::positive(&key("displacement_scale_m"), self.displacement_scale_m, "m")?;
+        for (k, v, unit) in [
+            ("anchor_stiffness_n_m", self.anchor_stiffness_n_m, "N/m"),
+            ("anchor_damping_n_s_m", self.anchor_damping_n_s_m, "N·s/m"),
+            (
+                "torsional_stiffness_n_m_rad",
+                self.torsional_stiffness_n_m_rad,
+                "N·m/rad",
+            ),
+        ] {
+            check::non_negative(&key(k), v, unit)?;
+        }
+        Ok(())
     }
 }

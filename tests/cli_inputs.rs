@@ -1,0 +1,198 @@
+//! Hostile scenario values through the real binary (issue 9, C3/C10): each is refused up front
+//! with exit 2, naming the key and its documented range, numbers printed readably, before any
+//! memory is allocated or any integration starts.
+
+use assert_cmd::Command;
+
+fn bin() -> Command {
+    Command::cargo_bin("space-elevator").expect("binary built")
+}
+
+/// Runs `args` and returns stderr, asserting exit 2 and that stderr contains every `needles`
+/// and no run of ten digits (a number printed with all its digits, e.g. 1e300 in full).
+fn refused(args: &[&str], needles: &[&str]) -> String {
+    let out = bin().args(args).assert().code(2);
+    let err = String::from_utf8_lossy(&out.get_output().stderr).into_owned();
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: stderr lacks {n:?}: {err}");
+    }
+    let digits = err
+        .split(|c: char| !c.is_ascii_digit())
+        .map(str::len)
+        .max()
+        .unwrap_or(0);
+    assert!(digits < 10, "{args:?}: a number printed in full: {err}");
+    err
+}
+
+#[test]
+fn max_order_is_checked_per_method() {
+    refused(
+        &["run", "--set", "run.max_order=0"],
+        &["run.max_order", "[1, 5]", "bdf"],
+    );
+    refused(
+        &[
+            "run",
+            "--set",
+            "run.method=adams",
+            "--set",
+            "run.max_order=13",
+        ],
+        &["run.max_order", "[1, 12]", "adams"],
+    );
+    refused(
+        &[
+            "run",
+            "--set",
+            "run.method=erk-dp",
+            "--set",
+            "run.max_order=4",
+        ],
+        &["run.max_order", "bdf", "adams"],
+    );
+    refused(
+        &[
+            "run",
+            "--set",
+            "run.method=adams",
+            "--set",
+            "run.stability_limit_detection=true",
+        ],
+        &["run.stability_limit_detection", "bdf"],
+    );
+}
+
+#[test]
+fn speeds_and_winds_beyond_physical_limits_are_refused() {
+    refused(
+        &[
+            "run",
+            "scenarios/thesis-fig4-2.toml",
+            "--set",
+            "climbers[0].speed_km_h=1e300",
+        ],
+        &["climbers[0].speed_km_h", "36000 km/h", "1e300"],
+    );
+    refused(
+        &[
+            "run",
+            "scenarios/thesis-fig4-6.toml",
+            "--set",
+            "aerodynamics.wind_eastward_m_s=1e300",
+        ],
+        &[
+            "aerodynamics.wind_eastward_m_s",
+            "[-200, 200]",
+            "m/s",
+            "1e300",
+        ],
+    );
+    refused(
+        &[
+            "run",
+            "scenarios/thesis-fig4-6.toml",
+            "--set",
+            "aerodynamics.wind_eastward_m_s=-250",
+        ],
+        &["aerodynamics.wind_eastward_m_s", "-250"],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("table.toml");
+    std::fs::write(
+        &path,
+        "[aerodynamics]\nwind_table = [[0.0, -30.0], [1.0e5, -1.0e300]]\n",
+    )
+    .unwrap();
+    refused(
+        &["run", path.to_str().unwrap()],
+        &["aerodynamics.wind_table[1][1]", "[-200, 200]", "-1e300"],
+    );
+}
+
+#[test]
+fn numbers_beyond_f64_and_non_finite_numbers_name_the_key() {
+    refused(
+        &["run", "--set", "run.rtol=1e400"],
+        &["run.rtol", "1e400 is out of the range of a 64-bit float"],
+    );
+    refused(
+        &["design", "--set", "ribbon.length_m=-1e400"],
+        &["ribbon.length_m", "out of the range of a 64-bit float"],
+    );
+    refused(
+        &["run", "--set", "run.output_interval_s=inf"],
+        &["run.output_interval_s", "not a finite number"],
+    );
+    refused(
+        &["run", "--set", "base.mass_kg=nan"],
+        &["base.mass_kg", "not a finite number"],
+    );
+}
+
+#[test]
+fn tolerances_outside_what_sundials_can_meet_are_refused() {
+    refused(
+        &["run", "--set", "run.rtol=1e-20"],
+        &["run.rtol", "[1e-14, 0.1]", "1e-20"],
+    );
+    refused(
+        &["run", "--set", "run.rtol=0.5"],
+        &["run.rtol", "[1e-14, 0.1]"],
+    );
+    refused(
+        &["run", "--set", "run.atol_base_m=0"],
+        &["run.atol_base_m", "> 0 (m)"],
+    );
+    refused(
+        &["run", "--set", "run.atol_modal=-inf"],
+        &["run.atol_modal", "not a finite number"],
+    );
+}
+
+#[test]
+fn scenario_files_are_read_up_to_a_limit() {
+    refused(&["design", "/dev/zero"], &["/dev/zero", "16 MiB"]);
+    // Pipes still work: the scenario on standard input.
+    bin()
+        .args(["design", "/dev/stdin"])
+        .write_stdin("[ribbon]\nlength_m = 1.2e8\n")
+        .assert()
+        .success();
+}
+
+#[test]
+fn inputs_that_would_exhaust_memory_are_refused_up_front() {
+    // The bubble command built L0/H quadrature nodes: 12.8 GB at H = 1 mm.
+    refused(
+        &[
+            "bubble",
+            "scenarios/thesis-fig4-6.toml",
+            "--set",
+            "aerodynamics.scale_height_m=1e-3",
+        ],
+        &["aerodynamics.scale_height_m", "[100, 1000000] (m)", "0.001"],
+    );
+    refused(
+        &[
+            "run",
+            "scenarios/thesis-fig4-6.toml",
+            "--set",
+            "aerodynamics.scale_height_m=500",
+        ],
+        &["aerodynamics.top_altitude_m", "100 scale heights"],
+    );
+    for set in ["run.duration_s=1e12", "run.output_interval_s=1e-3"] {
+        refused(
+            &[
+                "run",
+                "scenarios/thesis-fig4-2.toml",
+                "--set",
+                "run.duration_s=1e6",
+                "--set",
+                set,
+            ],
+            &["run.duration_s", "run.output_interval_s", "1000000"],
+        );
+    }
+}
