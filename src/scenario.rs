@@ -122,6 +122,26 @@ fn beyond_f64(key: &str, raw: &str) -> ScenarioError {
     }
 }
 
+/// serde's type errors with their floats as [`crate::check::show`] prints them: "invalid type:
+/// floating point `1e300`", not 300 digits.
+fn readable_floats(message: &str) -> String {
+    const TAG: &str = "floating point `";
+    let mut out = String::new();
+    let mut rest = message;
+    while let Some(i) = rest.find(TAG) {
+        let (head, tail) = rest.split_at(i + TAG.len());
+        out.push_str(head);
+        let end = tail.find('`').unwrap_or(tail.len());
+        match tail[..end].parse::<f64>() {
+            Ok(x) => out.push_str(&crate::check::show(x)),
+            Err(_) => out.push_str(&tail[..end]),
+        }
+        rest = &tail[end..];
+    }
+    out.push_str(rest);
+    out
+}
+
 /// One `key.path=value` override.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Override {
@@ -284,7 +304,7 @@ impl Scenario {
         let scenario: Scenario = serde_path_to_error::deserialize(toml::Value::Table(table))
             .map_err(|e| ScenarioError::Key {
                 key: e.path().to_string(),
-                message: e.inner().message().to_string(),
+                message: readable_floats(e.inner().message()),
             })?;
         scenario.validate()?;
         Ok(scenario)

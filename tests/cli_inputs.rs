@@ -128,6 +128,11 @@ fn numbers_beyond_f64_and_non_finite_numbers_name_the_key() {
         &["run", "--set", "base.mass_kg=nan"],
         &["base.mass_kg", "not a finite number"],
     );
+    // serde's type errors print the float as written, not in 300 digits.
+    refused(
+        &["run", "--set", "run.max_steps=1e300"],
+        &["run.max_steps", "floating point `1e300`", "u64"],
+    );
 }
 
 #[test]
