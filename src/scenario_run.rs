@@ -251,6 +251,43 @@ fn check_speed(key: &str, v: f64) -> Result<(), SpecError> {
     Ok(())
 }
 
+/// A leg's timing in model units must be finite: a speed that underflows (5e-324 km/h), a
+/// time ratio that swallows the cruise (T_R = 1e308) or a start near the end of the f64 range
+/// would give infinite or zero durations. The key (relative to the leg) and message.
+fn check_leg_times(leg: &Leg, omega: f64) -> Result<(), (&'static str, String)> {
+    let seconds = |tau: f64| check::show(tau / omega);
+    if !(leg.cruise_speed > 0.0 && leg.cruise_time().is_finite()) {
+        return Err((
+            "speed_km_h",
+            format!(
+                "is too small: the leg would take {} s (not a finite time)",
+                seconds(leg.cruise_time())
+            ),
+        ));
+    }
+    if !(leg.duration().is_finite() && leg.duration() > 0.0 && leg.ramp_time() > 0.0)
+        && leg.time_ratio > 0.0
+    {
+        return Err((
+            "time_ratio",
+            format!(
+                "= {} leaves the leg no finite, positive ramp and cruise times (T_R, dimensionless)",
+                check::show(leg.time_ratio)
+            ),
+        ));
+    }
+    if !leg.arrival().is_finite() {
+        return Err((
+            "start_s",
+            format!(
+                "= {} s gives an arrival time beyond the range of a 64-bit float",
+                seconds(leg.start)
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// `duration_s / output_interval_s` must not exceed [`MAX_OUTPUT_ROWS`].
 fn check_row_count(duration_s: f64, output_interval_s: f64) -> Result<(), SpecError> {
     let rows = duration_s / output_interval_s;
@@ -351,6 +388,7 @@ impl ClimberSpec {
                 cruise_speed: l.speed_km_h / 3.6 / (length_m * omega),
                 time_ratio: l.time_ratio,
             };
+            check_leg_times(&leg, omega).map_err(|(key, m)| (k(key), m))?;
             t = leg.arrival() / omega;
             from = to;
             out.push(leg);

@@ -74,6 +74,27 @@ fn speeds_and_winds_beyond_physical_limits_are_refused() {
         ],
         &["climbers[0].speed_km_h", "36000 km/h", "1e300"],
     );
+    // Too slow, or all ramp: no finite leg times in model units.
+    refused(
+        &[
+            "run",
+            "scenarios/thesis-fig4-2.toml",
+            "--set",
+            "climbers[0].speed_km_h=5e-324",
+        ],
+        &["climbers[0].speed_km_h", "not a finite time"],
+    );
+    refused(
+        &[
+            "run",
+            "scenarios/thesis-fig4-2.toml",
+            "--set",
+            "climbers[0].speed_km_h=36000",
+            "--set",
+            "climbers[0].time_ratio=1.7976931348623157e308",
+        ],
+        &["climbers[0].time_ratio", "1.79769e308"],
+    );
     refused(
         &[
             "run",
