@@ -189,6 +189,11 @@ pub const MAX_OUTPUT_ROWS: usize = 1_000_000;
 /// climber concept and beyond which a "climber" would be a projectile (escape speed 11.2 km/s).
 pub const MAX_CLIMBER_SPEED_KM_H: f64 = 36_000.0;
 
+/// Heaviest climber accepted (kg), even with `run.accept_overstress`: 1,000 t, about the
+/// mass of the whole thesis ribbon (990 t) and 1,700 times its m_e,max; far heavier climbers
+/// (1e300 kg) only make the integration fail.
+pub const MAX_CLIMBER_MASS_KG: f64 = 1.0e6;
+
 /// Tightest and loosest relative tolerance accepted: below ~100 ε (ε = 2.2e-16) SUNDIALS
 /// cannot meet the tolerance and fails with too-much-accuracy errors; above 0.1 nothing
 /// computed is meaningful.
@@ -310,6 +315,7 @@ impl ClimberSpec {
     /// (keys relative to this climber).
     pub fn to_climber(&self, omega: f64, length_m: f64) -> Result<Climber, SpecError> {
         check::positive("mass_kg", self.mass_kg, "kg")?;
+        check::within("mass_kg", self.mass_kg, 0.0, MAX_CLIMBER_MASS_KG, "kg")?;
         check::non_negative("start_s", self.start_s, "s")?;
         let inline = self.to_fraction.is_some()
             || self.to_altitude_m.is_some()

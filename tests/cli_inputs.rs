@@ -74,6 +74,15 @@ fn speeds_and_winds_beyond_physical_limits_are_refused() {
         ],
         &["climbers[0].speed_km_h", "36000 km/h", "1e300"],
     );
+    refused(
+        &[
+            "run",
+            "scenarios/thesis-fig4-2.toml",
+            "--set",
+            "climbers[0].mass_kg=1e300",
+        ],
+        &["climbers[0].mass_kg", "[0, 1000000] (kg)", "1e300"],
+    );
     // Too slow, or all ramp: no finite leg times in model units.
     refused(
         &[
