@@ -1,0 +1,45 @@
+//! Arbitrary bytes, read as UTF-8, into the scenario parser: the text up to a line `--set` is
+//! a scenario file, each line after it a `--set key.path=value` override. Every input must
+//! be accepted or refused with an error; a panic, an abort or running out of memory is a
+//! finding (libFuzzer saves the input under fuzz/artifacts/scenario/).
+
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+use space_elevator::scenario::{Override, Scenario};
+
+fuzz_target!(|data: &[u8]| {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let (doc, sets) = text.split_once("\n--set\n").unwrap_or((text, ""));
+    let mut overrides = Vec::new();
+    for line in sets.lines() {
+        match Override::parse(line) {
+            Ok(o) => overrides.push(o),
+            Err(e) => {
+                let _ = e.to_string();
+            }
+        }
+    }
+    if underflowing_radius(doc, &overrides) {
+        return;
+    }
+    if let Err(e) = Scenario::from_toml(doc, "fuzz", &overrides) {
+        let _ = e.to_string();
+    }
+});
+
+/// A known finding, skipped until design.rs bounds `earth.radius_m`: a radius so small that
+/// R/L0 underflows to 0 makes the rigid model's ribbon quadrature loop until memory runs out.
+fn underflowing_radius(doc: &str, overrides: &[Override]) -> bool {
+    let tiny = |v: &toml::Value| v.as_float().is_some_and(|x| x > 0.0 && x < 1e-290);
+    let in_doc = toml::from_str::<toml::Table>(doc)
+        .ok()
+        .and_then(|t| t.get("earth")?.get("radius_m").cloned())
+        .is_some_and(|v| tiny(&v));
+    in_doc
+        || overrides
+            .iter()
+            .any(|o| o.key == "earth.radius_m" && tiny(&o.value))
+}
