@@ -418,10 +418,12 @@ impl RunParams {
         }
         let (lo, hi) = RTOL_RANGE;
         check::within(&key("rtol"), self.rtol, lo, hi, "dimensionless").map_err(|(k, m)| {
-            (
-                k,
-                format!("{m}: below ~100 machine epsilons SUNDIALS cannot meet it"),
-            )
+            let why = if self.rtol > hi {
+                "looser tolerances control no digit of the results"
+            } else {
+                "below ~100 machine epsilons SUNDIALS cannot meet it"
+            };
+            (k, format!("{m}: {why}"))
         })?;
         for (k, v, unit) in [
             ("atol_alpha_rad", self.atol_alpha_rad, "rad"),

@@ -169,11 +169,16 @@ fn numbers_beyond_f64_and_non_finite_numbers_name_the_key() {
 fn tolerances_outside_what_sundials_can_meet_are_refused() {
     refused(
         &["run", "--set", "run.rtol=1e-20"],
-        &["run.rtol", "[1e-14, 0.1]", "1e-20"],
+        &[
+            "run.rtol",
+            "[1e-14, 0.1]",
+            "1e-20",
+            "SUNDIALS cannot meet it",
+        ],
     );
     refused(
         &["run", "--set", "run.rtol=0.5"],
-        &["run.rtol", "[1e-14, 0.1]"],
+        &["run.rtol", "[1e-14, 0.1]", "no digit"],
     );
     refused(
         &["run", "--set", "run.atol_base_m=0"],
