@@ -8,7 +8,15 @@ use std::path::Path;
 
 /// Writes `bytes` to `path` atomically: a temporary file next to it, flushed and synced, then
 /// renamed over `path`. A failure leaves any previous file untouched.
+///
+/// Only regular files are ever replaced: if `path` exists and is a directory, a device (e.g.
+/// `/dev/null`), a fifo or a socket, nothing is written and the error has kind
+/// [`std::io::ErrorKind::InvalidInput`] (the caller's path was wrong, not the run). A symbolic
+/// link to a regular file is followed: the file it points to is replaced and the link kept; a
+/// link to anything else, or to nothing, is refused the same way.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let target = regular_target(path)?;
+    let path = target.as_path();
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
@@ -28,6 +36,49 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// The file `write_atomic` may replace for `path`: `path` itself when it is absent or a
+/// regular file, the target of a symbolic link to a regular file; anything else is refused.
+fn regular_target(path: &Path) -> std::io::Result<std::path::PathBuf> {
+    let refuse = |what: &str| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!(
+                "{} is {what}, not a regular file; refusing to replace it (choose a file path)",
+                path.display()
+            ),
+        )
+    };
+    let meta = match std::fs::symlink_metadata(path) {
+        Ok(m) => m,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(path.to_path_buf()),
+        Err(e) => return Err(e),
+    };
+    let (meta, target) = if meta.file_type().is_symlink() {
+        match std::fs::canonicalize(path) {
+            Ok(t) => (std::fs::metadata(&t)?, t),
+            Err(_) => return Err(refuse("a symbolic link to a missing file")),
+        }
+    } else {
+        (meta, path.to_path_buf())
+    };
+    let ft = meta.file_type();
+    if ft.is_file() {
+        return Ok(target);
+    }
+    use std::os::unix::fs::FileTypeExt;
+    Err(refuse(if ft.is_dir() {
+        "a directory"
+    } else if ft.is_char_device() || ft.is_block_device() {
+        "a device"
+    } else if ft.is_fifo() {
+        "a fifo"
+    } else if ft.is_socket() {
+        "a socket"
+    } else {
+        "not a regular file"
+    }))
 }
 
 /// `timeseries.csv` of a rigid run.
@@ -330,4 +381,58 @@ fn draw_panels(title: &str, days: &[f64], panels: &[Panel]) -> Result<String, St
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::ErrorKind;
+
+    #[test]
+    fn write_atomic_replaces_regular_files_and_follows_links_to_them() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("a.txt");
+        write_atomic(&file, b"one").unwrap();
+        write_atomic(&file, b"two").unwrap();
+        assert_eq!(std::fs::read(&file).unwrap(), b"two");
+        let link = dir.path().join("link.txt");
+        std::os::unix::fs::symlink(&file, &link).unwrap();
+        write_atomic(&link, b"three").unwrap();
+        assert!(std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert_eq!(std::fs::read(&file).unwrap(), b"three");
+    }
+
+    #[test]
+    fn write_atomic_refuses_non_regular_files() {
+        let dir = tempfile::tempdir().unwrap();
+        let sub = dir.path().join("sub");
+        std::fs::create_dir(&sub).unwrap();
+        let dangling = dir.path().join("dangling");
+        std::os::unix::fs::symlink(dir.path().join("missing"), &dangling).unwrap();
+        let to_dir = dir.path().join("to_dir");
+        std::os::unix::fs::symlink(&sub, &to_dir).unwrap();
+        for (path, what) in [
+            (sub.as_path(), "a directory"),
+            (dangling.as_path(), "missing file"),
+            (to_dir.as_path(), "a directory"),
+            (Path::new("/dev/null"), "a device"),
+        ] {
+            let e = write_atomic(path, b"x").unwrap_err();
+            assert_eq!(e.kind(), ErrorKind::InvalidInput, "{e}");
+            let m = e.to_string();
+            assert!(
+                m.contains(&path.display().to_string()) && m.contains(what),
+                "{m}"
+            );
+        }
+        assert!(sub.is_dir());
+        use std::os::unix::fs::FileTypeExt;
+        let null = std::fs::metadata("/dev/null").unwrap();
+        assert!(null.file_type().is_char_device());
+        // Nothing was left behind next to the refused paths.
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3);
+    }
 }

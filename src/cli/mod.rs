@@ -101,6 +101,21 @@ impl Failure {
     }
 }
 
+/// An error and its causes on one line, each cause printed once: a cause whose text the
+/// message already contains (an error whose Display includes its source, such as
+/// `run::RunError`) is not repeated.
+pub fn describe(error: &anyhow::Error) -> String {
+    let mut text = error.to_string();
+    for cause in error.chain().skip(1) {
+        let c = cause.to_string();
+        if !text.contains(&c) {
+            text.push_str(": ");
+            text.push_str(&c);
+        }
+    }
+    text
+}
+
 impl From<ScenarioError> for Failure {
     fn from(e: ScenarioError) -> Self {
         Failure::input(e)
@@ -164,10 +179,16 @@ pub fn emit(text: &str) -> Result<(), Failure> {
     }
 }
 
-/// Writes an output file whole or not at all, naming the path in the error (exit 1).
+/// Writes an output file whole or not at all, naming the path in the error: exit 2 when the
+/// path is not a regular file (a directory, a device such as /dev/null, a fifo: the user chose
+/// it, and it is never replaced), exit 1 when writing fails.
 pub fn write_output(path: &std::path::Path, bytes: &[u8]) -> Result<(), Failure> {
     space_elevator::output::write_atomic(path, bytes).map_err(|e| {
-        Failure::run(anyhow::Error::new(e).context(format!("cannot write {}", path.display())))
+        if e.kind() == std::io::ErrorKind::InvalidInput {
+            Failure::input(anyhow::Error::new(e))
+        } else {
+            Failure::run(anyhow::Error::new(e).context(format!("cannot write {}", path.display())))
+        }
     })
 }
 

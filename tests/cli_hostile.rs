@@ -1,0 +1,106 @@
+//! Hostile inputs to the tool commands (issue 9, part C), on the real binary: each case exits
+//! with the documented code (2 bad input, 1 run failed) and a message that names the key or
+//! flag, the range and the unit — never a panic, a silent non-answer or a replaced device.
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+use std::os::unix::fs::FileTypeExt;
+
+fn bin() -> Command {
+    Command::cargo_bin("space-elevator").expect("binary built")
+}
+
+fn stderr_of(a: &assert_cmd::assert::Assert) -> String {
+    String::from_utf8_lossy(&a.get_output().stderr).into_owned()
+}
+
+#[test]
+fn plots_never_replace_devices_fifos_or_directories() {
+    // /dev/null must stay the character device it is (as root, a rename would replace it).
+    let null = std::path::Path::new("/dev/null");
+    assert!(std::fs::metadata(null)
+        .unwrap()
+        .file_type()
+        .is_char_device());
+    bin()
+        .args(["bubble", "--plot", "/dev/null"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains(
+            "/dev/null is a device, not a regular file",
+        ));
+    assert!(std::fs::metadata(null)
+        .unwrap()
+        .file_type()
+        .is_char_device());
+
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("fifo");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap();
+    assert!(made.success());
+    let sub = dir.path().join("sub");
+    std::fs::create_dir(&sub).unwrap();
+    for (cmd, path, what) in [
+        ("launch", &fifo, "a fifo"),
+        ("bubble", &fifo, "a fifo"),
+        ("launch", &sub, "a directory"),
+    ] {
+        bin()
+            .arg(cmd)
+            .arg("--plot")
+            .arg(path)
+            .assert()
+            .code(2)
+            .stdout(predicate::str::is_empty())
+            .stderr(predicate::str::contains(format!(
+                "{} is {what}, not a regular file",
+                path.display()
+            )));
+    }
+    assert!(std::fs::symlink_metadata(&fifo)
+        .unwrap()
+        .file_type()
+        .is_fifo());
+    assert!(sub.is_dir() && std::fs::read_dir(&sub).unwrap().next().is_none());
+    // Nothing else (no temporary file) was left in the folder.
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+    // A symbolic link to a regular file is followed: the file is replaced, the link kept.
+    let file = dir.path().join("plot.svg");
+    std::fs::write(&file, "old").unwrap();
+    let link = dir.path().join("link.svg");
+    std::os::unix::fs::symlink(&file, &link).unwrap();
+    bin()
+        .arg("bubble")
+        .arg("--plot")
+        .arg(&link)
+        .assert()
+        .success();
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert!(std::fs::read_to_string(&file).unwrap().starts_with("<svg"));
+}
+
+#[test]
+fn a_solver_failure_is_printed_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = bin()
+        .args([
+            "run",
+            "scenarios/thesis-fig4-2.toml",
+            "--set",
+            "run.max_steps=1",
+            "--out",
+        ])
+        .arg(dir.path().join("o"))
+        .assert()
+        .code(1);
+    let e = stderr_of(&a);
+    assert_eq!(e.matches("CV_TOO_MUCH_WORK").count(), 1, "{e}");
+    assert_eq!(e.matches("mxstep steps taken").count(), 1, "{e}");
+    assert!(e.contains("error: integration failed at t = "), "{e}");
+}
