@@ -4,6 +4,7 @@
 
 use assert_cmd::Command;
 use predicates::prelude::*;
+use serde_json::Value;
 use std::os::unix::fs::FileTypeExt;
 
 fn bin() -> Command {
@@ -12,6 +13,11 @@ fn bin() -> Command {
 
 fn stderr_of(a: &assert_cmd::assert::Assert) -> String {
     String::from_utf8_lossy(&a.get_output().stderr).into_owned()
+}
+
+fn json(args: &[&str]) -> Value {
+    let out = bin().args(args).arg("--json").assert().success();
+    serde_json::from_slice(&out.get_output().stdout).expect("valid JSON")
 }
 
 #[test]
@@ -83,6 +89,71 @@ fn plots_never_replace_devices_fifos_or_directories() {
         .file_type()
         .is_symlink());
     assert!(std::fs::read_to_string(&file).unwrap().starts_with("<svg"));
+}
+
+#[test]
+fn monomials_beyond_ten_modes_are_refused_naming_the_keys() {
+    // Used to panic (exit 101) in the time-domain Cholesky at N = 13.
+    let a = bin()
+        .args([
+            "modes",
+            "scenarios/thesis-fig5-5.toml",
+            "--basis",
+            "monomial",
+            "--longitudinal-modes",
+            "13",
+        ])
+        .assert()
+        .code(2);
+    let e = stderr_of(&a);
+    for needle in [
+        "elastic.longitudinal_modes",
+        "elastic.basis",
+        "ill-conditioned beyond N ≈ 10",
+        "--basis legendre",
+    ] {
+        assert!(e.contains(needle), "{needle} missing from: {e}");
+    }
+    assert!(!e.contains("panicked"), "{e}");
+    // Up to ten monomials still work.
+    let v = json(&[
+        "modes",
+        "scenarios/thesis-fig5-5.toml",
+        "--basis",
+        "monomial",
+        "--longitudinal-modes",
+        "10",
+    ]);
+    assert!(v["longitudinal_frequencies"][0].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn bubble_refuses_winds_outside_the_subsonic_range() {
+    // 1e5 m/s used to return C_ss = 3.1e-61 (a bracket |C| ≤ 1 that held no root).
+    bin()
+        .args(["bubble", "--wind-m-s", "7e4,1e5"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains(
+            "--wind-m-s must be in [0, 340] (m/s",
+        ))
+        .stderr(predicate::str::contains("found 70000"));
+    for bad in ["NaN", "-1", "inf"] {
+        bin()
+            .args(["bubble", "--wind-m-s", bad])
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains("--wind-m-s"));
+    }
+    // Within the range the bubble grows with the wind, up to the limit.
+    let v = json(&["bubble", "--wind-m-s", "60,200,340"]);
+    let c: Vec<f64> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| b["c_ss"].as_f64().unwrap())
+        .collect();
+    assert!(c[0] > 0.0 && c[1] > c[0] && c[2] > c[1], "{c:?}");
 }
 
 #[test]

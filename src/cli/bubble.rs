@@ -3,11 +3,16 @@ use super::design::DesignFlags;
 use super::{emit, Failure, ScenarioArgs};
 use plotters::prelude::*;
 use space_elevator::aero::AeroParams;
+use space_elevator::check;
 use space_elevator::design::Ribbon;
 use space_elevator::elastic::basis::LongitudinalBasis;
 use space_elevator::elastic::bubble::Bubble;
 use space_elevator::elastic::{ElasticModel, ModeSet};
 use std::path::PathBuf;
+
+/// Fastest wind accepted (m/s): about the speed of sound at sea level, beyond which the
+/// quadratic drag law of Eq. (3.28) does not hold.
+const MAX_WIND_M_S: f64 = 340.0;
 
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct BubbleArgs {
@@ -15,11 +20,17 @@ pub struct BubbleArgs {
     pub scenario: ScenarioArgs,
     #[command(flatten)]
     pub flags: DesignFlags,
-    /// Westward wind speeds (m/s), comma-separated; default 0.5 to 60 m/s.
-    #[arg(long, value_delimiter = ',', value_name = "M_S,…")]
+    /// Westward wind speeds (m/s), comma-separated, each in [0, 340] m/s (subsonic: the
+    /// quadratic drag of Eq. 3.28); default 0.5 to 60 m/s.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "M_S,…"
+    )]
     pub wind_m_s: Vec<f64>,
     /// Effective width b_eff (m), overriding the scenario's [aerodynamics] (default 0.05).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_name = "M")]
     pub width_m: Option<f64>,
     /// Write Fig. 5.4 (C_ss and the bubble's displacement against wind speed) as SVG.
     #[arg(long, value_name = "FILE")]
@@ -35,11 +46,7 @@ pub fn run(args: BubbleArgs) -> Result<(), Failure> {
         ..AeroParams::default()
     });
     if let Some(b) = args.width_m {
-        if !(b.is_finite() && b > 0.0) {
-            return Err(Failure::input(anyhow::anyhow!(
-                "--width-m must be > 0 (m), found {b}"
-            )));
-        }
+        super::check_flag(check::positive("--width-m", b, "m, effective width b_eff"))?;
         aero.effective_width_m = b;
     }
     let winds: Vec<f64> = if args.wind_m_s.is_empty() {
@@ -50,11 +57,13 @@ pub fn run(args: BubbleArgs) -> Result<(), Failure> {
     } else {
         args.wind_m_s.clone()
     };
-    if winds.iter().any(|w| !(w.is_finite() && *w >= 0.0)) {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--wind-m-s takes speeds ≥ 0 (m/s, westward)"
-        )));
-    }
+    super::check_all(
+        "--wind-m-s",
+        &winds,
+        0.0,
+        MAX_WIND_M_S,
+        "m/s, westward; the drag law of Eq. 3.28 is subsonic",
+    )?;
     let ribbon = Ribbon::new(s.earth, s.ribbon).map_err(Failure::input)?;
     let modes = ModeSet {
         longitudinal: 1,
@@ -69,7 +78,7 @@ pub fn run(args: BubbleArgs) -> Result<(), Failure> {
         .map(|&w| {
             model
                 .steady_bubble(-w)
-                .ok_or_else(|| Failure::run(anyhow::anyhow!("no aerodynamic mode")))
+                .map_err(|e| Failure::run(anyhow::anyhow!("{e}")))
         })
         .collect::<Result<_, _>>()?;
     if let Some(path) = &args.plot {

@@ -116,6 +116,19 @@ pub fn describe(error: &anyhow::Error) -> String {
     text
 }
 
+/// A flag's range check (`space_elevator::check`) as an input failure (exit 2):
+/// "--flag must be in [lo, hi] (unit), found v".
+pub fn check_flag(result: Result<(), space_elevator::check::KeyError>) -> Result<(), Failure> {
+    result.map_err(|(flag, message)| Failure::input(anyhow::anyhow!("{flag} {message}")))
+}
+
+/// Every value of a list flag in [lo, hi] (`check::within`), as an input failure (exit 2).
+pub fn check_all(flag: &str, values: &[f64], lo: f64, hi: f64, unit: &str) -> Result<(), Failure> {
+    values
+        .iter()
+        .try_for_each(|&v| check_flag(space_elevator::check::within(flag, v, lo, hi, unit)))
+}
+
 impl From<ScenarioError> for Failure {
     fn from(e: ScenarioError) -> Self {
         Failure::input(e)

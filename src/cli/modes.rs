@@ -3,7 +3,7 @@ use super::design::DesignFlags;
 use super::{emit, Failure, ScenarioArgs};
 use space_elevator::design::Ribbon;
 use space_elevator::elastic::basis::LongitudinalBasis;
-use space_elevator::elastic::modes::{generalized_eigen, Modes, TensionFactor};
+use space_elevator::elastic::modes::{generalized_eigen, Modes, TensionFactor, MAX_MONOMIAL_MODES};
 use space_elevator::elastic::{ElasticModel, ModeSet};
 use space_elevator::scenario::Scenario;
 
@@ -59,21 +59,52 @@ fn build(
     ))
 }
 
+/// Not positive definite: name the keys that make it so.
+fn not_pd(which: &str, keys: &str) -> Failure {
+    Failure::run(anyhow::anyhow!(
+        "the {which} mass matrix is not numerically positive definite with {keys}"
+    ))
+}
+
 fn solve_pair(m: &ElasticModel) -> Result<(Option<Modes>, Modes, Modes), Failure> {
     let (ma, ka) = m.longitudinal_matrices();
     let (mb, kb) = m.lateral_matrices(TensionFactor::Exact);
     let (tb, tk) = m.lateral_matrices(TensionFactor::Thesis);
-    let lat = generalized_eigen(&mb, &kb).ok_or_else(|| {
-        Failure::run(anyhow::anyhow!(
-            "the lateral mass matrix is not positive definite"
-        ))
-    })?;
-    let lat_thesis = generalized_eigen(&tb, &tk).ok_or_else(|| {
-        Failure::run(anyhow::anyhow!(
-            "the lateral mass matrix is not positive definite"
-        ))
-    })?;
+    let lateral_keys = format!(
+        "elastic.lateral_modes = {} (--lateral-modes); try fewer lateral modes",
+        m.modes.lateral
+    );
+    let lat = generalized_eigen(&mb, &kb).ok_or_else(|| not_pd("lateral", &lateral_keys))?;
+    let lat_thesis = generalized_eigen(&tb, &tk).ok_or_else(|| not_pd("lateral", &lateral_keys))?;
     Ok((generalized_eigen(&ma, &ka), lat, lat_thesis))
+}
+
+/// Periods (h) of the positive frequencies; None for an unstable (ω² ≤ 0) mode.
+fn periods_h(frequencies: &[f64], omega: f64) -> Vec<Option<f64>> {
+    frequencies
+        .iter()
+        .map(|&f| (f > 0.0).then(|| 2.0 * std::f64::consts::PI / (f * omega) / 3600.0))
+        .collect()
+}
+
+fn show_periods(periods: &[Option<f64>]) -> String {
+    periods
+        .iter()
+        .take(8)
+        .map(|p| p.map_or("unstable".into(), |p| format!("{p:.3}")))
+        .collect::<Vec<_>>()
+        .join("  ")
+}
+
+/// A warning for modes with ω² ≤ 0 (printed as −sqrt|ω²|, a growth rate, with no period).
+fn unstable_warning(what: &str, modes: &Modes) -> Option<String> {
+    let n = modes.eigenvalues.iter().filter(|&&l| l <= 0.0).count();
+    (n > 0).then(|| {
+        format!(
+            "warning: {n} {what} mode(s) have ω² ≤ 0: the equilibrium is unstable in this model \
+             for this design (the frequency printed is −sqrt(|ω²|), a growth rate per τ; no period)"
+        )
+    })
 }
 
 pub fn run(args: ModesArgs) -> Result<(), Failure> {
@@ -82,10 +113,15 @@ pub fn run(args: ModesArgs) -> Result<(), Failure> {
         .longitudinal_modes
         .unwrap_or(s.elastic.longitudinal_modes);
     let nb = args.lateral_modes.unwrap_or(s.elastic.lateral_modes);
-    if !(1..=space_elevator::elastic::basis::MAX_LONGITUDINAL_MODES).contains(&na) || nb > 400 {
+    let max_na = space_elevator::elastic::basis::MAX_LONGITUDINAL_MODES;
+    if !(1..=max_na).contains(&na) {
         return Err(Failure::input(anyhow::anyhow!(
-            "--longitudinal-modes must be in [1, {}] and --lateral-modes in [0, 400], found {na} and {nb}",
-            space_elevator::elastic::basis::MAX_LONGITUDINAL_MODES
+            "--longitudinal-modes (elastic.longitudinal_modes) must be in [1, {max_na}], found {na}"
+        )));
+    }
+    if nb > 400 {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--lateral-modes (elastic.lateral_modes) must be in [0, 400], found {nb}"
         )));
     }
     let basis = match args.basis {
@@ -93,12 +129,40 @@ pub fn run(args: ModesArgs) -> Result<(), Failure> {
         Some(BasisArg::Legendre) => LongitudinalBasis::Legendre,
         None => s.elastic.basis,
     };
+    if basis == LongitudinalBasis::Monomial && na > MAX_MONOMIAL_MODES {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--longitudinal-modes (elastic.longitudinal_modes) = {na} with --basis monomial \
+             (elastic.basis = \"monomial\"): the monomials ξ^k are ill-conditioned beyond N ≈ \
+             {MAX_MONOMIAL_MODES} (their mass matrix is not numerically positive definite, or \
+             the modes are wrong); use at most {MAX_MONOMIAL_MODES} monomials, or --basis \
+             legendre (elastic.basis = \"legendre\", well conditioned up to N = {max_na})"
+        )));
+    }
     let mut m = build(&s, na, nb, basis)?;
     let omega = m.omega;
-    let hours = |f: f64| 2.0 * std::f64::consts::PI / (f * omega) / 3600.0;
     let (lon, lat, lat_thesis) = solve_pair(&m)?;
-    let lin = m.linearised_frequencies(false);
-    let gyro = m.linearised_frequencies(true);
+    let jacobian_keys = format!(
+        "elastic.longitudinal_modes = {na}, elastic.basis = \"{}\" and elastic.lateral_modes = \
+         {nb} (--longitudinal-modes, --basis, --lateral-modes); --basis legendre is well conditioned",
+        format!("{basis:?}").to_lowercase()
+    );
+    let lin = m
+        .try_linearised_frequencies(false)
+        .ok_or_else(|| not_pd("time-domain", &jacobian_keys))?;
+    let gyro = m
+        .try_linearised_frequencies(true)
+        .ok_or_else(|| not_pd("time-domain", &jacobian_keys))?;
+    let warnings: Vec<String> = lon
+        .as_ref()
+        .and_then(|l| unstable_warning("longitudinal", l))
+        .into_iter()
+        .chain(unstable_warning("lateral", &lat))
+        .collect();
+    for w in &warnings {
+        eprintln!("{w}");
+    }
+    let lon_periods = lon.as_ref().map(|l| periods_h(&l.frequencies, omega));
+    let lat_periods = periods_h(&lat.frequencies, omega);
     // Closeness of the lateral modal matrix to the identity.
     let n_show = (nb + 1).min(10);
     let diag: Vec<f64> = (0..n_show).map(|j| lat.shapes[(j, j)].abs()).collect();
@@ -155,9 +219,10 @@ pub fn run(args: ModesArgs) -> Result<(), Failure> {
         "nominal_strain": m.eps0,
         "basis": format!("{basis:?}").to_lowercase(),
         "longitudinal_frequencies": lon.as_ref().map(|l| l.frequencies.clone()),
-        "longitudinal_periods_h": lon.as_ref().map(|l| l.frequencies.iter().map(|&f| hours(f)).collect::<Vec<_>>()),
+        "longitudinal_periods_h": lon_periods,
         "lateral_frequencies": lat.frequencies,
-        "lateral_periods_h": lat.frequencies.iter().map(|&f| hours(f)).collect::<Vec<_>>(),
+        "lateral_periods_h": lat_periods,
+        "warnings": warnings,
         "lateral_frequencies_thesis_tension": lat_thesis.frequencies,
         "lateral_modal_matrix_abs_diagonal": diag,
         "longitudinal_shapes_columns": lon.as_ref().map(|l| (0..l.shapes.ncols()).map(|j| l.shapes.column(j).iter().copied().collect::<Vec<f64>>()).collect::<Vec<_>>()),
@@ -192,14 +257,18 @@ pub fn run(args: ModesArgs) -> Result<(), Failure> {
         Some(l) => out.push_str(&format!(
             "  longitudinal (5.41):          {}\n  periods (h):                  {}\n",
             fmt(&l.frequencies, 8),
-            l.frequencies.iter().take(8).map(|&f| format!("{:.3}", hours(f))).collect::<Vec<_>>().join("  ")
+            show_periods(lon_periods.as_deref().unwrap_or_default())
         )),
-        None => out.push_str("  longitudinal (5.41): the mass matrix is not numerically positive definite with this basis\n"),
+        None => out.push_str(&format!(
+            "  longitudinal (5.41): the mass matrix is not numerically positive definite with \
+             elastic.basis = \"{}\", elastic.longitudinal_modes = {na}\n",
+            format!("{basis:?}").to_lowercase()
+        )),
     }
     out.push_str(&format!(
         "  lateral (5.43), mode 0 = α:   {}\n  periods (h):                  {}\n  lateral, thesis tension ε0−ε0²: {}\n",
         fmt(&lat.frequencies, 8),
-        lat.frequencies.iter().take(8).map(|&f| format!("{:.3}", hours(f))).collect::<Vec<_>>().join("  "),
+        show_periods(&lat_periods),
         fmt(&lat_thesis.frequencies, 8)
     ));
     if nb >= 99 {

@@ -36,9 +36,19 @@ impl ElasticModel {
     }
 
     /// C_ss for a uniform wind (positive eastward) by bisection on Eq. (5.52).
-    pub fn steady_bubble(&mut self, wind_m_s: f64) -> Option<Bubble> {
-        let a = self.aero.clone()?;
-        let wc2 = self.aero_mode_stiffness()?;
+    ///
+    /// With u = |C|, Eq. (5.52) reads g(u) = u − |k| |∫ v_a e^{−s/H} cos²φ ds| = 0, where the
+    /// integral shrinks as u grows (cos²φ = 1/(1 + u² V_a'²)): g(0) < 0 and g increases, so the
+    /// root is unique. Its bracket [0, 2^j] is doubled until g changes sign, for any wind; an
+    /// error (never a non-root) when the coefficient k is not finite or no bracket exists.
+    pub fn steady_bubble(&mut self, wind_m_s: f64) -> Result<Bubble, String> {
+        let a = self
+            .aero
+            .clone()
+            .ok_or("the model has no aerodynamic mode (no [aerodynamics])")?;
+        let wc2 = self
+            .aero_mode_stiffness()
+            .ok_or("the model has no aerodynamic mode (no [aerodynamics])")?;
         let (h, l0) = (a.scale_height_m, self.l0);
         let k = 0.5
             * a.drag_coefficient
@@ -47,44 +57,125 @@ impl ElasticModel {
             * wind_m_s
             * wind_m_s.abs()
             / (self.m_tot_kg * self.omega * self.omega * l0 * wc2);
+        if !k.is_finite() {
+            return Err(format!(
+                "the drag coefficient of Eq. (5.52) is not finite for a wind of {} m/s",
+                crate::check::show(wind_m_s)
+            ));
+        }
         let rule = GaussLegendre::new(10);
         let panels = (a.top_altitude_m / (0.25 * h)).ceil() as usize;
-        let integral = |c: f64| {
+        let integral = |u: f64| {
             rule.integrate(0.0, a.top_altitude_m, panels, |s| {
                 let e = (-s / h).exp();
                 let va = e - 1.0 + s / l0;
                 let dva = 1.0 - (l0 / h) * e;
-                va * e / (1.0 + c * c * dva * dva)
+                va * e / (1.0 + u * u * dva * dva)
             })
         };
-        // f(C) = C − k ∫ v_a e^{−s/H} cos²φ ds (v_a < 0 in the bubble, so C has the wind's sign).
-        let f = |c: f64| c - k * integral(c);
-        let (mut lo, mut hi) = if wind_m_s >= 0.0 {
-            (-1.0, 0.0)
-        } else {
-            (0.0, 1.0)
-        };
-        if wind_m_s == 0.0 {
-            lo = 0.0;
-            hi = 0.0;
+        // g(u) = u − |k ∫ …| (v_a < 0 in the bubble, so C = −sign(k) u: the displacement
+        // C V_a has the wind's sign).
+        let g = |u: f64| u - (k * integral(u)).abs();
+        let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
+        loop {
+            let gh = g(hi);
+            if gh > 0.0 {
+                break;
+            }
+            lo = hi;
+            hi *= 2.0;
+            if gh.is_nan() || hi > 1e300 {
+                return Err(format!(
+                    "no steady state of Eq. (5.52) for a wind of {} m/s (no sign change of the \
+                     residual below |C| = 1e300)",
+                    crate::check::show(wind_m_s)
+                ));
+            }
         }
-        for _ in 0..200 {
+        for _ in 0..2000 {
             let mid = 0.5 * (lo + hi);
-            if (f(mid) > 0.0) == (f(hi) > 0.0) {
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if g(mid) > 0.0 {
                 hi = mid;
             } else {
                 lo = mid;
             }
         }
-        let c = 0.5 * (lo + hi);
+        let c = if k == 0.0 { 0.0 } else { -k.signum() * hi };
         let s_star = -h * (h / l0).ln();
         let va_star = (-s_star / h).exp() - 1.0 + s_star / l0;
-        Some(Bubble {
+        Ok(Bubble {
             wind_m_s,
             c_ss: c,
             bubble_position_m: s_star,
             bubble_displacement_m: c * va_star * l0,
             base_departure_angle_rad: (c * (1.0 - l0 / h)).atan(),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::aero::AeroParams;
+    use crate::design::{Ribbon, RibbonParams};
+    use crate::earth::Earth;
+    use crate::elastic::basis::LongitudinalBasis;
+    use crate::elastic::{ElasticModel, ModeSet};
+
+    fn model() -> ElasticModel {
+        let ribbon = Ribbon::new(Earth::default(), RibbonParams::default()).unwrap();
+        let modes = ModeSet {
+            longitudinal: 1,
+            lateral: 0,
+            aerodynamic: true,
+            basis: LongitudinalBasis::Legendre,
+        };
+        let aero = AeroParams::default();
+        let h = aero.scale_height_m;
+        ElasticModel::new(ribbon, modes, vec![], Some(aero), 0.0, 0.0, h)
+    }
+
+    #[test]
+    fn steady_bubble_is_a_root_of_eq_5_52_for_any_wind() {
+        // Winds whose |C_ss| is far beyond 1 used to be clamped to the old bracket |C| ≤ 1
+        // (1e5 m/s gave 3e-61). Check the root independently: C = k ∫ v_a e^{-s/H} cos²φ.
+        let mut m = model();
+        let a = m.aero.clone().unwrap();
+        let wc2 = m.aero_mode_stiffness().unwrap();
+        let (h, l0) = (a.scale_height_m, m.l0);
+        let rule = crate::quadrature::GaussLegendre::new(20);
+        let mut last = 0.0;
+        for wind in [0.0, -0.5, -60.0, -7e4, -1e5, 30.0, 1e5] {
+            let b = m.steady_bubble(wind).unwrap();
+            let c = b.c_ss;
+            let k = 0.5
+                * a.drag_coefficient
+                * a.effective_width_m
+                * a.sea_level_density_kg_m3
+                * wind
+                * f64::abs(wind)
+                / (m.m_tot_kg * m.omega * m.omega * l0 * wc2);
+            let rhs = k * rule.integrate(0.0, a.top_altitude_m, 200, |s| {
+                let e = (-s / h).exp();
+                let dva = 1.0 - (l0 / h) * e;
+                (e - 1.0 + s / l0) * e / (1.0 + c * c * dva * dva)
+            });
+            assert!(
+                (c - rhs).abs() <= 1e-9 * c.abs().max(1e-300),
+                "wind {wind}: C = {c:e}, rhs {rhs:e}"
+            );
+            if wind < 0.0 {
+                assert!(
+                    c > last,
+                    "C grows with the westward wind: {c:e} after {last:e}"
+                );
+                last = c;
+            }
+        }
+        assert!(m.steady_bubble(-1e5).unwrap().c_ss > 1.0);
+        assert_eq!(m.steady_bubble(0.0).unwrap().c_ss, 0.0);
+        assert!(m.steady_bubble(1e200).is_err());
     }
 }

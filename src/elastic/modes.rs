@@ -13,6 +13,11 @@ use super::ElasticModel;
 use nalgebra::{DMatrix, SymmetricEigen};
 use serde::Serialize;
 
+/// Largest N accepted with the thesis's monomial basis ξ^k: its mass matrix is a Hilbert-like
+/// matrix, converged to N = 10, with wrong modes at N = 12 and not numerically positive
+/// definite beyond (README, "monomials for N > 5"). The Legendre basis has no such limit.
+pub const MAX_MONOMIAL_MODES: usize = 10;
+
 /// Tension of the lateral stiffness about equilibrium, k_{k,i} of Eq. (5.44).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TensionFactor {
@@ -147,12 +152,23 @@ impl ElasticModel {
 
     /// Eigenvalues of the time-domain Jacobian at the equilibrium (5.36): frequencies |Im λ|
     /// (per τ), sorted. Without gyroscopic coupling the ∂R/∂q' block is dropped.
+    ///
+    /// # Panics
+    /// If the mass matrix is not numerically positive definite (see
+    /// [`ElasticModel::try_linearised_frequencies`], which returns None instead).
     pub fn linearised_frequencies(&mut self, gyroscopic: bool) -> Vec<f64> {
+        self.try_linearised_frequencies(gyroscopic)
+            .expect("the time-domain mass matrix is not numerically positive definite")
+    }
+
+    /// [`ElasticModel::linearised_frequencies`], or None when the time-domain mass matrix at
+    /// the equilibrium is not numerically positive definite (monomial bases beyond N ≈ 10).
+    pub fn try_linearised_frequencies(&mut self, gyroscopic: bool) -> Option<Vec<f64>> {
         let n = self.n;
         let q = self.equilibrium();
         let (k, g) = self.stiffness_and_gyroscopic(0.0, &q);
         let m = self.mass_matrix(0.0, &q);
-        let minv = m.clone().cholesky().expect("SPD mass matrix").inverse();
+        let minv = m.clone().cholesky()?.inverse();
         let mut a = DMatrix::zeros(2 * n, 2 * n);
         for i in 0..n {
             a[(i, n + i)] = 1.0;
@@ -170,7 +186,7 @@ impl ElasticModel {
             .map(|z| z.im)
             .collect();
         f.sort_by(|a, b| a.total_cmp(b));
-        f
+        Some(f)
     }
 
     /// The model's quadrature as (ξ, w e^F) pairs.
