@@ -13,6 +13,7 @@
 //!   Pearson's ratio under `taper_ratio_pearson`.
 //! * Eq. (2.35) hard-codes 48.5 MJ/kg; the cost here uses the work computed by Eq. (2.32).
 
+use crate::check::{self, show};
 use crate::earth::Earth;
 use crate::quadrature::GaussLegendre;
 use serde::{Deserialize, Serialize};
@@ -46,14 +47,7 @@ fn err(key: &str, message: String) -> DesignError {
 }
 
 fn positive(key: &str, value: f64, unit: &str) -> Result<(), DesignError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(err(
-            key,
-            format!("must be a finite number > 0 ({unit}), found {value}"),
-        ))
-    }
+    check::positive(key, value, unit).map_err(|(key, message)| DesignError { key, message })
 }
 
 fn fraction(key: &str, value: f64, what: &str) -> Result<(), DesignError> {
@@ -62,10 +56,22 @@ fn fraction(key: &str, value: f64, what: &str) -> Result<(), DesignError> {
     } else {
         Err(err(
             key,
-            format!("must be in (0, 1] ({what}, dimensionless), found {value}"),
+            format!(
+                "must be in (0, 1] ({what}, dimensionless), found {}{}",
+                show(value),
+                if value.is_finite() {
+                    ""
+                } else {
+                    " (not a finite number)"
+                }
+            ),
         ))
     }
 }
+
+/// Taper exponents below this are treated as zero section: exp(−60) ≈ 1e-26 of A_m, far below
+/// round-off of any mass the report prints.
+const NEGLIGIBLE_TAPER_EXPONENT: f64 = -60.0;
 
 /// The ribbon's design parameters (scenario table `[ribbon]`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -135,13 +141,12 @@ impl OperationsParams {
         if let Some(m) = self.climber_mass_kg {
             positive("operations.climber_mass_kg", m, "kg")?;
         }
-        let c = self.electricity_usd_per_mj;
-        if !(c.is_finite() && c >= 0.0) {
-            return Err(err(
-                "operations.electricity_usd_per_mj",
-                format!("must be a finite number ≥ 0 (USD/MJ), found {c}"),
-            ));
-        }
+        check::non_negative(
+            "operations.electricity_usd_per_mj",
+            self.electricity_usd_per_mj,
+            "USD/MJ",
+        )
+        .map_err(|(key, message)| DesignError { key, message })?;
         fraction("operations.efficiency", self.efficiency, "η")?;
         fraction(
             "operations.payload_fraction",
@@ -168,9 +173,9 @@ pub fn validate_earth(earth: &Earth) -> Result<(), DesignError> {
         return Err(err(
             "earth.rotation_rate_rad_s",
             format!(
-                "gives a geosynchronous radius of {:.0} km, inside the planet (radius {:.0} km)",
-                earth.geosynchronous_radius_m() / 1e3,
-                earth.radius_m / 1e3
+                "gives a geosynchronous radius of {} km, inside the planet (radius {} km)",
+                show(earth.geosynchronous_radius_m() / 1e3),
+                show(earth.radius_m / 1e3)
             ),
         ));
     }
@@ -199,17 +204,50 @@ impl Ribbon {
     /// The elastic ribbon of Ch. 2: strain ε0 = σ0/E.
     pub fn new(earth: Earth, params: RibbonParams) -> Result<Self, DesignError> {
         Self::validate(&earth, &params)?;
-        Ok(Self::with_strain(
-            earth,
-            params,
-            params.stress_pa / params.modulus_pa,
-        ))
+        Self::with_strain(earth, params, params.stress_pa / params.modulus_pa).holding_itself()
     }
 
     /// The rigid ribbon of Chs. 3–4 (E → ∞): no strain, L0 = L, taper of Eq. (3.21) with ε0 = 0.
     pub fn rigid(earth: Earth, params: RibbonParams) -> Result<Self, DesignError> {
         Self::validate(&earth, &params)?;
-        Ok(Self::with_strain(earth, params, 0.0))
+        Self::with_strain(earth, params, 0.0).holding_itself()
+    }
+
+    /// Refuses a design whose taper ratio A_m/A0 = exp(−F(0)) overflows or whose base section
+    /// A0 underflows: the ribbon cannot hold its own weight at any representable section.
+    fn holding_itself(self) -> Result<Self, DesignError> {
+        let f0 = self.taper_exponent(0.0);
+        let p = &self.params;
+        let taper = format!(
+            "h̄ = σ0/(γ g0) = {} m and a taper ratio A_m/A0 = exp({}) (Eqs. 2.14, 2.22)",
+            show(self.characteristic_height_m),
+            show(-f0)
+        );
+        if !(self.taper_ratio().is_finite() && self.taper_ratio_pearson().is_finite()) {
+            return Err(err(
+                "ribbon.stress_pa",
+                format!(
+                    "= {} Pa with ribbon.density_kg_m3 = {} kg/m³ gives {taper}, which \
+                     overflows: σ0/γ is too small for this planet, the ribbon cannot hold its \
+                     own weight; raise ribbon.stress_pa or lower ribbon.density_kg_m3",
+                    show(p.stress_pa),
+                    show(p.density_kg_m3)
+                ),
+            ));
+        }
+        if self.base_area_m2() < f64::MIN_POSITIVE {
+            return Err(err(
+                "ribbon.max_area_m2",
+                format!(
+                    "= {} m² with ribbon.stress_pa = {} Pa gives {taper}: the base \
+                     cross-section A0 = A_m/taper underflows to 0 m²; raise ribbon.max_area_m2 \
+                     or ribbon.stress_pa",
+                    show(p.max_area_m2),
+                    show(p.stress_pa)
+                ),
+            ));
+        }
+        Ok(self)
     }
 
     fn with_strain(earth: Earth, params: RibbonParams, strain: f64) -> Self {
@@ -252,9 +290,12 @@ impl Ribbon {
             return Err(err(
                 "ribbon.stress_pa",
                 format!(
-                    "= {:.4e} Pa with ribbon.modulus_pa = {:.4e} Pa gives a nominal strain \
-                     σ0/E = {strain:.3}; the models are small-strain and accept at most {}",
-                    p.stress_pa, p.modulus_pa, MAX_NOMINAL_STRAIN
+                    "= {} Pa with ribbon.modulus_pa = {} Pa gives a nominal strain \
+                     σ0/E = {} (dimensionless); the models are small-strain and accept at most {}",
+                    show(p.stress_pa),
+                    show(p.modulus_pa),
+                    show(strain),
+                    show(MAX_NOMINAL_STRAIN)
                 ),
             ));
         }
@@ -263,10 +304,10 @@ impl Ribbon {
             return Err(err(
                 "ribbon.length_m",
                 format!(
-                    "= {:.1} km is too short: the ribbon must reach beyond the geosynchronous \
-                     radius (L + R > R_G, i.e. L > {:.1} km), or no counterweight can balance it",
-                    p.length_m / 1e3,
-                    (rg - earth.radius_m) / 1e3
+                    "= {} km is too short: the ribbon must reach beyond the geosynchronous \
+                     radius (L + R > R_G, i.e. L > {} km), or no counterweight can balance it",
+                    show(p.length_m / 1e3),
+                    show((rg - earth.radius_m) / 1e3)
                 ),
             ));
         }
@@ -320,12 +361,49 @@ impl Ribbon {
         self.ribbon_mass_with(&GaussLegendre::new(20), 64)
     }
 
+    ///
+    /// F is concave with its maximum 0 at R_G, so exp F is negligible outside the interval
+    /// where F > −60 (e^−60 ≈ 1e-26): the panels cover that interval only. Over the whole
+    /// span, a ribbon many times longer than R_G would put all its mass inside one panel and
+    /// the rule would miss it (L = 1e12 m gave 1.6e6 kg, 1e14 m gave 0).
     fn ribbon_mass_with(&self, rule: &GaussLegendre, panels: usize) -> f64 {
+        let (s0, s1) = self.significant_span();
         self.params.density_kg_m3
             * self.params.max_area_m2
-            * rule.integrate(0.0, self.unstretched_length_m, panels, |s| {
-                self.taper_exponent(s).exp()
-            })
+            * rule.integrate(s0, s1, panels, |s| self.taper_exponent(s).exp())
+    }
+
+    /// [s0, s1] ⊂ [0, L0]: where F(s) > −60 (F is concave with F = 0 at R_G).
+    fn significant_span(&self) -> (f64, f64) {
+        let l0 = self.unstretched_length_m;
+        let s_g = (self.geosynchronous_radius_m - self.earth.radius_m) / (1.0 + self.strain);
+        let level = NEGLIGIBLE_TAPER_EXPONENT;
+        // Bisection for F(s) = level on [a, b], F(a) < level ≤ F(b) or the reverse.
+        let crossing = |mut below: f64, mut above: f64| {
+            for _ in 0..200 {
+                let mid = 0.5 * (below + above);
+                if mid == below || mid == above {
+                    break;
+                }
+                if self.taper_exponent(mid) > level {
+                    above = mid;
+                } else {
+                    below = mid;
+                }
+            }
+            below
+        };
+        let s0 = if self.taper_exponent(0.0) > level {
+            0.0
+        } else {
+            crossing(0.0, s_g)
+        };
+        let s1 = if self.taper_exponent(l0) > level {
+            l0
+        } else {
+            crossing(l0, s_g)
+        };
+        (s0, s1)
     }
 
     /// m_c, Eq. (2.27) (kg): the tip mass whose net outward load equals the tip tension σ0 A(L0).
@@ -437,7 +515,31 @@ impl DesignReport {
         let ribbon_mass = rb.ribbon_mass_kg();
         let counterweight = rb.counterweight_mass_kg();
         let nu = operations.max_stress_increase_fraction;
-        Ok(Self {
+        if counterweight <= 0.0 {
+            // exp F(L0) underflows: find the length at which it does, for the message.
+            let (mut ok, mut bad) = (rg, rb.radius_at(rb.unstretched_length_m));
+            for _ in 0..200 {
+                let mid = 0.5 * (ok + bad);
+                if rb.taper_exponent_at_radius(mid) > f64::MIN_POSITIVE.ln() {
+                    ok = mid;
+                } else {
+                    bad = mid;
+                }
+            }
+            return Err(err(
+                "ribbon.length_m",
+                format!(
+                    "= {} m is too long for this design: the taper of Eq. (2.19) thins the ribbon \
+                     to A(L0)/A_m = exp({}) at its tip, so the counterweight of Eq. (2.27) and the \
+                     tip section underflow to 0 (the ribbon ends long before L); lengths up to \
+                     about {} m are accepted with these ribbon.stress_pa and ribbon.density_kg_m3",
+                    show(ribbon.length_m),
+                    show(rb.taper_exponent(rb.unstretched_length_m)),
+                    show(ok - earth.radius_m)
+                ),
+            ));
+        }
+        let report = Self {
             earth,
             ribbon,
             operations,
@@ -466,7 +568,97 @@ impl DesignReport {
                 * (rg * rg - earth.radius_m.powi(2)),
             cost_to_geo_usd_per_kg: work / 1e6 * operations.electricity_usd_per_mj
                 / (operations.efficiency * operations.payload_fraction),
-        })
+        };
+        report.outputs_are_meaningful()?;
+        Ok(report)
+    }
+
+    /// Every output finite, and every mass, section, ratio and length positive; otherwise the
+    /// keys that make it not so (a guard: the checks in `Ribbon::new` and above catch the
+    /// known causes with a physical reason first).
+    fn outputs_are_meaningful(&self) -> Result<(), DesignError> {
+        let design_keys = "ribbon.stress_pa, ribbon.density_kg_m3, ribbon.max_area_m2, \
+                           ribbon.length_m and [earth]";
+        let positive = [
+            (
+                "geosynchronous radius R_G",
+                self.geosynchronous_radius_m,
+                "[earth]",
+            ),
+            (
+                "self-balanced length",
+                self.self_balanced_length_m,
+                "[earth]",
+            ),
+            (
+                "characteristic height h̄",
+                self.characteristic_height_m,
+                "ribbon.stress_pa, ribbon.density_kg_m3",
+            ),
+            ("taper ratio A_m/A0", self.taper_ratio, design_keys),
+            (
+                "Pearson's taper ratio",
+                self.taper_ratio_pearson,
+                design_keys,
+            ),
+            ("base cross-section A0", self.base_area_m2, design_keys),
+            ("ribbon mass m_t", self.ribbon_mass_kg, design_keys),
+            (
+                "counterweight mass m_c",
+                self.counterweight_mass_kg,
+                design_keys,
+            ),
+            ("total mass", self.total_mass_kg, design_keys),
+            (
+                "max climber mass m_e,max",
+                self.max_climber_mass_kg,
+                design_keys,
+            ),
+            ("work to GEO", self.work_to_geo_j_per_kg, "[earth]"),
+        ];
+        for (what, v, keys) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(err(
+                    keys.split(',').next().unwrap_or(keys).trim(),
+                    format!(
+                        "gives a {what} of {}, not a finite positive number: this design \
+                         ({keys}) is outside what the model of Ch. 2 can represent",
+                        show(v)
+                    ),
+                ));
+            }
+        }
+        let finite = [
+            (
+                "energy gain to GEO",
+                self.energy_gain_to_geo_j_per_kg,
+                "[earth]",
+            ),
+            (
+                "spin energy",
+                self.energy_from_earth_spin_j_per_kg,
+                "[earth]",
+            ),
+            (
+                "energy cost to GEO",
+                self.cost_to_geo_usd_per_kg,
+                "operations.electricity_usd_per_mj",
+            ),
+            (
+                "climber stress increase",
+                self.climber_stress_increase_fraction.unwrap_or(0.0),
+                "operations.climber_mass_kg",
+            ),
+        ];
+        for (what, v, key) in finite {
+            if !v.is_finite() {
+                return Err(err(
+                    key,
+                    format!("gives a {what} of {}, not a finite number", show(v)),
+                ));
+            }
+        }
+        Ok(())
     }
 }
 
@@ -584,6 +776,105 @@ mod tests {
         let g = GaussLegendre::new(20);
         let integral = g.integrate(0.0, d, 32, |x| earth.net_load_per_mass(earth.radius_m + x));
         assert!(((integral - w) / w).abs() < 1e-13);
+    }
+
+    #[test]
+    fn ribbon_mass_of_very_long_ribbons_matches_an_integral_over_radius() {
+        // Independent: m_t = γ A_m/(1 + ε0) ∫_R^{R+L} exp F(r) dr, over radius, on fine
+        // panels up to 50 R_G (where F < −400; nothing beyond counts).
+        let earth = Earth::default();
+        let reference = |rb: &Ribbon| {
+            let r = earth.radius_m;
+            let top = (r + rb.params.length_m).min(50.0 * rb.geosynchronous_radius_m);
+            let g = GaussLegendre::new(20);
+            rb.params.density_kg_m3 * rb.params.max_area_m2 / (1.0 + rb.strain)
+                * g.integrate(r, top, 4000, |x| rb.taper_exponent_at_radius(x).exp())
+        };
+        let mut masses = Vec::new();
+        for length in [1e8, 1e9, 1e10, 1e12, 1e14, 1e20] {
+            let p = RibbonParams {
+                length_m: length,
+                ..RibbonParams::default()
+            };
+            let rb = Ribbon::new(earth, p).unwrap();
+            let (m, want) = (rb.ribbon_mass_kg(), reference(&rb));
+            assert!(
+                ((m - want) / want).abs() < 1e-12,
+                "L = {length:e}: {m} vs {want}"
+            );
+            masses.push(m);
+        }
+        // Beyond a few R_G the ribbon is all but gone: its mass converges as L grows.
+        assert!(((masses[5] - masses[2]) / masses[2]).abs() < 1e-12);
+        assert!(masses[1] > masses[0]);
+    }
+
+    #[test]
+    fn designs_with_meaningless_outputs_are_refused_with_the_reason() {
+        let earth = Earth::default();
+        // σ0 = 0.05 GPa: the taper ratio exp(1260) overflows and A0 = 0.
+        let weak = RibbonParams {
+            stress_pa: 0.05e9,
+            ..RibbonParams::default()
+        };
+        for e in [
+            Ribbon::new(earth, weak).unwrap_err(),
+            Ribbon::rigid(earth, weak).unwrap_err(),
+        ] {
+            assert_eq!(e.key, "ribbon.stress_pa");
+            assert!(e.message.contains("cannot hold its own weight"), "{e}");
+            assert!(e.message.contains("overflows"), "{e}");
+        }
+        // A tiny A_m: the taper is finite but A0 underflows.
+        let thin = RibbonParams {
+            stress_pa: 3e9,
+            max_area_m2: 1e-300,
+            ..RibbonParams::default()
+        };
+        let e = Ribbon::new(earth, thin).unwrap_err();
+        assert_eq!(e.key, "ribbon.max_area_m2");
+        assert!(e.message.contains("underflows"), "{e}");
+        // L = 1e12 m: the counterweight underflows to 0 kg.
+        let long = RibbonParams {
+            length_m: 1e12,
+            ..RibbonParams::default()
+        };
+        let e = DesignReport::new(earth, long, OperationsParams::default()).unwrap_err();
+        assert_eq!(e.key, "ribbon.length_m");
+        assert!(
+            e.message.contains("counterweight") && e.message.contains("1e12"),
+            "{e}"
+        );
+        // Every report that is produced has finite, positive outputs.
+        for stress in [2e9, 10e9, 35e9, 100e9] {
+            for length in [5e7, 1e8, 2e8] {
+                let p = RibbonParams {
+                    stress_pa: stress,
+                    length_m: length,
+                    ..RibbonParams::default()
+                };
+                let r = DesignReport::new(earth, p, OperationsParams::default()).unwrap();
+                assert!(r.taper_ratio.is_finite() && r.base_area_m2 > 0.0);
+                assert!(r.counterweight_mass_kg > 0.0 && r.max_climber_mass_kg > 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn messages_print_numbers_as_given() {
+        let p = RibbonParams {
+            stress_pa: 100.1e9,
+            ..RibbonParams::default()
+        };
+        let e = Ribbon::new(Earth::default(), p).unwrap_err();
+        assert!(e.message.contains("σ0/E = 0.1001"), "{e}");
+        assert!(e.message.contains("at most 0.1"), "{e}");
+        let p = RibbonParams {
+            density_kg_m3: f64::INFINITY,
+            ..RibbonParams::default()
+        };
+        let e = Ribbon::new(Earth::default(), p).unwrap_err();
+        assert!(e.message.contains("not a finite number"), "{e}");
     }
 
     #[test]

@@ -157,6 +157,79 @@ fn bubble_refuses_winds_outside_the_subsonic_range() {
 }
 
 #[test]
+fn very_long_ribbons_have_converged_masses_or_are_refused() {
+    let mass = |l: &str| {
+        json(&["design", "--set", &format!("ribbon.length_m={l}")])["ribbon_mass_kg"]
+            .as_f64()
+            .unwrap()
+    };
+    // Beyond a few R_G the section is e^-100 of A_m: the mass no longer changes with L
+    // (the 64 panels over the whole span used to miss the mass near R_G).
+    let (a, b) = (mass("1e9"), mass("2.5e9"));
+    assert!(((a - b) / a).abs() < 1e-12, "{a} vs {b}");
+    assert!(a > mass("1e8"));
+    for l in ["1e12", "1e14"] {
+        bin()
+            .args(["design", "--set", &format!("ribbon.length_m={l}")])
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains("`ribbon.length_m`"))
+            .stderr(predicate::str::contains("counterweight of Eq. (2.27)"))
+            .stderr(predicate::str::contains("lengths up to about"));
+    }
+}
+
+#[test]
+fn weak_materials_are_refused_with_the_physical_reason() {
+    for cmd in ["design", "modes", "bubble", "launch"] {
+        let a = bin()
+            .args([cmd, "--json"])
+            .args(if cmd == "launch" {
+                vec!["--set", "ribbon.stress_pa=5e7"]
+            } else {
+                vec!["--stress-gpa", "0.05"]
+            })
+            .assert()
+            .code(2)
+            .stdout(predicate::str::is_empty());
+        let e = stderr_of(&a);
+        assert!(e.contains("`ribbon.stress_pa` = 5e7 Pa"), "{cmd}: {e}");
+        assert!(e.contains("cannot hold its own weight"), "{cmd}: {e}");
+    }
+    // A weak but representable design: unstable modes are warned about and have no period.
+    let out = bin()
+        .args(["modes", "--stress-gpa", "0.5", "--json"])
+        .assert()
+        .success();
+    let e = String::from_utf8_lossy(&out.get_output().stderr).into_owned();
+    assert!(
+        e.contains("warning: 1 longitudinal mode(s) have ω² ≤ 0"),
+        "{e}"
+    );
+    let v: Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    assert!(v["longitudinal_frequencies"][0].as_f64().unwrap() < 0.0);
+    assert!(v["longitudinal_periods_h"][0].is_null());
+    assert!(v["longitudinal_periods_h"][1].as_f64().unwrap() > 0.0);
+    assert_eq!(v["warnings"].as_array().unwrap().len(), 1);
+}
+
+#[test]
+fn design_messages_print_numbers_as_given_and_name_non_finite_values() {
+    bin()
+        .args(["design", "--set", "ribbon.stress_pa=100.1e9"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("σ0/E = 0.1001"))
+        .stderr(predicate::str::contains("at most 0.1"));
+    bin()
+        .args(["design", "--set", "ribbon.density_kg_m3=inf"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("ribbon.density_kg_m3"))
+        .stderr(predicate::str::contains("found inf (not a finite number)"));
+}
+
+#[test]
 fn a_solver_failure_is_printed_once() {
     let dir = tempfile::tempdir().unwrap();
     let a = bin()
