@@ -9,6 +9,10 @@ use crate::earth::Earth;
 use crate::rigid::RigidModel;
 use serde::Serialize;
 
+/// Largest libration amplitude |α_res| (rad) the tools accept: the rigid model's closed forms
+/// of Ch. 4 and the release of §6.2 are linearised in α (sin α ≈ α to 0.2 % at 0.1 rad).
+pub const MAX_LIBRATION_AMPLITUDE_RAD: f64 = 0.1;
+
 /// Kind of conic.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]

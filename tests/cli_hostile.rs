@@ -214,6 +214,81 @@ fn weak_materials_are_refused_with_the_physical_reason() {
 }
 
 #[test]
+fn plan_cancel_advice_follows_eq_4_34() {
+    // m_e ∝ n α_res/(to − from)²: a larger n makes it heavier, not lighter.
+    let a = bin()
+        .args(["plan", "cancel", "--alpha-res-rad", "0.05", "--n", "3"])
+        .assert()
+        .success();
+    let out = String::from_utf8_lossy(&a.get_output().stdout).into_owned();
+    assert!(!out.contains("larger n lowers"), "{out}");
+    assert!(out.contains("a smaller n (n = 1 is the lightest)"), "{out}");
+    let mass = |n: &str| {
+        let a = bin()
+            .args(["plan", "cancel", "--alpha-res-rad", "0.001", "--n", n])
+            .assert()
+            .success();
+        let out = String::from_utf8_lossy(&a.get_output().stdout).into_owned();
+        let tail = out.split("m_e = ").nth(1).expect("mass printed");
+        tail.split(' ').next().unwrap().parse::<f64>().unwrap()
+    };
+    assert!(mass("2") > mass("1"));
+    for (bad, needle) in [
+        ("1e300", "[0, 0.1] (rad"),
+        ("NaN", "found NaN"),
+        ("0", "> 0"),
+    ] {
+        bin()
+            .args(["plan", "cancel", "--alpha-res-rad", bad])
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains("--alpha-res-rad"))
+            .stderr(predicate::str::contains(needle));
+    }
+}
+
+#[test]
+fn sweep_refuses_repeated_keys_and_zero_jobs_and_writes_nothing_on_failure() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep.csv");
+    let sweep = |extra: &[&str]| {
+        let mut c = bin();
+        c.args(["sweep", "scenarios/thesis-fig4-2.toml", "--out"])
+            .arg(&out)
+            .args(extra);
+        c
+    };
+    sweep(&[
+        "--param",
+        "climbers[0].time_ratio=0.001",
+        "--param",
+        "climbers[0].time_ratio=1.5",
+    ])
+    .assert()
+    .code(2)
+    .stderr(predicate::str::contains(
+        "--param climbers[0].time_ratio is given twice",
+    ));
+    sweep(&["--param", "climbers[0].time_ratio=0.001", "--jobs", "0"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--jobs must be ≥ 1"));
+    let a = sweep(&["--param", "run.max_steps=1,100000", "--jobs", "1"])
+        .assert()
+        .code(1)
+        .stdout(predicate::str::contains("wrote").not());
+    let e = stderr_of(&a);
+    assert!(e.contains("1 of 2 case(s) failed"), "{e}");
+    assert!(e.contains("was not written"), "{e}");
+    assert!(
+        e.contains("case 0 (1)") && e.contains("CV_TOO_MUCH_WORK"),
+        "{e}"
+    );
+    assert!(!out.exists(), "a partial CSV was written");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+#[test]
 fn design_messages_print_numbers_as_given_and_name_non_finite_values() {
     bin()
         .args(["design", "--set", "ribbon.stress_pa=100.1e9"])
@@ -227,6 +302,24 @@ fn design_messages_print_numbers_as_given_and_name_non_finite_values() {
         .code(2)
         .stderr(predicate::str::contains("ribbon.density_kg_m3"))
         .stderr(predicate::str::contains("found inf (not a finite number)"));
+}
+
+#[test]
+fn launch_refuses_libration_amplitudes_outside_the_small_angle_range() {
+    bin()
+        .args(["launch", "--alpha-res-rad", "100"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains(
+            "--alpha-res-rad must be in [0, 0.1] (rad",
+        ))
+        .stderr(predicate::str::contains("found 100"));
+    bin()
+        .args(["launch", "--altitude-km", "1e300"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("outside the ribbon"))
+        .stderr(predicate::str::contains("found 1e300"));
 }
 
 #[test]

@@ -1,11 +1,12 @@
 //! `space-elevator launch`: orbits of payloads released from the ribbon (thesis Ch. 6).
 use super::{emit, Failure, ScenarioArgs};
 use plotters::prelude::*;
+use space_elevator::check;
 use space_elevator::design::Ribbon;
 use space_elevator::launch::{
     cheap_circular_range, circularise, libration_impulse_m_s, lowest_release_altitude_m,
     parabolic_release_altitude_m, static_release, vertical_release_with_libration, Circularisation,
-    Orbit,
+    Orbit, MAX_LIBRATION_AMPLITUDE_RAD,
 };
 use space_elevator::rigid::{BaseParams, RigidModel};
 use std::path::PathBuf;
@@ -31,7 +32,8 @@ pub struct LaunchArgs {
         value_name = "KM,…"
     )]
     pub circular_radius_km: Vec<f64>,
-    /// Residual libration amplitudes (rad) for the moving-ribbon table (Fig. 6.5).
+    /// Residual libration amplitudes (rad) for the moving-ribbon table (Fig. 6.5), each in
+    /// [0, 0.1] rad: the small-angle range the models assume.
     #[arg(
         long,
         value_delimiter = ',',
@@ -68,13 +70,14 @@ pub fn run(args: LaunchArgs) -> Result<(), Failure> {
         args.altitude_km.iter().map(|a| a * 1e3).collect()
     };
     for &a in &altitudes {
-        if !(a.is_finite() && a >= 0.0 && a <= length) {
-            return Err(Failure::input(anyhow::anyhow!(
-                "--altitude-km {} is outside the ribbon: [0, {}] km",
-                a / 1e3,
-                length / 1e3
-            )));
-        }
+        super::check_flag(check::within(
+            "--altitude-km",
+            a / 1e3,
+            0.0,
+            length / 1e3,
+            "km, along the ribbon",
+        ))
+        .map_err(|f| Failure::input(f.error.context("a release altitude is outside the ribbon")))?;
     }
     let radii: Vec<f64> = if args.circular_radius_km.is_empty() {
         let r = earth.radius_m / 1e3;
@@ -103,9 +106,9 @@ pub fn run(args: LaunchArgs) -> Result<(), Failure> {
     for &r in &radii {
         if !(r.is_finite() && r > earth.radius_m) {
             return Err(Failure::input(anyhow::anyhow!(
-                "--circular-radius-km {} must exceed the Earth's radius {} km",
-                r / 1e3,
-                earth.radius_m / 1e3
+                "--circular-radius-km must exceed the Earth's radius {} km, found {}",
+                check::show(earth.radius_m / 1e3),
+                check::show(r / 1e3)
             )));
         }
     }
@@ -114,6 +117,13 @@ pub fn run(args: LaunchArgs) -> Result<(), Failure> {
     } else {
         args.alpha_res_rad.clone()
     };
+    super::check_all(
+        "--alpha-res-rad",
+        &alphas,
+        0.0,
+        MAX_LIBRATION_AMPLITUDE_RAD,
+        "rad, a libration amplitude: the models are small-angle",
+    )?;
     let orbits: Vec<Orbit> = altitudes
         .iter()
         .map(|&d| static_release(&earth, d))

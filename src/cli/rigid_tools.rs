@@ -2,7 +2,9 @@
 //! parameter studies.
 use super::run::simulate;
 use super::{emit, Failure, ScenarioArgs};
+use space_elevator::check;
 use space_elevator::design::Ribbon;
+use space_elevator::launch::MAX_LIBRATION_AMPLITUDE_RAD;
 use space_elevator::rigid::closed_form::{cancellation, phasing};
 use space_elevator::rigid::RigidModel;
 use space_elevator::scenario::{Override, Scenario};
@@ -106,7 +108,7 @@ pub enum PlanKind {
     Cancel {
         #[command(flatten)]
         scenario: ScenarioArgs,
-        /// α_res to cancel (rad).
+        /// α_res to cancel (rad), in (0, 0.1]: the small-angle range of Eqs. (4.32)–(4.34).
         #[arg(long, allow_hyphen_values = true)]
         alpha_res_rad: f64,
         /// Start, fraction of the ribbon.
@@ -178,14 +180,28 @@ pub fn plan(kind: PlanKind) -> Result<(), Failure> {
             let mut s = scenario.load(Vec::new())?;
             if !(0.0..=1.0).contains(&from) || !(0.0..=1.0).contains(&to) || from == to {
                 return Err(Failure::input(anyhow::anyhow!(
-                    "--from and --to must be distinct fractions of the ribbon in [0, 1], found {from} and {to}"
+                    "--from and --to must be distinct fractions of the ribbon in [0, 1], found {} and {}",
+                    check::show(from),
+                    check::show(to)
                 )));
             }
-            if n == 0 || !(alpha_res_rad.is_finite() && alpha_res_rad > 0.0) {
+            if n == 0 {
                 return Err(Failure::input(anyhow::anyhow!(
-                    "--n must be ≥ 1 and --alpha-res-rad > 0 (rad)"
+                    "--n must be ≥ 1 (libration periods in transit), found 0"
                 )));
             }
+            if alpha_res_rad == 0.0 {
+                return Err(Failure::input(anyhow::anyhow!(
+                    "--alpha-res-rad must be > 0 (rad): there is no libration to cancel, found 0"
+                )));
+            }
+            super::check_flag(check::within(
+                "--alpha-res-rad",
+                alpha_res_rad,
+                0.0,
+                MAX_LIBRATION_AMPLITUDE_RAD,
+                "rad, a libration amplitude: Eqs. 4.32–4.34 are small-angle",
+            ))?;
             let model = bare_model(&s)?;
             let (speed, mass) = cancellation(&model, alpha_res_rad, from, to, n);
             let speed_km_h = speed.abs() * model.l0 * model.omega * 3.6;
@@ -217,7 +233,14 @@ pub fn plan(kind: PlanKind) -> Result<(), Failure> {
                  release when α = +α_res (maximum eastward displacement), α' = 0\n",
                 speed.abs(),
                 if mass > limit {
-                    format!(", above m_e,max = {limit:.1} kg: larger n lowers it")
+                    format!(
+                        ", above m_e,max = {limit:.1} kg: m_e ∝ n α_res/(to − from)², so {}",
+                        if n > 1 {
+                            "a smaller n (n = 1 is the lightest) or a longer climb lowers it"
+                        } else {
+                            "a longer climb lowers it (n = 1 is already the lightest)"
+                        }
+                    )
                 } else {
                     String::new()
                 },
@@ -306,13 +329,19 @@ pub struct SweepArgs {
     /// Overrides applied to every case.
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
     pub set: Vec<String>,
-    /// CSV file for the summary rows.
+    /// CSV file for the summary rows. Written only if every case succeeds: when any case
+    /// fails, nothing is written and the command exits 1 naming each failed case and its error.
     #[arg(long, default_value = "sweep.csv")]
     pub out: PathBuf,
-    /// Parallel jobs (default: all cores).
+    /// Parallel jobs, 1 to 1024 (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,
 }
+
+/// Most cases one sweep runs (the product of the --param value counts).
+const MAX_SWEEP_CASES: usize = 100_000;
+/// Most parallel jobs.
+const MAX_SWEEP_JOBS: usize = 1024;
 
 /// One case's summary row, or why it failed.
 type CaseOutcome = Option<Result<Vec<f64>, String>>;
@@ -340,7 +369,34 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         if values.iter().any(String::is_empty) {
             return Err(Failure::input(anyhow::anyhow!("--param {p}: empty value")));
         }
-        axes.push((key.trim().to_string(), values));
+        let key = key.trim().to_string();
+        if axes.iter().any(|(k, _)| *k == key) {
+            return Err(Failure::input(anyhow::anyhow!(
+                "--param {key} is given twice: give each key once, with all its values \
+                 (--param {key}=v1,v2,…)"
+            )));
+        }
+        axes.push((key, values));
+    }
+    if let Some(jobs) = args.jobs {
+        if !(1..=MAX_SWEEP_JOBS).contains(&jobs) {
+            return Err(Failure::input(anyhow::anyhow!(
+                "--jobs must be ≥ 1 and at most {MAX_SWEEP_JOBS}, found {jobs}"
+            )));
+        }
+    }
+    let n_cases = axes
+        .iter()
+        .try_fold(1usize, |n, (_, v)| n.checked_mul(v.len()))
+        .filter(|&n| n <= MAX_SWEEP_CASES);
+    if n_cases.is_none() {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--param: the product of the value counts ({}) exceeds {MAX_SWEEP_CASES} cases",
+            axes.iter()
+                .map(|(_, v)| v.len().to_string())
+                .collect::<Vec<_>>()
+                .join(" × ")
+        )));
     }
     let mut cases: Vec<Vec<String>> = vec![vec![]];
     for (_, values) in &axes {
@@ -381,8 +437,7 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         .collect::<Result<_, Failure>>()?;
     let jobs = args
         .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1);
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<CaseOutcome>> = Mutex::new(vec![None; cases.len()]);
     std::thread::scope(|scope| {
@@ -414,7 +469,7 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
                             s.solver.rhs_evals as f64,
                         ]
                     })
-                    .map_err(|f| format!("{:#}", f.error));
+                    .map_err(|f| super::describe(&f.error));
                 results.lock().expect("no panics while locked")[i] = Some(row);
             });
         }
@@ -438,6 +493,15 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
             Err(e) => failures.push(format!("case {i} ({}): {e}", values.join(", "))),
         }
     }
+    if !failures.is_empty() {
+        return Err(Failure::run(anyhow::anyhow!(
+            "{} of {} case(s) failed, so {} was not written:\n{}",
+            failures.len(),
+            cases.len(),
+            args.out.display(),
+            failures.join("\n")
+        )));
+    }
     let bytes = w
         .into_inner()
         .map_err(|e| Failure::run(anyhow::anyhow!("{e}")))?;
@@ -447,14 +511,5 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         args.out.display(),
         cases.len()
     ));
-    emit(&table)?;
-    if failures.is_empty() {
-        Ok(())
-    } else {
-        Err(Failure::run(anyhow::anyhow!(
-            "{} case(s) failed:\n{}",
-            failures.len(),
-            failures.join("\n")
-        )))
-    }
+    emit(&table)
 }
