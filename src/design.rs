@@ -169,6 +169,32 @@ pub fn validate_earth(earth: &Earth) -> Result<(), DesignError> {
         earth.rotation_rate_rad_s,
         "rad/s",
     )?;
+    let g0 = earth.surface_gravity_m_s2();
+    if !g0.is_finite() {
+        return Err(err(
+            "earth.radius_m",
+            format!(
+                "= {} m with earth.gravitational_parameter_m3_s2 = {} m³/s² gives a surface \
+                 gravity μ/R² = {} m/s², not a finite number",
+                show(earth.radius_m),
+                show(earth.gravitational_parameter_m3_s2),
+                show(g0)
+            ),
+        ));
+    }
+    let rg = earth.geosynchronous_radius_m();
+    if !rg.is_finite() {
+        return Err(err(
+            "earth.rotation_rate_rad_s",
+            format!(
+                "= {} rad/s with earth.gravitational_parameter_m3_s2 = {} m³/s² gives a \
+                 geosynchronous radius (μ/Ω²)^(1/3) = {} m, not a finite number",
+                show(earth.rotation_rate_rad_s),
+                show(earth.gravitational_parameter_m3_s2),
+                show(rg)
+            ),
+        ));
+    }
     if earth.geosynchronous_radius_m() <= earth.radius_m {
         return Err(err(
             "earth.rotation_rate_rad_s",
@@ -218,6 +244,18 @@ impl Ribbon {
     fn holding_itself(self) -> Result<Self, DesignError> {
         let f0 = self.taper_exponent(0.0);
         let p = &self.params;
+        if !self.characteristic_height_m.is_finite() {
+            return Err(err(
+                "ribbon.density_kg_m3",
+                format!(
+                    "= {} kg/m³ with ribbon.stress_pa = {} Pa gives a characteristic height \
+                     h̄ = σ0/(γ g0) = {} m (Eq. 2.14), not a finite number",
+                    show(p.density_kg_m3),
+                    show(p.stress_pa),
+                    show(self.characteristic_height_m)
+                ),
+            ));
+        }
         let taper = format!(
             "h̄ = σ0/(γ g0) = {} m and a taper ratio A_m/A0 = exp({}) (Eqs. 2.14, 2.22)",
             show(self.characteristic_height_m),
@@ -517,9 +555,10 @@ impl DesignReport {
         let nu = operations.max_stress_increase_fraction;
         if counterweight <= 0.0 {
             // exp F(L0) underflows: find the length at which it does, for the message.
-            let (mut ok, mut bad) = (rg, rb.radius_at(rb.unstretched_length_m));
+            // Geometric bisection: the tip radius may be 1e300 m.
+            let (mut ok, mut bad) = (rg, rb.radius_at(rb.unstretched_length_m).min(1e300));
             for _ in 0..200 {
-                let mid = 0.5 * (ok + bad);
+                let mid = (ok * bad).sqrt();
                 if rb.taper_exponent_at_radius(mid) > f64::MIN_POSITIVE.ln() {
                     ok = mid;
                 } else {
@@ -581,47 +620,55 @@ impl DesignReport {
                            ribbon.length_m and [earth]";
         let positive = [
             (
-                "geosynchronous radius R_G",
+                "the geosynchronous radius R_G (m)",
                 self.geosynchronous_radius_m,
                 "[earth]",
             ),
             (
-                "self-balanced length",
+                "the self-balanced length (m)",
                 self.self_balanced_length_m,
                 "[earth]",
             ),
             (
-                "characteristic height h̄",
+                "the characteristic height h̄ (m)",
                 self.characteristic_height_m,
                 "ribbon.stress_pa, ribbon.density_kg_m3",
             ),
-            ("taper ratio A_m/A0", self.taper_ratio, design_keys),
+            ("the taper ratio A_m/A0", self.taper_ratio, design_keys),
             (
                 "Pearson's taper ratio",
                 self.taper_ratio_pearson,
                 design_keys,
             ),
-            ("base cross-section A0", self.base_area_m2, design_keys),
-            ("ribbon mass m_t", self.ribbon_mass_kg, design_keys),
             (
-                "counterweight mass m_c",
+                "the base cross-section A0 (m²)",
+                self.base_area_m2,
+                design_keys,
+            ),
+            ("the ribbon mass m_t (kg)", self.ribbon_mass_kg, design_keys),
+            (
+                "the counterweight mass m_c (kg)",
                 self.counterweight_mass_kg,
                 design_keys,
             ),
-            ("total mass", self.total_mass_kg, design_keys),
+            ("the total mass (kg)", self.total_mass_kg, design_keys),
             (
-                "max climber mass m_e,max",
+                "the largest climber mass m_e,max (kg)",
                 self.max_climber_mass_kg,
                 design_keys,
             ),
-            ("work to GEO", self.work_to_geo_j_per_kg, "[earth]"),
+            (
+                "the work to GEO (J/kg)",
+                self.work_to_geo_j_per_kg,
+                "[earth]",
+            ),
         ];
         for (what, v, keys) in positive {
             if !(v.is_finite() && v > 0.0) {
                 return Err(err(
                     keys.split(',').next().unwrap_or(keys).trim(),
                     format!(
-                        "gives a {what} of {}, not a finite positive number: this design \
+                        "gives {what} = {}, not a finite positive number: this design \
                          ({keys}) is outside what the model of Ch. 2 can represent",
                         show(v)
                     ),
@@ -640,12 +687,12 @@ impl DesignReport {
                 "[earth]",
             ),
             (
-                "energy cost to GEO",
+                "the energy cost to GEO (USD/kg)",
                 self.cost_to_geo_usd_per_kg,
                 "operations.electricity_usd_per_mj",
             ),
             (
-                "climber stress increase",
+                "the climber's stress increase σ_e/σ0",
                 self.climber_stress_increase_fraction.unwrap_or(0.0),
                 "operations.climber_mass_kg",
             ),
@@ -654,7 +701,7 @@ impl DesignReport {
             if !v.is_finite() {
                 return Err(err(
                     key,
-                    format!("gives a {what} of {}, not a finite number", show(v)),
+                    format!("gives {what} = {}, not a finite number", show(v)),
                 ));
             }
         }
@@ -858,6 +905,51 @@ mod tests {
                 assert!(r.counterweight_mass_kg > 0.0 && r.max_climber_mass_kg > 0.0);
             }
         }
+    }
+
+    #[test]
+    fn overflowing_planets_and_materials_name_their_key() {
+        let ribbon = RibbonParams::default();
+        let ops = OperationsParams::default();
+        for (earth, key) in [
+            (
+                Earth {
+                    rotation_rate_rad_s: 1e-300,
+                    ..Earth::default()
+                },
+                "earth.rotation_rate_rad_s",
+            ),
+            (
+                Earth {
+                    radius_m: 1e-300,
+                    ..Earth::default()
+                },
+                "earth.radius_m",
+            ),
+        ] {
+            let e = DesignReport::new(earth, ribbon, ops).unwrap_err();
+            assert_eq!(e.key, key, "{e}");
+            assert!(e.message.contains("not a finite number"), "{e}");
+        }
+        let light = RibbonParams {
+            density_kg_m3: 1e-300,
+            ..RibbonParams::default()
+        };
+        let e = DesignReport::new(Earth::default(), light, ops).unwrap_err();
+        assert_eq!(e.key, "ribbon.density_kg_m3", "{e}");
+        // A tip radius of 1e303 m: the longest accepted length is still found (≈ 2.7e9 m).
+        let huge = RibbonParams {
+            length_m: 1e303,
+            ..RibbonParams::default()
+        };
+        let e = DesignReport::new(Earth::default(), huge, ops).unwrap_err();
+        assert!(e.message.contains("up to about 2.7"), "{e}");
+        let costly = OperationsParams {
+            electricity_usd_per_mj: 1e308,
+            ..OperationsParams::default()
+        };
+        let e = DesignReport::new(Earth::default(), ribbon, costly).unwrap_err();
+        assert_eq!(e.key, "operations.electricity_usd_per_mj", "{e}");
     }
 
     #[test]
