@@ -233,6 +233,17 @@ fn plan_cancel_advice_follows_eq_4_34() {
         tail.split(' ').next().unwrap().parse::<f64>().unwrap()
     };
     assert!(mass("2") > mass("1"));
+    bin()
+        .args([
+            "plan",
+            "phase",
+            "scenarios/thesis-fig4-2.toml",
+            "--climbers",
+            "1000000000",
+        ])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--climbers must be in [1, 1000]"));
     for (bad, needle) in [
         ("1e300", "[0, 0.1] (rad"),
         ("NaN", "found NaN"),

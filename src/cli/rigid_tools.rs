@@ -14,6 +14,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 const DAY_S: f64 = 86_400.0;
+/// Most climbers `plan phase` writes (each one a [[climbers]] entry of the scenario).
+const MAX_PHASED_CLIMBERS: usize = 1000;
 
 /// The scenario's design and base as a climber-free rigid model.
 fn bare_model(scenario: &Scenario) -> Result<RigidModel, Failure> {
@@ -128,7 +130,7 @@ pub enum PlanKind {
     Phase {
         #[command(flatten)]
         scenario: ScenarioArgs,
-        /// p, the number of climbers.
+        /// p, the number of climbers, 1 to 1000.
         #[arg(long)]
         climbers: usize,
         /// n = 0, 1, 2…
@@ -258,8 +260,10 @@ pub fn plan(kind: PlanKind) -> Result<(), Failure> {
             output,
         } => {
             let mut s = scenario.load(Vec::new())?;
-            if climbers == 0 {
-                return Err(Failure::input(anyhow::anyhow!("--climbers must be ≥ 1")));
+            if !(1..=MAX_PHASED_CLIMBERS).contains(&climbers) {
+                return Err(Failure::input(anyhow::anyhow!(
+                    "--climbers must be in [1, {MAX_PHASED_CLIMBERS}], found {climbers}"
+                )));
             }
             let template = s.climbers.first().cloned().ok_or_else(|| {
                 Failure::input(anyhow::anyhow!(
