@@ -145,6 +145,14 @@ fn bubble_refuses_winds_outside_the_subsonic_range() {
             .code(2)
             .stderr(predicate::str::contains("--wind-m-s"));
     }
+    // An absurd width makes Eq. (5.52)'s factor infinite: refused naming the keys.
+    bin()
+        .args(["bubble", "--width-m", "1e300"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains(
+            "aerodynamics.effective_width_m = 1e300 m",
+        ));
     // Within the range the bubble grows with the wind, up to the limit.
     let v = json(&["bubble", "--wind-m-s", "60,200,340"]);
     let c: Vec<f64> = v

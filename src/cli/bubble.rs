@@ -78,7 +78,7 @@ pub fn run(args: BubbleArgs) -> Result<(), Failure> {
         .map(|&w| {
             model
                 .steady_bubble(-w)
-                .map_err(|e| Failure::run(anyhow::anyhow!("{e}")))
+                .map_err(|e| Failure::input(anyhow::anyhow!("{e}")))
         })
         .collect::<Result<_, _>>()?;
     if let Some(path) = &args.plot {

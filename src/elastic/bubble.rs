@@ -59,8 +59,13 @@ impl ElasticModel {
             / (self.m_tot_kg * self.omega * self.omega * l0 * wc2);
         if !k.is_finite() {
             return Err(format!(
-                "the drag coefficient of Eq. (5.52) is not finite for a wind of {} m/s",
-                crate::check::show(wind_m_s)
+                "the drag factor k of Eq. (5.52) is not finite for a wind of {} m/s with \
+                 aerodynamics.effective_width_m = {} m, aerodynamics.drag_coefficient = {} and \
+                 aerodynamics.sea_level_density_kg_m3 = {} kg/m³",
+                crate::check::show(wind_m_s),
+                crate::check::show(a.effective_width_m),
+                crate::check::show(a.drag_coefficient),
+                crate::check::show(a.sea_level_density_kg_m3)
             ));
         }
         let rule = GaussLegendre::new(10);
