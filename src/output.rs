@@ -38,6 +38,12 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     result
 }
 
+/// Whether `write_atomic(path, …)` would accept `path` (the same refusal, kind
+/// `InvalidInput`), to check an output path before a long computation.
+pub fn check_replaceable(path: &Path) -> std::io::Result<()> {
+    regular_target(path).map(|_| ())
+}
+
 /// The file `write_atomic` may replace for `path`: `path` itself when it is absent or a
 /// regular file, the target of a symbolic link to a regular file; anything else is refused.
 fn regular_target(path: &Path) -> std::io::Result<std::path::PathBuf> {

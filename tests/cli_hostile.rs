@@ -288,6 +288,16 @@ fn sweep_refuses_repeated_keys_and_zero_jobs_and_writes_nothing_on_failure() {
     .stderr(predicate::str::contains(
         "--param climbers[0].time_ratio is given twice",
     ));
+    bin()
+        .args(["sweep", "scenarios/thesis-fig4-2.toml", "--out"])
+        .arg(dir.path())
+        .args(["--param", "climbers[0].time_ratio=0.001,1.5"])
+        .assert()
+        .code(2)
+        .stdout(predicate::str::is_empty())
+        .stderr(predicate::str::contains(
+            "is a directory, not a regular file",
+        ));
     sweep(&["--param", "climbers[0].time_ratio=0.001", "--jobs", "0"])
         .assert()
         .code(2)

@@ -389,6 +389,12 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
             )));
         }
     }
+    // Refuse a directory or device as --out before running any case.
+    if let Err(e) = space_elevator::output::check_replaceable(&args.out) {
+        if e.kind() == std::io::ErrorKind::InvalidInput {
+            return Err(Failure::input(anyhow::anyhow!("--out: {e}")));
+        }
+    }
     let n_cases = axes
         .iter()
         .try_fold(1usize, |n, (_, v)| n.checked_mul(v.len()))
