@@ -33,9 +33,9 @@ fn models(c: &mut Criterion) {
     // Mid-transit states: τ = 30 (about 4 days in).
     for name in ["rigid-fig4-2", "rigid-stiff-anchor"] {
         let rigid = scenario(name, &[]);
-        let mut setup = rigid.rigid_setup().unwrap();
+        let mut model = space_elevator::rigid::RigidModel::from_scenario(&rigid).unwrap();
         let y = vec![-3e-4, -1e-5, 0.1, 0.01];
-        per_call(c, name, &mut setup.model, &y, 30.0);
+        per_call(c, name, &mut model, &y, 30.0);
     }
     for name in [
         "elastic-n3-m3",
@@ -47,10 +47,10 @@ fn models(c: &mut Criterion) {
         "elastic-n5-m50-undamped",
     ] {
         let s = scenario(name, &[]);
-        let mut setup = s.elastic_setup().unwrap();
-        let mut y = setup.y0.clone();
+        let mut model = space_elevator::elastic::ElasticModel::from_scenario(&s).unwrap();
+        let mut y = space_elevator::model::Model::initial_state(&model).to_vec();
         y[0] = -3e-4;
-        per_call(c, name, &mut setup.model, &y, 30.0);
+        per_call(c, name, &mut model, &y, 30.0);
     }
     let mut g = c.benchmark_group("full-run");
     g.sample_size(10);

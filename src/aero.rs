@@ -29,6 +29,43 @@ pub enum AeroForceModel {
     DragOnly,
 }
 
+impl AeroForceModel {
+    /// The force on a ribbon element of exposed area `da` (m²) in air of density `rho`
+    /// (kg/m³) whose velocity relative to the element has normal and tangential components
+    /// `vn`, `vt` (m/s): (normal, tangential) components (N). The one force law of the crate,
+    /// for the rigid ribbon (Table 3.1) and the elastic one alike; generic for AD.
+    ///
+    /// Eqs. (3.32)–(3.33) hold with n turned towards the flow (|φ| ≤ π/2): as printed, with
+    /// n fixed, a wind on the −n side (cos φ < 0) would push the ribbon into the wind. With
+    /// c = v_n/|v| and s = v_t/|v| the resultant C_D q |c| (2|c| v̂ − sgn(c) n) is that
+    /// direction-independent form: normal ½ C_D ρ v_n (v_n² − v_t²)/|v|, tangential
+    /// C_D ρ v_n² v_t/|v|.
+    pub fn element_force<D: Real>(
+        self,
+        rho: D,
+        drag_coefficient: f64,
+        da: D,
+        vn: D,
+        vt: D,
+    ) -> (D, D) {
+        let v = (vn * vn + vt * vt).sqrt();
+        match self {
+            Self::Thesis => {
+                let k = rho * drag_coefficient * da / v;
+                (vn * (vn * vn - vt * vt) * k * 0.5, vn * vn * vt * k)
+            }
+            Self::CrossFlow => (
+                rho * 0.5 * drag_coefficient * vn * vn.abs() * da,
+                D::from(0.0),
+            ),
+            Self::DragOnly => {
+                let k = rho * 0.5 * drag_coefficient * vn * vn * da / v;
+                (vn * k, vt * k)
+            }
+        }
+    }
+}
+
 /// Aerodynamic parameters (scenario table `[aerodynamics]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -192,21 +229,14 @@ impl AeroTable {
     }
 
     fn with_resolution(params: AeroParams, panel_heights: f64, points: usize) -> Self {
-        let rule = GaussLegendre::new(points);
-        let top = params.top_altitude_m;
-        let panels = (top / (panel_heights * params.scale_height_m))
+        let panels = (params.top_altitude_m / (panel_heights * params.scale_height_m))
             .ceil()
             .max(1.0) as usize;
-        let h = top / panels as f64;
-        let mut s = Vec::with_capacity(panels * points);
-        let mut area = Vec::with_capacity(panels * points);
-        for p in 0..panels {
-            let mid = (p as f64 + 0.5) * h;
-            for (x, w) in rule.nodes().iter().zip(rule.weights()) {
-                s.push(mid + 0.5 * h * x);
-                area.push(0.5 * h * w * params.effective_width_m);
-            }
-        }
+        let (s, area) = GaussLegendre::new(points)
+            .uniform(0.0, params.top_altitude_m, panels)
+            .into_iter()
+            .map(|(x, w)| (x, w * params.effective_width_m))
+            .unzip();
         Self { params, s, area }
     }
 
@@ -241,30 +271,13 @@ impl AeroTable {
             if v2.re() == 0.0 {
                 continue;
             }
-            // Normal component v_rel·n, n = j (Eq. 3.29).
+            // Normal component v_rel·n, n = j (Eq. 3.29), and the tangential one
+            // v_t = (v_rel × n)·k = v_v cos α + v_h sin α.
             let vn = vh * ca - vv * sa;
-            let (fj, fi) = match p.force_model {
-                AeroForceModel::Thesis => {
-                    // Eqs. (3.32)–(3.33) hold with n turned towards the flow (|φ| ≤ π/2): as
-                    // printed, with n = j fixed, a wind on the −j side (cos φ < 0) would push
-                    // the ribbon into the wind. With c = v_n/|v|, s = v_t/|v| and
-                    // v_t = (v_rel × n)·k = v_v cos α + v_h sin α, the resultant
-                    // C_D q |c| (2|c| v̂ − sgn(c) n) is that direction-independent form:
-                    // j-component ½ C_D ρ v_n (v_n² − v_t²)/|v|, i-component C_D ρ v_n² v_t/|v|.
-                    let vt = vv * ca + vh * sa;
-                    let scale = rho * p.drag_coefficient * da / v2.sqrt();
-                    (vn * (vn * vn - vt * vt) * scale * 0.5, vn * vn * vt * scale)
-                }
-                AeroForceModel::CrossFlow => (
-                    rho * 0.5 * p.drag_coefficient * vn * vn.abs() * da,
-                    D::from(0.0),
-                ),
-                AeroForceModel::DragOnly => {
-                    let vt = vv * ca + vh * sa;
-                    let k = rho * 0.5 * p.drag_coefficient * vn * vn * da / v2.sqrt();
-                    (vn * k, vt * k)
-                }
-            };
+            let vt = vv * ca + vh * sa;
+            let (fj, fi) =
+                p.force_model
+                    .element_force(rho, p.drag_coefficient, D::from(da), vn, vt);
             // Q_α = ∫ s j·dF, Q_db = ∫ e_h·dF (e_h·i = sin α, e_h·j = cos α).
             q_alpha += fj * s;
             q_db += fj * ca + fi * sa;

@@ -3,8 +3,7 @@
 //!
 //! Times are measured here and only here (tests assert on counts and errors).
 
-use crate::elastic::run::run_elastic_with;
-use crate::run::{run_rigid, RunError};
+use crate::run::RunError;
 use crate::scenario::{Scenario, ScenarioError};
 use crate::scenario_run::{MethodName, ModelKind};
 use crate::solver::{JacobianMode, SolverStats};
@@ -111,30 +110,33 @@ pub enum BenchError {
     Run(#[from] RunError),
 }
 
-/// Integrates a scenario (rigid or elastic) and samples it.
+/// Integrates a scenario (any model, without its companion) and samples it.
 pub fn trajectory(s: &Scenario) -> Result<Trajectory, BenchError> {
-    match s.model {
-        ModelKind::Rigid => {
-            let mut setup = s.rigid_setup()?;
-            let r = run_rigid(&mut setup, &s.run, &mut |_| {})?;
-            Ok(Trajectory {
-                t_s: r.rows.iter().map(|r| r.t_s).collect(),
-                alpha_rad: r.rows.iter().map(|r| r.alpha_rad).collect(),
-                modal: Vec::new(),
-                stats: r.summary.solver,
-            })
-        }
+    let mut model = crate::model::build(s)?;
+    let r = crate::run::run(model.as_mut(), &s.run, &[], false, &mut |_| {})?;
+    let t = &r.table;
+    let modal = match s.model {
+        ModelKind::Rigid => Vec::new(),
         ModelKind::Elastic => {
-            let mut setup = s.elastic_setup()?;
-            let (rows, summary) = run_elastic_with(&mut setup, &s.run, &[], false, &mut |_| {})?;
-            Ok(Trajectory {
-                t_s: rows.iter().map(|r| r.t_s).collect(),
-                alpha_rad: rows.iter().map(|r| r.alpha_rad).collect(),
-                modal: rows.iter().map(|r| r.q.clone()).collect(),
-                stats: summary.solver,
-            })
+            let first = t.index("alpha_rate_rad_s").map_or(0, |i| i + 1);
+            let cols: Vec<usize> = (first..t.columns.len())
+                .filter(|&i| {
+                    let c = &t.columns[i];
+                    (c.starts_with('A') && !c.ends_with("_bar")) || c.starts_with('B') || c == "C"
+                })
+                .collect();
+            t.rows
+                .iter()
+                .map(|r| cols.iter().map(|&i| r[i]).collect())
+                .collect()
         }
-    }
+    };
+    Ok(Trajectory {
+        t_s: t.column("t_s").unwrap_or_default(),
+        alpha_rad: t.column("alpha_rad").unwrap_or_default(),
+        modal,
+        stats: r.summary.solver,
+    })
 }
 
 /// (max |Δα| over the output times, max |Δq| over times and modal coordinates).
@@ -220,18 +222,9 @@ pub fn jacobian_cost(s: &Scenario) -> Result<f64, BenchError> {
         let jac = t1.elapsed().as_secs_f64() / reps as f64;
         jac / rhs
     };
-    Ok(match s.model {
-        ModelKind::Rigid => {
-            let mut setup = s.rigid_setup()?;
-            let y = setup.y0.clone();
-            time(&mut setup.model, &y)
-        }
-        ModelKind::Elastic => {
-            let mut setup = s.elastic_setup()?;
-            let y = setup.y0.clone();
-            time(&mut setup.model, &y)
-        }
-    })
+    let mut model = crate::model::build(s)?;
+    let y = model.initial_state().to_vec();
+    Ok(time(model.as_mut(), &y))
 }
 
 /// log-log interpolation of wall time at `error` on a curve of (error, time) points.

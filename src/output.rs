@@ -1,7 +1,8 @@
 //! Output files: written whole or not at all (temporary file in the same folder, then rename),
 //! SI units in every column and key name.
 
-use crate::run::RunResult;
+use crate::model::PanelSpec;
+use crate::run::Table;
 use plotters::prelude::*;
 use std::io::Write;
 use std::path::Path;
@@ -30,54 +31,6 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     result
 }
 
-/// `timeseries.csv` of a rigid run.
-pub fn timeseries_csv(result: &RunResult) -> Vec<u8> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let nc = result.rows.first().map_or(0, |r| r.climbers.len());
-    let has_cf = result
-        .rows
-        .first()
-        .is_some_and(|r| r.alpha_closed_form_rad.is_some());
-    let mut header: Vec<String> = [
-        "t_s",
-        "t_days",
-        "alpha_rad",
-        "alpha_rate_rad_s",
-        "base_displacement_m",
-        "base_velocity_m_s",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    for k in 0..nc {
-        for col in ["position_m", "altitude_m", "speed_m_s", "thrust_n"] {
-            header.push(format!("climber{k}_{col}"));
-        }
-    }
-    if has_cf {
-        header.push("alpha_closed_form_rad".into());
-    }
-    w.write_record(&header).expect("in-memory CSV");
-    for r in &result.rows {
-        let mut rec = vec![
-            format!("{}", r.t_s),
-            format!("{}", r.t_s / 86_400.0),
-            format!("{:e}", r.alpha_rad),
-            format!("{:e}", r.alpha_rate_rad_s),
-            format!("{:e}", r.base_displacement_m),
-            format!("{:e}", r.base_velocity_m_s),
-        ];
-        for c in &r.climbers {
-            rec.extend(c.iter().map(|v| format!("{v:e}")));
-        }
-        if let Some(a) = r.alpha_closed_form_rad {
-            rec.push(format!("{a:e}"));
-        }
-        w.write_record(&rec).expect("in-memory CSV");
-    }
-    w.into_inner().expect("in-memory CSV")
-}
-
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for v in values {
@@ -95,168 +48,71 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// The three panels of the thesis's Fig. 4.2 as SVG: climber speed (km/h), libration (mrad,
-/// with the closed form when there is one) and base position (m) against days.
-pub fn rigid_plot_svg(result: &RunResult, title: &str) -> Result<String, String> {
-    let rows = &result.rows;
-    let days: Vec<f64> = rows.iter().map(|r| r.t_s / 86_400.0).collect();
-    let nc = rows.first().map_or(0, |r| r.climbers.len());
-    let mut libration = vec![(
-        "numerical".to_string(),
-        rows.iter().map(|r| r.alpha_rad * 1e3).collect(),
-    )];
-    if rows
-        .first()
-        .is_some_and(|r| r.alpha_closed_form_rad.is_some())
-    {
-        libration.push((
-            "closed form, Eq. (4.24)".to_string(),
-            rows.iter()
-                .map(|r| r.alpha_closed_form_rad.unwrap_or(f64::NAN) * 1e3)
-                .collect(),
-        ));
-    }
-    let panels: [Panel; 3] = [
-        (
-            "(a) climber speed",
-            "speed (km/h)",
-            (0..nc)
-                .map(|k| {
-                    (
-                        format!("climber {k}"),
-                        rows.iter().map(|r| r.climbers[k][2] * 3.6).collect(),
-                    )
-                })
-                .collect(),
-        ),
-        ("(b) libration angle", "alpha (mrad)", libration),
-        (
-            "(c) base position",
-            "d_b (m)",
-            vec![(
-                "base".to_string(),
-                rows.iter().map(|r| r.base_displacement_m).collect(),
-            )],
-        ),
-    ];
-    draw_panels(title, &days, &panels)
-}
-
-/// `timeseries.csv` of an elastic run.
-pub fn elastic_csv(
-    rows: &[crate::elastic::run::ElasticRow],
-    na: usize,
-    nb: usize,
-    aero: bool,
-    altitudes_m: &[f64],
-) -> Vec<u8> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let mut header: Vec<String> = [
-        "t_s",
-        "t_days",
-        "alpha_rad",
-        "alpha_rate_rad_s",
-        "alpha_rigid_rad",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    header.extend((1..=na).map(|k| format!("A{k}")));
-    header.extend((1..=na).map(|k| format!("A{k}_bar")));
-    header.extend((1..=nb).map(|k| format!("B{k}")));
-    if aero {
-        header.push("C".into());
-    }
-    header.push("tip_extension_m".into());
-    header.extend(
-        altitudes_m
-            .iter()
-            .map(|a| format!("lateral_displacement_at_{:.0}_km_m", a / 1e3)),
-    );
-    header.push("tension_base_n".into());
-    header.push("tension_geo_n".into());
-    let nc = rows.first().map_or(0, |r| r.climbers.len());
-    for k in 0..nc {
-        for col in ["position_m", "altitude_m", "speed_m_s", "thrust_n"] {
-            header.push(format!("climber{k}_{col}"));
-        }
-    }
-    w.write_record(&header).expect("in-memory CSV");
-    for r in rows {
-        let mut rec = vec![
-            format!("{}", r.t_s),
-            format!("{}", r.t_s / 86_400.0),
-            format!("{:e}", r.alpha_rad),
-            format!("{:e}", r.alpha_rate_rad_s),
-            format!("{:e}", r.alpha_rigid_rad),
-        ];
-        rec.extend(r.q[..na].iter().map(|v| format!("{v:e}")));
-        rec.extend(r.a_bar.iter().map(|v| format!("{v:e}")));
-        rec.extend(r.q[na..].iter().map(|v| format!("{v:e}")));
-        rec.push(format!("{:e}", r.tip_extension_m));
-        rec.extend(r.lateral_m.iter().map(|v| format!("{v:e}")));
-        rec.push(format!("{:e}", r.tension_base_n));
-        rec.push(format!("{:e}", r.tension_geo_n));
-        for c in &r.climbers {
-            rec.extend(c.iter().map(|v| format!("{v:e}")));
-        }
-        w.write_record(&rec).expect("in-memory CSV");
-    }
-    w.into_inner().expect("in-memory CSV")
-}
-
 /// A plot panel: caption, y label and named series.
 type Panel<'a> = (&'a str, &'a str, Vec<(String, Vec<f64>)>);
 
-/// Figs. 5.5–5.6 as SVG: libration of the elastic and rigid ribbons, Ā_k and B_k against days.
-pub fn elastic_plot_svg(
-    rows: &[crate::elastic::run::ElasticRow],
-    na: usize,
-    nb: usize,
-    title: &str,
-) -> Result<String, String> {
-    let days: Vec<f64> = rows.iter().map(|r| r.t_s / 86_400.0).collect();
-    let panels: [Panel; 3] = [
-        (
-            "(a) libration: elastic and rigid",
-            "alpha (mrad)",
-            vec![
-                (
-                    "elastic".into(),
-                    rows.iter().map(|r| r.alpha_rad * 1e3).collect(),
-                ),
-                (
-                    "rigid".into(),
-                    rows.iter().map(|r| r.alpha_rigid_rad * 1e3).collect(),
-                ),
-            ],
-        ),
-        (
-            "(b) longitudinal coordinates A_k − A_k,eq",
-            "A_bar",
-            (0..na)
-                .map(|k| {
-                    (
-                        format!("A{}_bar", k + 1),
-                        rows.iter().map(|r| r.a_bar[k]).collect(),
-                    )
+/// The panels a model asks for ([`PanelSpec`]), drawn from its output table against days, as
+/// SVG. Series whose column the table lacks are left out.
+pub fn run_plot_svg(table: &Table, panels: &[PanelSpec], title: &str) -> Result<String, String> {
+    let days = table.column("t_days").unwrap_or_default();
+    let drawn: Vec<Panel> = panels
+        .iter()
+        .map(|p| {
+            let series = p
+                .series
+                .iter()
+                .filter_map(|(label, column, scale)| {
+                    let v = table.column(column)?;
+                    Some((label.clone(), v.iter().map(|x| x * scale).collect()))
                 })
-                .collect(),
-        ),
-        (
-            "(c) lateral coordinates B_k",
-            "B",
-            (0..nb.min(6))
-                .map(|k| {
-                    (
-                        format!("B{}", k + 1),
-                        rows.iter().map(|r| r.q[na + k]).collect(),
-                    )
-                })
-                .collect(),
-        ),
-    ];
-    draw_panels(title, &days, &panels)
+                .collect();
+            (p.caption.as_str(), p.y_label.as_str(), series)
+        })
+        .collect();
+    draw_panels(title, &days, &drawn)
+}
+
+/// Writes a set of files into `dir` as a set: every file is written to a temporary file
+/// beside its target first, and only when all of them are written whole are they renamed into
+/// place. A failure leaves the previous set untouched (and no temporary file behind).
+pub fn write_set_atomic(dir: &Path, files: &[(&str, &[u8])]) -> std::io::Result<()> {
+    let mut written: Vec<(std::path::PathBuf, std::path::PathBuf)> = Vec::new();
+    let result = (|| {
+        for (name, bytes) in files {
+            let path = dir.join(name);
+            refuse_non_regular(&path)?;
+            let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+            written.push((tmp.clone(), path));
+            let mut f = std::fs::File::create(&tmp)?;
+            f.write_all(bytes)?;
+            f.sync_all()?;
+        }
+        for (tmp, path) in &written {
+            std::fs::rename(tmp, path)?;
+        }
+        Ok(())
+    })();
+    if result.is_err() {
+        for (tmp, _) in &written {
+            let _ = std::fs::remove_file(tmp);
+        }
+    }
+    result
+}
+
+/// An existing target that is not a regular file (a device, fifo, socket or folder) is never
+/// replaced.
+fn refuse_non_regular(path: &Path) -> std::io::Result<()> {
+    match std::fs::metadata(path) {
+        Ok(m) if !m.is_file() => Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!(
+                "{} exists and is not a regular file; it is never replaced",
+                path.display()
+            ),
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// Stacked panels of named series against days, as SVG (non-finite values are skipped).

@@ -59,6 +59,32 @@ impl GaussLegendre {
         &self.weights
     }
 
+    /// The composite rule on the panels between consecutive `edges`, each split into `refine`
+    /// equal sub-panels: (node, weight) pairs on the real line, in order. The one builder of
+    /// the crate's ribbon and aerodynamic quadratures.
+    pub fn composite(&self, edges: &[f64], refine: usize) -> Vec<(f64, f64)> {
+        let mut out = Vec::with_capacity(edges.len().saturating_sub(1) * refine * self.len());
+        for pair in edges.windows(2) {
+            let (a, b) = (pair[0], pair[1]);
+            for k in 0..refine {
+                let lo = a + (b - a) * k as f64 / refine as f64;
+                let hi = a + (b - a) * (k + 1) as f64 / refine as f64;
+                for (x, w) in self.nodes.iter().zip(&self.weights) {
+                    out.push((0.5 * (lo + hi) + 0.5 * (hi - lo) * x, 0.5 * (hi - lo) * w));
+                }
+            }
+        }
+        out
+    }
+
+    /// The composite rule on `panels` equal panels of [a, b].
+    pub fn uniform(&self, a: f64, b: f64, panels: usize) -> Vec<(f64, f64)> {
+        let edges: Vec<f64> = (0..=panels)
+            .map(|p| a + (b - a) * p as f64 / panels as f64)
+            .collect();
+        self.composite(&edges, 1)
+    }
+
     /// ∫ₐᵇ f by this rule on each of `panels` equal panels.
     pub fn integrate(&self, a: f64, b: f64, panels: usize, mut f: impl FnMut(f64) -> f64) -> f64 {
         let h = (b - a) / panels as f64;
@@ -106,6 +132,18 @@ mod tests {
             let value = g.integrate(0.0, 1.0, 1, |x| x.powi(deg as i32));
             assert!((value - 1.0 / (deg as f64 + 1.0)).abs() < 1e-14, "n = {n}");
         }
+    }
+
+    #[test]
+    fn composite_rules_integrate_over_their_panels() {
+        let g = GaussLegendre::new(8);
+        let rule = g.composite(&[0.0, 0.1, 0.5, 2.0], 3);
+        assert_eq!(rule.len(), 3 * 3 * 8);
+        let v: f64 = rule.iter().map(|(x, w)| w * x.exp()).sum();
+        assert!((v - (2f64.exp() - 1.0)).abs() < 1e-13, "{v}");
+        assert!(rule.windows(2).all(|p| p[0].0 < p[1].0));
+        let u: f64 = g.uniform(-1.0, 3.0, 5).iter().map(|(x, w)| w * x * x).sum();
+        assert!((u - 28.0 / 3.0).abs() < 1e-13);
     }
 
     #[test]

@@ -1,21 +1,30 @@
-//! Runs of the rigid model: integration in segments between the climbers' breakpoints (where
-//! their acceleration jumps), outputs on a fixed time grid in SI, the closed form of Ch. 4
-//! beside the numbers, and a summary.
+//! One run for every model: the duration, the schedule of segment ends (climbers' kinks and
+//! arrivals, time-triggered releases), integration in segments with outputs on a fixed grid,
+//! root-triggered releases, the output table in SI, releases and their orbits (Ch. 6), the
+//! residual libration of Eq. (4.23) and the summary. A model says only what is its own
+//! ([`crate::model::Model`]).
 //!
 //! Arrivals are known in closed form (Eq. 3.37), so each one ends a segment and its state is
 //! recorded exactly there; CVODE's rootfinding is kept for events that depend on the state.
 
-use crate::launch::{orbit_from_state, rigid_point_state, static_release, Orbit};
-use crate::rigid::closed_form::{residual, wind_coefficient, ConstantSpeedTransit, Stability};
-use crate::scenario::RigidSetup;
+use crate::check::show;
+use crate::launch::{orbit_from_state, static_release, Orbit};
+use crate::model::{Event, Model, CLIMBER_COLUMNS};
+use crate::rigid::closed_form::residual;
 use crate::scenario_run::{ReleaseSpec, ReleaseTrigger, RunParams};
 use crate::solver::{
-    solve_observed, OdeSystem, RootEvent, SolverError, SolverOptions, SolverStats,
+    solve_observed, JacobianMatrix, JacobianStructure, ModelError, OdeSystem, RootEvent,
+    SolverError, SolverOptions, SolverStats, Tolerance,
 };
 use serde::Serialize;
 use std::fmt;
 
 const DAY_S: f64 = 86_400.0;
+
+/// The most output rows a run may produce (`run.duration_s` / `run.output_interval_s`).
+pub const MAX_OUTPUT_ROWS: usize = 1_000_000;
+/// The most output values (rows × columns, and rows × states) a run may hold: 400 MB.
+pub const MAX_OUTPUT_VALUES: usize = 50_000_000;
 
 /// A run that failed, with the time reached in seconds.
 #[derive(Debug, Clone)]
@@ -36,24 +45,87 @@ impl fmt::Display for RunError {
     }
 }
 
-impl std::error::Error for RunError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        Some(&self.source)
+impl std::error::Error for RunError {}
+
+impl RunError {
+    fn input(message: String) -> Self {
+        Self {
+            t_s: 0.0,
+            source: SolverError::Input(message),
+        }
+    }
+
+    fn model(tau: f64, omega: f64, e: ModelError) -> Self {
+        Self {
+            t_s: tau / omega,
+            source: SolverError::Input(e.message),
+        }
     }
 }
 
-/// One output row in SI.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Row {
-    pub t_s: f64,
-    pub alpha_rad: f64,
-    pub alpha_rate_rad_s: f64,
-    pub base_displacement_m: f64,
-    pub base_velocity_m_s: f64,
-    /// Per climber: position along the ribbon (m), altitude (m), speed (m/s), thrust (N).
-    pub climbers: Vec<[f64; 4]>,
-    /// The closed-form libration of Eq. (4.24) (single-climber, single-leg runs).
-    pub alpha_closed_form_rad: Option<f64>,
+/// The output table: named columns (units in the names), one row per output time.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Table {
+    pub columns: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Table {
+    /// Index of column `name`.
+    pub fn index(&self, name: &str) -> Option<usize> {
+        self.columns.iter().position(|c| c == name)
+    }
+
+    /// The values of column `name`.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let i = self.index(name)?;
+        Some(self.rows.iter().map(|r| r[i]).collect())
+    }
+
+    /// max |v| of column `name` over the rows for which `keep(t_s)` holds (0 with none).
+    pub fn max_abs_where(&self, name: &str, keep: impl Fn(f64) -> bool) -> Option<f64> {
+        let i = self.index(name)?;
+        Some(
+            self.rows
+                .iter()
+                .filter(|r| keep(r[0]))
+                .map(|r| r[i].abs())
+                .fold(0.0, f64::max),
+        )
+    }
+
+    /// max |v| of column `name`.
+    pub fn max_abs(&self, name: &str) -> Option<f64> {
+        self.max_abs_where(name, |_| true)
+    }
+
+    /// (min, max) of column `name`.
+    pub fn min_max(&self, name: &str) -> Option<(f64, f64)> {
+        let v = self.column(name)?;
+        Some(
+            v.iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                    (lo.min(*x), hi.max(*x))
+                }),
+        )
+    }
+
+    /// The table as CSV: times as written, every other value in exponent form.
+    pub fn to_csv(&self) -> Vec<u8> {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.write_record(&self.columns).expect("in-memory CSV");
+        for r in &self.rows {
+            let rec = r.iter().enumerate().map(|(i, v)| {
+                if i < 2 {
+                    format!("{v}")
+                } else {
+                    format!("{v:e}")
+                }
+            });
+            w.write_record(rec).expect("in-memory CSV");
+        }
+        w.into_inner().expect("in-memory CSV")
+    }
 }
 
 /// A climber reaching the end of a leg.
@@ -78,9 +150,9 @@ pub struct Release {
     pub alpha_rad: f64,
     pub alpha_rate_rad_s: f64,
     pub altitude_m: f64,
-    /// Inertial speed along the ribbon of the climber at release (m/s).
+    /// Speed of the climber along the ribbon at release (m/s).
     pub climber_speed_m_s: f64,
-    /// The orbit from the full inertial state (libration, base motion, climber speed).
+    /// The orbit from the full inertial state (libration, base or ribbon motion, climber speed).
     pub orbit: Orbit,
     /// The orbit of a release at the same altitude from the static ribbon (§6.1).
     pub static_orbit: Orbit,
@@ -89,28 +161,16 @@ pub struct Release {
     pub correction_impulse_m_s: f64,
 }
 
-/// Root-function index → release index (state-triggered releases, in scenario order).
-pub fn release_root_indices(releases: &[ReleaseSpec]) -> Vec<usize> {
-    releases
-        .iter()
-        .enumerate()
-        .filter(|(_, r)| r.trigger != ReleaseTrigger::Time)
-        .map(|(i, _)| i)
-        .collect()
-}
-
 impl Release {
-    /// The release record for a payload at inertial position `pos` and velocity `vel` (m, m/s,
-    /// planar, origin at the Earth's centre), with libration [α, α̇] at release.
-    pub fn from_state(
+    /// The record of release `index` from the payload's inertial state.
+    fn new(
         earth: &crate::earth::Earth,
         (index, spec): (usize, &ReleaseSpec),
         t_s: f64,
         libration: [f64; 2],
-        pos: [f64; 2],
-        vel: [f64; 2],
-        climber_speed_m_s: f64,
+        payload: crate::model::PayloadState,
     ) -> Self {
+        let (pos, vel) = (payload.position_m, payload.velocity_m_s);
         let orbit = orbit_from_state(earth, pos, vel);
         let rr = (pos[0] * pos[0] + pos[1] * pos[1]).sqrt();
         let altitude = rr - earth.radius_m;
@@ -128,7 +188,7 @@ impl Release {
             alpha_rad: libration[0],
             alpha_rate_rad_s: libration[1],
             altitude_m: altitude,
-            climber_speed_m_s,
+            climber_speed_m_s: payload.speed_along_ribbon_m_s,
             orbit,
             static_orbit: static_release(earth, altitude),
             correction_impulse_m_s: dv,
@@ -136,20 +196,11 @@ impl Release {
     }
 }
 
-/// The closed-form prediction of Eqs. (4.22)–(4.24) for a single constant-speed climber.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ClosedFormSummary {
-    pub residual_libration_rad: f64,
-    pub residual_phase_rad: f64,
-    /// τ_f = (D_f − D_i)/V_c, the transit with instantaneous ramps (days).
-    pub transit_days: f64,
-}
-
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ClimberSummary {
     pub mass_kg: f64,
-    /// M̄e of Eq. (4.20).
-    pub mass_ratio_bar: f64,
+    /// M̄e of Eq. (4.20), where the model defines it.
+    pub mass_ratio_bar: Option<f64>,
     pub departure_days: f64,
     pub arrival_days: f64,
     /// Duration of the first leg's acceleration (h).
@@ -157,20 +208,18 @@ pub struct ClimberSummary {
     pub max_abs_thrust_n: f64,
 }
 
-/// `summary.json`.
+/// `summary.json`: what every model reports, then the model's own entries.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunSummary {
     pub model: &'static str,
     pub method: String,
     pub rtol: f64,
-    /// W, Eq. (4.16), and the libration period (days of 86,400 s).
-    pub libration_frequency_w: f64,
+    /// The free-libration frequency about the parked state (per Ω) used by Eq. (4.23), and
+    /// how it was found.
+    pub libration_frequency: f64,
+    pub libration_frequency_source: String,
+    /// 2π/(frequency × Ω) in days of 86,400 s.
     pub libration_period_days: f64,
-    /// Eq. (4.10) and the eigenvalues of the linearised system for the heaviest climber
-    /// (800 kg when there is none).
-    pub stability: Stability,
-    /// Eq. (4.42) for a constant wind: the peak 2 k b_eff v_w² of α(τ) = k b_eff v_w² (1 − cos Wτ).
-    pub wind_closed_form_peak_rad: Option<f64>,
     /// Amplitude and phase after the last arrival from the state there, Eq. (4.23).
     pub residual_libration_rad: Option<f64>,
     pub residual_phase_rad: Option<f64>,
@@ -179,21 +228,29 @@ pub struct RunSummary {
     pub max_abs_libration_rad: f64,
     /// max |α| while any climber moves.
     pub max_abs_libration_in_transit_rad: f64,
-    pub max_abs_base_displacement_m: f64,
     pub last_arrival_days: Option<f64>,
     pub duration_days: f64,
-    pub closed_form: Option<ClosedFormSummary>,
     pub climbers: Vec<ClimberSummary>,
     pub arrivals: Vec<Arrival>,
     pub releases: Vec<Release>,
     pub solver: SolverStats,
     pub warnings: Vec<String>,
+    /// The model's own entries (see each model's `summary`).
+    #[serde(flatten)]
+    pub details: serde_json::Map<String, serde_json::Value>,
 }
 
-/// Rows and summary of a run.
+impl RunSummary {
+    /// A model-specific entry as f64.
+    pub fn detail_f64(&self, key: &str) -> Option<f64> {
+        self.details.get(key).and_then(serde_json::Value::as_f64)
+    }
+}
+
+/// Output table and summary of a run.
 #[derive(Debug, Clone)]
 pub struct RunResult {
-    pub rows: Vec<Row>,
+    pub table: Table,
     pub summary: RunSummary,
 }
 
@@ -217,314 +274,571 @@ fn add_stats(total: &mut SolverStats, s: &SolverStats) {
     total.current_time = s.current_time;
 }
 
-/// A segmented integration: states on the output grid, states at tagged segment ends,
-/// root events, and the summed solver statistics.
+/// A segmented integration: states on the output grid, states at the scheduled events, root
+/// events, and the summed solver statistics.
 #[derive(Debug, Clone)]
 pub struct Segmented {
     /// (τ, y) at t = 0, every output time and the end.
     pub states: Vec<(f64, Vec<f64>)>,
-    /// (tag, τ, y) at every segment end that carried a tag.
-    pub marks: Vec<(usize, f64, Vec<f64>)>,
+    /// (event, τ, y) at every scheduled event other than a kink, y after `on_event`.
+    pub marks: Vec<(Event, f64, Vec<f64>)>,
     pub events: Vec<RootEvent>,
     pub stats: SolverStats,
 }
 
-/// Integrates `system` from τ = 0 to `tau_end`, restarting the solver at each break (where
-/// prescribed inputs are not smooth), with outputs every `dt`. Breaks are (τ, tag).
-#[allow(clippy::too_many_arguments)]
-pub fn integrate_segmented(
-    system: &mut dyn OdeSystem,
-    y0: &[f64],
-    tau_end: f64,
-    dt: f64,
-    breaks: &[(f64, Option<usize>)],
-    options: &SolverOptions,
-    omega: f64,
-    progress: &mut dyn FnMut(f64),
-) -> Result<Segmented, RunError> {
+/// The output grid of a run: 0, dt, 2dt, … below τ_end, and τ_end.
+fn output_grid(tau_end: f64, dt: f64) -> Vec<f64> {
     let mut grid: Vec<f64> = (0..)
         .map(|k| k as f64 * dt)
         .take_while(|&t| t < tau_end * (1.0 - 1e-12))
         .collect();
     grid.push(tau_end);
-    let mut ends: Vec<(f64, Option<usize>)> = breaks
+    grid
+}
+
+/// What happens at a scheduled event: `(system, event, τ, y)`, returning whether `y` changed.
+pub type EventHook<'a, S> =
+    dyn FnMut(&mut S, Event, f64, &mut [f64]) -> Result<bool, ModelError> + 'a;
+
+/// A scheduled instant. At a restart the integrator stops and starts again (the inputs are
+/// not smooth there, or the event may change the state); elsewhere the state is only read
+/// there (CVODE's interpolant at that output time, within its tolerances).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stop {
+    pub tau: f64,
+    pub event: Event,
+    pub restart: bool,
+}
+
+/// Times closer than this (relative) are one instant.
+fn same_instant(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1.0)
+}
+
+/// One output the integrator is asked for: a row of the output grid or a scheduled stop.
+#[derive(Debug, Clone, Copy)]
+enum Output {
+    Row,
+    Stop(Stop),
+}
+
+/// Integrates `system` from τ = 0 to `tau_end` in segments between the restarts of
+/// `schedule`, with output rows every `dt`; `on_event` sees the state at every stop and may
+/// change it at restarts.
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_segmented<S: OdeSystem>(
+    system: &mut S,
+    y0: &[f64],
+    tau_end: f64,
+    dt: f64,
+    schedule: &[Stop],
+    options: &SolverOptions,
+    omega: f64,
+    progress: &mut dyn FnMut(f64),
+    on_event: &mut EventHook<'_, S>,
+) -> Result<Segmented, RunError> {
+    let grid = output_grid(tau_end, dt);
+    let inside = |t: f64| t > 0.0 && t <= tau_end;
+    let mut ends: Vec<f64> = schedule
         .iter()
-        .copied()
-        .filter(|(t, _)| *t > 0.0 && *t <= tau_end)
+        .filter(|s| s.restart && inside(s.tau))
+        .map(|s| s.tau)
+        .chain([tau_end])
         .collect();
-    ends.sort_by(|a, b| a.0.total_cmp(&b.0));
-    ends.push((tau_end, None));
+    ends.sort_by(f64::total_cmp);
+    ends.dedup_by(|b, a| same_instant(*a, *b));
+    // Rows before stops at the same instant: a row holds the state an event acts on.
+    let mut outputs: Vec<(f64, Output)> = grid[1..]
+        .iter()
+        .map(|t| (*t, Output::Row))
+        .chain(
+            schedule
+                .iter()
+                .filter(|s| inside(s.tau))
+                .map(|s| (s.tau, Output::Stop(*s))),
+        )
+        .collect();
+    outputs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut y = y0.to_vec();
     let mut out = Segmented {
-        states: vec![(0.0, y0.to_vec())],
+        states: Vec::with_capacity(grid.len()),
         marks: Vec::new(),
         events: Vec::new(),
         stats: SolverStats::default(),
     };
-    for (t, tag) in breaks {
-        if *t <= 0.0 {
-            if let Some(tag) = tag {
-                out.marks.push((*tag, 0.0, y0.to_vec()));
-            }
-        }
+    // Events at the start act on the initial state.
+    for s in schedule.iter().filter(|s| s.tau <= 0.0) {
+        at_stop(system, *s, 0.0, &mut y, omega, on_event, &mut out)?;
     }
-    let mut y = y0.to_vec();
-    let mut t0 = 0.0;
-    let mut gi = 1;
-    for (b, tag) in ends {
-        if b > t0 {
-            let mut times: Vec<f64> = Vec::new();
-            while gi < grid.len() && grid[gi] < b * (1.0 - 1e-14) {
-                times.push(grid[gi]);
-                gi += 1;
+    out.states.push((0.0, y.clone()));
+    let (mut t0, mut next) = (0.0, 0);
+    for b in ends {
+        let count = outputs[next..]
+            .iter()
+            .take_while(|(t, _)| *t <= b || same_instant(*t, b))
+            .count();
+        let chunk = &outputs[next..next + count];
+        next += count;
+        let states = advance(
+            system,
+            (t0, b),
+            &y,
+            chunk,
+            tau_end,
+            options,
+            omega,
+            progress,
+            &mut out,
+        )?;
+        for ((t, o), state) in chunk.iter().zip(states) {
+            match o {
+                Output::Row => out.states.push((*t, state)),
+                Output::Stop(s) if s.restart => {
+                    y = state;
+                    at_stop(system, *s, *t, &mut y, omega, on_event, &mut out)?;
+                }
+                Output::Stop(s) => {
+                    let mut seen = state;
+                    if on_event(system, s.event, *t, &mut seen)
+                        .map_err(|m| RunError::model(*t, omega, m))?
+                    {
+                        return Err(RunError::model(
+                            *t,
+                            omega,
+                            ModelError::fatal(format!(
+                                "the model changed the state at {:?}, which is not a restart",
+                                s.event
+                            )),
+                        ));
+                    }
+                    out.marks.push((s.event, *t, seen));
+                }
             }
-            times.push(b);
-            let sol = solve_observed(system, t0, &y, &times, options, &mut |t, _| {
-                progress(t / tau_end)
-            })
-            .map_err(|source| RunError {
-                t_s: source.time_reached().unwrap_or(t0) / omega,
-                source,
-            })?;
-            add_stats(&mut out.stats, &sol.stats);
-            out.events.extend(sol.events.iter().cloned());
-            let n = sol.t.len();
-            for k in 0..n - 1 {
-                out.states.push((sol.t[k], sol.y[k].clone()));
-            }
-            y = sol.y[n - 1].clone();
-            if gi < grid.len() && (grid[gi] - b).abs() <= 1e-12 * b.max(1.0) {
-                out.states.push((b, y.clone()));
-                gi += 1;
-            } else if b == tau_end {
-                out.states.push((b, y.clone()));
-            }
-            t0 = b;
         }
-        if let Some(tag) = tag {
-            out.marks.push((tag, b, y.clone()));
-        }
+        t0 = b;
     }
     Ok(out)
 }
 
-/// What happens at a segment end.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Mark {
-    None,
-    Arrival(usize, usize),
-    Release(usize),
+/// A restart's event: the model may change `y`; non-kink events are recorded.
+fn at_stop<S: OdeSystem>(
+    system: &mut S,
+    s: Stop,
+    tau: f64,
+    y: &mut [f64],
+    omega: f64,
+    on_event: &mut EventHook<'_, S>,
+    out: &mut Segmented,
+) -> Result<(), RunError> {
+    on_event(system, s.event, tau, y).map_err(|m| RunError::model(tau, omega, m))?;
+    if s.event != Event::Kink {
+        out.marks.push((s.event, tau, y.to_vec()));
+    }
+    Ok(())
 }
 
-/// Integrates the rigid model of `setup`; `progress(fraction)` is called as output rows come.
-pub fn run_rigid(
-    setup: &mut RigidSetup,
-    run: &RunParams,
+/// One segment from (t0, y) to b: the state at each of `chunk`'s times (those at t0 itself are
+/// `y`).
+#[allow(clippy::too_many_arguments)]
+fn advance<S: OdeSystem>(
+    system: &mut S,
+    (t0, b): (f64, f64),
+    y: &[f64],
+    chunk: &[(f64, Output)],
+    tau_end: f64,
+    options: &SolverOptions,
+    omega: f64,
     progress: &mut dyn FnMut(f64),
-) -> Result<RunResult, RunError> {
-    run_rigid_with_releases(setup, run, &[], progress)
-}
-
-/// As [`run_rigid`], with payload releases (thesis §6.2). `releases` are the scenario's; the
-/// model's root functions must be those [`crate::scenario::Scenario::rigid_setup`] built.
-pub fn run_rigid_with_releases(
-    setup: &mut RigidSetup,
-    run: &RunParams,
-    releases: &[ReleaseSpec],
-    progress: &mut dyn FnMut(f64),
-) -> Result<RunResult, RunError> {
-    let model = &mut setup.model;
-    let omega = model.omega;
-    let (h, l0) = (model.h, model.l0);
-    let fixed = model.base.fixed;
-    let last_arrival = model
-        .climbers
+    out: &mut Segmented,
+) -> Result<Vec<Vec<f64>>, RunError> {
+    let mut times: Vec<f64> = chunk
         .iter()
-        .map(|c| c.final_arrival())
-        .fold(None, |m: Option<f64>, a| Some(m.map_or(a, |m| m.max(a))));
-    let t_end = run.duration_s.unwrap_or_else(|| match last_arrival {
-        Some(a) => a / omega + 10.0 * DAY_S,
-        None => 30.0 * DAY_S,
-    });
-    let tau_end = t_end * omega;
-    let dt = run.output_interval_s * omega;
-    // Breakpoints: where some climber's acceleration or speed jumps.
-    let mut breaks: Vec<(f64, Mark)> = Vec::new();
-    for (ci, c) in model.climbers.iter().enumerate() {
-        for (li, leg) in c.legs.iter().enumerate() {
-            let b = leg.breakpoints();
-            for (k, &t) in b.iter().enumerate() {
-                breaks.push((
-                    t,
-                    if k == 3 {
-                        Mark::Arrival(ci, li)
-                    } else {
-                        Mark::None
-                    },
-                ));
+        .map(|(t, _)| *t)
+        .filter(|t| !same_instant(*t, t0))
+        .collect();
+    times.dedup_by(|b, a| same_instant(*a, *b));
+    let sol = if times.is_empty() || same_instant(b, t0) {
+        None
+    } else {
+        let sol = solve_observed(system, t0, y, &times, options, &mut |t, _| {
+            progress(t / tau_end)
+        })
+        .map_err(|source| RunError {
+            t_s: source.time_reached().unwrap_or(t0) / omega,
+            source,
+        })?;
+        add_stats(&mut out.stats, &sol.stats);
+        out.events.extend(sol.events.iter().cloned());
+        if sol.y.len() != times.len() {
+            return Err(RunError {
+                t_s: t0 / omega,
+                source: SolverError::Input(format!(
+                    "the integrator returned {} of {} states for the segment ending at τ = {b}",
+                    sol.y.len(),
+                    times.len()
+                )),
+            });
+        }
+        Some(sol)
+    };
+    let mut j = 0;
+    Ok(chunk
+        .iter()
+        .map(|(t, _)| match &sol {
+            Some(sol) if !same_instant(*t, t0) => {
+                while !same_instant(sol.t[j], *t) && sol.t[j] < *t {
+                    j += 1;
+                }
+                sol.y[j].clone()
             }
-        }
-    }
-    for (i, r) in releases.iter().enumerate() {
-        if r.trigger == ReleaseTrigger::Time {
-            breaks.push((r.time_s.unwrap_or(0.0) * omega, Mark::Release(i)));
-        }
-    }
-    breaks.retain(|(t, _)| *t <= tau_end);
-    // Root index → release index, in the order the setup built the root functions.
-    let root_release = release_root_indices(releases);
-    let mut released: Vec<Option<(f64, Vec<f64>)>> = vec![None; releases.len()];
-    // Breaks at t ≤ 0 (a release at the start) are recorded at t = 0 by integrate_segmented.
-    let options = run.solver_options(omega, h, fixed);
+            _ => y.to_vec(),
+        })
+        .collect())
+}
 
-    let single = (model.climbers.len() == 1 && model.climbers[0].legs.len() == 1)
-        .then(|| model.climbers[0].legs[0]);
-    let w = model.libration_frequency();
-    let closed = single.map(|leg| {
-        // Free oscillation until departure, then Eq. (4.24).
-        let (a0, a0p) = (setup.y0[0], setup.y0[1]);
-        let (s, c) = (w * leg.start).sin_cos();
-        let transit = ConstantSpeedTransit {
-            w,
-            mass_ratio_bar: model.mass_ratio_bar(model.climbers[0].mass_kg),
-            speed: if leg.to >= leg.from {
-                leg.cruise_speed
-            } else {
-                -leg.cruise_speed
-            },
-            from: leg.from,
-            alpha0: a0 * c + a0p / w * s,
-            alpha0_prime: -a0 * w * s + a0p * c,
-        };
-        (leg, transit, a0, a0p)
-    });
+/// State-triggered release events, found by rootfinding.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RootSpec {
+    /// α = 0: the ribbon is vertical.
+    Vertical,
+    /// The climber reaches an altitude (m).
+    Altitude { climber: usize, altitude_m: f64 },
+}
 
-    let tags: Vec<Mark> = breaks.iter().map(|(_, m)| *m).collect();
-    let tagged: Vec<(f64, Option<usize>)> = breaks
+/// Root-function index → release index (state-triggered releases, in scenario order).
+fn release_roots(releases: &[ReleaseSpec]) -> Vec<(usize, RootSpec)> {
+    releases
         .iter()
         .enumerate()
-        .map(|(i, (t, m))| (*t, (*m != Mark::None).then_some(i)))
-        .collect();
-    let seg = integrate_segmented(
-        model, &setup.y0, tau_end, dt, &tagged, &options, omega, progress,
-    )?;
-    let stats = seg.stats;
-    let states = seg.states;
-    let mut arrivals_raw: Vec<(usize, usize, f64, Vec<f64>)> = Vec::new();
-    for (tag, b, y) in seg.marks {
-        match tags[tag] {
-            Mark::Arrival(ci, li) => arrivals_raw.push((ci, li, b, y)),
-            Mark::Release(i) => {
-                if released[i].is_none() {
-                    released[i] = Some((b, y));
+        .filter_map(|(i, r)| match r.trigger {
+            ReleaseTrigger::Vertical => Some((i, RootSpec::Vertical)),
+            ReleaseTrigger::Altitude => Some((
+                i,
+                RootSpec::Altitude {
+                    climber: r.climber,
+                    altitude_m: r.altitude_m.unwrap_or(0.0),
+                },
+            )),
+            ReleaseTrigger::Time => None,
+        })
+        .collect()
+}
+
+/// A model with the root functions of its releases: the system the integrators see.
+struct WithRoots<'a> {
+    model: &'a mut dyn Model,
+    roots: Vec<RootSpec>,
+    radius_m: f64,
+}
+
+impl OdeSystem for WithRoots<'_> {
+    fn dim(&self) -> usize {
+        self.model.dim()
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        self.model.rhs(t, y, ydot)
+    }
+    fn has_jacobian(&self) -> bool {
+        self.model.has_jacobian()
+    }
+    fn jacobian_structure(&self) -> JacobianStructure {
+        self.model.jacobian_structure()
+    }
+    fn jacobian(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        fy: &[f64],
+        jac: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        self.model.jacobian(t, y, fy, jac)
+    }
+    fn num_roots(&self) -> usize {
+        self.roots.len()
+    }
+    fn roots(&mut self, tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
+        for (k, r) in self.roots.iter().enumerate() {
+            g[k] = match *r {
+                RootSpec::Vertical => self.model.libration(y)[0],
+                RootSpec::Altitude {
+                    climber,
+                    altitude_m,
+                } => {
+                    let p = self.model.payload_state(climber, tau, y).position_m;
+                    // km, so that the root function is of order one.
+                    ((p[0] * p[0] + p[1] * p[1]).sqrt() - self.radius_m - altitude_m) / 1e3
                 }
+            };
+        }
+        Ok(())
+    }
+}
+
+/// The default length of a run (s): the last arrival plus 10 days, or 30 days without
+/// climbers.
+pub fn default_duration_s(climbers: &[crate::climber::Climber], omega: f64) -> f64 {
+    match last_arrival(climbers) {
+        Some(a) => a / omega + 10.0 * DAY_S,
+        None => 30.0 * DAY_S,
+    }
+}
+
+fn last_arrival(climbers: &[crate::climber::Climber]) -> Option<f64> {
+    climbers.iter().map(|c| c.final_arrival()).reduce(f64::max)
+}
+
+/// The scheduled stops of a run up to τ_end: every climber's kinks and arrivals, and the
+/// time-triggered releases. A leg with ramps (T_R > 0, Eq. 3.36) has a continuous
+/// acceleration, so its kinks need no restart and its arrival is read, not stopped at: the
+/// run's restarts do not grow with the number of such climbers. Constant-speed legs (T_R = 0)
+/// start and stop with a jump in speed, and restart the integrator there; so does every
+/// release (its event may change the state). Equal kink times are merged.
+fn schedule(
+    climbers: &[crate::climber::Climber],
+    releases: &[ReleaseSpec],
+    omega: f64,
+    tau_end: f64,
+) -> Vec<Stop> {
+    let mut s: Vec<Stop> = Vec::new();
+    for (ci, c) in climbers.iter().enumerate() {
+        for (li, leg) in c.legs.iter().enumerate() {
+            let b = leg.breakpoints();
+            let jump = leg.time_ratio == 0.0;
+            if jump {
+                s.push(Stop {
+                    tau: b[0],
+                    event: Event::Kink,
+                    restart: true,
+                });
             }
-            Mark::None => {}
+            s.push(Stop {
+                tau: b[3],
+                event: Event::Arrival {
+                    climber: ci,
+                    leg: li,
+                },
+                restart: jump,
+            });
+        }
+    }
+    for (index, r) in releases.iter().enumerate() {
+        if r.trigger == ReleaseTrigger::Time {
+            s.push(Stop {
+                tau: r.time_s.unwrap_or(0.0) * omega,
+                event: Event::Release { index },
+                restart: true,
+            });
+        }
+    }
+    s.retain(|x| x.tau <= tau_end);
+    s.sort_by(|a, b| a.tau.total_cmp(&b.tau));
+    s.dedup_by(|b, a| b.event == Event::Kink && a.event == Event::Kink && a.tau == b.tau);
+    s
+}
+
+/// Refuses runs whose outputs would not fit in memory (before anything is integrated).
+fn check_size(duration_s: f64, run: &RunParams, width: usize) -> Result<(), RunError> {
+    let rows = duration_s / run.output_interval_s;
+    if rows > MAX_OUTPUT_ROWS as f64 || rows * width as f64 > MAX_OUTPUT_VALUES as f64 {
+        return Err(RunError::input(format!(
+            "run.duration_s / run.output_interval_s = {} s / {} s gives {} output rows of {width} \
+             values; the limit is {MAX_OUTPUT_ROWS} rows and {MAX_OUTPUT_VALUES} values: raise \
+             run.output_interval_s or shorten run.duration_s",
+            show(duration_s),
+            show(run.output_interval_s),
+            show(rows.ceil())
+        )));
+    }
+    Ok(())
+}
+
+/// Solver options of a model for a run's settings (absolute tolerances from the model).
+pub fn solver_options(model: &dyn Model, run: &RunParams) -> SolverOptions {
+    let omega = model.omega();
+    SolverOptions {
+        method: run.method.method(),
+        rtol: run.rtol,
+        atol: Tolerance::PerComponent(model.absolute_tolerances(run)),
+        max_steps: run.max_steps,
+        max_order: run.max_order,
+        initial_step: None,
+        max_step: run.max_step_s.map(|s| s * omega),
+        stop_time: None,
+        stability_limit_detection: run.stability_limit_detection,
+        jacobian: run.jacobian,
+    }
+}
+
+/// Integrates `model` over the run `run` with the payload releases `releases`, and, when
+/// `compare` and the model has one, its companion model beside it; `progress(fraction)` is
+/// called as output rows come.
+pub fn run(
+    model: &mut dyn Model,
+    run: &RunParams,
+    releases: &[ReleaseSpec],
+    compare: bool,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunResult, RunError> {
+    let companion = match model.companion().filter(|_| compare) {
+        Some(mut c) => Some(self::run(c.as_mut(), run, &[], false, &mut |_| {})?),
+        None => None,
+    };
+    let omega = model.omega();
+    let climbers = model.climbers().to_vec();
+    let t_end = run
+        .duration_s
+        .unwrap_or_else(|| default_duration_s(&climbers, omega));
+    let width = 2 + model.columns().len() + 4 * climbers.len() + model.dim();
+    check_size(t_end, run, width)?;
+    let tau_end = t_end * omega;
+    let schedule = schedule(&climbers, releases, omega, tau_end);
+    let roots = release_roots(releases);
+    let options = solver_options(model, run);
+    let y0 = model.initial_state().to_vec();
+    let seg = {
+        let mut system = WithRoots {
+            roots: roots.iter().map(|r| r.1).collect(),
+            radius_m: model.earth().radius_m,
+            model: &mut *model,
+        };
+        integrate_segmented(
+            &mut system,
+            &y0,
+            tau_end,
+            run.output_interval_s * omega,
+            &schedule,
+            &options,
+            omega,
+            progress,
+            &mut |s: &mut WithRoots<'_>, e, tau, y| s.model.on_event(e, tau, y),
+        )?
+    };
+    finish(model, run, releases, &roots, seg, t_end, companion)
+}
+
+/// The output table of a segmented integration: t_s, t_days, the model's columns, the
+/// climbers', and the companion's libration.
+fn table(
+    model: &mut dyn Model,
+    seg: &Segmented,
+    companion: Option<&RunResult>,
+) -> Result<Table, RunError> {
+    let omega = model.omega();
+    let nc = model.climbers().len();
+    let mut columns = vec!["t_s".to_string(), "t_days".to_string()];
+    columns.extend(model.columns());
+    let own = columns.len() - 2;
+    for k in 0..nc {
+        columns.extend(CLIMBER_COLUMNS.iter().map(|c| format!("climber{k}_{c}")));
+    }
+    let other = companion.map(|c| {
+        let alpha = c.table.column("alpha_rad").unwrap_or_default();
+        (format!("alpha_{}_rad", c.summary.model), alpha)
+    });
+    if let Some((name, _)) = &other {
+        columns.push(name.clone());
+    }
+    let mut climbers = vec![[0.0; 4]; nc];
+    let mut rows = Vec::with_capacity(seg.states.len());
+    for (i, (tau, y)) in seg.states.iter().enumerate() {
+        let mut row = vec![0.0; columns.len()];
+        row[0] = tau / omega;
+        row[1] = tau / omega / DAY_S;
+        let err = |e| RunError::model(*tau, omega, e);
+        model
+            .write_row(*tau, y, &mut row[2..2 + own])
+            .map_err(err)?;
+        if nc > 0 {
+            model.climber_outputs(*tau, y, &mut climbers).map_err(err)?;
+        }
+        for (k, c) in climbers.iter().enumerate() {
+            row[2 + own + 4 * k..2 + own + 4 * k + 4].copy_from_slice(c);
+        }
+        if let Some((_, alpha)) = &other {
+            *row.last_mut().expect("companion column") = alpha.get(i).copied().unwrap_or(f64::NAN);
+        }
+        rows.push(row);
+    }
+    Ok(Table { columns, rows })
+}
+
+/// The state at each release: scheduled ones from the marks, the others from the first root
+/// at or after their `time_s`.
+fn release_states(
+    releases: &[ReleaseSpec],
+    roots: &[(usize, RootSpec)],
+    seg: &Segmented,
+    omega: f64,
+) -> Vec<Option<(f64, Vec<f64>)>> {
+    let mut released: Vec<Option<(f64, Vec<f64>)>> = vec![None; releases.len()];
+    for (e, tau, y) in &seg.marks {
+        if let Event::Release { index } = e {
+            released[*index].get_or_insert_with(|| (*tau, y.clone()));
         }
     }
     for ev in &seg.events {
         for (k, &f) in ev.fired.iter().enumerate() {
-            let i = root_release[k];
+            let i = roots[k].0;
             let after = releases[i].time_s.unwrap_or(0.0) * omega;
             if f != 0 && released[i].is_none() && ev.t >= after {
                 released[i] = Some((ev.t, ev.y.clone()));
             }
         }
     }
+    released
+}
 
-    // Rows in SI.
-    let nc = model.climbers.len();
-    let mut thrust = vec![0.0; nc];
-    let mut rows = Vec::with_capacity(states.len());
-    for (tau, s) in &states {
-        model.thrust_n(*tau, s, &mut thrust);
-        let mut cl = Vec::with_capacity(nc);
-        for k in 0..nc {
-            let [de, dep, _] = model.climber_kinematics(k);
-            cl.push([
-                de * l0,
-                model.altitude_m(de, s),
-                dep * l0 * omega,
-                thrust[k],
-            ]);
+/// [α (rad), α̇ (rad/s)] of a state.
+fn libration_si(model: &dyn Model, y: &[f64]) -> [f64; 2] {
+    let [a, ap] = model.libration(y);
+    [a, ap * model.omega()]
+}
+
+/// The arrival records, and the libration [α, α'] at the last arrival (if the run reached it).
+fn arrivals(
+    model: &dyn Model,
+    seg: &Segmented,
+    last: Option<f64>,
+) -> (Vec<Arrival>, Option<[f64; 2]>) {
+    let omega = model.omega();
+    let mut out = Vec::new();
+    let mut last_state = None;
+    for (e, tau, y) in &seg.marks {
+        if let Event::Arrival { climber, leg } = *e {
+            let [alpha_rad, alpha_rate_rad_s] = libration_si(model, y);
+            out.push(Arrival {
+                climber,
+                leg,
+                t_s: tau / omega,
+                t_days: tau / omega / DAY_S,
+                alpha_rad,
+                alpha_rate_rad_s,
+            });
+            if Some(*tau) == last {
+                last_state = Some(model.libration(y));
+            }
         }
-        let (db, dbp) = if fixed {
-            (0.0, 0.0)
-        } else {
-            (s[2] * h, s[3] * h * omega)
-        };
-        rows.push(Row {
-            t_s: tau / omega,
-            alpha_rad: s[0],
-            alpha_rate_rad_s: s[1] * omega,
-            base_displacement_m: db,
-            base_velocity_m_s: dbp,
-            climbers: cl,
-            alpha_closed_form_rad: closed.as_ref().map(|(leg, tr, a0, a0p)| {
-                if *tau < leg.start {
-                    a0 * (w * tau).cos() + a0p / w * (w * tau).sin()
-                } else {
-                    tr.alpha(leg.to, tau - leg.start)
-                }
-            }),
-        });
     }
+    (out, last_state)
+}
 
-    let arrivals: Vec<Arrival> = arrivals_raw
-        .iter()
-        .map(|(ci, li, tau, s)| Arrival {
-            climber: *ci,
-            leg: *li,
-            t_s: tau / omega,
-            t_days: tau / omega / DAY_S,
-            alpha_rad: s[0],
-            alpha_rate_rad_s: s[1] * omega,
-        })
-        .collect();
-    let last = arrivals_raw
-        .iter()
-        .max_by(|a, b| a.2.total_cmp(&b.2))
-        .filter(|a| Some(a.2) == last_arrival);
-    let (res, phase) = match last {
-        Some((_, _, _, s)) => {
-            let (a, p) = residual(s[0], s[1], w);
-            (Some(a), Some(p))
-        }
-        None => (None, None),
-    };
-    let first_departure = model
-        .climbers
-        .iter()
-        .map(|c| c.departure())
-        .fold(f64::INFINITY, f64::min);
-    let in_transit = |t: f64| last_arrival.is_some_and(|la| t >= first_departure && t <= la);
-    let max_abs = |f: &dyn Fn(&Row) -> bool| {
-        rows.iter()
-            .filter(|r| f(r))
-            .map(|r| r.alpha_rad.abs())
-            .fold(0.0f64, f64::max)
-    };
-    let post = last_arrival.map(|la| max_abs(&|r: &Row| r.t_s * omega > la));
-    let climbers = model
-        .climbers
+/// The release records with their orbits; a warning for each release that did not happen.
+fn release_records(
+    model: &mut dyn Model,
+    releases: &[ReleaseSpec],
+    roots: &[(usize, RootSpec)],
+    seg: &Segmented,
+    t_end: f64,
+    warnings: &mut Vec<String>,
+) -> Vec<Release> {
+    let (omega, earth) = (model.omega(), model.earth());
+    let mut records = Vec::new();
+    for (i, state) in release_states(releases, roots, seg, omega)
         .iter()
         .enumerate()
-        .map(|(k, c)| ClimberSummary {
-            mass_kg: c.mass_kg,
-            mass_ratio_bar: model.mass_ratio_bar(c.mass_kg),
-            departure_days: c.departure() / omega / DAY_S,
-            arrival_days: c.final_arrival() / omega / DAY_S,
-            first_ramp_hours: c.legs[0].ramp_time() / omega / 3600.0,
-            max_abs_thrust_n: rows
-                .iter()
-                .map(|r| r.climbers[k][3].abs())
-                .fold(0.0, f64::max),
-        })
-        .collect();
-    let mut warnings = setup.warnings.clone();
-    let earth = model.ribbon.earth;
-    let mut release_records = Vec::new();
-    for (i, r) in releases.iter().enumerate() {
-        let Some((tau, s)) = &released[i] else {
+    {
+        let r = &releases[i];
+        let Some((tau, y)) = state else {
             warnings.push(format!(
                 "releases[{i}] ({:?}) did not happen before the run ended at {:.3} days",
                 r.trigger,
@@ -532,79 +846,140 @@ pub fn run_rigid_with_releases(
             ));
             continue;
         };
-        model.set_time(*tau);
-        let [xi, xip, _] = model.climber_kinematics(r.climber);
-        let (pos, vel) = rigid_point_state(model, s, xi, xip);
-        release_records.push(Release::from_state(
+        let payload = model.payload_state(r.climber, *tau, y);
+        let libration = libration_si(model, y);
+        records.push(Release::new(
             &earth,
             (i, r),
             tau / omega,
-            [s[0], s[1] * omega],
-            pos,
-            vel,
-            xip * l0 * omega,
+            libration,
+            payload,
         ));
     }
-    if let Some(la) = last_arrival {
-        if la > tau_end {
-            warnings.push(format!(
-                "the run ends at {:.3} days, before the last arrival at {:.3} days: no residual \
-                 libration is reported (raise run.duration_s)",
-                t_end / DAY_S,
-                la / omega / DAY_S
-            ));
-        }
+    records
+}
+
+fn climber_summaries(model: &dyn Model, table: &Table) -> Vec<ClimberSummary> {
+    let omega = model.omega();
+    model
+        .climbers()
+        .iter()
+        .enumerate()
+        .map(|(k, c)| ClimberSummary {
+            mass_kg: c.mass_kg,
+            mass_ratio_bar: model.climber_mass_ratio(k),
+            departure_days: c.departure() / omega / DAY_S,
+            arrival_days: c.final_arrival() / omega / DAY_S,
+            first_ramp_hours: c.legs[0].ramp_time() / omega / 3600.0,
+            max_abs_thrust_n: table
+                .max_abs(&format!("climber{k}_thrust_n"))
+                .unwrap_or(0.0),
+        })
+        .collect()
+}
+
+/// The model's summary entries, and the companion's libration frequency and residual.
+fn details(
+    model: &mut dyn Model,
+    table: &Table,
+    companion: Option<&RunResult>,
+) -> serde_json::Map<String, serde_json::Value> {
+    let mut details = model.summary(table);
+    if let Some(c) = companion {
+        let name = c.summary.model;
+        details.insert(
+            format!("{name}_libration_frequency"),
+            c.summary.libration_frequency.into(),
+        );
+        details.insert(
+            format!("{name}_residual_libration_rad"),
+            c.summary.residual_libration_rad.into(),
+        );
     }
+    details
+}
+
+/// Arrivals, releases, the residual libration and the summary.
+fn finish(
+    model: &mut dyn Model,
+    run: &RunParams,
+    releases: &[ReleaseSpec],
+    roots: &[(usize, RootSpec)],
+    seg: Segmented,
+    t_end: f64,
+    companion: Option<RunResult>,
+) -> Result<RunResult, RunError> {
+    let omega = model.omega();
+    let table = table(model, &seg, companion.as_ref())?;
+    let climbers = model.climbers().to_vec();
+    let last = last_arrival(&climbers);
+    let (arrivals, last_state) = arrivals(model, &seg, last);
+    let (w, source) = model.libration_frequency();
+    let res = last_state.map(|[a, ap]| residual(a, ap, w));
+    let mut warnings = model.warnings().to_vec();
+    if let Some(la) = last.filter(|la| *la > t_end * omega) {
+        warnings.push(format!(
+            "the run ends at {:.3} days, before the last arrival at {:.3} days: no residual \
+             libration is reported (raise run.duration_s)",
+            t_end / DAY_S,
+            la / omega / DAY_S
+        ));
+    }
+    let releases = release_records(model, releases, roots, &seg, t_end, &mut warnings);
+    let first_departure = climbers
+        .iter()
+        .map(|c| c.departure())
+        .fold(f64::INFINITY, f64::min);
+    let in_transit =
+        |t_s: f64| last.is_some_and(|la| t_s * omega >= first_departure && t_s * omega <= la);
     let summary = RunSummary {
-        model: "rigid",
+        model: model.name(),
         method: format!("{:?}", run.method),
         rtol: run.rtol,
-        libration_frequency_w: w,
-        libration_period_days: model.libration_period_days(),
-        stability: model.stability(
-            model
-                .climbers
-                .iter()
-                .map(|c| c.mass_kg)
-                .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))))
-                .unwrap_or(800.0),
-        ),
-        wind_closed_form_peak_rad: model.aero_params().and_then(|a| {
-            a.wind_eastward_m_s.map(|v| {
-                2.0 * wind_coefficient(
-                    model,
-                    a.drag_coefficient,
-                    a.sea_level_density_kg_m3,
-                    a.scale_height_m,
-                ) * a.effective_width_m
-                    * v
-                    * v
-            })
-        }),
-        residual_libration_rad: res,
-        residual_phase_rad: phase,
-        post_arrival_max_abs_libration_rad: post,
-        max_abs_libration_rad: max_abs(&|_| true),
-        max_abs_libration_in_transit_rad: max_abs(&|r: &Row| in_transit(r.t_s * omega)),
-        max_abs_base_displacement_m: rows
-            .iter()
-            .map(|r| r.base_displacement_m.abs())
-            .fold(0.0, f64::max),
-        last_arrival_days: last_arrival.map(|a| a / omega / DAY_S),
+        libration_frequency: w,
+        libration_frequency_source: source,
+        libration_period_days: 2.0 * std::f64::consts::PI / (w * omega) / DAY_S,
+        residual_libration_rad: res.map(|r| r.0),
+        residual_phase_rad: res.map(|r| r.1),
+        post_arrival_max_abs_libration_rad: last
+            .and_then(|la| table.max_abs_where("alpha_rad", |t| t * omega > la)),
+        max_abs_libration_rad: table.max_abs("alpha_rad").unwrap_or(f64::NAN),
+        max_abs_libration_in_transit_rad: table
+            .max_abs_where("alpha_rad", in_transit)
+            .unwrap_or(f64::NAN),
+        last_arrival_days: last.map(|a| a / omega / DAY_S),
         duration_days: t_end / DAY_S,
-        closed_form: closed.as_ref().map(|(leg, tr, _, _)| {
-            let (a, p) = tr.residual(leg.to);
-            ClosedFormSummary {
-                residual_libration_rad: a,
-                residual_phase_rad: p,
-                transit_days: tr.transit_time(leg.to) / omega / DAY_S,
-            }
-        }),
-        climbers,
+        climbers: climber_summaries(model, &table),
         arrivals,
-        releases: release_records,
-        solver: stats,
+        releases,
+        solver: seg.stats,
         warnings,
+        details: details(model, &table, companion.as_ref()),
     };
-    Ok(RunResult { rows, summary })
+    Ok(RunResult { table, summary })
+}
+
+/// Why a scenario could not be run.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioRunError {
+    #[error(transparent)]
+    Scenario(#[from] crate::scenario::ScenarioError),
+    #[error(transparent)]
+    Run(#[from] RunError),
+}
+
+/// Builds a scenario's model and runs it with its releases and companion: the library's
+/// one-call equivalent of `space-elevator run`.
+pub fn run_scenario(
+    scenario: &crate::scenario::Scenario,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunResult, ScenarioRunError> {
+    let mut model = crate::model::build(scenario)?;
+    Ok(run(
+        model.as_mut(),
+        &scenario.run,
+        &scenario.releases,
+        true,
+        progress,
+    )?)
 }

@@ -7,8 +7,7 @@
 use crate::aero::AeroParams;
 use crate::design::{DesignError, OperationsParams, Ribbon, RibbonParams};
 use crate::earth::Earth;
-use crate::elastic::{ElasticModel, ModeSet};
-use crate::rigid::{BaseParams, RigidModel, RootSpec};
+use crate::rigid::BaseParams;
 use crate::scenario_run::{
     ClimberSpec, ElasticParams, InitialState, ModelKind, ReleaseSpec, ReleaseTrigger, RunParams,
 };
@@ -48,31 +47,6 @@ pub struct Scenario {
     pub releases: Vec<ReleaseSpec>,
     #[serde(default)]
     pub run: RunParams,
-}
-
-/// A validated elastic-model setup.
-#[derive(Debug, Clone)]
-pub struct ElasticSetup {
-    pub model: ElasticModel,
-    /// Initial state [q, q'] (the equilibrium of Eq. 5.36 with the scenario's α).
-    pub y0: Vec<f64>,
-    pub warnings: Vec<String>,
-    /// The rigid model of the same scenario, for comparison.
-    pub rigid: RigidSetup,
-    /// ζ of the first longitudinal mode.
-    pub damping_ratio: f64,
-    /// Payload releases (thesis §6.2).
-    pub releases: Vec<ReleaseSpec>,
-}
-
-/// A validated rigid-model setup: the model, its initial state and warnings.
-#[derive(Debug, Clone)]
-pub struct RigidSetup {
-    pub model: RigidModel,
-    /// Initial state in model units.
-    pub y0: Vec<f64>,
-    /// Non-fatal findings (for example an accepted overstress).
-    pub warnings: Vec<String>,
 }
 
 /// Why a scenario could not be used.
@@ -224,290 +198,25 @@ impl Scenario {
         Ok(scenario)
     }
 
-    /// Range checks of every section (the design's own checks included).
+    /// Range checks of every section that does not need a model (the design's own checks
+    /// included); the model's own checks run when it is built ([`crate::model::build`]).
     pub fn validate(&self) -> Result<(), ScenarioError> {
         self.operations.validate()?;
         Ribbon::new(self.earth, self.ribbon)?;
-        if self.model == ModelKind::Elastic {
-            self.elastic_setup()?;
-        } else if !self.climbers.is_empty()
-            || self.aerodynamics.is_some()
-            || !self.releases.is_empty()
-        {
-            self.rigid_setup()?;
-        }
         let key = |(k, m): (String, String)| ScenarioError::Key { key: k, message: m };
         self.base.validate().map_err(key)?;
         self.run.validate().map_err(key)?;
-        Ok(())
-    }
-
-    /// Root functions for the state-triggered releases, in the order of `releases`.
-    fn release_roots(&self) -> Vec<RootSpec> {
-        self.releases
-            .iter()
-            .filter_map(|r| match r.trigger {
-                ReleaseTrigger::Vertical => Some(RootSpec::Vertical),
-                ReleaseTrigger::Altitude => Some(RootSpec::Altitude {
-                    climber: r.climber,
-                    altitude_m: r.altitude_m.unwrap_or(0.0),
-                }),
-                ReleaseTrigger::Time => None,
-            })
-            .collect()
-    }
-
-    /// The elastic model of this scenario (Ch. 5: fixed base, ε0 = σ0/E, L0 = L/(1 + ε0)).
-    pub fn elastic_setup(&self) -> Result<ElasticSetup, ScenarioError> {
-        let key = |k: &str, m: String| ScenarioError::Key {
-            key: format!("elastic.{k}"),
-            message: m,
-        };
-        let e = &self.elastic;
-        if !(1..=crate::elastic::basis::MAX_LONGITUDINAL_MODES).contains(&e.longitudinal_modes) {
-            return Err(key(
-                "longitudinal_modes",
-                format!(
-                    "must be in [1, {}], found {}: the basis needs φ_1 = ξ to represent the equilibrium U = ε0 ξ (Eq. 5.36)",
-                    crate::elastic::basis::MAX_LONGITUDINAL_MODES,
-                    e.longitudinal_modes
-                ),
-            ));
-        }
-        if e.lateral_modes > 400 {
-            return Err(key(
-                "lateral_modes",
-                format!("must be in [0, 400], found {}", e.lateral_modes),
-            ));
-        }
-        if !(e.damping_ratio.is_finite() && (0.0..1.0).contains(&e.damping_ratio)) {
-            return Err(key(
-                "damping_ratio",
-                format!(
-                    "must be in [0, 1) (fraction of critical, first longitudinal mode), found {}",
-                    e.damping_ratio
-                ),
-            ));
-        }
-        if let Some(t) = e.kelvin_voigt_time_s {
-            if !(t.is_finite() && t >= 0.0) {
-                return Err(key(
-                    "kelvin_voigt_time_s",
-                    format!("must be ≥ 0 (s), found {t}"),
-                ));
-            }
-            if e.damping_ratio > 0.0 {
-                return Err(key(
-                    "kelvin_voigt_time_s",
-                    "give damping_ratio or kelvin_voigt_time_s, not both".into(),
-                ));
-            }
-        }
-        if e.aerodynamic_mode && self.aerodynamics.is_none() {
-            return Err(key(
-                "aerodynamic_mode",
-                "needs an [aerodynamics] table with wind data (wind_eastward_m_s or wind_table)"
-                    .into(),
-            ));
-        }
-        let rigid = {
-            let mut s = self.clone();
-            s.model = ModelKind::Rigid;
-            s.base.fixed = true;
-            // Validates the releases too; the comparison run itself does not release.
-            s.rigid_setup()?;
-            s.releases.clear();
-            s.rigid_setup()?
-        };
-        let ribbon = Ribbon::new(self.earth, self.ribbon)?;
-        let length = ribbon.params.length_m;
-        for (i, a) in e.output_altitudes_m.iter().enumerate() {
-            if !(a.is_finite() && *a >= 0.0 && *a <= length) {
-                return Err(key(
-                    &format!("output_altitudes_m[{i}]"),
-                    format!("= {a} m is outside the ribbon, [0, {length}] m"),
-                ));
-            }
-        }
-        let omega = self.earth.rotation_rate_rad_s;
-        let mut climbers = Vec::new();
-        for (i, spec) in self.climbers.iter().enumerate() {
-            // Fractions of the material coordinate; speeds over the stretched length L.
-            climbers.push(
-                spec.to_climber(omega, length)
-                    .map_err(|(k, m)| ScenarioError::Key {
-                        key: format!("climbers[{i}].{k}"),
-                        message: m,
-                    })?,
-            );
-        }
-        if let Some(a) = &self.aerodynamics {
-            a.validate(length)
-                .map_err(|(k, m)| ScenarioError::Key { key: k, message: m })?;
-        }
-        let modes = ModeSet {
-            longitudinal: e.longitudinal_modes,
-            lateral: e.lateral_modes,
-            aerodynamic: e.aerodynamic_mode,
-            basis: e.basis,
-        };
-        let h = self
-            .aerodynamics
-            .as_ref()
-            .map_or(7074.0, |a| a.scale_height_m);
-        let mut model = ElasticModel::new(
-            ribbon,
-            modes,
-            climbers,
-            self.aerodynamics.clone(),
-            self.base.torsional_stiffness_n_m_rad,
-            0.0,
-            h,
-        );
-        if e.damping_ratio > 0.0 {
-            let (m, k) = model.longitudinal_matrices();
-            let first = crate::elastic::modes::generalized_eigen(&m, &k)
-                .and_then(|md| md.frequencies.first().copied())
-                .filter(|w| *w > 0.0)
-                .ok_or_else(|| key("longitudinal_modes", "the longitudinal modal problem has no positive first frequency with this basis".into()))?;
-            // Kelvin–Voigt: ζ_1 = η ω_1 / 2.
-            model.eta = 2.0 * e.damping_ratio / first;
-        }
-        if let Some(t) = e.kelvin_voigt_time_s {
-            model.eta = t * omega;
-        }
-        // Releases: the rigid setup above validated them against climbers and duration.
-        model.roots = self.release_roots();
-        let n = model.n;
-        let mut y0 = model.equilibrium();
-        y0[0] = self.initial.alpha_rad;
-        y0.extend(vec![0.0; n]);
-        y0[n] = self.initial.alpha_rate_rad_s / omega;
-        Ok(ElasticSetup {
-            model,
-            y0,
-            warnings: rigid.warnings.clone(),
-            rigid,
-            damping_ratio: e.damping_ratio,
-            releases: self.releases.clone(),
-        })
-    }
-
-    /// The rigid model of this scenario (Ch. 3: ε0 = 0, L0 = L), with every climber checked
-    /// against the ribbon and against m_e,max of Eq. (2.29).
-    pub fn rigid_setup(&self) -> Result<RigidSetup, ScenarioError> {
-        let key = |(k, m): (String, String)| ScenarioError::Key { key: k, message: m };
-        self.base.validate().map_err(key)?;
-        let ribbon = Ribbon::rigid(self.earth, self.ribbon)?;
-        let omega = self.earth.rotation_rate_rad_s;
-        let length = ribbon.unstretched_length_m;
-        let nu = self.operations.max_stress_increase_fraction;
-        let limit = ribbon.max_climber_mass_kg(nu);
-        let mut warnings = Vec::new();
-        let mut climbers = Vec::with_capacity(self.climbers.len());
-        for (i, spec) in self.climbers.iter().enumerate() {
-            let c = spec
-                .to_climber(omega, length)
-                .map_err(|(k, m)| ScenarioError::Key {
-                    key: format!("climbers[{i}].{k}"),
-                    message: m,
-                })?;
-            if c.mass_kg > limit {
-                let ratio = c.mass_kg / limit;
-                let text = format!(
-                    "climbers[{i}].mass_kg = {} kg exceeds m_e,max = {limit:.1} kg of Eq. (2.29) for ν = {nu} by a factor {ratio:.3}: the base stress would rise by {:.1} % of σ0",
-                    c.mass_kg,
-                    100.0 * ratio * nu
-                );
-                if !self.run.accept_overstress {
-                    return Err(ScenarioError::Key {
-                        key: format!("climbers[{i}].mass_kg"),
-                        message: format!(
-                            "{text}; lower the mass, raise operations.max_stress_increase_fraction, or set run.accept_overstress = true"
-                        ),
-                    });
-                }
-                warnings.push(format!("overstress accepted: {text}"));
-            }
-            climbers.push(c);
-        }
-        if let Some(a) = &self.aerodynamics {
-            a.validate(length).map_err(key)?;
-        }
-        let duration = self.run.duration_s.unwrap_or_else(|| {
-            let last = climbers
-                .iter()
-                .map(|c| c.final_arrival())
-                .fold(0.0, f64::max)
-                / omega;
-            if climbers.is_empty() {
-                30.0 * 86_400.0
-            } else {
-                last + 10.0 * 86_400.0
-            }
-        });
-        for (i, r) in self.releases.iter().enumerate() {
-            let k = |f: &str| format!("releases[{i}].{f}");
-            if r.climber >= climbers.len() {
-                return Err(ScenarioError::Key {
-                    key: k("climber"),
-                    message: format!(
-                        "= {} but the scenario has {} climber(s)",
-                        r.climber,
-                        climbers.len()
-                    ),
-                });
-            }
-            if let Some(t) = r.time_s {
-                if !(t.is_finite() && (0.0..=duration).contains(&t)) {
-                    return Err(ScenarioError::Key {
-                        key: k("time_s"),
-                        message: format!("= {t} s is outside the run, [0, {duration}] s"),
-                    });
-                }
-            } else if r.trigger == ReleaseTrigger::Time {
-                return Err(ScenarioError::Key {
-                    key: k("time_s"),
-                    message: "is required for trigger = \"time\" (s)".into(),
-                });
-            }
-            match (r.trigger, r.altitude_m) {
-                (ReleaseTrigger::Altitude, Some(a))
-                    if !(a.is_finite() && a > 0.0 && a < length) =>
-                {
-                    return Err(ScenarioError::Key {
-                        key: k("altitude_m"),
-                        message: format!("= {a} m is outside the ribbon, (0, {length}) m"),
-                    })
-                }
-                (ReleaseTrigger::Altitude, None) => {
-                    return Err(ScenarioError::Key {
-                        key: k("altitude_m"),
-                        message: "is required for trigger = \"altitude\" (m)".into(),
-                    })
-                }
-                (ReleaseTrigger::Time | ReleaseTrigger::Vertical, Some(_)) => {
-                    return Err(ScenarioError::Key {
-                        key: k("altitude_m"),
-                        message: "applies to trigger = \"altitude\" only".into(),
-                    })
-                }
-                _ => {}
-            }
-        }
-        let mut model = RigidModel::new(ribbon, self.base, climbers, self.aerodynamics.clone());
-        model.roots = self.release_roots();
         let i = &self.initial;
-        for (k, v) in [
-            ("initial.alpha_rad", i.alpha_rad),
-            ("initial.alpha_rate_rad_s", i.alpha_rate_rad_s),
-            ("initial.base_displacement_m", i.base_displacement_m),
-            ("initial.base_velocity_m_s", i.base_velocity_m_s),
+        for (k, v, unit) in [
+            ("initial.alpha_rad", i.alpha_rad, "rad"),
+            ("initial.alpha_rate_rad_s", i.alpha_rate_rad_s, "rad/s"),
+            ("initial.base_displacement_m", i.base_displacement_m, "m"),
+            ("initial.base_velocity_m_s", i.base_velocity_m_s, "m/s"),
         ] {
             if !v.is_finite() {
                 return Err(ScenarioError::Key {
                     key: k.into(),
-                    message: format!("must be finite, found {v}"),
+                    message: format!("must be finite ({unit}), found {}", crate::check::show(v)),
                 });
             }
         }
@@ -516,25 +225,114 @@ impl Scenario {
                 key: "initial.alpha_rad".into(),
                 message: format!(
                     "= {} rad is outside the model's range (|α| ≤ 0.5 rad; the thesis expects milliradians)",
-                    i.alpha_rad
+                    crate::check::show(i.alpha_rad)
                 ),
             });
         }
-        let mut y0 = vec![i.alpha_rad, i.alpha_rate_rad_s / omega];
-        if !self.base.fixed {
-            y0.push(i.base_displacement_m / self.base.displacement_scale_m);
-            y0.push(i.base_velocity_m_s / (self.base.displacement_scale_m * omega));
-        } else if i.base_displacement_m != 0.0 || i.base_velocity_m_s != 0.0 {
-            return Err(ScenarioError::Key {
-                key: "initial.base_displacement_m".into(),
-                message: "must be 0 with base.fixed = true".into(),
-            });
+        let climbers = self.climbers_in_model_units()?;
+        let length = self.ribbon.length_m;
+        if let Some(a) = &self.aerodynamics {
+            a.validate(length)
+                .map_err(|(k, m)| ScenarioError::Key { key: k, message: m })?;
         }
-        Ok(RigidSetup {
-            model,
-            y0,
-            warnings,
-        })
+        self.validate_releases(&climbers, length)
+    }
+
+    /// The climbers in model units (τ = Ωt, fractions of the ribbon length L), each leg
+    /// checked; the mass limit of Eq. (2.29) is the model's check (its ribbon).
+    pub fn climbers_in_model_units(&self) -> Result<Vec<crate::climber::Climber>, ScenarioError> {
+        let omega = self.earth.rotation_rate_rad_s;
+        self.climbers
+            .iter()
+            .enumerate()
+            .map(|(i, spec)| {
+                spec.to_climber(omega, self.ribbon.length_m)
+                    .map_err(|(k, m)| ScenarioError::Key {
+                        key: format!("climbers[{i}].{k}"),
+                        message: m,
+                    })
+            })
+            .collect()
+    }
+
+    /// Checks `[[releases]]` against the climbers, the ribbon length (m) and the run's length.
+    pub fn validate_releases(
+        &self,
+        climbers: &[crate::climber::Climber],
+        length_m: f64,
+    ) -> Result<(), ScenarioError> {
+        let climber_count = climbers.len();
+        let omega = self.earth.rotation_rate_rad_s;
+        let duration = self
+            .run
+            .duration_s
+            .unwrap_or_else(|| crate::run::default_duration_s(climbers, omega));
+        let err = |i: usize, f: &str, message: String| ScenarioError::Key {
+            key: format!("releases[{i}].{f}"),
+            message,
+        };
+        for (i, r) in self.releases.iter().enumerate() {
+            if r.climber >= climber_count {
+                return Err(err(
+                    i,
+                    "climber",
+                    format!(
+                        "= {} but the scenario has {climber_count} climber(s)",
+                        r.climber
+                    ),
+                ));
+            }
+            if let Some(t) = r.time_s {
+                if !(t.is_finite() && (0.0..=duration).contains(&t)) {
+                    return Err(err(
+                        i,
+                        "time_s",
+                        format!(
+                            "= {} s is outside the run, [0, {}] s",
+                            crate::check::show(t),
+                            crate::check::show(duration)
+                        ),
+                    ));
+                }
+            } else if r.trigger == ReleaseTrigger::Time {
+                return Err(err(
+                    i,
+                    "time_s",
+                    "is required for trigger = \"time\" (s)".into(),
+                ));
+            }
+            match (r.trigger, r.altitude_m) {
+                (ReleaseTrigger::Altitude, Some(a))
+                    if !(a.is_finite() && a > 0.0 && a < length_m) =>
+                {
+                    return Err(err(
+                        i,
+                        "altitude_m",
+                        format!(
+                            "= {} m is outside the ribbon, (0, {}) m",
+                            crate::check::show(a),
+                            crate::check::show(length_m)
+                        ),
+                    ))
+                }
+                (ReleaseTrigger::Altitude, None) => {
+                    return Err(err(
+                        i,
+                        "altitude_m",
+                        "is required for trigger = \"altitude\" (m)".into(),
+                    ))
+                }
+                (ReleaseTrigger::Time | ReleaseTrigger::Vertical, Some(_)) => {
+                    return Err(err(
+                        i,
+                        "altitude_m",
+                        "applies to trigger = \"altitude\" only".into(),
+                    ))
+                }
+                _ => {}
+            }
+        }
+        Ok(())
     }
 
     /// The resolved scenario as TOML (for manifests).

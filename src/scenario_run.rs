@@ -2,7 +2,7 @@
 //! (all SI), and their conversion to the non-dimensional model.
 
 use crate::climber::{Climber, Leg};
-use crate::solver::{ErkTable, JacobianMode, Method, SolverOptions, Tolerance};
+use crate::solver::{ErkTable, JacobianMode, Method};
 use serde::{Deserialize, Serialize};
 
 /// Which model a run integrates.
@@ -365,38 +365,6 @@ impl RunParams {
             return Err(("run.max_steps".into(), "must be at least 1".into()));
         }
         Ok(())
-    }
-
-    /// Solver options for the elastic model with n generalized coordinates.
-    pub fn elastic_solver_options(&self, omega: f64, n: usize) -> SolverOptions {
-        let mut atol = vec![self.atol_modal; 2 * n];
-        atol[0] = self.atol_alpha_rad;
-        atol[n] = self.atol_alpha_rate_rad_s / omega;
-        SolverOptions {
-            atol: Tolerance::PerComponent(atol),
-            ..self.solver_options(omega, 1.0, true)
-        }
-    }
-
-    /// Solver options for the non-dimensional rigid model (τ = Ωt; D_b = d_b/h).
-    pub fn solver_options(&self, omega: f64, h: f64, fixed_base: bool) -> SolverOptions {
-        let mut atol = vec![self.atol_alpha_rad, self.atol_alpha_rate_rad_s / omega];
-        if !fixed_base {
-            atol.push(self.atol_base_m / h);
-            atol.push(self.atol_base_velocity_m_s / (h * omega));
-        }
-        SolverOptions {
-            method: self.method.method(),
-            rtol: self.rtol,
-            atol: Tolerance::PerComponent(atol),
-            max_steps: self.max_steps,
-            max_order: self.max_order,
-            initial_step: None,
-            max_step: self.max_step_s.map(|s| s * omega),
-            stop_time: None,
-            stability_limit_detection: self.stability_limit_detection,
-            jacobian: self.jacobian,
-        }
     }
 }
 

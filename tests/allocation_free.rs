@@ -42,15 +42,15 @@ fn rhs_and_jacobians_allocate_nothing() {
     assert_eq!(seen, 5);
     for name in ["rigid-fig4-2", "rigid-stiff-anchor"] {
         let s = Scenario::load(Path::new(&format!("scenarios/bench/{name}.toml")), &[]).unwrap();
-        let mut setup = s.rigid_setup().unwrap();
+        let mut model = space_elevator::rigid::RigidModel::from_scenario(&s).unwrap();
         let y = vec![-3e-4, -1e-5, 0.1, 0.01];
-        check(name, &mut setup.model, &y);
+        check(name, &mut model, &y);
     }
     for name in ["elastic-n3-m3", "elastic-n5-m20"] {
         let s = Scenario::load(Path::new(&format!("scenarios/bench/{name}.toml")), &[]).unwrap();
-        let mut setup = s.elastic_setup().unwrap();
-        let mut y = setup.y0.clone();
+        let mut model = space_elevator::elastic::ElasticModel::from_scenario(&s).unwrap();
+        let mut y = space_elevator::model::Model::initial_state(&model).to_vec();
         y[0] = -3e-4;
-        check(name, &mut setup.model, &y);
+        check(name, &mut model, &y);
     }
 }

@@ -177,7 +177,9 @@ fn sweep_refuses_elastic_scenarios_and_plan_uses_the_pendulum_mode() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains("elastic scenario"));
-    // §5.6: the phasing uses the elastic pendulum frequency, not the rigid W.
+    // §5.6: the phasing uses the elastic ribbon's own libration frequency, not the rigid W:
+    // the coupled pendulum mode about the parked state (0.1593 at N = M = 3; the modal
+    // problem (5.43) without gyroscopic coupling gives 0.1740, the rigid W 0.1833).
     bin()
         .args([
             "plan",
@@ -188,5 +190,5 @@ fn sweep_refuses_elastic_scenarios_and_plan_uses_the_pendulum_mode() {
         ])
         .assert()
         .success()
-        .stdout(predicate::str::contains("W = 0.1740"));
+        .stdout(predicate::str::contains("W = 0.1593"));
 }

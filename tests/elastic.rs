@@ -300,7 +300,7 @@ mod modal {
 }
 
 mod runs {
-    use space_elevator::elastic::run::run_elastic;
+    use space_elevator::run::run_scenario;
     use space_elevator::scenario::{Override, Scenario};
 
     fn fig55(extra: &[&str]) -> Scenario {
@@ -309,20 +309,19 @@ mod runs {
     }
 
     fn libration_gap(s: &Scenario) -> (f64, f64, f64) {
-        let mut setup = s.elastic_setup().unwrap();
-        let (rows, summary) = run_elastic(&mut setup, &s.run, &[], &mut |_| {}).unwrap();
-        let peak = rows
+        let r = run_scenario(s, &mut |_| {}).unwrap();
+        let rigid = r.table.column("alpha_rigid_rad").unwrap();
+        let elastic = r.table.column("alpha_rad").unwrap();
+        let peak = rigid.iter().map(|a| a.abs()).fold(0.0, f64::max);
+        let gap = elastic
             .iter()
-            .map(|r| r.alpha_rigid_rad.abs())
-            .fold(0.0, f64::max);
-        let gap = rows
-            .iter()
-            .map(|r| (r.alpha_rad - r.alpha_rigid_rad).abs())
+            .zip(&rigid)
+            .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max);
         (
             gap / peak,
-            summary.pendulum_frequency,
-            summary.rigid_libration_frequency_w,
+            r.summary.detail_f64("pendulum_frequency").unwrap(),
+            r.summary.detail_f64("rigid_libration_frequency").unwrap(),
         )
     }
 
@@ -356,31 +355,38 @@ mod runs {
     #[test]
     fn fig_5_5_elastic_libration_is_like_the_rigid_one_with_a_longer_period() {
         let s = fig55(&[]);
-        let mut setup = s.elastic_setup().unwrap();
-        let (rows, summary) = run_elastic(&mut setup, &s.run, &[1.0e5], &mut |_| {}).unwrap();
+        let r = run_scenario(&s, &mut |_| {}).unwrap();
+        let summary = &r.summary;
+        let f = |k: &str| summary.detail_f64(k).unwrap();
         // Longer period than the rigid ribbon's (thesis: 0.16 against 0.183).
-        assert!(summary.pendulum_frequency < summary.rigid_libration_frequency_w);
+        assert!(f("pendulum_frequency") < f("rigid_libration_frequency"));
+        assert!(summary.libration_frequency < f("rigid_libration_frequency"));
         // All Ā_k ≪ ε0 ≈ 0.035.
-        for a in &summary.max_abs_a_bar {
-            assert!(*a < 0.03 * summary.nominal_strain, "Ā = {a:e}");
+        for a in summary.details["max_abs_a_bar"].as_array().unwrap() {
+            let a = a.as_f64().unwrap();
+            assert!(a < 0.03 * f("nominal_strain"), "Ā = {a:e}");
         }
         // Residual of the same order as the rigid one (thesis: somewhat less here).
-        let (e, r) = (
+        let (e, rr) = (
             summary.residual_libration_rad.unwrap(),
-            summary.rigid_residual_libration_rad.unwrap(),
+            f("rigid_residual_libration_rad"),
         );
-        assert!(e > 0.5 * r && e < 1.2 * r, "elastic {e:e} vs rigid {r:e}");
+        assert!(
+            e > 0.5 * rr && e < 1.2 * rr,
+            "elastic {e:e} vs rigid {rr:e}"
+        );
         // Base tension: σ0 A0 at equilibrium, plus the climber's load.
-        let t0 = rows[0].tension_base_n;
+        let t0 = r.table.column("tension_base_n").unwrap()[0];
         let ribbon = space_elevator::design::Ribbon::new(s.earth, s.ribbon).unwrap();
         let nominal = s.ribbon.stress_pa * ribbon.base_area_m2();
         assert!(((t0 - nominal) / nominal).abs() < 1e-9, "{t0} vs {nominal}");
-        assert!(summary.max_tension_base_n > nominal);
+        assert!(f("max_tension_base_n") > nominal);
     }
 }
 
 mod bubble {
-    use space_elevator::elastic::run::run_elastic;
+    use space_elevator::elastic::ElasticModel;
+    use space_elevator::run::run_scenario;
     use space_elevator::scenario::{Override, Scenario};
 
     const BUBBLE: &str = "model = \"elastic\"\n[earth]\nrotation_rate_rad_s = 7.27220521664304e-5\n[base]\ntorsional_stiffness_n_m_rad = 1.0e15\n[elastic]\nlongitudinal_modes = 1\nlateral_modes = 0\naerodynamic_mode = true\ndamping_ratio = 0.05\n[aerodynamics]\neffective_width_m = 0.05\nwind_eastward_m_s = -30.0\nforce_model = \"drag-only\"\n[run]\nduration_s = 1.0e5\noutput_interval_s = 600.0\nrtol = 1e-8\n";
@@ -388,12 +394,25 @@ mod bubble {
     fn settle(wind: f64) -> (f64, f64, f64) {
         let o = [Override::parse(&format!("aerodynamics.wind_eastward_m_s={wind}")).unwrap()];
         let s = Scenario::from_toml(BUBBLE, "bubble", &o).unwrap();
-        let mut setup = s.elastic_setup().unwrap();
-        let steady = setup.model.steady_bubble(wind).unwrap();
-        let (rows, _) =
-            run_elastic(&mut setup, &s.run, &[steady.bubble_position_m], &mut |_| {}).unwrap();
-        let last = rows.last().unwrap();
-        (last.q[1], steady.c_ss, last.lateral_m[0])
+        let steady = ElasticModel::from_scenario(&s)
+            .unwrap()
+            .steady_bubble(wind)
+            .unwrap();
+        let at = Override::parse(&format!(
+            "elastic.output_altitudes_m=[{:e}]",
+            steady.bubble_position_m
+        ))
+        .unwrap();
+        let s = Scenario::from_toml(BUBBLE, "bubble", &[o[0].clone(), at]).unwrap();
+        let t = run_scenario(&s, &mut |_| {}).unwrap().table;
+        let last = |name: &str| *t.column(name).unwrap().last().unwrap();
+        let lateral = t
+            .columns
+            .iter()
+            .find(|c| c.starts_with("lateral_displacement_at_"))
+            .unwrap()
+            .clone();
+        (last("C"), steady.c_ss, last(&lateral))
     }
 
     #[test]
@@ -423,8 +442,8 @@ mod bubble {
             &[Override::parse("run.duration_s=1.0").unwrap()],
         )
         .unwrap();
-        let mut setup = s.elastic_setup().unwrap();
-        let mut c = |v: f64| setup.model.steady_bubble(v).unwrap().c_ss.abs();
+        let mut model = ElasticModel::from_scenario(&s).unwrap();
+        let mut c = |v: f64| model.steady_bubble(v).unwrap().c_ss.abs();
         let (c1, c2) = (c(-1.0), c(-2.0));
         assert!((c2 / c1 - 4.0).abs() < 0.05, "low wind ratio {}", c2 / c1);
         let (c40, c80) = (c(-40.0), c(-80.0));

@@ -8,7 +8,7 @@ use space_elevator::design::{Ribbon, RibbonParams};
 use space_elevator::earth::{Earth, SOLAR_DAY_RATE_RAD_S};
 use space_elevator::rigid::closed_form::ConstantSpeedTransit;
 use space_elevator::rigid::{BaseParams, RigidModel};
-use space_elevator::run::run_rigid;
+use space_elevator::run::run_scenario;
 use space_elevator::scenario::{Override, Scenario};
 use space_elevator::solver::{
     solve, JacobianMatrix, Method, ModelError, OdeSystem, SolverOptions, Tolerance,
@@ -217,8 +217,7 @@ impl OdeSystem for Linear413 {
     }
     fn rhs(&mut self, tau: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
         let m = &mut self.m;
-        m.set_time(tau);
-        let [de, dep, _] = m.climber_kinematics(0);
+        let [de, dep, _] = m.climber_kinematics(0, tau);
         let me = m.me[0];
         let r = m.r_l;
         let den = me * de * de + m.mc + m.mp * m.i_hat[2];
@@ -314,9 +313,7 @@ fn fig_4_2_bdf_and_dormand_prince_agree_and_match_the_thesis() {
     let mut results = Vec::new();
     for method in ["bdf", "erk-dp"] {
         let s = fig42(&[&format!("run.method={method:?}"), "run.rtol=1e-9"]);
-        let mut setup = s.rigid_setup().unwrap();
-        let r = run_rigid(&mut setup, &s.run, &mut |_| {}).unwrap();
-        results.push(r);
+        results.push(run_scenario(&s, &mut |_| {}).unwrap());
     }
     let (bdf, dp) = (&results[0].summary, &results[1].summary);
     let (a, b) = (
@@ -324,35 +321,33 @@ fn fig_4_2_bdf_and_dormand_prince_agree_and_match_the_thesis() {
         dp.residual_libration_rad.unwrap(),
     );
     assert!(((a - b) / a).abs() < 1e-5, "BDF {a:e} vs DP {b:e}");
-    let max_diff = results[0]
-        .rows
+    let alpha = |k: usize| results[k].table.column("alpha_rad").unwrap();
+    let days = results[0].table.column("t_days").unwrap();
+    let max_diff = alpha(0)
         .iter()
-        .zip(&results[1].rows)
-        .map(|(p, q)| (p.alpha_rad - q.alpha_rad).abs())
+        .zip(&alpha(1))
+        .map(|(p, q)| (p - q).abs())
         .fold(0.0, f64::max);
     assert!(max_diff < 1e-5 * bdf.max_abs_libration_rad, "{max_diff:e}");
     // Thesis §4.2: residual ≈ 0.81 mrad, westward (negative) libration in transit, a base
     // displacement of a few metres, ramps of 32 h.
     assert!((a - 0.81e-3).abs() < 0.01e-3, "residual {a:e}");
-    let min_alpha = results[0]
-        .rows
-        .iter()
-        .map(|r| r.alpha_rad)
-        .fold(0.0, f64::min);
+    let min_alpha = alpha(0).iter().copied().fold(0.0, f64::min);
     assert!(min_alpha < -0.5e-3);
     let arrival = bdf.last_arrival_days.unwrap();
-    assert!(results[0]
-        .rows
+    assert!(alpha(0)
         .iter()
-        .filter(|r| r.t_s / 86_400.0 < arrival)
-        .all(|r| r.alpha_rad <= 1e-9));
-    assert!(bdf.max_abs_base_displacement_m > 0.5 && bdf.max_abs_base_displacement_m < 10.0);
+        .zip(&days)
+        .filter(|(_, d)| **d < arrival)
+        .all(|(a, _)| *a <= 1e-9));
+    let base = bdf.detail_f64("max_abs_base_displacement_m").unwrap();
+    assert!(base > 0.5 && base < 10.0);
     assert!((bdf.climbers[0].first_ramp_hours - 32.0).abs() < 1.0);
     // The numerical amplitude after arrival equals Eq. (4.23)'s.
     let post = bdf.post_arrival_max_abs_libration_rad.unwrap();
     assert!(((post - a) / a).abs() < 2e-3);
     // The thrust at departure is the climber's weight less the centrifugal force.
-    let f0 = results[0].rows[0].climbers[0][3];
+    let f0 = results[0].table.column("climber0_thrust_n").unwrap()[0];
     let g = earth().net_load_per_mass(earth().radius_m);
     assert!(((f0 - 800.0 * g) / f0).abs() < 1e-3, "thrust {f0}");
     // BDF's work is counted, never timed.
@@ -364,17 +359,14 @@ fn fig_4_2_bdf_and_dormand_prince_agree_and_match_the_thesis() {
 fn thesis_thrust_convention_changes_the_base_a_little() {
     let internal = fig42(&[]);
     let external = fig42(&["base.thrust_reaction=\"thesis-external\""]);
-    let run = |s: &Scenario| {
-        let mut setup = s.rigid_setup().unwrap();
-        run_rigid(&mut setup, &s.run, &mut |_| {}).unwrap().summary
-    };
+    let run = |s: &Scenario| run_scenario(s, &mut |_| {}).unwrap().summary;
     let (a, b) = (run(&internal), run(&external));
     let rel_alpha = ((a.residual_libration_rad.unwrap() - b.residual_libration_rad.unwrap())
         / a.residual_libration_rad.unwrap())
     .abs();
-    let rel_base = ((a.max_abs_base_displacement_m - b.max_abs_base_displacement_m)
-        / a.max_abs_base_displacement_m)
-        .abs();
+    let base =
+        |x: &space_elevator::run::RunSummary| x.detail_f64("max_abs_base_displacement_m").unwrap();
+    let rel_base = ((base(&a) - base(&b)) / base(&a)).abs();
     eprintln!("thrust convention: residual changes by {rel_alpha:e}, base by {rel_base:e}");
     assert!(rel_alpha < 1e-3);
     assert!(rel_base > 0.0);
@@ -383,16 +375,20 @@ fn thesis_thrust_convention_changes_the_base_a_little() {
 #[test]
 fn fig_4_6_wind_response_matches_eq_4_42() {
     let s = Scenario::load(std::path::Path::new("scenarios/thesis-fig4-6.toml"), &[]).unwrap();
-    let mut setup = s.rigid_setup().unwrap();
-    let r = run_rigid(&mut setup, &s.run, &mut |_| {}).unwrap();
-    let predicted = r.summary.wind_closed_form_peak_rad.unwrap();
+    let r = run_scenario(&s, &mut |_| {}).unwrap();
+    let predicted = r.summary.detail_f64("wind_closed_form_peak_rad").unwrap();
     let peak = r.summary.max_abs_libration_rad;
     assert!(
         ((peak - predicted) / predicted).abs() < 2e-3,
         "{peak:e} vs {predicted:e}"
     );
     // Westward wind pushes the ribbon westward (negative α).
-    assert!(r.rows.iter().all(|row| row.alpha_rad <= 1e-12));
+    assert!(r
+        .table
+        .column("alpha_rad")
+        .unwrap()
+        .iter()
+        .all(|a| *a <= 1e-12));
     // And the thesis's "8e-5" does not follow from Eq. (4.42): the coefficient is 3.4e-5.
     let k = predicted / (2.0 * 0.05 * 900.0);
     assert!((k - 3.42e-5).abs() < 0.02e-5, "k = {k:e}");

@@ -130,8 +130,8 @@ fn rigid_equations_are_lagranges_equations_of_the_energies() {
         model.rhs(tau, &y, &mut ydot).unwrap();
         let mut thrust = [0.0; 2];
         model.thrust_n(tau, &y, &mut thrust);
-        let k1 = model.climber_kinematics(0);
-        let k2 = model.climber_kinematics(1);
+        let k1 = model.climber_kinematics(0, tau);
+        let k2 = model.climber_kinematics(1, tau);
         // SI state, rates and accelerations.
         let z = SVector::<f64, NV>::from([
             y[0],

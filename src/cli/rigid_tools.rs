@@ -244,15 +244,10 @@ pub fn plan(kind: PlanKind) -> Result<(), Failure> {
                 ))
             })?;
             let model = bare_model(&s)?;
-            // For the elastic ribbon the pendulum (zeroth lateral) mode replaces W (§5.6).
+            // The model's own free-libration frequency: W (Eq. 4.16) for the rigid ribbon, the
+            // coupled pendulum mode about the parked state for the elastic one (§5.6).
             let w = if s.model == space_elevator::scenario_run::ModelKind::Elastic {
-                let e = s.elastic_setup()?;
-                let (m, k) = e
-                    .model
-                    .lateral_matrices(space_elevator::elastic::modes::TensionFactor::Exact);
-                space_elevator::elastic::modes::generalized_eigen(&m, &k)
-                    .and_then(|md| md.frequencies.first().copied())
-                    .ok_or_else(|| Failure::run(anyhow::anyhow!("no lateral modes")))?
+                space_elevator::model::build(&s)?.libration_frequency().0
             } else {
                 model.libration_frequency()
             };
@@ -375,7 +370,7 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
                     args.scenario.display()
                 )));
             }
-            s.rigid_setup()?;
+            space_elevator::model::build(&s)?;
             Ok(s)
         })
         .collect::<Result<_, Failure>>()?;
@@ -406,7 +401,8 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
                             s.post_arrival_max_abs_libration_rad.unwrap_or(f64::NAN),
                             s.max_abs_libration_rad,
                             s.max_abs_libration_in_transit_rad,
-                            s.max_abs_base_displacement_m,
+                            s.detail_f64("max_abs_base_displacement_m")
+                                .unwrap_or(f64::NAN),
                             first,
                             last,
                             last - first,

@@ -1,8 +1,9 @@
 //! `space-elevator run`: integrate a scenario and write its outputs.
 use super::{emit, Failure, ScenarioArgs};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use space_elevator::output::{rigid_plot_svg, timeseries_csv};
-use space_elevator::run::{run_rigid_with_releases, RunResult};
+use space_elevator::model::{Model, PanelSpec};
+use space_elevator::output::run_plot_svg;
+use space_elevator::run::{RunResult, RunSummary};
 use space_elevator::scenario::Scenario;
 use space_elevator::scenario_run::MethodName;
 use std::path::{Path, PathBuf};
@@ -41,29 +42,75 @@ impl From<MethodArg> for MethodName {
     }
 }
 
-/// Loads, validates and integrates a rigid-model scenario; shared by `run`, `plan` and `sweep`.
-pub fn simulate(scenario: &Scenario, show_progress: bool) -> Result<RunResult, Failure> {
-    if scenario.model == space_elevator::scenario_run::ModelKind::Elastic {
-        return Err(Failure::input(anyhow::anyhow!(
-            "`model = \"elastic\"`: sweep and plan --simulate run the rigid model only; use \
-             `space-elevator run` (or `bench`) for elastic scenarios"
-        )));
+/// A progress reporter: a bar on a terminal; elsewhere a line on stderr at most every 10 s
+/// of wall time (so that long runs in logs say how far they are and short ones say nothing).
+pub struct Progress {
+    bar: ProgressBar,
+    quiet: bool,
+    started: std::time::Instant,
+    last_line: std::time::Instant,
+}
+
+impl Progress {
+    pub fn new(show: bool) -> Self {
+        use std::io::IsTerminal;
+        let bar = if show && std::io::stderr().is_terminal() {
+            ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr())
+        } else {
+            ProgressBar::hidden()
+        };
+        bar.set_style(
+            ProgressStyle::with_template("{bar:40} {percent:>3}% simulated, eta {eta}")
+                .expect("static template"),
+        );
+        let now = std::time::Instant::now();
+        Self {
+            quiet: !show || std::io::stderr().is_terminal(),
+            bar,
+            started: now,
+            last_line: now,
+        }
     }
-    let mut setup = scenario.rigid_setup()?;
-    let bar = if show_progress {
-        ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr())
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {percent:>3}% simulated, eta {eta}")
-            .expect("static template"),
-    );
-    let result = run_rigid_with_releases(&mut setup, &scenario.run, &scenario.releases, &mut |f| {
-        bar.set_position((f * 1000.0) as u64)
-    })
-    .map_err(Failure::run)?;
-    bar.finish_and_clear();
+
+    pub fn update(&mut self, fraction: f64) {
+        self.bar.set_position((fraction * 1000.0) as u64);
+        if !self.quiet && self.last_line.elapsed().as_secs_f64() >= 10.0 {
+            self.last_line = std::time::Instant::now();
+            eprintln!(
+                "progress: {:.1} % simulated after {:.0} s",
+                100.0 * fraction,
+                self.started.elapsed().as_secs_f64()
+            );
+        }
+    }
+
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+/// Builds and integrates a scenario's model (with its companion, if any); shared by `run`,
+/// `plan` and `sweep`.
+pub fn simulate(scenario: &Scenario, show_progress: bool) -> Result<RunResult, Failure> {
+    let mut model = space_elevator::model::build(scenario)?;
+    simulate_model(model.as_mut(), scenario, show_progress)
+}
+
+fn simulate_model(
+    model: &mut dyn Model,
+    scenario: &Scenario,
+    show_progress: bool,
+) -> Result<RunResult, Failure> {
+    let mut progress = Progress::new(show_progress);
+    let result =
+        space_elevator::run::run(model, &scenario.run, &scenario.releases, true, &mut |f| {
+            progress.update(f)
+        })
+        .map_err(|e| match e.source {
+            space_elevator::solver::SolverError::Input(_) if e.t_s == 0.0 => Failure::input(e),
+            _ => Failure::run(e),
+        })?;
+    progress.finish();
     Ok(result)
 }
 
@@ -72,99 +119,165 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     if let Some(m) = args.method {
         scenario.run.method = m.into();
     }
-    if scenario.model == space_elevator::scenario_run::ModelKind::Elastic {
-        return run_elastic_cli(&args, &scenario);
-    }
-    for w in scenario.rigid_setup()?.warnings {
+    let mut model = space_elevator::model::build(&scenario)?;
+    for w in model.warnings() {
         eprintln!("warning: {w}");
     }
-    let result = simulate(&scenario, true)?;
+    // The output folder is checked before anything is integrated.
+    super::create_output_dir(&args.out)?;
+    let result = simulate_model(model.as_mut(), &scenario, true)?;
     for w in result
         .summary
         .warnings
         .iter()
-        .filter(|w| !w.starts_with("overstress"))
+        .filter(|w| !model.warnings().contains(w))
     {
         eprintln!("warning: {w}");
     }
-    write_outputs(&args.out, &scenario, &result)?;
-    let summary = serde_json::to_string_pretty(&result.summary).map_err(Failure::run)?;
+    let panels = model.plot_panels();
+    let summary = write_outputs(&args.out, &scenario, &result, &panels)?;
     if args.json {
-        emit(&format!("{summary}\n"))
+        emit(&format!("{}\n", String::from_utf8_lossy(&summary)))
     } else {
         emit(&digest(&result, &args.out))
     }
 }
 
-fn write_outputs(dir: &Path, scenario: &Scenario, result: &RunResult) -> Result<(), Failure> {
-    super::create_output_dir(dir)?;
+/// Writes timeseries.csv, summary.json, manifest.json and plot.svg as one set; returns the
+/// summary's JSON.
+fn write_outputs(
+    dir: &Path,
+    scenario: &Scenario,
+    result: &RunResult,
+    panels: &[PanelSpec],
+) -> Result<Vec<u8>, Failure> {
     let title = scenario
         .description
         .clone()
-        .unwrap_or_else(|| "rigid ribbon".into());
-    let svg =
-        rigid_plot_svg(result, &title).map_err(|e| Failure::run(anyhow::anyhow!("plot: {e}")))?;
+        .unwrap_or_else(|| format!("{} ribbon", result.summary.model));
+    let svg = run_plot_svg(&result.table, panels, &title)
+        .map_err(|e| Failure::run(anyhow::anyhow!("plot: {e}")))?;
     let manifest = serde_json::json!({
         "space_elevator_version": env!("CARGO_PKG_VERSION"),
         "sundials_version": space_elevator::sundials::SUNDIALS_VERSION,
         "command_line": std::env::args().collect::<Vec<_>>(),
         "scenario_resolved_toml": scenario.to_toml(),
     });
-    let files: [(&str, Vec<u8>); 4] = [
-        ("timeseries.csv", timeseries_csv(result)),
-        (
-            "summary.json",
-            serde_json::to_vec_pretty(&result.summary).map_err(Failure::run)?,
-        ),
-        (
-            "manifest.json",
-            serde_json::to_vec_pretty(&manifest).map_err(Failure::run)?,
-        ),
-        ("plot.svg", svg.into_bytes()),
+    let summary = serde_json::to_vec_pretty(&result.summary).map_err(Failure::run)?;
+    let manifest = serde_json::to_vec_pretty(&manifest).map_err(Failure::run)?;
+    let csv = result.table.to_csv();
+    let files: [(&str, &[u8]); 4] = [
+        ("timeseries.csv", &csv),
+        ("summary.json", &summary),
+        ("manifest.json", &manifest),
+        ("plot.svg", svg.as_bytes()),
     ];
-    for (name, bytes) in files {
-        let path = dir.join(name);
-        super::write_output(&path, &bytes)?;
+    // A target the user named badly (a folder or device where a file goes) is bad input;
+    // anything else (a full disk) is a run that failed.
+    space_elevator::output::write_set_atomic(dir, &files).map_err(|e| {
+        let usage = e.kind() == std::io::ErrorKind::InvalidInput;
+        let e = anyhow::Error::new(e).context(format!(
+            "cannot write the outputs to {} (nothing was replaced)",
+            dir.display()
+        ));
+        if usage {
+            Failure::input(e)
+        } else {
+            Failure::run(e)
+        }
+    })?;
+    Ok(summary)
+}
+
+fn mrad(v: Option<f64>) -> String {
+    v.map_or("-".to_string(), |v| format!("{:.4} mrad", v * 1e3))
+}
+
+/// The model's own lines of the digest.
+fn model_lines(s: &RunSummary) -> String {
+    let f = |k: &str| s.detail_f64(k).unwrap_or(f64::NAN);
+    let mut out = String::new();
+    match s.model {
+        "rigid" => {
+            if let Some(p) = s.detail_f64("wind_closed_form_peak_rad") {
+                out.push_str(&format!(
+                    "  wind closed form (Eq. 4.42): peak {:.4} mrad, numerical peak {:.4} mrad\n",
+                    p * 1e3,
+                    s.max_abs_libration_rad * 1e3
+                ));
+            }
+            if let Some(cf) = s.details.get("closed_form").filter(|v| !v.is_null()) {
+                let g = |k: &str| cf.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
+                out.push_str(&format!(
+                    "  closed form (Eq. 4.24, constant speed): residual {:.4} mrad, transit {:.2} days\n",
+                    g("residual_libration_rad") * 1e3,
+                    g("transit_days")
+                ));
+            }
+            out.push_str(&format!(
+                "  max |base displacement| {:.3} m\n",
+                f("max_abs_base_displacement_m")
+            ));
+        }
+        "elastic" => {
+            out.push_str(&format!(
+                "  N = {}, M = {}{}, {} basis, ζ = {}: Ω̄a = {:.3}, pendulum mode of (5.43) {:.4}\n",
+                f("longitudinal_modes"),
+                f("lateral_modes"),
+                if s.details.get("aerodynamic_mode") == Some(&true.into()) {
+                    " + V_a"
+                } else {
+                    ""
+                },
+                s.details
+                    .get("basis")
+                    .and_then(|v| v.as_str())
+                    .unwrap_or("?"),
+                f("damping_ratio"),
+                f("axial_frequency_ratio"),
+                f("pendulum_frequency"),
+            ));
+            out.push_str(&format!(
+                "  rigid model, W = {:.4}: residual {}\n",
+                f("rigid_libration_frequency"),
+                mrad(s.detail_f64("rigid_residual_libration_rad"))
+            ));
+            out.push_str(&format!(
+                "  base tension {:.1}–{:.1} N, max |tip extension| {:.3} m\n",
+                f("min_tension_base_n"),
+                f("max_tension_base_n"),
+                f("max_abs_tip_extension_m")
+            ));
+        }
+        _ => {}
     }
-    Ok(())
+    out
 }
 
 fn digest(result: &RunResult, dir: &Path) -> String {
     let s = &result.summary;
-    let mrad = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.4} mrad", v * 1e3));
     let mut out = format!(
-        "rigid ribbon, {} rtol {:e}: W = {:.4} (libration period {:.3} days)\n",
-        s.method, s.rtol, s.libration_frequency_w, s.libration_period_days
+        "{} ribbon, {} rtol {:e}: W = {:.4} (libration period {:.3} days)\n",
+        s.model, s.method, s.rtol, s.libration_frequency, s.libration_period_days
     );
     out.push_str(&format!(
         "  residual libration (Eq. 4.23 at the last arrival) {}   numerical amplitude after arrival {}\n",
         mrad(s.residual_libration_rad),
         mrad(s.post_arrival_max_abs_libration_rad)
     ));
-    if let Some(p) = s.wind_closed_form_peak_rad {
-        out.push_str(&format!(
-            "  wind closed form (Eq. 4.42): peak {:.4} mrad, numerical peak {:.4} mrad\n",
-            p * 1e3,
-            s.max_abs_libration_rad * 1e3
-        ));
-    }
-    if let Some(cf) = &s.closed_form {
-        out.push_str(&format!(
-            "  closed form (Eq. 4.24, constant speed): residual {:.4} mrad, transit {:.2} days\n",
-            cf.residual_libration_rad * 1e3,
-            cf.transit_days
-        ));
-    }
+    out.push_str(&model_lines(s));
     out.push_str(&format!(
-        "  max |alpha| {:.4} mrad (in transit {:.4}), max |base displacement| {:.3} m\n",
+        "  max |alpha| {:.4} mrad (in transit {:.4})\n",
         s.max_abs_libration_rad * 1e3,
         s.max_abs_libration_in_transit_rad * 1e3,
-        s.max_abs_base_displacement_m
     ));
     for (k, c) in s.climbers.iter().enumerate() {
+        let ratio = c
+            .mass_ratio_bar
+            .map_or(String::new(), |m| format!(", M̄e = {m:.5}"));
         out.push_str(&format!(
-            "  climber {k}: {} kg, M̄e = {:.5}, departs {:.3} d, arrives {:.3} d, ramp {:.1} h, max thrust {:.1} N\n",
-            c.mass_kg, c.mass_ratio_bar, c.departure_days, c.arrival_days, c.first_ramp_hours, c.max_abs_thrust_n
+            "  climber {k}: {} kg{ratio}, departs {:.3} d, arrives {:.3} d, ramp {:.1} h, max thrust {:.1} N\n",
+            c.mass_kg, c.departure_days, c.arrival_days, c.first_ramp_hours, c.max_abs_thrust_n
         ));
     }
     for r in &s.releases {
@@ -185,87 +298,4 @@ fn digest(result: &RunResult, dir: &Path) -> String {
         dir.display()
     ));
     out
-}
-
-fn run_elastic_cli(args: &RunArgs, scenario: &Scenario) -> Result<(), Failure> {
-    use space_elevator::elastic::run::run_elastic;
-    use space_elevator::output::{elastic_csv, elastic_plot_svg};
-    let mut setup = scenario.elastic_setup()?;
-    for w in &setup.warnings {
-        eprintln!("warning: {w}");
-    }
-    let bar = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr());
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {percent:>3}% simulated, eta {eta}")
-            .expect("static template"),
-    );
-    let alts = scenario.elastic.output_altitudes_m.clone();
-    let (rows, summary) = run_elastic(&mut setup, &scenario.run, &alts, &mut |f| {
-        bar.set_position((f * 1000.0) as u64)
-    })
-    .map_err(Failure::run)?;
-    bar.finish_and_clear();
-    let (na, nb, aero) = (
-        summary.longitudinal_modes,
-        summary.lateral_modes,
-        summary.aerodynamic_mode,
-    );
-    super::create_output_dir(&args.out)?;
-    let title = scenario
-        .description
-        .clone()
-        .unwrap_or_else(|| "elastic ribbon".into());
-    let svg = elastic_plot_svg(&rows, na, nb, &title)
-        .map_err(|e| Failure::run(anyhow::anyhow!("plot: {e}")))?;
-    let manifest = serde_json::json!({
-        "space_elevator_version": env!("CARGO_PKG_VERSION"),
-        "sundials_version": space_elevator::sundials::SUNDIALS_VERSION,
-        "command_line": std::env::args().collect::<Vec<_>>(),
-        "scenario_resolved_toml": scenario.to_toml(),
-    });
-    let json = serde_json::to_vec_pretty(&summary).map_err(Failure::run)?;
-    let files: [(&str, Vec<u8>); 4] = [
-        ("timeseries.csv", elastic_csv(&rows, na, nb, aero, &alts)),
-        ("summary.json", json.clone()),
-        (
-            "manifest.json",
-            serde_json::to_vec_pretty(&manifest).map_err(Failure::run)?,
-        ),
-        ("plot.svg", svg.into_bytes()),
-    ];
-    for (name, bytes) in files {
-        let path = args.out.join(name);
-        super::write_output(&path, &bytes)?;
-    }
-    if args.json {
-        return emit(&format!("{}\n", String::from_utf8_lossy(&json)));
-    }
-    let mrad = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.4} mrad", v * 1e3));
-    let st = &summary.solver;
-    let text = format!(
-        "elastic ribbon, N = {na}, M = {nb}{}, {} basis, ζ = {}: Ω̄a = {:.3}, pendulum mode {:.4} (period {:.3} days)\n  \
-         residual libration {} (rigid model, W = {:.4}: {})\n  \
-         max |alpha| {:.4} mrad, max |Ā_k| {:?}, max |B_k| {:?}\n  \
-         base tension {:.1}–{:.1} N, max |tip extension| {:.3} m\n  \
-         solver: {} steps, {} RHS (+{} for Jacobians), {} Jacobians, {} setups, {} error-test and {} convergence failures\n  \
-         wrote {}/timeseries.csv, summary.json, manifest.json, plot.svg\n",
-        if aero { " + V_a" } else { "" },
-        summary.basis,
-        summary.damping_ratio,
-        summary.axial_frequency_ratio,
-        summary.pendulum_frequency,
-        summary.libration_period_days,
-        mrad(summary.residual_libration_rad),
-        summary.rigid_libration_frequency_w,
-        mrad(summary.rigid_residual_libration_rad),
-        summary.max_abs_libration_rad * 1e3,
-        summary.max_abs_a_bar.iter().map(|v| format!("{v:.2e}")).collect::<Vec<_>>(),
-        summary.max_abs_b.iter().take(5).map(|v| format!("{v:.2e}")).collect::<Vec<_>>(),
-        summary.min_tension_base_n,
-        summary.max_tension_base_n,
-        summary.max_abs_tip_extension_m,
-        st.steps, st.rhs_evals, st.rhs_evals_jacobian, st.jac_evals, st.lin_setups, st.err_test_fails, st.nonlin_conv_fails,
-        args.out.display()
-    );
-    emit(&text)
 }

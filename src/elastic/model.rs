@@ -31,7 +31,7 @@ use crate::aero::AeroParams;
 use crate::climber::Climber;
 use crate::design::Ribbon;
 use crate::quadrature::GaussLegendre;
-use crate::solver::{JacobianMatrix, ModelError, OdeSystem, StateInfo};
+use crate::solver::{JacobianMatrix, ModelError, OdeSystem};
 use nalgebra::{Cholesky, DMatrix, DVector};
 use num_dual::DualSVec64;
 
@@ -169,9 +169,9 @@ pub struct ElasticModel {
     mass_const: DMatrix<f64>,
     /// Time (s) of the last `set_time`, for the wind table.
     work_time: f64,
-    /// Events located by CVODE's rootfinding (payload releases).
-    pub roots: Vec<crate::rigid::RootSpec>,
     work: Work,
+    /// The run's inputs, set once by [`ElasticModel::from_scenario`].
+    pub(super) run: super::run::RunInputs,
 }
 
 /// Quadrature of the elastic ribbon: panels graded geometrically towards the base (the
@@ -204,18 +204,49 @@ fn elastic_rule(
         edges.push(x);
     }
     *edges.last_mut().expect("edges") = 1.0;
-    let rule = GaussLegendre::new(points);
-    let mut out = Vec::new();
-    for pair in edges.windows(2) {
-        for k in 0..refine {
-            let lo = pair[0] + (pair[1] - pair[0]) * k as f64 / refine as f64;
-            let hi = pair[0] + (pair[1] - pair[0]) * (k + 1) as f64 / refine as f64;
-            for (t, w) in rule.nodes().iter().zip(rule.weights()) {
-                out.push((0.5 * (lo + hi) + 0.5 * (hi - lo) * t, 0.5 * (hi - lo) * w));
-            }
+    GaussLegendre::new(points).composite(&edges, refine)
+}
+
+/// Aerodynamic nodes: the lowest `top_altitude_m` of the ribbon in panels of a quarter scale
+/// height, 8 Gauss points each.
+fn aero_nodes(
+    aero: Option<&AeroParams>,
+    modes: &ModeSet,
+    l0: f64,
+    l0_over_h: f64,
+) -> Vec<AeroNode> {
+    let Some(a) = aero else {
+        return Vec::new();
+    };
+    let panels = (a.top_altitude_m / (0.25 * a.scale_height_m))
+        .ceil()
+        .max(1.0) as usize;
+    GaussLegendre::new(8)
+        .uniform(0.0, a.top_altitude_m / l0, panels)
+        .into_iter()
+        .map(|(xi, weight)| {
+            let mut basis = PointBasis::new(modes);
+            basis.fill(modes, xi, l0_over_h);
+            AeroNode { xi, weight, basis }
+        })
+        .collect()
+}
+
+impl Work {
+    fn new(n: usize, modes: &ModeSet, climbers: usize) -> Self {
+        Self {
+            mass: Some(DMatrix::zeros(n, n)),
+            rhs: DVector::zeros(n),
+            res: vec![0.0; n],
+            climbers: vec![PointBasis::new(modes); climbers],
+            kin: vec![[0.0; 3]; climbers],
+            zeros: vec![0.0; n],
+            dq: vec![Dual8::from(0.0); 2 * n],
+            dres: vec![Dual8::from(0.0); n],
+            qpp: vec![0.0; n],
+            cols: DMatrix::zeros(n, 2 * n),
         }
     }
-    out
 }
 
 /// Local kinematics of one material point (non-dimensional), generic for AD.
@@ -306,44 +337,12 @@ impl ElasticModel {
             .collect();
         let mut tip = PointBasis::new(&modes);
         tip.fill(&modes, 1.0, l0_over_h);
-        // Aerodynamic nodes: panels of a quarter scale height, 8 Gauss points each.
-        let mut aero_nodes = Vec::new();
-        if let Some(a) = &aero {
-            let top = a.top_altitude_m / l0;
-            let panels = (a.top_altitude_m / (0.25 * a.scale_height_m))
-                .ceil()
-                .max(1.0) as usize;
-            let h = top / panels as f64;
-            let g = GaussLegendre::new(8);
-            for p in 0..panels {
-                for (t, w) in g.nodes().iter().zip(g.weights()) {
-                    let xi = (p as f64 + 0.5) * h + 0.5 * h * t;
-                    let mut basis = PointBasis::new(&modes);
-                    basis.fill(&modes, xi, l0_over_h);
-                    aero_nodes.push(AeroNode {
-                        xi,
-                        weight: 0.5 * h * w,
-                        basis,
-                    });
-                }
-            }
-        }
+        let aero_nodes = aero_nodes(aero.as_ref(), &modes, l0, l0_over_h);
         let n = 1 + modes.longitudinal + modes.lateral + usize::from(modes.aerodynamic);
         let mc = m_c / m_tot;
         let mut model = Self {
             me: climbers.iter().map(|c| c.mass_kg / m_tot).collect(),
-            work: Work {
-                mass: Some(DMatrix::zeros(n, n)),
-                rhs: DVector::zeros(n),
-                res: vec![0.0; n],
-                climbers: vec![PointBasis::new(&modes); climbers.len()],
-                kin: vec![[0.0; 3]; climbers.len()],
-                zeros: vec![0.0; n],
-                dq: vec![Dual8::from(0.0); 2 * n],
-                dres: vec![Dual8::from(0.0); n],
-                qpp: vec![0.0; n],
-                cols: DMatrix::zeros(n, 2 * n),
-            },
+            work: Work::new(n, &modes, climbers.len()),
             climbers,
             aero,
             n,
@@ -365,12 +364,19 @@ impl ElasticModel {
             tip,
             mass_const: DMatrix::zeros(n, n),
             work_time: 0.0,
-            roots: Vec::new(),
+            run: Default::default(),
             modes,
             ribbon,
         };
         model.mass_const = model.constant_mass();
         model
+    }
+
+    /// The same model with Kelvin–Voigt time constant η (over 1/Ω): the last step of
+    /// construction when η depends on the undamped model's first longitudinal frequency.
+    pub(super) fn with_damping(mut self, eta: f64) -> Self {
+        self.eta = eta;
+        self
     }
 
     /// The ribbon quadrature as (ξ, w e^F) pairs.
@@ -397,9 +403,9 @@ impl ElasticModel {
         self.ribbon.params.modulus_pa * self.ribbon.area_m2(xi * self.l0) * eps
     }
 
-    /// Kinematics (ξ_e, ξ_e', ξ_e'') of climber k at the time last set.
-    pub fn climber_kinematics(&self, k: usize) -> [f64; 3] {
-        self.work.kin[k]
+    /// Kinematics (ξ_e, ξ_e', ξ_e'') of climber k at τ.
+    pub fn climber_kinematics(&self, k: usize, tau: f64) -> [f64; 3] {
+        self.climbers[k].kinematics(tau)
     }
 
     /// Thrust each climber needs along the local ribbon tangent (N), from its own equation
@@ -425,7 +431,13 @@ impl ElasticModel {
 
     /// Inertial position and velocity (m, m/s; Earth-centred, in the Earth-fixed (e_v, e_h)
     /// basis at the instant, the frame's rotation included) of climber k at state y.
-    pub fn climber_inertial_state(&self, k: usize, y: &[f64]) -> ([f64; 2], [f64; 2]) {
+    pub fn climber_inertial_state(
+        &mut self,
+        k: usize,
+        tau: f64,
+        y: &[f64],
+    ) -> ([f64; 2], [f64; 2]) {
+        self.set_time(tau);
         let n = self.n;
         let (q, qp) = y.split_at(n);
         let [xi, xr, xa] = self.work.kin[k];
@@ -501,8 +513,8 @@ impl ElasticModel {
         m
     }
 
-    /// Fills the climbers' kinematics at τ.
-    pub fn set_time(&mut self, tau: f64) {
+    /// Fills the climbers' kinematics at τ (the workspace every evaluation reads).
+    pub(super) fn set_time(&mut self, tau: f64) {
         self.work_time = tau / self.omega;
         for (k, c) in self.climbers.iter().enumerate() {
             let kin = c.kinematics(tau);
@@ -670,20 +682,9 @@ impl ElasticModel {
             }
             // Exposed area b_eff × stretched length.
             let da = len * (node.weight * self.l0 * a.effective_width_m);
-            let (fnorm, ftan) = match a.force_model {
-                crate::aero::AeroForceModel::Thesis => {
-                    let k = rho * a.drag_coefficient * da / v2.sqrt();
-                    (vn * (vn * vn - vt * vt) * k * 0.5, vn * vn * vt * k)
-                }
-                crate::aero::AeroForceModel::CrossFlow => (
-                    rho * 0.5 * a.drag_coefficient * vn * vn.abs() * da,
-                    D::from(0.0),
-                ),
-                crate::aero::AeroForceModel::DragOnly => {
-                    let k = rho * 0.5 * a.drag_coefficient * vn * vn * da / v2.sqrt();
-                    (vn * k, vt * k)
-                }
-            };
+            let (fnorm, ftan) = a
+                .force_model
+                .element_force(rho, a.drag_coefficient, da, vn, vt);
             let fi = (fnorm * ni + ftan * ti) * scale;
             let fj = (fnorm * nj + ftan * tj) * scale;
             let b = &node.basis;
@@ -926,47 +927,6 @@ impl OdeSystem for ElasticModel {
         }
         self.work.cols = cols;
         Ok(())
-    }
-
-    fn num_roots(&self) -> usize {
-        self.roots.len()
-    }
-
-    fn roots(&mut self, tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
-        self.set_time(tau);
-        for (k, r) in self.roots.iter().enumerate() {
-            g[k] = match *r {
-                crate::rigid::RootSpec::Vertical => y[0],
-                crate::rigid::RootSpec::Altitude {
-                    climber,
-                    altitude_m,
-                } => {
-                    let (pos, _) = self.climber_inertial_state(climber, y);
-                    let r = (pos[0] * pos[0] + pos[1] * pos[1]).sqrt();
-                    (r - self.ribbon.earth.radius_m - altitude_m) / self.l0
-                }
-            };
-        }
-        Ok(())
-    }
-
-    fn state_info(&self, i: usize) -> StateInfo {
-        let n = self.n;
-        let (k, rate) = if i < n { (i, "") } else { (i - n, "_prime") };
-        let (na, nb) = (self.modes.longitudinal, self.modes.lateral);
-        let name = if k == 0 {
-            "alpha".to_string()
-        } else if k <= na {
-            format!("A{k}")
-        } else if k <= na + nb {
-            format!("B{}", k - na)
-        } else {
-            "C".into()
-        };
-        StateInfo {
-            name: format!("{name}{rate}"),
-            unit: "1".into(),
-        }
     }
 }
 

@@ -1,288 +1,433 @@
-//! Runs of the elastic model, with the rigid model's libration for the same transit.
+//! The elastic model built from its scenario, and what it says to a run ([`Model`]): modal
+//! coordinates, tip extension, lateral displacements and tensions as outputs, the rigid
+//! fixed-base model of the same scenario as its companion, and the residual libration of
+//! Eq. (4.23) with the coupled pendulum frequency about the parked state.
+
 use super::modes::{generalized_eigen, TensionFactor};
-use crate::rigid::closed_form::residual;
-use crate::run::{integrate_segmented, run_rigid, Release, RunError};
-use crate::scenario::ElasticSetup;
-use crate::scenario_run::ReleaseTrigger;
-use crate::scenario_run::RunParams;
-use crate::solver::SolverStats;
-use serde::Serialize;
+use super::{ElasticModel, ModeSet};
+use crate::climber::Climber;
+use crate::design::Ribbon;
+use crate::model::{Model, PanelSpec, PayloadState};
+use crate::rigid::RigidModel;
+use crate::run::Table;
+use crate::scenario::{Scenario, ScenarioError};
+use crate::scenario_run::{ModelKind, RunParams};
+use crate::solver::ModelError;
+use nalgebra::DMatrix;
+use serde_json::{Map, Value};
 
-const DAY_S: f64 = 86_400.0;
-
-/// One output row in SI (modal coordinates dimensionless).
-#[derive(Debug, Clone, PartialEq)]
-pub struct ElasticRow {
-    pub t_s: f64,
-    pub alpha_rad: f64,
-    pub alpha_rate_rad_s: f64,
-    /// A_k, B_k, C.
-    pub q: Vec<f64>,
-    /// Ā_k = A_k − A_k,eq.
-    pub a_bar: Vec<f64>,
-    /// U(1) L0 − ε0 L0: tip extension beyond the nominal stretch (m).
-    pub tip_extension_m: f64,
-    /// V L0 at each output altitude (m).
-    pub lateral_m: Vec<f64>,
-    pub tension_base_n: f64,
-    pub tension_geo_n: f64,
-    /// Per climber: material position (m), altitude (m), speed (m/s), thrust (N).
-    pub climbers: Vec<[f64; 4]>,
-    /// The rigid (fixed-base) model's libration at the same time.
-    pub alpha_rigid_rad: f64,
+/// What a run of the elastic model needs besides its equations (set once when it is built).
+#[derive(Debug, Clone, Default)]
+pub struct RunInputs {
+    /// Initial state [q, q'] (the equilibrium of Eq. 5.36 with the scenario's α).
+    pub(super) y0: Vec<f64>,
+    pub(super) warnings: Vec<String>,
+    /// ζ of the first longitudinal mode.
+    pub(super) damping_ratio: f64,
+    /// Altitudes (m along the ribbon) whose lateral displacement is written out.
+    pub(super) output_altitudes_m: Vec<f64>,
+    /// The rigid fixed-base model of the same scenario, for comparison.
+    pub(super) companion: Option<Box<RigidModel>>,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ElasticSummary {
-    pub model: &'static str,
-    pub longitudinal_modes: usize,
-    pub lateral_modes: usize,
-    pub aerodynamic_mode: bool,
-    pub basis: String,
-    pub damping_ratio: f64,
-    /// Ω̄a, Eq. (5.34).
-    pub axial_frequency_ratio: f64,
-    /// The zeroth lateral (pendulum) mode of this model's modal problem (5.43).
-    pub pendulum_frequency: f64,
-    pub libration_period_days: f64,
-    /// Eq. (4.23) with the pendulum frequency, at the last arrival.
-    pub residual_libration_rad: Option<f64>,
-    pub post_arrival_max_abs_libration_rad: Option<f64>,
-    pub max_abs_libration_rad: f64,
-    pub max_abs_a_bar: Vec<f64>,
-    pub max_abs_b: Vec<f64>,
-    pub max_abs_c: Option<f64>,
-    pub nominal_strain: f64,
-    pub max_tension_base_n: f64,
-    pub min_tension_base_n: f64,
-    pub max_abs_tip_extension_m: f64,
-    pub last_arrival_days: Option<f64>,
-    /// The rigid fixed-base model of the same scenario.
-    pub rigid_libration_frequency_w: f64,
-    pub rigid_residual_libration_rad: Option<f64>,
-    /// Payload releases with the orbits they start, from the elastic ribbon's local state.
-    pub releases: Vec<Release>,
-    pub solver: SolverStats,
-    pub warnings: Vec<String>,
+fn key(k: &str, m: String) -> ScenarioError {
+    ScenarioError::Key {
+        key: format!("elastic.{k}"),
+        message: m,
+    }
 }
 
-/// Integrates the elastic model of `setup` and the rigid model beside it.
-pub fn run_elastic(
-    setup: &mut ElasticSetup,
-    run: &RunParams,
-    altitudes_m: &[f64],
-    progress: &mut dyn FnMut(f64),
-) -> Result<(Vec<ElasticRow>, ElasticSummary), RunError> {
-    run_elastic_with(setup, run, altitudes_m, true, progress)
-}
-
-/// As [`run_elastic`]; without `compare_rigid` the rigid model is not run (its columns are NaN
-/// and the duration must be given), as the benchmarks need.
-pub fn run_elastic_with(
-    setup: &mut ElasticSetup,
-    run: &RunParams,
-    altitudes_m: &[f64],
-    compare_rigid: bool,
-    progress: &mut dyn FnMut(f64),
-) -> Result<(Vec<ElasticRow>, ElasticSummary), RunError> {
-    let rigid = if compare_rigid {
-        Some(run_rigid(&mut setup.rigid, run, &mut |_| {})?)
-    } else {
-        None
-    };
-    let model = &mut setup.model;
-    let omega = model.omega;
-    let l0 = model.l0;
-    let n = model.n;
-    let last_arrival = model
-        .climbers
-        .iter()
-        .map(|c| c.final_arrival())
-        .fold(None, |m: Option<f64>, a| {
-            Some(m.map_or(a, |m: f64| m.max(a)))
-        });
-    let t_end = match &rigid {
-        Some(r) => r.summary.duration_days * DAY_S,
-        None => run
-            .duration_s
-            .unwrap_or_else(|| last_arrival.map_or(30.0 * DAY_S, |a| a / omega + 10.0 * DAY_S)),
-    };
-    let tau_end = t_end * omega;
-    let mut breaks: Vec<(f64, Option<usize>)> = Vec::new();
-    for c in &model.climbers {
-        for leg in &c.legs {
-            for t in leg.breakpoints() {
-                breaks.push((t, None));
-            }
-        }
-    }
-    if let Some(la) = last_arrival {
-        breaks.push((la, Some(0)));
-    }
-    // Time-triggered releases end segments, tagged 1 + their index.
-    let releases = setup.releases.clone();
-    for (i, r) in releases.iter().enumerate() {
-        if r.trigger == ReleaseTrigger::Time {
-            breaks.push((r.time_s.unwrap_or(0.0) * omega, Some(1 + i)));
-        }
-    }
-    let root_release = crate::run::release_root_indices(&releases);
-    let options = run.elastic_solver_options(omega, n);
-    let seg = integrate_segmented(
-        model,
-        &setup.y0,
-        tau_end,
-        run.output_interval_s * omega,
-        &breaks,
-        &options,
-        omega,
-        progress,
-    )?;
-    let (mb, kb) = model.lateral_matrices(TensionFactor::Exact);
-    let pendulum = generalized_eigen(&mb, &kb)
-        .and_then(|m| m.frequencies.first().copied())
-        .unwrap_or(f64::NAN);
-    let eq = model.equilibrium();
-    let geo = model.ribbon.geosynchronous_radius_m - model.ribbon.earth.radius_m;
-    let xi_geo = (geo / (l0 * (1.0 + model.eps0))).min(1.0);
-    let nc = model.climbers.len();
-    let mut thrust = vec![0.0; nc];
-    let mut rows = Vec::with_capacity(seg.states.len());
-    for (k, (tau, y)) in seg.states.iter().enumerate() {
-        let q = &y[..n];
-        model.set_time(*tau);
-        if nc > 0 {
-            model.thrust_n(*tau, y, &mut thrust).map_err(|e| RunError {
-                t_s: tau / omega,
-                source: crate::solver::SolverError::Input(e.message),
-            })?;
-        }
-        let climbers = (0..nc)
-            .map(|c| {
-                let [xi, xr, _] = model.climber_kinematics(c);
-                let [u, _, us, _] = model.field_at(xi, q);
-                [
-                    xi * l0,
-                    (xi + u) * l0,
-                    xr * (1.0 + us) * l0 * omega,
-                    thrust[c],
-                ]
-            })
-            .collect();
-        let [u1, ..] = model.field_at(1.0, q);
-        rows.push(ElasticRow {
-            t_s: tau / omega,
-            alpha_rad: q[0],
-            alpha_rate_rad_s: y[n] * omega,
-            q: q[1..].to_vec(),
-            a_bar: (1..=model.modes.longitudinal)
-                .map(|i| q[i] - eq[i])
-                .collect(),
-            tip_extension_m: (u1 - model.eps0) * l0,
-            lateral_m: altitudes_m
-                .iter()
-                .map(|a| model.field_at((a / (l0 * (1.0 + model.eps0))).min(1.0), q)[1] * l0)
-                .collect(),
-            tension_base_n: model.tension_n(0.0, q),
-            tension_geo_n: model.tension_n(xi_geo, q),
-            climbers,
-            alpha_rigid_rad: rigid
-                .as_ref()
-                .and_then(|r| r.rows.get(k))
-                .map_or(f64::NAN, |r| r.alpha_rad),
-        });
-    }
-    let arrival_state = seg
-        .marks
-        .iter()
-        .find(|(tag, ..)| *tag == 0)
-        .map(|(_, _, y)| y.clone());
-    let mut released: Vec<Option<(f64, Vec<f64>)>> = vec![None; releases.len()];
-    for (tag, tau, y) in &seg.marks {
-        if *tag >= 1 && released[tag - 1].is_none() {
-            released[tag - 1] = Some((*tau, y.clone()));
-        }
-    }
-    for ev in &seg.events {
-        for (k, &f) in ev.fired.iter().enumerate() {
-            let i = root_release[k];
-            if f != 0 && released[i].is_none() && ev.t >= releases[i].time_s.unwrap_or(0.0) * omega
-            {
-                released[i] = Some((ev.t, ev.y.clone()));
-            }
-        }
-    }
-    let mut warnings = setup.warnings.clone();
-    let mut release_records = Vec::new();
-    let earth = model.ribbon.earth;
-    for (i, r) in releases.iter().enumerate() {
-        let Some((tau, y)) = &released[i] else {
-            warnings.push(format!(
-                "releases[{i}] ({:?}) did not happen before the run ended",
-                r.trigger
-            ));
-            continue;
-        };
-        model.set_time(*tau);
-        let (pos, vel) = model.climber_inertial_state(r.climber, y);
-        let [xi, xr, _] = model.climber_kinematics(r.climber);
-        let [_, _, us, _] = model.field_at(xi, &y[..n]);
-        release_records.push(Release::from_state(
-            &earth,
-            (i, r),
-            tau / omega,
-            [y[0], y[n] * omega],
-            pos,
-            vel,
-            xr * (1.0 + us) * l0 * omega,
+/// Range checks of the `[elastic]` section that need no model.
+fn check_section(s: &Scenario, length: f64) -> Result<(), ScenarioError> {
+    let e = &s.elastic;
+    let max = super::basis::MAX_LONGITUDINAL_MODES;
+    if !(1..=max).contains(&e.longitudinal_modes) {
+        return Err(key(
+            "longitudinal_modes",
+            format!(
+                "must be in [1, {max}], found {}: the basis needs φ_1 = ξ to represent the equilibrium U = ε0 ξ (Eq. 5.36)",
+                e.longitudinal_modes
+            ),
         ));
     }
-    let res = arrival_state.map(|y| residual(y[0], y[n], pendulum));
-    let na = model.modes.longitudinal;
-    let nb = model.modes.lateral;
-    let col_max =
-        |f: &dyn Fn(&ElasticRow) -> f64| rows.iter().map(f).fold(0.0f64, |a, v| a.max(v.abs()));
-    let summary = ElasticSummary {
-        model: "elastic",
-        longitudinal_modes: na,
-        lateral_modes: nb,
-        aerodynamic_mode: model.modes.aerodynamic,
-        basis: format!("{:?}", model.modes.basis).to_lowercase(),
-        damping_ratio: setup.damping_ratio,
-        axial_frequency_ratio: model.omega_a2.sqrt(),
-        pendulum_frequency: pendulum,
-        libration_period_days: 2.0 * std::f64::consts::PI / (pendulum * omega) / DAY_S,
-        residual_libration_rad: res.map(|r| r.0),
-        post_arrival_max_abs_libration_rad: last_arrival.map(|la| {
-            rows.iter()
-                .filter(|r| r.t_s * omega > la)
-                .map(|r| r.alpha_rad.abs())
-                .fold(0.0, f64::max)
-        }),
-        max_abs_libration_rad: col_max(&|r| r.alpha_rad),
-        max_abs_a_bar: (0..na).map(|k| col_max(&|r| r.a_bar[k])).collect(),
-        max_abs_b: (0..nb).map(|k| col_max(&|r| r.q[na + k])).collect(),
-        max_abs_c: model.modes.aerodynamic.then(|| col_max(&|r| r.q[na + nb])),
-        nominal_strain: model.eps0,
-        max_tension_base_n: rows
+    if e.lateral_modes > 400 {
+        return Err(key(
+            "lateral_modes",
+            format!("must be in [0, 400], found {}", e.lateral_modes),
+        ));
+    }
+    if !(e.damping_ratio.is_finite() && (0.0..1.0).contains(&e.damping_ratio)) {
+        return Err(key(
+            "damping_ratio",
+            format!(
+                "must be in [0, 1) (fraction of critical, first longitudinal mode), found {}",
+                crate::check::show(e.damping_ratio)
+            ),
+        ));
+    }
+    if let Some(t) = e.kelvin_voigt_time_s {
+        crate::check::non_negative("elastic.kelvin_voigt_time_s", t, "s")
+            .map_err(|(k, m)| ScenarioError::Key { key: k, message: m })?;
+        if e.damping_ratio > 0.0 {
+            return Err(key(
+                "kelvin_voigt_time_s",
+                "give damping_ratio or kelvin_voigt_time_s, not both".into(),
+            ));
+        }
+    }
+    if e.aerodynamic_mode && s.aerodynamics.is_none() {
+        return Err(key(
+            "aerodynamic_mode",
+            "needs an [aerodynamics] table with wind data (wind_eastward_m_s or wind_table)".into(),
+        ));
+    }
+    for (i, a) in e.output_altitudes_m.iter().enumerate() {
+        if !(a.is_finite() && *a >= 0.0 && *a <= length) {
+            return Err(key(
+                &format!("output_altitudes_m[{i}]"),
+                format!(
+                    "= {} m is outside the ribbon, [0, {}] m",
+                    crate::check::show(*a),
+                    crate::check::show(length)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+impl ElasticModel {
+    /// The elastic model of a scenario (Ch. 5: fixed base, ε0 = σ0/E, L0 = L/(1 + ε0)), its
+    /// initial state (the equilibrium of Eq. 5.36 with the scenario's α) and the rigid
+    /// fixed-base model of the same scenario beside it.
+    pub fn from_scenario(s: &Scenario) -> Result<Self, ScenarioError> {
+        let ribbon = Ribbon::new(s.earth, s.ribbon)?;
+        let length = ribbon.params.length_m;
+        check_section(s, length)?;
+        let rigid = {
+            let mut r = s.clone();
+            r.model = ModelKind::Rigid;
+            r.base.fixed = true;
+            r.releases.clear();
+            RigidModel::from_scenario(&r)?
+        };
+        let mut warnings = Vec::new();
+        // Fractions of the material coordinate; speeds over the stretched length L.
+        let climbers = crate::rigid::scenario_climbers(s, &ribbon, &mut warnings)?;
+        let e = &s.elastic;
+        let modes = ModeSet {
+            longitudinal: e.longitudinal_modes,
+            lateral: e.lateral_modes,
+            aerodynamic: e.aerodynamic_mode,
+            basis: e.basis,
+        };
+        let h = s.aerodynamics.as_ref().map_or(7074.0, |a| a.scale_height_m);
+        let omega = s.earth.rotation_rate_rad_s;
+        let kt = s.base.torsional_stiffness_n_m_rad;
+        let undamped =
+            ElasticModel::new(ribbon, modes, climbers, s.aerodynamics.clone(), kt, 0.0, h);
+        let eta = if e.damping_ratio > 0.0 {
+            let (m, k) = undamped.longitudinal_matrices();
+            let first = generalized_eigen(&m, &k)
+                .and_then(|md| md.frequencies.first().copied())
+                .filter(|w| *w > 0.0)
+                .ok_or_else(|| {
+                    key(
+                        "longitudinal_modes",
+                        "the longitudinal modal problem has no positive first frequency with this basis (use basis = \"legendre\")".into(),
+                    )
+                })?;
+            // Kelvin–Voigt: ζ_1 = η ω_1 / 2.
+            2.0 * e.damping_ratio / first
+        } else {
+            e.kelvin_voigt_time_s.map_or(0.0, |t| t * omega)
+        };
+        let mut model = undamped.with_damping(eta);
+        let n = model.n;
+        let mut y0 = model.equilibrium();
+        y0[0] = s.initial.alpha_rad;
+        y0.extend(vec![0.0; n]);
+        y0[n] = s.initial.alpha_rate_rad_s / omega;
+        model.run = RunInputs {
+            y0,
+            warnings,
+            damping_ratio: e.damping_ratio,
+            output_altitudes_m: e.output_altitudes_m.clone(),
+            companion: Some(Box::new(rigid)),
+        };
+        Ok(model)
+    }
+
+    /// ξ of an altitude along the stretched ribbon (m), clamped to the tip.
+    fn xi_of(&self, altitude_m: f64) -> f64 {
+        (altitude_m / (self.l0 * (1.0 + self.eps0))).min(1.0)
+    }
+
+    /// Frequencies (per τ, sorted) of the linearisation about the equilibrium (5.36) with the
+    /// climbers where they are at τ, gyroscopic (Coriolis) coupling included or not.
+    pub fn linearised_frequencies_at(
+        &mut self,
+        tau: f64,
+        gyroscopic: bool,
+    ) -> Result<Vec<f64>, ModelError> {
+        let n = self.n;
+        let q = self.equilibrium();
+        let (k, g) = self.stiffness_and_gyroscopic(tau, &q);
+        let m = self.mass_matrix(tau, &q);
+        let minv = m
+            .cholesky()
+            .ok_or_else(|| ModelError::fatal("the mass matrix is not positive definite"))?
+            .inverse();
+        let mut a = DMatrix::zeros(2 * n, 2 * n);
+        for i in 0..n {
+            a[(i, n + i)] = 1.0;
+        }
+        a.view_mut((n, 0), (n, n)).copy_from(&(-&minv * k));
+        if gyroscopic {
+            a.view_mut((n, n), (n, n)).copy_from(&(-&minv * g));
+        }
+        let mut f: Vec<f64> = a
+            .complex_eigenvalues()
             .iter()
-            .map(|r| r.tension_base_n)
-            .fold(f64::NEG_INFINITY, f64::max),
-        min_tension_base_n: rows
+            .filter(|z| z.im > 0.0)
+            .map(|z| z.im)
+            .collect();
+        f.sort_by(|a, b| a.total_cmp(b));
+        Ok(f)
+    }
+
+    /// The zeroth lateral (pendulum) mode of the modal problem (5.43), without gyroscopic
+    /// coupling.
+    fn pendulum_frequency(&self) -> f64 {
+        let (mb, kb) = self.lateral_matrices(TensionFactor::Exact);
+        generalized_eigen(&mb, &kb)
+            .and_then(|m| m.frequencies.first().copied())
+            .unwrap_or(f64::NAN)
+    }
+}
+
+impl Model for ElasticModel {
+    fn name(&self) -> &'static str {
+        "elastic"
+    }
+
+    fn omega(&self) -> f64 {
+        self.omega
+    }
+
+    fn earth(&self) -> crate::earth::Earth {
+        self.ribbon.earth
+    }
+
+    fn climbers(&self) -> &[Climber] {
+        &self.climbers
+    }
+
+    fn initial_state(&self) -> &[f64] {
+        &self.run.y0
+    }
+
+    fn absolute_tolerances(&self, run: &RunParams) -> Vec<f64> {
+        let n = self.n;
+        let mut atol = vec![run.atol_modal; 2 * n];
+        atol[0] = run.atol_alpha_rad;
+        atol[n] = run.atol_alpha_rate_rad_s / self.omega;
+        atol
+    }
+
+    fn libration(&self, y: &[f64]) -> [f64; 2] {
+        [y[0], y[self.n]]
+    }
+
+    fn libration_frequency(&mut self) -> (f64, String) {
+        // Parked: after every climber's last arrival.
+        let parked = self
+            .climbers
             .iter()
-            .map(|r| r.tension_base_n)
-            .fold(f64::INFINITY, f64::min),
-        max_abs_tip_extension_m: col_max(&|r| r.tip_extension_m),
-        last_arrival_days: last_arrival.map(|a| a / omega / DAY_S),
-        rigid_libration_frequency_w: rigid
+            .map(|c| c.final_arrival())
+            .fold(0.0, f64::max)
+            + 1.0;
+        let coupled = self
+            .linearised_frequencies_at(parked, true)
+            .ok()
+            .and_then(|f| f.first().copied());
+        match coupled {
+            Some(w) => (
+                w,
+                "lowest frequency of the linearisation about the equilibrium (5.36) with the \
+                 climbers parked at their final positions, gyroscopic (Coriolis) coupling \
+                 included"
+                    .into(),
+            ),
+            None => (
+                self.pendulum_frequency(),
+                "pendulum mode of the modal problem (5.43) without gyroscopic coupling (the \
+                 coupled linearisation failed)"
+                    .into(),
+            ),
+        }
+    }
+
+    fn payload_state(&mut self, k: usize, tau: f64, y: &[f64]) -> PayloadState {
+        let (position_m, velocity_m_s) = self.climber_inertial_state(k, tau, y);
+        let [xi, xr, _] = self.climber_kinematics(k, tau);
+        let [_, _, us, _] = self.field_at(xi, &y[..self.n]);
+        PayloadState {
+            position_m,
+            velocity_m_s,
+            speed_along_ribbon_m_s: xr * (1.0 + us) * self.l0 * self.omega,
+        }
+    }
+
+    fn climber_outputs(
+        &mut self,
+        tau: f64,
+        y: &[f64],
+        out: &mut [[f64; 4]],
+    ) -> Result<(), ModelError> {
+        let mut thrust = vec![0.0; out.len()];
+        self.thrust_n(tau, y, &mut thrust)?;
+        let (q, l0) = (&y[..self.n], self.l0);
+        for (k, o) in out.iter_mut().enumerate() {
+            let [xi, xr, _] = self.climber_kinematics(k, tau);
+            let [u, _, us, _] = self.field_at(xi, q);
+            *o = [
+                xi * l0,
+                (xi + u) * l0,
+                xr * (1.0 + us) * l0 * self.omega,
+                thrust[k],
+            ];
+        }
+        Ok(())
+    }
+
+    fn columns(&self) -> Vec<String> {
+        let (na, nb) = (self.modes.longitudinal, self.modes.lateral);
+        let mut c = vec!["alpha_rad".to_string(), "alpha_rate_rad_s".to_string()];
+        c.extend((1..=na).map(|k| format!("A{k}")));
+        c.extend((1..=na).map(|k| format!("A{k}_bar")));
+        c.extend((1..=nb).map(|k| format!("B{k}")));
+        if self.modes.aerodynamic {
+            c.push("C".into());
+        }
+        c.push("tip_extension_m".into());
+        c.extend(
+            self.run
+                .output_altitudes_m
+                .iter()
+                .map(|a| format!("lateral_displacement_at_{:.0}_km_m", a / 1e3)),
+        );
+        c.push("tension_base_n".into());
+        c.push("tension_geo_n".into());
+        c
+    }
+
+    fn write_row(&mut self, _tau: f64, y: &[f64], row: &mut [f64]) -> Result<(), ModelError> {
+        let n = self.n;
+        let na = self.modes.longitudinal;
+        let q = &y[..n];
+        let eq = self.equilibrium();
+        let mut out = vec![q[0], y[n] * self.omega];
+        out.extend_from_slice(&q[1..1 + na]);
+        out.extend((1..=na).map(|i| q[i] - eq[i]));
+        out.extend_from_slice(&q[1 + na..]);
+        let [u1, ..] = self.field_at(1.0, q);
+        out.push((u1 - self.eps0) * self.l0);
+        for a in &self.run.output_altitudes_m {
+            out.push(self.field_at(self.xi_of(*a), q)[1] * self.l0);
+        }
+        let geo = self.ribbon.geosynchronous_radius_m - self.ribbon.earth.radius_m;
+        out.push(self.tension_n(0.0, q));
+        out.push(self.tension_n(self.xi_of(geo), q));
+        row.copy_from_slice(&out);
+        Ok(())
+    }
+
+    fn summary(&mut self, table: &Table) -> Map<String, Value> {
+        let (na, nb) = (self.modes.longitudinal, self.modes.lateral);
+        let max = |name: String| table.max_abs(&name).unwrap_or(f64::NAN);
+        let (tmin, tmax) = table
+            .min_max("tension_base_n")
+            .unwrap_or((f64::NAN, f64::NAN));
+        let pendulum = self.pendulum_frequency();
+        let mut m = Map::new();
+        let mut put = |k: &str, v: Value| {
+            m.insert(k.into(), v);
+        };
+        put("longitudinal_modes", na.into());
+        put("lateral_modes", nb.into());
+        put("aerodynamic_mode", self.modes.aerodynamic.into());
+        put(
+            "basis",
+            format!("{:?}", self.modes.basis).to_lowercase().into(),
+        );
+        put("damping_ratio", self.run.damping_ratio.into());
+        put("axial_frequency_ratio", self.omega_a2.sqrt().into());
+        put("pendulum_frequency", pendulum.into());
+        put(
+            "max_abs_a_bar",
+            (1..=na)
+                .map(|k| max(format!("A{k}_bar")))
+                .collect::<Vec<_>>()
+                .into(),
+        );
+        put(
+            "max_abs_b",
+            (1..=nb)
+                .map(|k| max(format!("B{k}")))
+                .collect::<Vec<_>>()
+                .into(),
+        );
+        put(
+            "max_abs_c",
+            self.modes.aerodynamic.then(|| max("C".into())).into(),
+        );
+        put("nominal_strain", self.eps0.into());
+        put("max_tension_base_n", tmax.into());
+        put("min_tension_base_n", tmin.into());
+        put(
+            "max_abs_tip_extension_m",
+            max("tip_extension_m".into()).into(),
+        );
+        m
+    }
+
+    fn plot_panels(&self) -> Vec<PanelSpec> {
+        let (na, nb) = (self.modes.longitudinal, self.modes.lateral);
+        vec![
+            PanelSpec::new(
+                "(a) libration: elastic and rigid",
+                "alpha (mrad)",
+                vec![
+                    ("elastic".into(), "alpha_rad".into(), 1e3),
+                    ("rigid".into(), "alpha_rigid_rad".into(), 1e3),
+                ],
+            ),
+            PanelSpec::new(
+                "(b) longitudinal coordinates A_k − A_k,eq",
+                "A_bar",
+                (1..=na)
+                    .map(|k| (format!("A{k}_bar"), format!("A{k}_bar"), 1.0))
+                    .collect(),
+            ),
+            PanelSpec::new(
+                "(c) lateral coordinates B_k",
+                "B",
+                (1..=nb.min(6))
+                    .map(|k| (format!("B{k}"), format!("B{k}"), 1.0))
+                    .collect(),
+            ),
+        ]
+    }
+
+    fn warnings(&self) -> &[String] {
+        &self.run.warnings
+    }
+
+    fn companion(&self) -> Option<Box<dyn Model>> {
+        self.run
+            .companion
             .as_ref()
-            .map_or(f64::NAN, |r| r.summary.libration_frequency_w),
-        rigid_residual_libration_rad: rigid
-            .as_ref()
-            .and_then(|r| r.summary.residual_libration_rad),
-        releases: release_records,
-        solver: seg.stats,
-        warnings,
-    };
-    Ok((rows, summary))
+            .map(|r| Box::new((**r).clone()) as Box<dyn Model>)
+    }
 }

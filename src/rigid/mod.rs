@@ -29,9 +29,11 @@
 //! force m_e g α on the base, which changes the base displacement and, through it, α
 //! by a fraction of the order of m_e/m_b (reported by the Fig. 4.2 run).
 
+mod build;
 pub mod closed_form;
 mod model;
 mod params;
 
-pub use model::{RigidModel, RootSpec, RIGID_STATE_NAMES};
+pub(crate) use build::scenario_climbers;
+pub use model::{RigidModel, RIGID_STATE_NAMES};
 pub use params::{BaseParams, ThrustReaction};

@@ -4,21 +4,12 @@ use crate::aero::{AeroFrame, AeroParams, AeroTable};
 use crate::climber::Climber;
 use crate::design::Ribbon;
 use crate::quadrature::GaussLegendre;
-use crate::solver::{JacobianMatrix, ModelError, OdeSystem, StateInfo};
+use crate::solver::{JacobianMatrix, ModelError, OdeSystem};
 use num_dual::DualSVec64;
 
 /// States of the mobile-base model: [α, α', D_b, D_b'] (τ-derivatives, D_b = d_b/h).
 /// With a fixed base only the first two.
 pub const RIGID_STATE_NAMES: [&str; 4] = ["alpha", "alpha_prime", "base_d", "base_d_prime"];
-
-/// A state event watched by rootfinding.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum RootSpec {
-    /// The ribbon is vertical: α = 0.
-    Vertical,
-    /// Climber `climber` is at `altitude_m`.
-    Altitude { climber: usize, altitude_m: f64 },
-}
 
 /// The model of one design and one set of climbers, with every constant built once.
 #[derive(Debug, Clone)]
@@ -57,8 +48,11 @@ pub struct RigidModel {
     weights: Vec<f64>,
     /// Workspace: (D_e, D_e', D_e'') of each climber at the current τ.
     kin: Vec<[f64; 3]>,
-    /// Events located by CVODE's rootfinding.
-    pub roots: Vec<RootSpec>,
+    /// The run's inputs, set once by [`RigidModel::from_scenario`]: initial state (model
+    /// units), set-up warnings, and the single-leg closed form of Eq. (4.24).
+    pub(super) y0: Vec<f64>,
+    pub(super) warnings: Vec<String>,
+    pub(super) closed_form: Option<super::build::SingleTransit>,
 }
 
 /// Ribbon quadrature: panels graded geometrically towards the base, where the gravity
@@ -72,19 +66,7 @@ fn ribbon_rule(r_l: f64, points: usize, refine: usize) -> Vec<(f64, f64)> {
         e *= 2.0;
     }
     edges.push(1.0);
-    let rule = GaussLegendre::new(points);
-    let mut out = Vec::new();
-    for pair in edges.windows(2) {
-        let (a, b) = (pair[0], pair[1]);
-        for k in 0..refine {
-            let lo = a + (b - a) * k as f64 / refine as f64;
-            let hi = a + (b - a) * (k + 1) as f64 / refine as f64;
-            for (x, w) in rule.nodes().iter().zip(rule.weights()) {
-                out.push((0.5 * (lo + hi) + 0.5 * (hi - lo) * x, 0.5 * (hi - lo) * w));
-            }
-        }
-    }
-    out
+    GaussLegendre::new(points).composite(&edges, refine)
 }
 
 impl RigidModel {
@@ -165,7 +147,9 @@ impl RigidModel {
             weights,
             ribbon,
             base,
-            roots: Vec::new(),
+            y0: vec![0.0; if base.fixed { 2 } else { 4 }],
+            warnings: Vec::new(),
+            closed_form: None,
         }
     }
 
@@ -202,16 +186,16 @@ impl RigidModel {
         self.mc * self.m_tot_kg
     }
 
-    /// Fills the climbers' kinematics at τ.
-    pub fn set_time(&mut self, tau: f64) {
+    /// Fills the climbers' kinematics at τ (the workspace every evaluation reads).
+    fn set_time(&mut self, tau: f64) {
         for (k, c) in self.climbers.iter().enumerate() {
             self.kin[k] = c.kinematics(tau);
         }
     }
 
-    /// Kinematics of climber k at the time last set.
-    pub fn climber_kinematics(&self, k: usize) -> [f64; 3] {
-        self.kin[k]
+    /// Kinematics (D_e, D_e', D_e'') of climber k at τ.
+    pub fn climber_kinematics(&self, k: usize, tau: f64) -> [f64; 3] {
+        self.climbers[k].kinematics(tau)
     }
 
     /// Σ m ρ⁻³ and Σ m ξ ρ⁻³ over the ribbon, counterweight, climbers and base (ρ = |r|/L0),
@@ -452,32 +436,6 @@ impl OdeSystem for RigidModel {
             self.jacobian_n::<4>(tau, y, jac);
         }
         Ok(())
-    }
-
-    fn num_roots(&self) -> usize {
-        self.roots.len()
-    }
-
-    fn roots(&mut self, tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
-        self.set_time(tau);
-        for (k, r) in self.roots.iter().enumerate() {
-            g[k] = match *r {
-                RootSpec::Vertical => y[0],
-                RootSpec::Altitude {
-                    climber,
-                    altitude_m,
-                } => (self.altitude_m(self.kin[climber][0], y) - altitude_m) / self.l0,
-            };
-        }
-        Ok(())
-    }
-
-    fn state_info(&self, i: usize) -> StateInfo {
-        let units = ["rad", "rad per τ", "h", "h per τ"];
-        StateInfo {
-            name: RIGID_STATE_NAMES[i].into(),
-            unit: units[i].into(),
-        }
     }
 }
 

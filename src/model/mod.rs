@@ -1,0 +1,142 @@
+//! The one model interface above the ODE seam.
+//!
+//! [`crate::solver::OdeSystem`] is what an integrator needs (dimension, right-hand side,
+//! Jacobian). [`Model`] is what a *run* needs besides: the initial state and tolerances, the
+//! climbers whose schedule cuts the run into segments, the libration and payload state that
+//! events and releases read, the output columns and plot panels, the model's own summary, and
+//! a hook for scheduled events that may reset the state. [`crate::run::run`] does everything
+//! else — durations, schedules, releases and orbits, summaries, progress — once for every model.
+//!
+//! Adding a model is one folder that implements [`Model`] and one line in [`build`].
+
+use crate::climber::Climber;
+use crate::scenario::{Scenario, ScenarioError};
+use crate::scenario_run::{ModelKind, RunParams};
+use crate::solver::{ModelError, OdeSystem};
+
+/// Where a payload is at an instant: Earth-centred position and velocity (m, m/s) in the
+/// Earth-fixed (e_v, e_h) basis at the instant, the frame's rotation included, and the
+/// climber's own speed along the ribbon (m/s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PayloadState {
+    pub position_m: [f64; 2],
+    pub velocity_m_s: [f64; 2],
+    pub speed_along_ribbon_m_s: f64,
+}
+
+/// Per-climber output: position along the ribbon (m), altitude (m), speed (m/s), thrust (N).
+pub const CLIMBER_COLUMNS: [&str; 4] = ["position_m", "altitude_m", "speed_m_s", "thrust_n"];
+
+/// A scheduled instant of a run (a segment end).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Event {
+    /// A climber's acceleration jumps (ramp start or end): the integrator restarts.
+    Kink,
+    /// Climber `climber` reaches the end of leg `leg`.
+    Arrival { climber: usize, leg: usize },
+    /// Time-triggered payload release `index` of the scenario's `[[releases]]`.
+    Release { index: usize },
+}
+
+/// A plot panel: caption, y label and (legend, column, scale) series drawn from the output
+/// table against days.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PanelSpec {
+    pub caption: String,
+    pub y_label: String,
+    pub series: Vec<(String, String, f64)>,
+}
+
+impl PanelSpec {
+    pub fn new(caption: &str, y_label: &str, series: Vec<(String, String, f64)>) -> Self {
+        Self {
+            caption: caption.into(),
+            y_label: y_label.into(),
+            series,
+        }
+    }
+}
+
+/// A model a run can integrate. Times are τ = Ωt and states are in model units; everything a
+/// model returns for output is SI.
+pub trait Model: OdeSystem {
+    /// `"rigid"`, `"elastic"`: the scenario's `model` key.
+    fn name(&self) -> &'static str;
+
+    /// Ω (rad/s): the time scale, τ = Ωt.
+    fn omega(&self) -> f64;
+
+    /// The planet: releases and their orbits (Ch. 6) need μ and R.
+    fn earth(&self) -> crate::earth::Earth;
+
+    /// The climbers on their prescribed schedules (model units).
+    fn climbers(&self) -> &[Climber];
+
+    /// The initial state (model units).
+    fn initial_state(&self) -> &[f64];
+
+    /// Absolute tolerance of every state component (model units), from the SI tolerances of
+    /// `run`, converted once.
+    fn absolute_tolerances(&self, run: &RunParams) -> Vec<f64>;
+
+    /// [α (rad), α' (rad per τ)] of state `y`: the libration every model reports.
+    fn libration(&self, y: &[f64]) -> [f64; 2];
+
+    /// The frequency (per τ) of free libration about the parked state, the W of Eq. (4.23)'s
+    /// residual amplitude, and a sentence saying how it was found.
+    fn libration_frequency(&mut self) -> (f64, String);
+
+    /// Where the payload on climber `k` is at (τ, y).
+    fn payload_state(&mut self, k: usize, tau: f64, y: &[f64]) -> PayloadState;
+
+    /// Climber outputs in SI (see [`CLIMBER_COLUMNS`]) of every climber at (τ, y).
+    fn climber_outputs(
+        &mut self,
+        tau: f64,
+        y: &[f64],
+        out: &mut [[f64; 4]],
+    ) -> Result<(), ModelError>;
+
+    /// Names (with units) of the model's own output columns, after `t_s` and `t_days` and
+    /// before the climbers'.
+    fn columns(&self) -> Vec<String>;
+
+    /// Writes the model's columns at (τ, y) into `row` (length `columns().len()`).
+    fn write_row(&mut self, tau: f64, y: &[f64], row: &mut [f64]) -> Result<(), ModelError>;
+
+    /// Called at each scheduled event with the state there; may change the state (return
+    /// `true` then), the integration restarts from it. An output row at the event's instant
+    /// holds the state before the event; the event's record (arrival, release) the state after.
+    fn on_event(&mut self, _event: Event, _tau: f64, _y: &mut [f64]) -> Result<bool, ModelError> {
+        Ok(false)
+    }
+
+    /// The model's own summary entries (SI keys), from the whole output table.
+    fn summary(&mut self, table: &crate::run::Table) -> serde_json::Map<String, serde_json::Value>;
+
+    /// Plot panels of `plot.svg`, drawn from the output table.
+    fn plot_panels(&self) -> Vec<PanelSpec>;
+
+    /// Non-fatal findings of the set-up (an accepted overstress, …).
+    fn warnings(&self) -> &[String];
+
+    /// A simpler model to run beside this one over the same schedule, whose libration is
+    /// written as `alpha_<name>_rad` and summarised as `<name>_…` (the elastic model's rigid
+    /// comparison).
+    fn companion(&self) -> Option<Box<dyn Model>> {
+        None
+    }
+
+    /// M̄e of climber `k` (Eq. 4.20), where the model defines it.
+    fn climber_mass_ratio(&self, _k: usize) -> Option<f64> {
+        None
+    }
+}
+
+/// Builds the model a scenario names: the one dispatch over [`ModelKind`].
+pub fn build(scenario: &Scenario) -> Result<Box<dyn Model>, ScenarioError> {
+    Ok(match scenario.model {
+        ModelKind::Rigid => Box::new(crate::rigid::RigidModel::from_scenario(scenario)?),
+        ModelKind::Elastic => Box::new(crate::elastic::ElasticModel::from_scenario(scenario)?),
+    })
+}
