@@ -31,6 +31,8 @@ pub const MAX_OUTPUT_VALUES: usize = 50_000_000;
 pub struct RunError {
     pub t_s: f64,
     pub source: SolverError,
+    /// The run was refused before anything was integrated (its inputs ask for too much).
+    pub refused: bool,
 }
 
 impl fmt::Display for RunError {
@@ -48,18 +50,24 @@ impl fmt::Display for RunError {
 impl std::error::Error for RunError {}
 
 impl RunError {
-    fn input(message: String) -> Self {
+    fn refused(message: String) -> Self {
         Self {
             t_s: 0.0,
             source: SolverError::Input(message),
+            refused: true,
+        }
+    }
+
+    fn failed(t_s: f64, source: SolverError) -> Self {
+        Self {
+            t_s,
+            source,
+            refused: false,
         }
     }
 
     fn model(tau: f64, omega: f64, e: ModelError) -> Self {
-        Self {
-            t_s: tau / omega,
-            source: SolverError::Input(e.message),
-        }
+        Self::failed(tau / omega, SolverError::Input(e.message))
     }
 }
 
@@ -463,21 +471,18 @@ fn advance<S: OdeSystem>(
         let sol = solve_observed(system, t0, y, &times, options, &mut |t, _| {
             progress(t / tau_end)
         })
-        .map_err(|source| RunError {
-            t_s: source.time_reached().unwrap_or(t0) / omega,
-            source,
-        })?;
+        .map_err(|source| RunError::failed(source.time_reached().unwrap_or(t0) / omega, source))?;
         add_stats(&mut out.stats, &sol.stats);
         out.events.extend(sol.events.iter().cloned());
         if sol.y.len() != times.len() {
-            return Err(RunError {
-                t_s: t0 / omega,
-                source: SolverError::Input(format!(
+            return Err(RunError::failed(
+                t0 / omega,
+                SolverError::Input(format!(
                     "the integrator returned {} of {} states for the segment ending at τ = {b}",
                     sol.y.len(),
                     times.len()
                 )),
-            });
+            ));
         }
         Some(sol)
     };
@@ -640,7 +645,7 @@ fn schedule(
 fn check_size(duration_s: f64, run: &RunParams, width: usize) -> Result<(), RunError> {
     let rows = duration_s / run.output_interval_s;
     if rows > MAX_OUTPUT_ROWS as f64 || rows * width as f64 > MAX_OUTPUT_VALUES as f64 {
-        return Err(RunError::input(format!(
+        return Err(RunError::refused(format!(
             "run.duration_s / run.output_interval_s = {} s / {} s gives {} output rows of {width} \
              values; the limit is {MAX_OUTPUT_ROWS} rows and {MAX_OUTPUT_VALUES} values: raise \
              run.output_interval_s or shorten run.duration_s",

@@ -297,3 +297,21 @@ fn elastic_residual_uses_the_coupled_pendulum_frequency() {
         .unwrap()
         .contains("gyroscopic"));
 }
+
+#[test]
+fn a_run_too_large_for_memory_exits_2_naming_the_keys() {
+    // The default duration (last arrival + 10 days) at a millisecond output interval.
+    bin()
+        .args([
+            "run",
+            "scenarios/thesis-fig4-2.toml",
+            "--set",
+            "run.output_interval_s=1e-3",
+            "--out",
+        ])
+        .arg(tempfile::tempdir().unwrap().path())
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("run.output_interval_s"))
+        .stderr(predicate::str::contains("1000000 rows"));
+}
