@@ -37,6 +37,9 @@ pub struct RunError {
 
 impl fmt::Display for RunError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let (true, SolverError::Input(m)) = (self.refused, &self.source) {
+            return write!(f, "run refused before integrating: {m}");
+        }
         write!(
             f,
             "integration failed at t = {:.1} s ({:.4} days): {} (times inside the solver are τ = Ωt)",
