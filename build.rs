@@ -1,5 +1,6 @@
 //! Binds the part of Debian's SUNDIALS that sundials-sys 0.6 leaves out (ARKODE's ERKStep),
-//! re-using sundials-sys's core types, and exposes the SUNDIALS major version as a cfg.
+//! re-using sundials-sys's core types, and exposes the SUNDIALS version string as the env
+//! variable `SPACE_ELEVATOR_SUNDIALS_VERSION`.
 //!
 //! Nothing is vendored or built from source: the headers are Debian's `libsundials-dev`
 //! (`SUNDIALS_INCLUDE_DIR`, set in `.cargo/config.toml`), and the library is the shared
@@ -82,17 +83,8 @@ fn main() {
         .write_to_file(&path)
         .expect("could not write the ARKODE bindings");
 
-    // The major version, read from the bindings just generated: a later SUNDIALS 7 becomes
-    // `#[cfg(sundials_major = "7")]` branches, not a rewrite.
+    // The version string, read from the bindings just generated (the CLI prints it).
     let text = std::fs::read_to_string(&path).expect("bindings were just written");
-    let major = text
-        .lines()
-        .find(|l| l.contains("SUNDIALS_VERSION_MAJOR"))
-        .and_then(|l| l.rsplit('=').next())
-        .map(|v| v.trim().trim_end_matches(';').trim().to_string())
-        .expect("SUNDIALS_VERSION_MAJOR not found in the bindings");
-    println!("cargo::rustc-check-cfg=cfg(sundials_major, values(\"6\", \"7\"))");
-    println!("cargo:rustc-cfg=sundials_major=\"{major}\"");
     let version = text
         .lines()
         .find(|l| l.contains("pub const SUNDIALS_VERSION:"))

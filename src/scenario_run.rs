@@ -393,7 +393,6 @@ impl RunParams {
             max_order: self.max_order,
             initial_step: None,
             max_step: self.max_step_s.map(|s| s * omega),
-            stop_time: None,
             stability_limit_detection: self.stability_limit_detection,
             jacobian: self.jacobian,
         }

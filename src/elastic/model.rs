@@ -31,7 +31,7 @@ use crate::aero::AeroParams;
 use crate::climber::Climber;
 use crate::design::Ribbon;
 use crate::quadrature::GaussLegendre;
-use crate::solver::{JacobianMatrix, ModelError, OdeSystem, StateInfo};
+use crate::solver::{JacobianMatrix, ModelError, OdeSystem};
 use nalgebra::{Cholesky, DMatrix, DVector};
 use num_dual::DualSVec64;
 
@@ -948,25 +948,6 @@ impl OdeSystem for ElasticModel {
             };
         }
         Ok(())
-    }
-
-    fn state_info(&self, i: usize) -> StateInfo {
-        let n = self.n;
-        let (k, rate) = if i < n { (i, "") } else { (i - n, "_prime") };
-        let (na, nb) = (self.modes.longitudinal, self.modes.lateral);
-        let name = if k == 0 {
-            "alpha".to_string()
-        } else if k <= na {
-            format!("A{k}")
-        } else if k <= na + nb {
-            format!("B{}", k - na)
-        } else {
-            "C".into()
-        };
-        StateInfo {
-            name: format!("{name}{rate}"),
-            unit: "1".into(),
-        }
     }
 }
 

@@ -4,7 +4,7 @@ use crate::aero::{AeroFrame, AeroParams, AeroTable};
 use crate::climber::Climber;
 use crate::design::Ribbon;
 use crate::quadrature::GaussLegendre;
-use crate::solver::{JacobianMatrix, ModelError, OdeSystem, StateInfo};
+use crate::solver::{JacobianMatrix, ModelError, OdeSystem};
 use num_dual::DualSVec64;
 
 /// States of the mobile-base model: [α, α', D_b, D_b'] (τ-derivatives, D_b = d_b/h).
@@ -470,14 +470,6 @@ impl OdeSystem for RigidModel {
             };
         }
         Ok(())
-    }
-
-    fn state_info(&self, i: usize) -> StateInfo {
-        let units = ["rad", "rad per τ", "h", "h per τ"];
-        StateInfo {
-            name: RIGID_STATE_NAMES[i].into(),
-            unit: units[i].into(),
-        }
     }
 }
 

@@ -14,22 +14,6 @@ pub use options::{ErkTable, JacobianMode, Method, SolverOptions, Tolerance};
 
 use serde::Serialize;
 
-/// Name and unit of one state component, for output headers.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct StateInfo {
-    pub name: String,
-    pub unit: String,
-}
-
-/// What the integration does after a root (event) fires.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RootAction {
-    /// Record the event and carry on to the next output time.
-    Continue,
-    /// Record the event and end the integration there.
-    Stop,
-}
-
 /// An ODE system `y' = f(t, y)`, the seam between models and integrators.
 ///
 /// Callbacks take `&mut self` so that a model can keep its workspaces and reuse them: a
@@ -73,19 +57,6 @@ pub trait OdeSystem {
     /// an event fires where one changes sign.
     fn roots(&mut self, _t: f64, _y: &[f64], _g: &mut [f64]) -> Result<(), ModelError> {
         Ok(())
-    }
-
-    /// Called after roots fire; `fired[i]` is +1 or −1 (direction of `g_i`) or 0.
-    fn on_root(&mut self, _t: f64, _y: &[f64], _fired: &[i32]) -> RootAction {
-        RootAction::Continue
-    }
-
-    /// Name and unit of state `i`.
-    fn state_info(&self, i: usize) -> StateInfo {
-        StateInfo {
-            name: format!("y{i}"),
-            unit: "1".into(),
-        }
     }
 }
 
@@ -143,24 +114,15 @@ impl SolverStats {
 /// States at the requested output times, events and statistics of one integration.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solution {
-    /// Output times reached (all requested ones unless a root stopped the run).
+    /// Output times reached (all requested ones).
     pub t: Vec<f64>,
     /// States, row `k` (`dim` values) at `t[k]`.
     pub y: Vec<Vec<f64>>,
     /// Roots in the order they fired.
     pub events: Vec<RootEvent>,
-    /// Whether a root with [`RootAction::Stop`] ended the run early.
-    pub stopped_by_root: bool,
     pub stats: SolverStats,
     /// Warnings SUNDIALS reported on the way (for example `t + h = t`).
     pub warnings: Vec<String>,
-}
-
-impl Solution {
-    /// The last state reached.
-    pub fn last(&self) -> Option<&[f64]> {
-        self.y.last().map(Vec::as_slice)
-    }
 }
 
 /// Integrates `system` from `(t0, y0)` and returns the states at each of `output_times`

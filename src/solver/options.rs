@@ -23,13 +23,6 @@ pub enum Method {
     Erk(ErkTable),
 }
 
-impl Method {
-    /// Whether the method is one of CVODE's (implicit, with a linear solver).
-    pub fn is_cvode(self) -> bool {
-        matches!(self, Method::Bdf | Method::Adams)
-    }
-}
-
 /// Where CVODE's Newton matrix comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -63,8 +56,6 @@ pub struct SolverOptions {
     pub max_order: Option<u32>,
     pub initial_step: Option<f64>,
     pub max_step: Option<f64>,
-    /// The integrator never steps past this time.
-    pub stop_time: Option<f64>,
     /// BDF stability-limit detection (`CVodeSetStabLimDet`), for oscillatory modes.
     pub stability_limit_detection: bool,
     pub jacobian: JacobianMode,
@@ -80,7 +71,6 @@ impl Default for SolverOptions {
             max_order: None,
             initial_step: None,
             max_step: None,
-            stop_time: None,
             stability_limit_detection: false,
             jacobian: JacobianMode::Analytic,
         }

@@ -2,7 +2,7 @@
 //! Each is written from its mathematical definition (the SUNDIALS example it mirrors is
 //! named so that its `.out` file can serve as a golden).
 
-use super::{JacobianMatrix, JacobianStructure, ModelError, OdeSystem, StateInfo};
+use super::{JacobianMatrix, JacobianStructure, ModelError, OdeSystem};
 
 /// Robertson's three-species kinetics (SUNDIALS `cvRoberts_dns.c`):
 /// y1' = −0.04 y1 + 1e4 y2 y3, y2' = 0.04 y1 − 1e4 y2 y3 − 3e7 y2², y3' = 3e7 y2²,
@@ -160,13 +160,6 @@ impl OdeSystem for KvaernoProtheroRobinson {
         j.set(1, 0, self.e * da);
         j.set(1, 1, -db);
         Ok(())
-    }
-
-    fn state_info(&self, i: usize) -> StateInfo {
-        StateInfo {
-            name: ["u", "v"][i].into(),
-            unit: "1".into(),
-        }
     }
 }
 

@@ -16,7 +16,7 @@ pub mod raw;
 
 use crate::solver::{
     ErkTable, JacobianMatrix, JacobianMode, JacobianStructure, Method, ModelError, OdeSystem,
-    RootAction, RootEvent, Solution, SolverError, SolverOptions, SolverStats, Tolerance,
+    RootEvent, Solution, SolverError, SolverOptions, SolverStats, Tolerance,
 };
 use std::ffi::{c_char, c_int, c_long, c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -487,7 +487,6 @@ trait Stepper<'a> {
     const PACKAGE: Package;
     const NAME: &'static str;
     const ROOT_RETURN: c_int;
-    const TSTOP_RETURN: c_int;
     fn advance(&mut self, tout: f64, t: &mut f64) -> c_int;
     fn root_info(&mut self, fired: &mut [c_int]) -> c_int;
     fn state(&self) -> &[f64];
@@ -595,9 +594,6 @@ impl<'a> CvodeSession<'a> {
         if let Some(h) = options.max_step {
             call!(d, pkg, t0, CVodeSetMaxStep(m, h))?;
         }
-        if let Some(ts) = options.stop_time {
-            call!(d, pkg, t0, CVodeSetStopTime(m, ts))?;
-        }
         if options.stability_limit_detection {
             call!(d, pkg, t0, CVodeSetStabLimDet(m, 1))?;
         }
@@ -638,7 +634,6 @@ impl<'a> Stepper<'a> for CvodeSession<'a> {
     const PACKAGE: Package = Package::Cvode;
     const NAME: &'static str = "CVode";
     const ROOT_RETURN: c_int = sys::CV_ROOT_RETURN;
-    const TSTOP_RETURN: c_int = sys::CV_TSTOP_RETURN;
 
     fn advance(&mut self, tout: f64, t: &mut f64) -> c_int {
         // SAFETY: live memory and state vector; callbacks reach the model only through the
@@ -790,9 +785,6 @@ impl<'a> ErkSession<'a> {
         if let Some(h) = options.max_step {
             call!(d, pkg, t0, ERKStepSetMaxStep(m, h))?;
         }
-        if let Some(ts) = options.stop_time {
-            call!(d, pkg, t0, ERKStepSetStopTime(m, ts))?;
-        }
         if nroots > 0 {
             call!(
                 d,
@@ -817,7 +809,6 @@ impl<'a> Stepper<'a> for ErkSession<'a> {
     const PACKAGE: Package = Package::Arkode;
     const NAME: &'static str = "ERKStepEvolve";
     const ROOT_RETURN: c_int = raw::ARK_ROOT_RETURN as c_int;
-    const TSTOP_RETURN: c_int = raw::ARK_TSTOP_RETURN as c_int;
 
     fn advance(&mut self, tout: f64, t: &mut f64) -> c_int {
         // SAFETY: as for CVode: live memory and vector, no Rust reference to the user data
@@ -928,38 +919,28 @@ fn drive<'a, S: Stepper<'a>>(
         t: Vec::with_capacity(output_times.len()),
         y: Vec::with_capacity(output_times.len()),
         events: Vec::new(),
-        stopped_by_root: false,
         stats: SolverStats::default(),
         warnings: Vec::new(),
     };
     let mut t = f64::NAN;
-    'outputs: for &tout in output_times {
+    for &tout in output_times {
         loop {
             let flag = session.advance(tout, &mut t);
             let flag = check(flag, S::NAME, S::PACKAGE, t, session.data())?;
             if flag == S::ROOT_RETURN {
                 let rf = session.root_info(&mut fired);
                 check(rf, "GetRootInfo", S::PACKAGE, t, session.data())?;
-                let y = session.state().to_vec();
-                let action = session.data().get().system.on_root(t, &y, &fired);
                 solution.events.push(RootEvent {
                     t,
-                    y,
+                    y: session.state().to_vec(),
                     fired: fired.clone(),
                 });
-                if action == RootAction::Stop {
-                    solution.stopped_by_root = true;
-                    break 'outputs;
-                }
                 continue;
             }
             let y = session.state();
             observer(t, y);
             solution.t.push(t);
             solution.y.push(y.to_vec());
-            if flag == S::TSTOP_RETURN {
-                break 'outputs;
-            }
             break;
         }
     }
