@@ -1,0 +1,125 @@
+//! The return-code chokepoint: every SUNDIALS return code passes [`check`].
+
+use super::owners::UserData;
+use super::raw;
+use crate::solver::SolverError;
+use std::ffi::{c_int, c_long, c_void, CStr};
+use sundials_sys as sys;
+
+extern "C" {
+    /// The C library's `free`, for the strings that `*GetReturnFlagName` allocate with `malloc`.
+    fn free(p: *mut c_void);
+}
+
+/// Which integrator a return code came from (they name their flags differently).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Package {
+    Cvode,
+    Arkode,
+}
+
+fn flag_name(package: Package, flag: c_int) -> String {
+    // SAFETY: both functions take any integer and return either NULL or a NUL-terminated
+    // string allocated with malloc, which we copy and then free exactly once.
+    unsafe {
+        let p = match package {
+            Package::Cvode => sys::CVodeGetReturnFlagName(c_long::from(flag)),
+            Package::Arkode => raw::ERKStepGetReturnFlagName(c_long::from(flag)),
+        };
+        if p.is_null() {
+            return format!("flag {flag}");
+        }
+        let name = CStr::from_ptr(p).to_string_lossy().into_owned();
+        free(p.cast());
+        name
+    }
+}
+
+/// Turns a SUNDIALS return code into a `Result`: negative flags become errors carrying the
+/// function, the flag's name, the time reached and SUNDIALS's own message (or the model's
+/// error or panic, when a callback caused it). A success clears what the callbacks kept from
+/// failures SUNDIALS recovered from, so that they are not blamed later.
+pub(super) fn check(
+    flag: c_int,
+    function: &'static str,
+    package: Package,
+    t: f64,
+    data: &mut UserData<'_>,
+) -> Result<c_int, SolverError> {
+    let data = data.get();
+    if flag >= 0 {
+        if data.failure.as_ref().is_some_and(|f| f.recoverable) {
+            data.failure = None;
+        }
+        data.message = None;
+        return Ok(flag);
+    }
+    let flag_name = flag_name(package, flag);
+    if let Some(f) = data.failure.take() {
+        data.message = None;
+        return Err(SolverError::Callback {
+            callback: f.callback,
+            function,
+            flag,
+            flag_name,
+            t: f.t,
+            cause: f.cause,
+            panicked: f.panicked,
+        });
+    }
+    Err(SolverError::Sundials {
+        function,
+        flag,
+        flag_name,
+        t,
+        message: data.message.take(),
+    })
+}
+
+/// `call!(data, package, t, Function(args…))`: calls a SUNDIALS function that returns a flag
+/// and passes the flag through [`check`] under the function's name.
+macro_rules! call {
+    ($data:expr, $pkg:expr, $t:expr, $f:ident ( $($arg:expr),* $(,)? )) => {{
+        // SAFETY (for every use): the integrator memory and the objects passed are live,
+        // owned by the calling session and belong to the same context; output pointers point
+        // to live locals or fields of the expected type.
+        let flag = unsafe { $f($($arg),*) };
+        $crate::sundials::check::check(flag, stringify!($f), $pkg, $t, $data)
+    }};
+}
+pub(super) use call;
+
+/// A count or size as the C integer type a SUNDIALS setter takes, refused (not wrapped) when
+/// it does not fit: a negative `max_steps`, for example, would mean "no limit" to CVODE.
+pub(super) fn c_value<T, V>(name: &str, value: V) -> Result<T, SolverError>
+where
+    T: TryFrom<V>,
+    V: Copy + std::fmt::Display,
+{
+    T::try_from(value).map_err(|_| {
+        SolverError::Input(format!(
+            "{name} = {value} does not fit SUNDIALS's C type {}",
+            std::any::type_name::<T>()
+        ))
+    })
+}
+
+/// The signature of SUNDIALS's `long` counters (`CVodeGetNumSteps`, `ERKStepGetNumSteps`, …).
+pub(super) type CounterFn = unsafe extern "C" fn(*mut c_void, *mut c_long) -> c_int;
+
+/// Reads one counter of the integrator memory `mem`, through [`check`].
+pub(super) fn counter(
+    mem: *mut c_void,
+    get: CounterFn,
+    name: &'static str,
+    package: Package,
+    t: f64,
+    data: &mut UserData<'_>,
+) -> Result<u64, SolverError> {
+    let mut v: c_long = 0;
+    // SAFETY: `mem` is the caller's live integrator memory of `package`, which `get` belongs
+    // to; the getter writes one long.
+    let flag = unsafe { get(mem, &mut v) };
+    check(flag, name, package, t, data)?;
+    Ok(u64::try_from(v).unwrap_or(0))
+}

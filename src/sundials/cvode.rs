@@ -1,0 +1,210 @@
+//! CVODE (BDF or Adams, Newton iteration with a dense or band direct solver).
+
+use super::check::{c_value, call, counter, CounterFn, Package};
+use super::drive::Stepper;
+use super::owners::{AbsTolerance, Context, CvodeMemory, LinearSolver, Matrix, UserData, Vector};
+use super::trampolines::{self, CallbackData};
+use crate::solver::{JacobianMode, JacobianStructure, Method, OdeSystem, SolverError};
+use crate::solver::{SolverOptions, SolverStats};
+use std::ffi::{c_int, c_long};
+use sundials_sys as sys;
+
+const PKG: Package = Package::Cvode;
+
+/// CVODE with everything it uses. Fields in the order SUNDIALS frees them (Rust drops fields
+/// in declaration order): integrator memory, linear solver, matrix, vectors, user data (which
+/// the memory pointed to), context last.
+#[derive(Debug)]
+pub(super) struct CvodeSession<'a> {
+    mem: CvodeMemory,
+    linear_solver: Option<LinearSolver>,
+    matrix: Option<Matrix>,
+    y: Vector,
+    atol: AbsTolerance,
+    data: UserData<'a>,
+    ctx: Context,
+    nroots: usize,
+}
+
+impl<'a> CvodeSession<'a> {
+    pub(super) fn new(
+        model: &'a mut dyn OdeSystem,
+        t0: f64,
+        y0: &[f64],
+        options: &SolverOptions,
+    ) -> Result<Self, SolverError> {
+        let structure = model.jacobian_structure();
+        let analytic = model.has_jacobian() && options.jacobian == JacobianMode::Analytic;
+        let nroots = model.num_roots();
+        let lmm = match options.method {
+            Method::Adams => sys::CV_ADAMS,
+            _ => sys::CV_BDF,
+        };
+        let ctx = Context::new()?;
+        let y = Vector::from_slice(&ctx, y0)?;
+        let atol = AbsTolerance::new(&ctx, &options.atol)?;
+        let data = UserData::new(CallbackData::new(model));
+        let mem = CvodeMemory::new(lmm, &ctx)?;
+        // From here on every object is a field, so an early return drops them all in the
+        // order SUNDIALS frees them, like a normal end.
+        let mut session = Self {
+            mem,
+            linear_solver: None,
+            matrix: None,
+            y,
+            atol,
+            data,
+            ctx,
+            nroots,
+        };
+        session.init(t0, options)?;
+        session.attach_linear_solver(t0, structure, analytic)?;
+        session.set_options(t0, options)?;
+        Ok(session)
+    }
+
+    fn init(&mut self, t0: f64, options: &SolverOptions) -> Result<(), SolverError> {
+        use sys::*;
+        let (m, ud, y) = (self.mem.as_ptr(), self.data.as_ptr(), self.y.as_ptr());
+        let d = &mut self.data;
+        call!(
+            d,
+            PKG,
+            t0,
+            CVodeSetErrHandlerFn(m, Some(trampolines::error_handler), ud)
+        )?;
+        call!(d, PKG, t0, CVodeSetUserData(m, ud))?;
+        call!(d, PKG, t0, CVodeInit(m, Some(trampolines::rhs), t0, y))?;
+        match &self.atol {
+            AbsTolerance::Scalar(a) => call!(d, PKG, t0, CVodeSStolerances(m, options.rtol, *a)),
+            AbsTolerance::PerComponent(v) => {
+                call!(d, PKG, t0, CVodeSVtolerances(m, options.rtol, v.as_ptr()))
+            }
+        }?;
+        Ok(())
+    }
+
+    fn attach_linear_solver(
+        &mut self,
+        t0: f64,
+        structure: JacobianStructure,
+        analytic: bool,
+    ) -> Result<(), SolverError> {
+        use sys::*;
+        let n = self.y.as_slice().len();
+        let matrix = self.matrix.insert(Matrix::new(&self.ctx, n, structure)?);
+        let ls = LinearSolver::new(&self.ctx, &self.y, matrix, structure)?;
+        let ls = self.linear_solver.insert(ls);
+        let (m, d) = (self.mem.as_ptr(), &mut self.data);
+        call!(
+            d,
+            PKG,
+            t0,
+            CVodeSetLinearSolver(m, ls.as_ptr(), matrix.as_ptr())
+        )?;
+        if analytic {
+            call!(d, PKG, t0, CVodeSetJacFn(m, Some(trampolines::jacobian)))?;
+        }
+        Ok(())
+    }
+
+    fn set_options(&mut self, t0: f64, options: &SolverOptions) -> Result<(), SolverError> {
+        use sys::*;
+        let (m, d) = (self.mem.as_ptr(), &mut self.data);
+        let max_steps: c_long = c_value("max_steps", options.max_steps)?;
+        call!(d, PKG, t0, CVodeSetMaxNumSteps(m, max_steps))?;
+        if let Some(q) = options.max_order {
+            call!(d, PKG, t0, CVodeSetMaxOrd(m, c_value("max_order", q)?))?;
+        }
+        if let Some(h) = options.initial_step {
+            call!(d, PKG, t0, CVodeSetInitStep(m, h))?;
+        }
+        if let Some(h) = options.max_step {
+            call!(d, PKG, t0, CVodeSetMaxStep(m, h))?;
+        }
+        if options.stability_limit_detection {
+            call!(d, PKG, t0, CVodeSetStabLimDet(m, 1))?;
+        }
+        if self.nroots > 0 {
+            let nroots: c_int = c_value("the number of root functions", self.nroots)?;
+            call!(
+                d,
+                PKG,
+                t0,
+                CVodeRootInit(m, nroots, Some(trampolines::roots))
+            )?;
+        }
+        Ok(())
+    }
+}
+
+impl<'a> Stepper<'a> for CvodeSession<'a> {
+    const PACKAGE: Package = PKG;
+    const NAME: &'static str = "CVode";
+    const ROOT_RETURN: c_int = sys::CV_ROOT_RETURN;
+
+    fn advance(&mut self, tout: f64, t: &mut f64) -> c_int {
+        // SAFETY: live memory and state vector; callbacks reach the model only through the
+        // user-data pointer, and no Rust reference to it is held during the call.
+        unsafe { sys::CVode(self.mem.as_ptr(), tout, self.y.as_ptr(), t, sys::CV_NORMAL) }
+    }
+
+    fn root_info(&mut self, t: f64) -> Result<Vec<c_int>, SolverError> {
+        use sys::CVodeGetRootInfo;
+        let mut fired = vec![0 as c_int; self.nroots];
+        let (m, f) = (self.mem.as_ptr(), fired.as_mut_ptr());
+        // `fired` has one slot per root function registered with CVodeRootInit.
+        call!(&mut self.data, PKG, t, CVodeGetRootInfo(m, f))?;
+        Ok(fired)
+    }
+
+    fn state(&self) -> &[f64] {
+        self.y.as_slice()
+    }
+
+    fn data(&mut self) -> &mut UserData<'a> {
+        &mut self.data
+    }
+
+    fn stats(&mut self) -> Result<SolverStats, SolverError> {
+        use sys::*;
+        let m = self.mem.as_ptr();
+        let mut t = 0.0;
+        call!(
+            &mut self.data,
+            PKG,
+            f64::NAN,
+            CVodeGetCurrentTime(m, &mut t)
+        )?;
+        let d = &mut self.data;
+        let mut count = |get: CounterFn, name| counter(m, get, name, PKG, t, d);
+        let mut s = SolverStats {
+            steps: count(CVodeGetNumSteps, "CVodeGetNumSteps")?,
+            rhs_evals: count(CVodeGetNumRhsEvals, "CVodeGetNumRhsEvals")?,
+            rhs_evals_jacobian: count(CVodeGetNumLinRhsEvals, "CVodeGetNumLinRhsEvals")?,
+            jac_evals: count(CVodeGetNumJacEvals, "CVodeGetNumJacEvals")?,
+            lin_setups: count(CVodeGetNumLinSolvSetups, "CVodeGetNumLinSolvSetups")?,
+            nonlin_iters: count(CVodeGetNumNonlinSolvIters, "CVodeGetNumNonlinSolvIters")?,
+            nonlin_conv_fails: count(
+                CVodeGetNumNonlinSolvConvFails,
+                "CVodeGetNumNonlinSolvConvFails",
+            )?,
+            err_test_fails: count(CVodeGetNumErrTestFails, "CVodeGetNumErrTestFails")?,
+            stab_lim_order_reductions: count(
+                CVodeGetNumStabLimOrderReds,
+                "CVodeGetNumStabLimOrderReds",
+            )?,
+            current_time: t,
+            ..SolverStats::default()
+        };
+        if self.nroots > 0 {
+            s.root_evals = count(CVodeGetNumGEvals, "CVodeGetNumGEvals")?;
+        }
+        s.step_attempts = s.steps + s.err_test_fails + s.nonlin_conv_fails;
+        let d = &mut self.data;
+        call!(d, PKG, t, CVodeGetLastOrder(m, &mut s.last_order))?;
+        call!(d, PKG, t, CVodeGetLastStep(m, &mut s.last_step))?;
+        call!(d, PKG, t, CVodeGetActualInitStep(m, &mut s.initial_step))?;
+        Ok(s)
+    }
+}

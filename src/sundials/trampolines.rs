@@ -1,0 +1,332 @@
+//! The `extern "C"` callbacks SUNDIALS calls, and the data they reach through `user_data`.
+//!
+//! Every callback body runs inside `catch_unwind` (through [`CallbackData::guard`] or, for
+//! the error handler, directly); every failure return records its cause, which `check`
+//! turns into the `Err` of the SUNDIALS call that ran the callback.
+
+use crate::solver::{JacobianMatrix, ModelError, OdeSystem};
+use std::ffi::{c_char, c_int, c_void, CStr};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use sundials_sys as sys;
+
+/// A failure caught inside a callback.
+#[derive(Debug)]
+pub(super) struct CallbackFailure {
+    pub(super) callback: &'static str,
+    pub(super) t: f64,
+    pub(super) cause: String,
+    pub(super) panicked: bool,
+    pub(super) recoverable: bool,
+}
+
+/// What the callbacks reach through SUNDIALS's `user_data` pointer.
+pub(super) struct CallbackData<'a> {
+    system: &'a mut dyn OdeSystem,
+    n: usize,
+    nroots: usize,
+    /// The last callback failure not yet reported or recovered from.
+    pub(super) failure: Option<CallbackFailure>,
+    /// SUNDIALS's last error message (from its error handler).
+    pub(super) message: Option<String>,
+    /// SUNDIALS's warnings (at most [`MAX_WARNINGS`]).
+    pub(super) warnings: Vec<String>,
+}
+
+const MAX_WARNINGS: usize = 20;
+
+impl<'a> CallbackData<'a> {
+    pub(super) fn new(system: &'a mut dyn OdeSystem) -> Self {
+        let (n, nroots) = (system.dim(), system.num_roots());
+        Self {
+            system,
+            n,
+            nroots,
+            failure: None,
+            message: None,
+            warnings: Vec::new(),
+        }
+    }
+
+    /// Runs `body(system, dim, num_roots)` inside `catch_unwind`, turning a model error or a
+    /// panic into a return code (0 success, 1 recoverable, −1 fatal) and recording its cause.
+    /// A success of the callback that last failed recoverably clears that failure: SUNDIALS
+    /// recovered from it, so it must not be blamed for a later, different failure.
+    fn guard(
+        &mut self,
+        callback: &'static str,
+        t: f64,
+        body: impl FnOnce(&mut dyn OdeSystem, usize, usize) -> Result<(), ModelError>,
+    ) -> c_int {
+        let (n, nroots) = (self.n, self.nroots);
+        let system = &mut *self.system;
+        let (code, failure) = match catch_unwind(AssertUnwindSafe(|| body(system, n, nroots))) {
+            Ok(Ok(())) => {
+                if self
+                    .failure
+                    .as_ref()
+                    .is_some_and(|f| f.recoverable && f.callback == callback)
+                {
+                    self.failure = None;
+                }
+                return 0;
+            }
+            Ok(Err(e)) => (
+                if e.recoverable { 1 } else { -1 },
+                CallbackFailure {
+                    callback,
+                    t,
+                    cause: e.message,
+                    panicked: false,
+                    recoverable: e.recoverable,
+                },
+            ),
+            Err(payload) => (
+                -1,
+                CallbackFailure {
+                    callback,
+                    t,
+                    cause: panic_message(payload.as_ref()),
+                    panicked: true,
+                    recoverable: false,
+                },
+            ),
+        };
+        self.failure = Some(failure);
+        code
+    }
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "panic with a non-string payload".into())
+}
+
+/// Runs `f` on the [`CallbackData`] behind `user_data` (or returns `missing` for NULL). The
+/// reference cannot outlive `f`.
+///
+/// # Safety
+/// `user_data` must be NULL or the pointer of a live [`UserData`](super::owners::UserData),
+/// with no other reference to its data while `f` runs (true inside a SUNDIALS callback: the
+/// owner holds none across the C call).
+unsafe fn with_data<R>(
+    user_data: *mut c_void,
+    missing: R,
+    f: impl FnOnce(&mut CallbackData<'_>) -> R,
+) -> R {
+    // SAFETY: guaranteed by the caller, see above.
+    match unsafe { user_data.cast::<CallbackData<'_>>().as_mut() } {
+        Some(data) => f(data),
+        None => missing,
+    }
+}
+
+/// Which vector a callback was given, for the failure message.
+fn vector_error(name: &str, n: usize, len: Option<sys::sunindextype>) -> ModelError {
+    ModelError::fatal(match len {
+        None => format!("SUNDIALS passed no data for {name}"),
+        Some(len) => format!("SUNDIALS passed {name} of length {len}, the system has {n}"),
+    })
+}
+
+/// The data pointer of `v`, checked to be present and to have `n` elements.
+///
+/// # Safety
+/// `v` must be NULL or a live serial `N_Vector`.
+unsafe fn vector_data(v: sys::N_Vector, n: usize, name: &str) -> Result<*mut f64, ModelError> {
+    if v.is_null() {
+        return Err(vector_error(name, n, None));
+    }
+    // SAFETY: `v` is a live serial vector (caller); both are read through its own operations.
+    let (len, data) = unsafe { (sys::N_VGetLength(v), sys::N_VGetArrayPointer(v)) };
+    if data.is_null() {
+        return Err(vector_error(name, n, None));
+    }
+    if usize::try_from(len) != Ok(n) {
+        return Err(vector_error(name, n, Some(len)));
+    }
+    Ok(data)
+}
+
+/// The data of `v`, checked as by [`vector_data`].
+///
+/// # Safety
+/// `v` must be NULL or a live serial `N_Vector` whose data nobody writes during `'a`.
+unsafe fn vector<'a>(v: sys::N_Vector, n: usize, name: &str) -> Result<&'a [f64], ModelError> {
+    // SAFETY: the pointer has `n` elements (checked) and is not written during 'a (caller).
+    unsafe { vector_data(v, n, name).map(|p| std::slice::from_raw_parts(p, n)) }
+}
+
+/// As [`vector`], for the output vector.
+///
+/// # Safety
+/// `v` must be NULL or a live serial `N_Vector` that nobody else reads or writes during `'a`.
+unsafe fn vector_mut<'a>(
+    v: sys::N_Vector,
+    n: usize,
+    name: &str,
+) -> Result<&'a mut [f64], ModelError> {
+    // SAFETY: the pointer has `n` elements (checked) and is not aliased during 'a (caller).
+    unsafe { vector_data(v, n, name).map(|p| std::slice::from_raw_parts_mut(p, n)) }
+}
+
+/// A safe view of the dense or band matrix CVODE passes to the Jacobian callback, its layout
+/// checked against the system's dimension (so that `JacobianMatrix`'s asserts hold).
+///
+/// # Safety
+/// `jac` must be NULL or a live `SUNMatrix` whose data nobody else touches during `'a`.
+unsafe fn matrix_view<'a>(jac: sys::SUNMatrix, n: usize) -> Result<JacobianMatrix<'a>, ModelError> {
+    let bad = |what: String| Err(ModelError::fatal(format!("SUNDIALS passed {what}")));
+    if jac.is_null() {
+        return bad("no Jacobian matrix".into());
+    }
+    let size = |v: sys::sunindextype| usize::try_from(v).unwrap_or(usize::MAX);
+    // SAFETY: `jac` is a live matrix (caller); each accessor is called only for the matrix
+    // type it belongs to, and the slices cover exactly the data length SUNDIALS reports.
+    unsafe {
+        match sys::SUNMatGetID(jac) {
+            sys::SUNMatrix_ID_SUNMATRIX_DENSE => {
+                let (rows, cols) = (
+                    sys::SUNDenseMatrix_Rows(jac),
+                    sys::SUNDenseMatrix_Columns(jac),
+                );
+                let (len, data) = (
+                    sys::SUNDenseMatrix_LData(jac),
+                    sys::SUNDenseMatrix_Data(jac),
+                );
+                if size(rows) != n || size(cols) != n || size(len) != n * n || data.is_null() {
+                    return bad(format!(
+                        "a {rows} × {cols} dense matrix, the system has {n}"
+                    ));
+                }
+                Ok(JacobianMatrix::dense(
+                    std::slice::from_raw_parts_mut(data, n * n),
+                    n,
+                ))
+            }
+            sys::SUNMatrix_ID_SUNMATRIX_BAND => {
+                let cols = size(sys::SUNBandMatrix_Columns(jac));
+                let mu = size(sys::SUNBandMatrix_UpperBandwidth(jac));
+                let ml = size(sys::SUNBandMatrix_LowerBandwidth(jac));
+                let smu = size(sys::SUNBandMatrix_StoredUpperBandwidth(jac));
+                let ldim = size(sys::SUNBandMatrix_LDim(jac));
+                let data = sys::SUNBandMatrix_Data(jac);
+                let layout_ok =
+                    smu >= mu && smu.checked_add(ml).and_then(|s| s.checked_add(1)) == Some(ldim);
+                if cols != n || !layout_ok || data.is_null() || n.checked_mul(ldim).is_none() {
+                    return bad(format!(
+                        "a band matrix with {cols} columns, bandwidths {mu}/{ml}, stored upper \
+                         {smu}, leading dimension {ldim}; the system has {n}"
+                    ));
+                }
+                let slice = std::slice::from_raw_parts_mut(data, n * ldim);
+                Ok(JacobianMatrix::band(slice, n, mu, ml, smu, ldim))
+            }
+            other => bad(format!("a matrix of type {other}, neither dense nor band")),
+        }
+    }
+}
+
+/// `CVRhsFn` / `ARKRhsFn`: `ydot = f(t, y)`.
+pub(super) unsafe extern "C" fn rhs(
+    t: sys::realtype,
+    y: sys::N_Vector,
+    ydot: sys::N_Vector,
+    user_data: *mut c_void,
+) -> c_int {
+    // SAFETY: SUNDIALS passes back the user_data we registered (a live CallbackData, no Rust
+    // reference to it held during the C call) and two distinct serial vectors that nobody
+    // else touches while the callback runs.
+    unsafe {
+        with_data(user_data, -1, |data| {
+            data.guard("right-hand side", t, |system, n, _| {
+                let (y, ydot) = (vector(y, n, "y")?, vector_mut(ydot, n, "ydot")?);
+                system.rhs(t, y, ydot)
+            })
+        })
+    }
+}
+
+/// `CVRootFn` / `ARKRootFn`: `gout = g(t, y)`.
+pub(super) unsafe extern "C" fn roots(
+    t: sys::realtype,
+    y: sys::N_Vector,
+    gout: *mut sys::realtype,
+    user_data: *mut c_void,
+) -> c_int {
+    // SAFETY: user_data is our CallbackData, as for `rhs`; `gout` is NULL or has room for
+    // the `nroots` functions registered with CVodeRootInit / ERKStepRootInit.
+    unsafe {
+        with_data(user_data, -1, |data| {
+            data.guard("root functions", t, |system, n, nroots| {
+                let y = vector(y, n, "y")?;
+                if gout.is_null() {
+                    return Err(ModelError::fatal("SUNDIALS passed no array for the roots"));
+                }
+                system.roots(t, y, std::slice::from_raw_parts_mut(gout, nroots))
+            })
+        })
+    }
+}
+
+/// `CVLsJacFn`: the Jacobian into CVODE's dense or band matrix, zeroed first.
+#[allow(clippy::too_many_arguments)]
+pub(super) unsafe extern "C" fn jacobian(
+    t: sys::realtype,
+    y: sys::N_Vector,
+    fy: sys::N_Vector,
+    jac: sys::SUNMatrix,
+    user_data: *mut c_void,
+    _tmp1: sys::N_Vector,
+    _tmp2: sys::N_Vector,
+    _tmp3: sys::N_Vector,
+) -> c_int {
+    // SAFETY: user_data is our CallbackData, as for `rhs`; `jac` is the matrix we attached
+    // to CVODE's linear solver, not aliased while the callback runs.
+    unsafe {
+        with_data(user_data, -1, |data| {
+            data.guard("Jacobian", t, |system, n, _| {
+                let (y, fy) = (vector(y, n, "y")?, vector(fy, n, "f(t, y)")?);
+                let mut view = matrix_view(jac, n)?;
+                view.fill_zero();
+                system.jacobian(t, y, fy, &mut view)
+            })
+        })
+    }
+}
+
+/// `CVErrHandlerFn` / `ARKErrHandlerFn`: keeps SUNDIALS's last error message and its first
+/// warnings.
+pub(super) unsafe extern "C" fn error_handler(
+    error_code: c_int,
+    module: *const c_char,
+    function: *const c_char,
+    msg: *mut c_char,
+    user_data: *mut c_void,
+) {
+    let text = |p: *const c_char| {
+        if p.is_null() {
+            String::new()
+        } else {
+            // SAFETY: SUNDIALS passes NUL-terminated strings or NULL.
+            unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+        }
+    };
+    // SAFETY: `user_data` is the eh_data pointer we registered, a live CallbackData with no
+    // Rust reference held during the C call.
+    unsafe {
+        with_data(user_data, (), |data| {
+            // A panic here (there is none to expect) loses the message, nothing more.
+            let _ = catch_unwind(AssertUnwindSafe(|| {
+                let line = format!("{} {}: {}", text(module), text(function), text(msg));
+                if error_code < 0 {
+                    data.message = Some(line);
+                } else if data.warnings.len() < MAX_WARNINGS {
+                    data.warnings.push(line);
+                }
+            }));
+        })
+    }
+}
