@@ -1,6 +1,7 @@
 //! A model error or a panic inside a callback comes back as an `Err` naming the callback, the
-//! time and SUNDIALS's flag; the process goes on and every SUNDIALS object is freed.
-//! (One test function: it reads a process-wide counter of live SUNDIALS objects.)
+//! time and SUNDIALS's flag; the process goes on and every SUNDIALS object is freed (the
+//! counter of live SUNDIALS objects is per thread, so the tests may run in parallel; `DROPS`
+//! counts the `Faulty` models of the first test only).
 
 use space_elevator::solver::problems::Robertson;
 use space_elevator::solver::{
@@ -203,4 +204,116 @@ fn bad_inputs_are_refused_before_sundials_is_called() {
     };
     let e = solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &[1.0], &bad).unwrap_err();
     assert!(e.to_string().contains("max_order"), "{e}");
+}
+
+/// The harmonic oscillator y0' = y1, y1' = −y0 (it never decays, so the step count grows with
+/// the time span), whose right-hand side fails recoverably once, the first time t passes 1.
+struct Oscillator {
+    failed_once: bool,
+}
+
+impl OdeSystem for Oscillator {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        if t > 1.0 && !self.failed_once {
+            self.failed_once = true;
+            return Err(ModelError::recoverable("step too large"));
+        }
+        ydot[0] = y[1];
+        ydot[1] = -y[0];
+        Ok(())
+    }
+}
+
+#[test]
+fn a_recovered_callback_failure_is_not_blamed_for_a_later_sundials_failure() {
+    let before = live_objects();
+    let mut model = Oscillator { failed_once: false };
+    // One output interval: the recoverable failure (t > 1) and the too-much-work failure
+    // (well before t = 100 at rtol 1e-10) happen inside the same CVode call.
+    let options = SolverOptions {
+        max_steps: 300,
+        ..SolverOptions::new(Method::Bdf, 1e-10, 1e-12)
+    };
+    let err = solve(&mut model, 0.0, &[1.0, 0.0], &[100.0], &options)
+        .expect_err("300 steps cannot reach t = 100 at rtol 1e-10");
+    assert!(
+        model.failed_once,
+        "the recoverable failure must have happened"
+    );
+    match &err {
+        SolverError::Sundials {
+            function,
+            flag_name,
+            t,
+            message,
+            ..
+        } => {
+            assert_eq!(*function, "CVode");
+            assert_eq!(flag_name, "CV_TOO_MUCH_WORK");
+            assert!(*t > 1.0 && *t < 100.0, "time reached {t}");
+            assert!(
+                message.as_deref().unwrap_or("").contains("mxstep"),
+                "SUNDIALS's own message: {message:?}"
+            );
+        }
+        other => panic!("expected the max-steps failure, got {other:?}"),
+    }
+    assert!(!err.to_string().contains("step too large"), "{err}");
+    assert_eq!(live_objects(), before);
+}
+
+/// A system without states.
+struct Empty;
+
+impl OdeSystem for Empty {
+    fn dim(&self) -> usize {
+        0
+    }
+    fn rhs(&mut self, _t: f64, _y: &[f64], _ydot: &mut [f64]) -> Result<(), ModelError> {
+        Ok(())
+    }
+}
+
+#[test]
+fn empty_systems_and_unrepresentable_options_are_refused() {
+    let before = live_objects();
+    let options = SolverOptions::new(Method::Bdf, 1e-6, 1e-10);
+    for method in [Method::Bdf, Method::Erk(ErkTable::DormandPrince)] {
+        let options = SolverOptions {
+            method,
+            ..options.clone()
+        };
+        let e = solve(&mut Empty, 0.0, &[], &[1.0], &options).unwrap_err();
+        assert!(matches!(e, SolverError::Input(_)), "{e:?}");
+        assert!(e.to_string().contains("0 states"), "{e}");
+    }
+    // u64::MAX does not fit CVODE's `long`; wrapped it would be −1, "no limit".
+    let huge = SolverOptions {
+        max_steps: u64::MAX,
+        ..options.clone()
+    };
+    let e = solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &[1.0], &huge).unwrap_err();
+    assert!(matches!(e, SolverError::Input(_)), "{e:?}");
+    let text = e.to_string();
+    assert!(
+        text.contains("max_steps") && text.contains(&u64::MAX.to_string()),
+        "{text}"
+    );
+    assert!(
+        text.contains(&i64::MAX.to_string()),
+        "names the allowed range: {text}"
+    );
+    // The largest allowed value runs.
+    let most = SolverOptions {
+        max_steps: i64::MAX as u64,
+        ..options.clone()
+    };
+    solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &[1.0], &most).expect("i64::MAX steps is fine");
+    let zero = SolverOptions::new(Method::Bdf, 0.0, 0.0);
+    let e = solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &[1.0], &zero).unwrap_err();
+    assert!(e.to_string().contains("rtol and atol"), "{e}");
+    assert_eq!(live_objects(), before);
 }

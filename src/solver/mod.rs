@@ -146,6 +146,18 @@ pub fn solve_observed(
     options: &SolverOptions,
     observer: &mut dyn FnMut(f64, &[f64]),
 ) -> Result<Solution, SolverError> {
+    if system.dim() == 0 {
+        return Err(SolverError::Input(
+            "the system has 0 states; it needs at least 1".into(),
+        ));
+    }
+    if i32::try_from(system.num_roots()).is_err() {
+        return Err(SolverError::Input(format!(
+            "the system has {} root functions, more than SUNDIALS takes ({})",
+            system.num_roots(),
+            i32::MAX
+        )));
+    }
     options.validate(system.dim())?;
     if y0.len() != system.dim() {
         return Err(SolverError::Input(format!(

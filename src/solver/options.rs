@@ -108,8 +108,20 @@ impl SolverOptions {
         if !atol_ok {
             return bad("atol must be finite and ≥ 0".into());
         }
-        if self.max_steps == 0 {
-            return bad("max_steps must be at least 1".into());
+        let atol_all_zero = match &self.atol {
+            Tolerance::Scalar(a) => *a == 0.0,
+            Tolerance::PerComponent(v) => v.iter().all(|a| *a == 0.0),
+        };
+        if self.rtol == 0.0 && atol_all_zero {
+            return bad("rtol and atol are both 0: at least one must be > 0".into());
+        }
+        // CVODE and ERKStep take a C `long`; a wrapped (negative) value would mean "no limit".
+        let max_steps_limit = std::ffi::c_long::MAX as u64;
+        if self.max_steps == 0 || self.max_steps > max_steps_limit {
+            return bad(format!(
+                "max_steps (steps per output interval) must be in [1, {max_steps_limit}], found {}",
+                self.max_steps
+            ));
         }
         if let Some(q) = self.max_order {
             let limit = match self.method {
