@@ -21,6 +21,8 @@ mod drive;
 mod erkstep;
 mod owners;
 pub mod raw;
+#[cfg(test)]
+mod tests;
 mod trampolines;
 
 use crate::solver::{Method, OdeSystem, Solution, SolverError, SolverOptions};

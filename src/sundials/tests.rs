@@ -1,0 +1,164 @@
+//! Unit tests of the FFI layer's own error paths: constructors that SUNDIALS rejects part-way
+//! (everything freed, in order) and trampolines given objects they cannot use (an error with
+//! a cause, never a panic across C or an abort).
+
+use super::cvode::CvodeSession;
+use super::erkstep::ErkSession;
+use super::live_objects;
+use super::owners::{Context, Matrix, UserData, Vector};
+use super::trampolines::{self, CallbackData};
+use crate::solver::problems::Robertson;
+use crate::solver::{ErkTable, JacobianStructure, Method, SolverError, SolverOptions, Tolerance};
+use std::ffi::{c_int, c_void};
+use std::ptr;
+use sundials_sys as sys;
+
+const Y0: [f64; 3] = [1.0, 0.0, 0.0];
+
+/// Robertson (Jacobian, two roots) with per-component tolerances, so that every owner exists.
+fn options(method: Method) -> SolverOptions {
+    SolverOptions {
+        atol: Tolerance::PerComponent(vec![1e-8, 1e-14, 1e-6]),
+        ..SolverOptions::new(method, 1e-4, 0.0)
+    }
+}
+
+fn assert_rejected(err: SolverError, function: &str, flag_name: &str) {
+    match &err {
+        SolverError::Sundials {
+            function: f,
+            flag_name: n,
+            message,
+            ..
+        } => {
+            assert_eq!((*f, n.as_str()), (function, flag_name), "{err}");
+            assert!(message.is_some(), "SUNDIALS's message is kept: {err}");
+        }
+        other => panic!("expected {function} to be rejected, got {other:?}"),
+    }
+}
+
+#[test]
+fn constructors_rejected_part_way_free_everything() {
+    let before = live_objects();
+    // Options that SolverOptions::validate would refuse, passed straight to the sessions so
+    // that SUNDIALS rejects them: after the linear solver is attached (max order, stability
+    // limit detection with Adams) and before (a negative tolerance).
+    let cases = [
+        (
+            SolverOptions {
+                max_order: Some(9),
+                ..options(Method::Bdf)
+            },
+            "CVodeSetMaxOrd",
+        ),
+        (
+            SolverOptions {
+                stability_limit_detection: true,
+                ..options(Method::Adams)
+            },
+            "CVodeSetStabLimDet",
+        ),
+        (
+            SolverOptions {
+                atol: Tolerance::PerComponent(vec![1e-8, -1.0, 1e-6]),
+                ..options(Method::Bdf)
+            },
+            "CVodeSVtolerances",
+        ),
+    ];
+    for (opts, function) in cases {
+        let err = CvodeSession::new(&mut Robertson, 0.0, &Y0, &opts).unwrap_err();
+        assert_rejected(err, function, "CV_ILL_INPUT");
+        assert_eq!(live_objects(), before, "after {function}");
+    }
+    let opts = SolverOptions {
+        atol: Tolerance::PerComponent(vec![1e-8, -1.0, 1e-6]),
+        ..options(Method::Erk(ErkTable::DormandPrince))
+    };
+    let err =
+        ErkSession::new(&mut Robertson, 0.0, &Y0, &opts, ErkTable::DormandPrince).unwrap_err();
+    assert_rejected(err, "ERKStepSVtolerances", "ARK_ILL_INPUT");
+    assert_eq!(live_objects(), before);
+    // And the sessions that succeed free as much.
+    drop(CvodeSession::new(&mut Robertson, 0.0, &Y0, &options(Method::Bdf)).unwrap());
+    assert_eq!(live_objects(), before);
+}
+
+/// A trampoline call given the user-data pointer.
+type Trampoline<'a> = dyn Fn(*mut c_void) -> c_int + 'a;
+
+/// Calls a trampoline on Robertson's callback data and returns its code and recorded cause.
+fn call_with_data(call: impl FnOnce(*mut c_void) -> c_int) -> (c_int, Option<String>) {
+    let mut model = Robertson;
+    let mut data = UserData::new(CallbackData::new(&mut model));
+    let code = call(data.as_ptr());
+    let cause = data.get().failure.take().map(|f| f.cause);
+    (code, cause)
+}
+
+#[test]
+fn trampolines_refuse_objects_they_cannot_use_with_a_cause() {
+    let before = live_objects();
+    let ctx = Context::new().unwrap();
+    let y = Vector::from_slice(&ctx, &Y0).unwrap();
+    let short = Vector::from_slice(&ctx, &[1.0, 2.0]).unwrap();
+    let small = Matrix::new(&ctx, 2, JacobianStructure::Dense).unwrap();
+    let (yp, sp, mp) = (y.as_ptr(), short.as_ptr(), small.as_ptr());
+    let null = ptr::null_mut();
+    // SAFETY (all calls below): the vectors and matrices are live owners above, the user
+    // data is the live CallbackData of `call_with_data`, and nothing else uses them.
+    let jac = |m: sys::SUNMatrix, ud| unsafe {
+        trampolines::jacobian(0.0, yp, yp, m, ud, null, null, null)
+    };
+    let cases: [(&str, Box<Trampoline>); 5] = [
+        ("2 × 2 dense", Box::new(|ud| jac(mp, ud))),
+        (
+            "no Jacobian matrix",
+            Box::new(|ud| jac(ptr::null_mut(), ud)),
+        ),
+        (
+            "neither dense nor band",
+            Box::new(|ud| with_custom_matrix(&ctx, |m| jac(m, ud))),
+        ),
+        (
+            "of length 2",
+            Box::new(|ud| unsafe { trampolines::rhs(0.0, sp, yp, ud) }),
+        ),
+        (
+            "no array",
+            Box::new(|ud| unsafe { trampolines::roots(0.0, yp, ptr::null_mut(), ud) }),
+        ),
+    ];
+    for (expected, call) in cases {
+        let (code, cause) = call_with_data(call);
+        assert_eq!(code, -1, "{expected}");
+        let cause = cause.unwrap_or_else(|| panic!("no cause recorded for {expected}"));
+        assert!(cause.contains(expected), "{expected}: {cause}");
+    }
+    // SAFETY: a NULL user_data reaches no data at all.
+    assert_eq!(
+        unsafe { trampolines::rhs(0.0, yp, yp, ptr::null_mut()) },
+        -1
+    );
+    drop((y, short, small, ctx));
+    assert_eq!(live_objects(), before);
+}
+
+/// Runs `f` on an empty matrix of a custom type (neither dense nor band).
+fn with_custom_matrix(ctx: &Context, f: impl FnOnce(sys::SUNMatrix) -> i32) -> i32 {
+    unsafe extern "C" fn custom_id(_: sys::SUNMatrix) -> sys::SUNMatrix_ID {
+        sys::SUNMatrix_ID_SUNMATRIX_CUSTOM
+    }
+    // SAFETY: SUNMatNewEmpty returns a matrix with a zeroed operations table (or NULL); we
+    // set only `getid`, the one operation the trampoline calls, and free it with
+    // SUNMatFreeEmpty, its own destructor.
+    unsafe {
+        let m = sys::SUNMatNewEmpty(ctx.as_ptr());
+        assert!(!m.is_null());
+        (*(*m).ops).getid = Some(custom_id);
+        let code = f(m);
+        sys::SUNMatFreeEmpty(m);
+        code
+    }
+}
