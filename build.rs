@@ -5,8 +5,10 @@
 //! Nothing is vendored or built from source: the headers are Debian's `libsundials-dev`
 //! (`SUNDIALS_INCLUDE_DIR`, set in `.cargo/config.toml`), and the library is the shared
 //! `libsundials_arkode.so` that sundials-sys links with its `arkode` feature.
+use std::collections::BTreeSet;
 use std::env;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 /// Core SUNDIALS types that sundials-sys already binds; the generated file imports them
 /// (`raw_line`) instead of redefining them, so both bindings share one `N_Vector`.
@@ -41,6 +43,48 @@ const CORE_TYPES: &[&str] = &[
     "SUNAdaptController",
 ];
 
+/// Folders of `SUNDIALS_INCLUDE_DIR` that hold SUNDIALS's headers (the rest of the include
+/// dir, such as the C library's headers, does not change the bindings we depend on).
+const SUNDIALS_HEADER_DIRS: &[&str] = &[
+    "arkode",
+    "cvode",
+    "nvector",
+    "sundials",
+    "sunlinsol",
+    "sunmatrix",
+    "sunmemory",
+    "sunnonlinsol",
+];
+
+/// Asks Cargo to rerun this script when a SUNDIALS header that bindgen reads changes (a
+/// Debian upgrade of libsundials-dev, say), not only when wrapper.h or build.rs does.
+#[derive(Debug)]
+struct SundialsHeaders {
+    include_dir: PathBuf,
+    /// Headers already reported (bindgen reports a header each time it is included).
+    seen: Mutex<BTreeSet<String>>,
+}
+
+impl bindgen::callbacks::ParseCallbacks for SundialsHeaders {
+    fn include_file(&self, filename: &str) {
+        let path = Path::new(filename);
+        let in_sundials = path
+            .strip_prefix(&self.include_dir)
+            .ok()
+            .and_then(|rel| rel.components().next())
+            .and_then(|first| first.as_os_str().to_str())
+            .is_some_and(|first| SUNDIALS_HEADER_DIRS.contains(&first));
+        let first_time = || {
+            self.seen
+                .lock()
+                .is_ok_and(|mut s| s.insert(filename.into()))
+        };
+        if in_sundials && first_time() {
+            println!("cargo:rerun-if-changed={filename}");
+        }
+    }
+}
+
 fn main() {
     println!("cargo:rerun-if-changed=wrapper.h");
     println!("cargo:rerun-if-changed=build.rs");
@@ -61,6 +105,10 @@ fn main() {
     let mut builder = bindgen::Builder::default()
         .header("wrapper.h")
         .clang_arg(format!("-I{include_dir}"))
+        .parse_callbacks(Box::new(SundialsHeaders {
+            include_dir: PathBuf::from(&include_dir),
+            seen: Mutex::default(),
+        }))
         .allowlist_function("ERKStep.*")
         .allowlist_type("ARKODE_.*")
         .allowlist_var("ARK_.*")
