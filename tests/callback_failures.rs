@@ -3,6 +3,9 @@
 //! counter of live SUNDIALS objects is per thread, so the tests may run in parallel; `DROPS`
 //! counts the `Faulty` models of the first test only).
 
+mod common;
+
+use common::assert_sundials_error;
 use space_elevator::solver::problems::Robertson;
 use space_elevator::solver::{
     solve, ErkTable, JacobianMatrix, Method, ModelError, OdeSystem, SolverError, SolverOptions,
@@ -169,24 +172,8 @@ fn failures_become_errors_and_everything_is_freed() {
     };
     let err = solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &[4.0e10], &options)
         .expect_err("10 steps cannot reach 4e10");
-    match &err {
-        SolverError::Sundials {
-            function,
-            flag_name,
-            t,
-            message,
-            ..
-        } => {
-            assert_eq!(*function, "CVode");
-            assert_eq!(flag_name, "CV_TOO_MUCH_WORK");
-            assert!(*t > 0.0 && *t < 4.0e10);
-            assert!(
-                message.as_deref().unwrap_or("").contains("mxstep"),
-                "{message:?}"
-            );
-        }
-        other => panic!("expected a SUNDIALS error, got {other:?}"),
-    }
+    let t = assert_sundials_error(&err, "CVode", "CV_TOO_MUCH_WORK", "mxstep");
+    assert!(t > 0.0 && t < 4.0e10, "time reached {t}");
     assert_eq!(err.flag(), Some(-1));
     assert_eq!(live_objects(), before);
 }
@@ -243,24 +230,9 @@ fn a_recovered_callback_failure_is_not_blamed_for_a_later_sundials_failure() {
         model.failed_once,
         "the recoverable failure must have happened"
     );
-    match &err {
-        SolverError::Sundials {
-            function,
-            flag_name,
-            t,
-            message,
-            ..
-        } => {
-            assert_eq!(*function, "CVode");
-            assert_eq!(flag_name, "CV_TOO_MUCH_WORK");
-            assert!(*t > 1.0 && *t < 100.0, "time reached {t}");
-            assert!(
-                message.as_deref().unwrap_or("").contains("mxstep"),
-                "SUNDIALS's own message: {message:?}"
-            );
-        }
-        other => panic!("expected the max-steps failure, got {other:?}"),
-    }
+    // The max-steps failure with SUNDIALS's message, not the old callback cause.
+    let t = assert_sundials_error(&err, "CVode", "CV_TOO_MUCH_WORK", "mxstep");
+    assert!(t > 1.0 && t < 100.0, "time reached {t}");
     assert!(!err.to_string().contains("step too large"), "{err}");
     assert_eq!(live_objects(), before);
 }

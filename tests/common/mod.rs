@@ -1,0 +1,33 @@
+//! Helpers shared by the solver-layer tests (goldens, kpr, callback_failures). Each test crate
+//! uses only some of them.
+#![allow(dead_code)]
+
+use space_elevator::solver::SolverError;
+
+/// Asserts that `err` is SUNDIALS's own failure of `function` with `flag_name`, that it kept
+/// SUNDIALS's message (containing `message_part`), and returns the time reached.
+pub fn assert_sundials_error(
+    err: &SolverError,
+    function: &str,
+    flag_name: &str,
+    message_part: &str,
+) -> f64 {
+    match err {
+        SolverError::Sundials {
+            function: f,
+            flag_name: n,
+            t,
+            message,
+            ..
+        } => {
+            assert_eq!((*f, n.as_str()), (function, flag_name), "{err}");
+            let message = message.as_deref().unwrap_or("");
+            assert!(
+                message.contains(message_part),
+                "SUNDIALS's own message should contain {message_part:?}: {err}"
+            );
+            *t
+        }
+        other => panic!("expected {function} to fail with {flag_name}, got {other:?}"),
+    }
+}
