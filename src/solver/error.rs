@@ -27,7 +27,7 @@ impl ModelError {
 }
 
 /// Every way an integration can fail. SUNDIALS return codes all pass one chokepoint
-/// (`crate::sundials::check`), which fills in the function, the flag's name, the time reached
+/// (`check` in `crate::sundials`), which fills in the function, the flag's name, the time reached
 /// and SUNDIALS's own message.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SolverError {

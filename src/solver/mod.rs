@@ -19,7 +19,7 @@ use serde::Serialize;
 /// Callbacks take `&mut self` so that a model can keep its workspaces and reuse them: a
 /// right-hand side should allocate nothing.
 pub trait OdeSystem {
-    /// Number of states.
+    /// Number of states (at least 1; [`solve`] refuses 0).
     fn dim(&self) -> usize;
 
     /// Writes `f(t, y)` into `ydot` (both of length [`dim`](Self::dim)).
@@ -48,7 +48,7 @@ pub trait OdeSystem {
         Err(ModelError::fatal("this system has no analytic Jacobian"))
     }
 
-    /// Number of root (event) functions.
+    /// Number of root (event) functions (at most `i32::MAX`, SUNDIALS's C `int`).
     fn num_roots(&self) -> usize {
         0
     }

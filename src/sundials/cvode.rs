@@ -45,8 +45,9 @@ impl<'a> CvodeSession<'a> {
         let atol = AbsTolerance::new(&ctx, &options.atol)?;
         let data = UserData::new(CallbackData::new(model));
         let mem = CvodeMemory::new(lmm, &ctx)?;
-        // From here on every object is a field, so an early return drops them all in the
-        // order SUNDIALS frees them, like a normal end.
+        // Until here an early return drops the locals in reverse order of creation (user
+        // data, vectors, context), which is SUNDIALS's order too. From here on every object
+        // is a field, so an early return frees them in field order, like a normal end.
         let mut session = Self {
             mem,
             linear_solver: None,

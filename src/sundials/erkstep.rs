@@ -37,8 +37,9 @@ impl<'a> ErkSession<'a> {
         let atol = AbsTolerance::new(&ctx, &options.atol)?;
         let data = UserData::new(CallbackData::new(model));
         let mem = ErkMemory::new(Some(trampolines::rhs), t0, &y, &ctx)?;
-        // From here on every object is a field: an early return drops them in SUNDIALS's
-        // order, like a normal end.
+        // Until here an early return drops the locals in reverse order of creation (user
+        // data, vectors, context), which is SUNDIALS's order too. From here on every object
+        // is a field, so an early return frees them in field order, like a normal end.
         let mut session = Self {
             mem,
             y,
