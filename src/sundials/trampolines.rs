@@ -196,7 +196,8 @@ unsafe fn matrix_view<'a>(jac: sys::SUNMatrix, n: usize) -> Result<JacobianMatri
                     sys::SUNDenseMatrix_LData(jac),
                     sys::SUNDenseMatrix_Data(jac),
                 );
-                if size(rows) != n || size(cols) != n || size(len) != n * n || data.is_null() {
+                let len_ok = n.checked_mul(n) == Some(size(len));
+                if size(rows) != n || size(cols) != n || !len_ok || data.is_null() {
                     return bad(format!(
                         "a {rows} × {cols} dense matrix, the system has {n}"
                     ));
