@@ -77,3 +77,35 @@ fn difference_quotient_jacobian_gives_the_same_answer_with_extra_rhs_calls() {
     // Dense difference quotients cost one RHS per column.
     assert_eq!(d.rhs_evals_jacobian, 2 * d.jac_evals);
 }
+
+#[test]
+fn outputs_at_the_initial_time_and_repeated_outputs_are_served_without_stepping() {
+    for method in [
+        Method::Bdf,
+        Method::Adams,
+        Method::Erk(ErkTable::DormandPrince),
+        Method::Erk(ErkTable::ArkodeDefault),
+    ] {
+        let mut kpr = KvaernoProtheroRobinson::default();
+        let y0 = kpr.exact(0.0);
+        let options = SolverOptions::new(method, 1e-6, 1e-9);
+        // SUNDIALS itself refuses to step to tout = t0 (CV_TOO_CLOSE / ARK_TOO_CLOSE).
+        let only_t0 = solve(&mut kpr, 0.0, &y0, &[0.0, 0.0], &options)
+            .unwrap_or_else(|e| panic!("{method:?}: {e}"));
+        assert_eq!(only_t0.t, [0.0, 0.0]);
+        assert_eq!(only_t0.y, [y0, y0]);
+        assert_eq!(only_t0.stats.steps, 0, "{method:?}");
+        let times = [0.0, 0.5, 0.5, 1.0];
+        let sol = solve(&mut kpr, 0.0, &y0, &times, &options).expect("KPR integrates");
+        assert_eq!(sol.t, times, "{method:?}");
+        assert_eq!(sol.y[0], y0, "{method:?}: the initial state itself");
+        assert_eq!(
+            sol.y[1], sol.y[2],
+            "{method:?}: a repeated time, the same state"
+        );
+        for (t, y) in sol.t.iter().zip(&sol.y) {
+            let exact = kpr.exact(*t);
+            assert!((y[0] - exact[0]).abs() < 1e-4, "{method:?} at {t}");
+        }
+    }
+}

@@ -21,10 +21,13 @@ pub(super) trait Stepper<'a> {
     fn stats(&mut self) -> Result<SolverStats, SolverError>;
 }
 
-/// Integrates through `output_times`, recording the state at each and every root on the
-/// way, then reads the statistics and the warnings SUNDIALS reported.
+/// Integrates from `t0` through `output_times`, recording the state at each and every root
+/// on the way, then reads the statistics and the warnings SUNDIALS reported. Output times at
+/// `t0` (within roundoff, where SUNDIALS refuses to step: `CV_TOO_CLOSE`) get the initial
+/// state without a SUNDIALS call.
 pub(super) fn drive<'a, S: Stepper<'a>>(
     session: &mut S,
+    t0: f64,
     output_times: &[f64],
     observer: &mut dyn FnMut(f64, &[f64]),
 ) -> Result<Solution, SolverError> {
@@ -35,8 +38,15 @@ pub(super) fn drive<'a, S: Stepper<'a>>(
         stats: SolverStats::default(),
         warnings: Vec::new(),
     };
-    let mut t = f64::NAN;
+    let mut t = t0;
     for &tout in output_times {
+        if t == t0 && too_close(t0, tout) {
+            let y = session.state();
+            observer(tout, y);
+            solution.t.push(tout);
+            solution.y.push(y.to_vec());
+            continue;
+        }
         loop {
             let flag = session.advance(tout, &mut t);
             let flag = check(flag, S::NAME, S::PACKAGE, t, session.data())?;
@@ -58,4 +68,10 @@ pub(super) fn drive<'a, S: Stepper<'a>>(
     solution.stats = session.stats()?;
     solution.warnings = std::mem::take(&mut session.data().get().warnings);
     Ok(solution)
+}
+
+/// SUNDIALS's test for an output time too close to the initial time to start stepping
+/// (`cvode.c`, `arkode.c`: `|tout − t0| < 2 u max(|t0|, |tout|)`, u the unit roundoff).
+fn too_close(t0: f64, tout: f64) -> bool {
+    (tout - t0).abs() < 2.0 * f64::EPSILON * t0.abs().max(tout.abs()) || tout == t0
 }

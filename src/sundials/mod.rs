@@ -50,11 +50,11 @@ pub(crate) fn integrate(
     match options.method {
         Method::Bdf | Method::Adams => {
             let mut s = cvode::CvodeSession::new(system, t0, y0, options)?;
-            drive::drive(&mut s, output_times, observer)
+            drive::drive(&mut s, t0, output_times, observer)
         }
         Method::Erk(table) => {
             let mut s = erkstep::ErkSession::new(system, t0, y0, options, table)?;
-            drive::drive(&mut s, output_times, observer)
+            drive::drive(&mut s, t0, output_times, observer)
         }
     }
 }
