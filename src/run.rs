@@ -671,7 +671,6 @@ pub fn solver_options(model: &dyn Model, run: &RunParams) -> SolverOptions {
         max_order: run.max_order,
         initial_step: None,
         max_step: run.max_step_s.map(|s| s * omega),
-        stop_time: None,
         stability_limit_detection: run.stability_limit_detection,
         jacobian: run.jacobian,
     }

@@ -14,28 +14,12 @@ pub use options::{ErkTable, JacobianMode, Method, SolverOptions, Tolerance};
 
 use serde::Serialize;
 
-/// Name and unit of one state component, for output headers.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct StateInfo {
-    pub name: String,
-    pub unit: String,
-}
-
-/// What the integration does after a root (event) fires.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RootAction {
-    /// Record the event and carry on to the next output time.
-    Continue,
-    /// Record the event and end the integration there.
-    Stop,
-}
-
 /// An ODE system `y' = f(t, y)`, the seam between models and integrators.
 ///
 /// Callbacks take `&mut self` so that a model can keep its workspaces and reuse them: a
 /// right-hand side should allocate nothing.
 pub trait OdeSystem {
-    /// Number of states.
+    /// Number of states (at least 1; [`solve`] refuses 0).
     fn dim(&self) -> usize;
 
     /// Writes `f(t, y)` into `ydot` (both of length [`dim`](Self::dim)).
@@ -64,7 +48,7 @@ pub trait OdeSystem {
         Err(ModelError::fatal("this system has no analytic Jacobian"))
     }
 
-    /// Number of root (event) functions.
+    /// Number of root (event) functions (at most `i32::MAX`, SUNDIALS's C `int`).
     fn num_roots(&self) -> usize {
         0
     }
@@ -73,19 +57,6 @@ pub trait OdeSystem {
     /// an event fires where one changes sign.
     fn roots(&mut self, _t: f64, _y: &[f64], _g: &mut [f64]) -> Result<(), ModelError> {
         Ok(())
-    }
-
-    /// Called after roots fire; `fired[i]` is +1 or −1 (direction of `g_i`) or 0.
-    fn on_root(&mut self, _t: f64, _y: &[f64], _fired: &[i32]) -> RootAction {
-        RootAction::Continue
-    }
-
-    /// Name and unit of state `i`.
-    fn state_info(&self, i: usize) -> StateInfo {
-        StateInfo {
-            name: format!("y{i}"),
-            unit: "1".into(),
-        }
     }
 }
 
@@ -143,24 +114,15 @@ impl SolverStats {
 /// States at the requested output times, events and statistics of one integration.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solution {
-    /// Output times reached (all requested ones unless a root stopped the run).
+    /// Output times reached (all requested ones).
     pub t: Vec<f64>,
     /// States, row `k` (`dim` values) at `t[k]`.
     pub y: Vec<Vec<f64>>,
     /// Roots in the order they fired.
     pub events: Vec<RootEvent>,
-    /// Whether a root with [`RootAction::Stop`] ended the run early.
-    pub stopped_by_root: bool,
     pub stats: SolverStats,
     /// Warnings SUNDIALS reported on the way (for example `t + h = t`).
     pub warnings: Vec<String>,
-}
-
-impl Solution {
-    /// The last state reached.
-    pub fn last(&self) -> Option<&[f64]> {
-        self.y.last().map(Vec::as_slice)
-    }
 }
 
 /// Integrates `system` from `(t0, y0)` and returns the states at each of `output_times`
@@ -184,6 +146,18 @@ pub fn solve_observed(
     options: &SolverOptions,
     observer: &mut dyn FnMut(f64, &[f64]),
 ) -> Result<Solution, SolverError> {
+    if system.dim() == 0 {
+        return Err(SolverError::Input(
+            "the system has 0 states; it needs at least 1".into(),
+        ));
+    }
+    if i32::try_from(system.num_roots()).is_err() {
+        return Err(SolverError::Input(format!(
+            "the system has {} root functions, more than SUNDIALS takes ({})",
+            system.num_roots(),
+            i32::MAX
+        )));
+    }
     options.validate(system.dim())?;
     if y0.len() != system.dim() {
         return Err(SolverError::Input(format!(
