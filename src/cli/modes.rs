@@ -306,7 +306,10 @@ pub fn run(args: ModesArgs) -> Result<(), Failure> {
                     fmt(f, 5),
                     if *neg { "  (negative eigenvalues)" } else { "" }
                 ),
-                None => "mass matrix not numerically positive definite".into(),
+                None => format!(
+                    "mass matrix not numerically positive definite (elastic.basis = \"monomial\", \
+                     elastic.longitudinal_modes = {n})"
+                ),
             }
         ));
     }
