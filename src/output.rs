@@ -16,25 +16,44 @@ use std::path::Path;
 /// link to a regular file is followed: the file it points to is replaced and the link kept; a
 /// link to anything else, or to nothing, is refused the same way.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let target = regular_target(path)?;
-    let path = target.as_path();
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .and_then(|n| n.to_str())
-        .unwrap_or("output");
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    write_set_atomic(&[(path, bytes)])
+}
+
+/// Writes a set of files as a set: each is written to a temporary file beside its target,
+/// flushed and synced, and only when every one is written whole are they renamed into place.
+/// A failure (a full disk, a target that is not a regular file, as [`write_atomic`] refuses)
+/// leaves every previous file untouched and no temporary file behind.
+pub fn write_set_atomic(files: &[(&Path, &[u8])]) -> std::io::Result<()> {
+    let mut written: Vec<(std::path::PathBuf, std::path::PathBuf)> = Vec::new();
     let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
+        let targets = files
+            .iter()
+            .map(|(p, _)| regular_target(p))
+            .collect::<std::io::Result<Vec<_>>>()?;
+        for (target, (_, bytes)) in targets.into_iter().zip(files) {
+            let dir = target
+                .parent()
+                .filter(|p| !p.as_os_str().is_empty())
+                .unwrap_or(Path::new("."));
+            let name = target
+                .file_name()
+                .and_then(|n| n.to_str())
+                .unwrap_or("output");
+            let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+            written.push((tmp.clone(), target.clone()));
+            let mut f = std::fs::File::create(&tmp)?;
+            f.write_all(bytes)?;
+            f.sync_all()?;
+        }
+        for (tmp, target) in &written {
+            std::fs::rename(tmp, target)?;
+        }
+        Ok(())
     })();
     if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+        for (tmp, _) in &written {
+            let _ = std::fs::remove_file(tmp);
+        }
     }
     result
 }
@@ -127,49 +146,6 @@ pub fn run_plot_svg(table: &Table, panels: &[PanelSpec], title: &str) -> Result<
         })
         .collect();
     draw_panels(title, &days, &drawn)
-}
-
-/// Writes a set of files into `dir` as a set: every file is written to a temporary file
-/// beside its target first, and only when all of them are written whole are they renamed into
-/// place. A failure leaves the previous set untouched (and no temporary file behind).
-pub fn write_set_atomic(dir: &Path, files: &[(&str, &[u8])]) -> std::io::Result<()> {
-    let mut written: Vec<(std::path::PathBuf, std::path::PathBuf)> = Vec::new();
-    let result = (|| {
-        for (name, bytes) in files {
-            let path = dir.join(name);
-            refuse_non_regular(&path)?;
-            let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-            written.push((tmp.clone(), path));
-            let mut f = std::fs::File::create(&tmp)?;
-            f.write_all(bytes)?;
-            f.sync_all()?;
-        }
-        for (tmp, path) in &written {
-            std::fs::rename(tmp, path)?;
-        }
-        Ok(())
-    })();
-    if result.is_err() {
-        for (tmp, _) in &written {
-            let _ = std::fs::remove_file(tmp);
-        }
-    }
-    result
-}
-
-/// An existing target that is not a regular file (a device, fifo, socket or folder) is never
-/// replaced.
-fn refuse_non_regular(path: &Path) -> std::io::Result<()> {
-    match std::fs::metadata(path) {
-        Ok(m) if !m.is_file() => Err(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            format!(
-                "{} exists and is not a regular file; it is never replaced",
-                path.display()
-            ),
-        )),
-        _ => Ok(()),
-    }
 }
 
 /// Stacked panels of named series against days, as SVG (non-finite values are skipped).

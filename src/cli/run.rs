@@ -166,15 +166,22 @@ fn write_outputs(
     let summary = serde_json::to_vec_pretty(&result.summary).map_err(Failure::run)?;
     let manifest = serde_json::to_vec_pretty(&manifest).map_err(Failure::run)?;
     let csv = result.table.to_csv();
-    let files: [(&str, &[u8]); 4] = [
-        ("timeseries.csv", &csv),
-        ("summary.json", &summary),
-        ("manifest.json", &manifest),
-        ("plot.svg", svg.as_bytes()),
+    let paths = [
+        "timeseries.csv",
+        "summary.json",
+        "manifest.json",
+        "plot.svg",
+    ]
+    .map(|n| dir.join(n));
+    let files: [(&Path, &[u8]); 4] = [
+        (&paths[0], &csv),
+        (&paths[1], &summary),
+        (&paths[2], &manifest),
+        (&paths[3], svg.as_bytes()),
     ];
     // A target the user named badly (a folder or device where a file goes) is bad input;
     // anything else (a full disk) is a run that failed.
-    space_elevator::output::write_set_atomic(dir, &files).map_err(|e| {
+    space_elevator::output::write_set_atomic(&files).map_err(|e| {
         let usage = e.kind() == std::io::ErrorKind::InvalidInput;
         let e = anyhow::Error::new(e).context(format!(
             "cannot write the outputs to {} (nothing was replaced)",

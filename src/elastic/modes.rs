@@ -164,10 +164,16 @@ impl ElasticModel {
     /// [`ElasticModel::linearised_frequencies`], or None when the time-domain mass matrix at
     /// the equilibrium is not numerically positive definite (monomial bases beyond N ≈ 10).
     pub fn try_linearised_frequencies(&mut self, gyroscopic: bool) -> Option<Vec<f64>> {
+        self.linearised_frequencies_at(0.0, gyroscopic)
+    }
+
+    /// As [`ElasticModel::try_linearised_frequencies`], with the climbers where they are at τ
+    /// (parked after their last arrival: the linearisation a run's residual libration needs).
+    pub fn linearised_frequencies_at(&mut self, tau: f64, gyroscopic: bool) -> Option<Vec<f64>> {
         let n = self.n;
         let q = self.equilibrium();
-        let (k, g) = self.stiffness_and_gyroscopic(0.0, &q);
-        let m = self.mass_matrix(0.0, &q);
+        let (k, g) = self.stiffness_and_gyroscopic(tau, &q);
+        let m = self.mass_matrix(tau, &q);
         let minv = m.clone().cholesky()?.inverse();
         let mut a = DMatrix::zeros(2 * n, 2 * n);
         for i in 0..n {

@@ -13,7 +13,6 @@ use crate::run::Table;
 use crate::scenario::{Scenario, ScenarioError};
 use crate::scenario_run::{ModelKind, RunParams};
 use crate::solver::ModelError;
-use nalgebra::DMatrix;
 use serde_json::{Map, Value};
 
 /// What a run of the elastic model needs besides its equations (set once when it is built).
@@ -46,6 +45,16 @@ fn check_section(s: &Scenario, length: f64) -> Result<(), ScenarioError> {
             "longitudinal_modes",
             format!(
                 "must be in [1, {max}], found {}: the basis needs φ_1 = ξ to represent the equilibrium U = ε0 ξ (Eq. 5.36)",
+                e.longitudinal_modes
+            ),
+        ));
+    }
+    let monomial = super::modes::MAX_MONOMIAL_MODES;
+    if e.basis == super::basis::LongitudinalBasis::Monomial && e.longitudinal_modes > monomial {
+        return Err(key(
+            "longitudinal_modes",
+            format!(
+                "= {} with elastic.basis = \"monomial\": the thesis's monomials ξ^k are ill-conditioned beyond N = {monomial} (the mass matrix stops being numerically positive definite); use elastic.basis = \"legendre\" (the same space, well conditioned to N = {max})",
                 e.longitudinal_modes
             ),
         ));
@@ -163,39 +172,6 @@ impl ElasticModel {
         (altitude_m / (self.l0 * (1.0 + self.eps0))).min(1.0)
     }
 
-    /// Frequencies (per τ, sorted) of the linearisation about the equilibrium (5.36) with the
-    /// climbers where they are at τ, gyroscopic (Coriolis) coupling included or not.
-    pub fn linearised_frequencies_at(
-        &mut self,
-        tau: f64,
-        gyroscopic: bool,
-    ) -> Result<Vec<f64>, ModelError> {
-        let n = self.n;
-        let q = self.equilibrium();
-        let (k, g) = self.stiffness_and_gyroscopic(tau, &q);
-        let m = self.mass_matrix(tau, &q);
-        let minv = m
-            .cholesky()
-            .ok_or_else(|| ModelError::fatal("the mass matrix is not positive definite"))?
-            .inverse();
-        let mut a = DMatrix::zeros(2 * n, 2 * n);
-        for i in 0..n {
-            a[(i, n + i)] = 1.0;
-        }
-        a.view_mut((n, 0), (n, n)).copy_from(&(-&minv * k));
-        if gyroscopic {
-            a.view_mut((n, n), (n, n)).copy_from(&(-&minv * g));
-        }
-        let mut f: Vec<f64> = a
-            .complex_eigenvalues()
-            .iter()
-            .filter(|z| z.im > 0.0)
-            .map(|z| z.im)
-            .collect();
-        f.sort_by(|a, b| a.total_cmp(b));
-        Ok(f)
-    }
-
     /// The zeroth lateral (pendulum) mode of the modal problem (5.43), without gyroscopic
     /// coupling.
     fn pendulum_frequency(&self) -> f64 {
@@ -249,8 +225,7 @@ impl Model for ElasticModel {
             + 1.0;
         let coupled = self
             .linearised_frequencies_at(parked, true)
-            .ok()
-            .and_then(|f| f.first().copied());
+            .and_then(|f| f.into_iter().find(|w| *w > 0.0));
         match coupled {
             Some(w) => (
                 w,
