@@ -1,13 +1,11 @@
 //! The real binary, driven as a user would (assert_cmd): exit codes and messages that name
 //! the field, the range and the unit. Figures: thesis Ch. 2 (values quoted in the README).
 
-use assert_cmd::Command;
+mod common;
+use common::bin;
+
 use predicates::prelude::*;
 use serde_json::Value;
-
-fn bin() -> Command {
-    Command::cargo_bin("space-elevator").expect("binary built")
-}
 
 fn design_json(args: &[&str]) -> Value {
     let out = bin()

@@ -1,11 +1,9 @@
 //! The elastic-model commands from the command line: run, modes, bubble, bad inputs.
-use assert_cmd::Command;
+mod common;
+use common::bin;
+
 use predicates::prelude::*;
 use serde_json::Value;
-
-fn bin() -> Command {
-    Command::cargo_bin("space-elevator").expect("binary built")
-}
 
 #[test]
 fn elastic_run_writes_modal_and_physical_columns() {

@@ -2,14 +2,12 @@
 //! with the documented code (2 bad input, 1 run failed) and a message that names the key or
 //! flag, the range and the unit — never a panic, a silent non-answer or a replaced device.
 
-use assert_cmd::Command;
+mod common;
+use common::bin;
+
 use predicates::prelude::*;
 use serde_json::Value;
 use std::os::unix::fs::FileTypeExt;
-
-fn bin() -> Command {
-    Command::cargo_bin("space-elevator").expect("binary built")
-}
 
 fn stderr_of(a: &assert_cmd::assert::Assert) -> String {
     String::from_utf8_lossy(&a.get_output().stderr).into_owned()

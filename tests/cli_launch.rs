@@ -1,11 +1,9 @@
 //! `space-elevator launch` and payload releases in runs (thesis Ch. 6).
-use assert_cmd::Command;
+mod common;
+use common::bin;
+
 use predicates::prelude::*;
 use serde_json::Value;
-
-fn bin() -> Command {
-    Command::cargo_bin("space-elevator").expect("binary built")
-}
 
 #[test]
 fn launch_reports_the_chapter_6_figures() {

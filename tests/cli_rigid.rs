@@ -1,14 +1,12 @@
 //! The rigid-model commands from the command line (assert_cmd): run, stability, plan, sweep,
 //! and the bad inputs of issue §7, each refused with exit code 2 and the key.
 
-use assert_cmd::Command;
+mod common;
+use common::bin;
+
 use predicates::prelude::*;
 use serde_json::Value;
 use std::path::Path;
-
-fn bin() -> Command {
-    Command::cargo_bin("space-elevator").expect("binary built")
-}
 
 fn scenario(dir: &Path, name: &str, body: &str) -> std::path::PathBuf {
     let p = dir.join(name);

@@ -2,7 +2,9 @@
 //! generic run as the rigid and elastic ones (schedule, events that reset the state, outputs,
 //! releases, summary); and the run's outputs, as a set, are whole or absent.
 
-use assert_cmd::Command;
+mod common;
+use common::bin;
+
 use predicates::prelude::*;
 use serde_json::{Map, Value};
 use space_elevator::climber::{Climber, Leg};
@@ -209,10 +211,6 @@ fn runs_too_large_for_memory_are_refused_before_integrating() {
     let text = e.to_string();
     assert!(text.contains("run.output_interval_s"), "{text}");
     assert!(text.contains("1000000 rows"), "{text}");
-}
-
-fn bin() -> Command {
-    Command::cargo_bin("space-elevator").expect("binary built")
 }
 
 #[test]

@@ -1,5 +1,5 @@
-//! Helpers shared by the solver-layer tests (goldens, kpr, callback_failures). Each test crate
-//! uses only some of them.
+//! Helpers shared by the test crates (the solver-layer tests and the command-line tests).
+//! Each test crate uses only some of them.
 #![allow(dead_code)]
 
 use space_elevator::solver::SolverError;
@@ -30,4 +30,9 @@ pub fn assert_sundials_error(
         }
         other => panic!("expected {function} to fail with {flag_name}, got {other:?}"),
     }
+}
+
+/// The release binary under test (assert_cmd builds it with the test profile's binary).
+pub fn bin() -> assert_cmd::Command {
+    assert_cmd::Command::cargo_bin("space-elevator").expect("binary built")
 }
