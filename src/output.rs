@@ -1,81 +1,110 @@
 //! Output files: written whole or not at all (temporary file in the same folder, then rename),
 //! SI units in every column and key name.
 
-use crate::run::RunResult;
+use crate::model::PanelSpec;
+use crate::run::Table;
 use plotters::prelude::*;
 use std::io::Write;
 use std::path::Path;
 
 /// Writes `bytes` to `path` atomically: a temporary file next to it, flushed and synced, then
 /// renamed over `path`. A failure leaves any previous file untouched.
+///
+/// Only regular files are ever replaced: if `path` exists and is a directory, a device (e.g.
+/// `/dev/null`), a fifo or a socket, nothing is written and the error has kind
+/// [`std::io::ErrorKind::InvalidInput`] (the caller's path was wrong, not the run). A symbolic
+/// link to a regular file is followed: the file it points to is replaced and the link kept; a
+/// link to anything else, or to nothing, is refused the same way.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .and_then(|n| n.to_str())
-        .unwrap_or("output");
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    write_set_atomic(&[(path, bytes)])
+}
+
+/// Writes a set of files as a set: each is written to a temporary file beside its target,
+/// flushed and synced, and only when every one is written whole are they renamed into place.
+/// A failure (a full disk, a target that is not a regular file, as [`write_atomic`] refuses)
+/// leaves every previous file untouched and no temporary file behind.
+pub fn write_set_atomic(files: &[(&Path, &[u8])]) -> std::io::Result<()> {
+    let mut written: Vec<(std::path::PathBuf, std::path::PathBuf)> = Vec::new();
     let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
+        let targets = files
+            .iter()
+            .map(|(p, _)| regular_target(p))
+            .collect::<std::io::Result<Vec<_>>>()?;
+        for (target, (_, bytes)) in targets.into_iter().zip(files) {
+            let dir = target
+                .parent()
+                .filter(|p| !p.as_os_str().is_empty())
+                .unwrap_or(Path::new("."));
+            let name = target
+                .file_name()
+                .and_then(|n| n.to_str())
+                .unwrap_or("output");
+            let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+            written.push((tmp.clone(), target.clone()));
+            let mut f = std::fs::File::create(&tmp)?;
+            f.write_all(bytes)?;
+            f.sync_all()?;
+        }
+        for (tmp, target) in &written {
+            std::fs::rename(tmp, target)?;
+        }
+        Ok(())
     })();
     if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+        for (tmp, _) in &written {
+            let _ = std::fs::remove_file(tmp);
+        }
     }
     result
 }
 
-/// `timeseries.csv` of a rigid run.
-pub fn timeseries_csv(result: &RunResult) -> Vec<u8> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let nc = result.rows.first().map_or(0, |r| r.climbers.len());
-    let has_cf = result
-        .rows
-        .first()
-        .is_some_and(|r| r.alpha_closed_form_rad.is_some());
-    let mut header: Vec<String> = [
-        "t_s",
-        "t_days",
-        "alpha_rad",
-        "alpha_rate_rad_s",
-        "base_displacement_m",
-        "base_velocity_m_s",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    for k in 0..nc {
-        for col in ["position_m", "altitude_m", "speed_m_s", "thrust_n"] {
-            header.push(format!("climber{k}_{col}"));
+/// Whether `write_atomic(path, …)` would accept `path` (the same refusal, kind
+/// `InvalidInput`), to check an output path before a long computation.
+pub fn check_replaceable(path: &Path) -> std::io::Result<()> {
+    regular_target(path).map(|_| ())
+}
+
+/// The file `write_atomic` may replace for `path`: `path` itself when it is absent or a
+/// regular file, the target of a symbolic link to a regular file; anything else is refused.
+fn regular_target(path: &Path) -> std::io::Result<std::path::PathBuf> {
+    let refuse = |what: &str| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!(
+                "{} is {what}, not a regular file; refusing to replace it (choose a file path)",
+                path.display()
+            ),
+        )
+    };
+    let meta = match std::fs::symlink_metadata(path) {
+        Ok(m) => m,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(path.to_path_buf()),
+        Err(e) => return Err(e),
+    };
+    let (meta, target) = if meta.file_type().is_symlink() {
+        match std::fs::canonicalize(path) {
+            Ok(t) => (std::fs::metadata(&t)?, t),
+            Err(_) => return Err(refuse("a symbolic link to a missing file")),
         }
+    } else {
+        (meta, path.to_path_buf())
+    };
+    let ft = meta.file_type();
+    if ft.is_file() {
+        return Ok(target);
     }
-    if has_cf {
-        header.push("alpha_closed_form_rad".into());
-    }
-    w.write_record(&header).expect("in-memory CSV");
-    for r in &result.rows {
-        let mut rec = vec![
-            format!("{}", r.t_s),
-            format!("{}", r.t_s / 86_400.0),
-            format!("{:e}", r.alpha_rad),
-            format!("{:e}", r.alpha_rate_rad_s),
-            format!("{:e}", r.base_displacement_m),
-            format!("{:e}", r.base_velocity_m_s),
-        ];
-        for c in &r.climbers {
-            rec.extend(c.iter().map(|v| format!("{v:e}")));
-        }
-        if let Some(a) = r.alpha_closed_form_rad {
-            rec.push(format!("{a:e}"));
-        }
-        w.write_record(&rec).expect("in-memory CSV");
-    }
-    w.into_inner().expect("in-memory CSV")
+    use std::os::unix::fs::FileTypeExt;
+    Err(refuse(if ft.is_dir() {
+        "a directory"
+    } else if ft.is_char_device() || ft.is_block_device() {
+        "a device"
+    } else if ft.is_fifo() {
+        "a fifo"
+    } else if ft.is_socket() {
+        "a socket"
+    } else {
+        "not a regular file"
+    }))
 }
 
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -95,168 +124,28 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// The three panels of the thesis's Fig. 4.2 as SVG: climber speed (km/h), libration (mrad,
-/// with the closed form when there is one) and base position (m) against days.
-pub fn rigid_plot_svg(result: &RunResult, title: &str) -> Result<String, String> {
-    let rows = &result.rows;
-    let days: Vec<f64> = rows.iter().map(|r| r.t_s / 86_400.0).collect();
-    let nc = rows.first().map_or(0, |r| r.climbers.len());
-    let mut libration = vec![(
-        "numerical".to_string(),
-        rows.iter().map(|r| r.alpha_rad * 1e3).collect(),
-    )];
-    if rows
-        .first()
-        .is_some_and(|r| r.alpha_closed_form_rad.is_some())
-    {
-        libration.push((
-            "closed form, Eq. (4.24)".to_string(),
-            rows.iter()
-                .map(|r| r.alpha_closed_form_rad.unwrap_or(f64::NAN) * 1e3)
-                .collect(),
-        ));
-    }
-    let panels: [Panel; 3] = [
-        (
-            "(a) climber speed",
-            "speed (km/h)",
-            (0..nc)
-                .map(|k| {
-                    (
-                        format!("climber {k}"),
-                        rows.iter().map(|r| r.climbers[k][2] * 3.6).collect(),
-                    )
-                })
-                .collect(),
-        ),
-        ("(b) libration angle", "alpha (mrad)", libration),
-        (
-            "(c) base position",
-            "d_b (m)",
-            vec![(
-                "base".to_string(),
-                rows.iter().map(|r| r.base_displacement_m).collect(),
-            )],
-        ),
-    ];
-    draw_panels(title, &days, &panels)
-}
-
-/// `timeseries.csv` of an elastic run.
-pub fn elastic_csv(
-    rows: &[crate::elastic::run::ElasticRow],
-    na: usize,
-    nb: usize,
-    aero: bool,
-    altitudes_m: &[f64],
-) -> Vec<u8> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let mut header: Vec<String> = [
-        "t_s",
-        "t_days",
-        "alpha_rad",
-        "alpha_rate_rad_s",
-        "alpha_rigid_rad",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    header.extend((1..=na).map(|k| format!("A{k}")));
-    header.extend((1..=na).map(|k| format!("A{k}_bar")));
-    header.extend((1..=nb).map(|k| format!("B{k}")));
-    if aero {
-        header.push("C".into());
-    }
-    header.push("tip_extension_m".into());
-    header.extend(
-        altitudes_m
-            .iter()
-            .map(|a| format!("lateral_displacement_at_{:.0}_km_m", a / 1e3)),
-    );
-    header.push("tension_base_n".into());
-    header.push("tension_geo_n".into());
-    let nc = rows.first().map_or(0, |r| r.climbers.len());
-    for k in 0..nc {
-        for col in ["position_m", "altitude_m", "speed_m_s", "thrust_n"] {
-            header.push(format!("climber{k}_{col}"));
-        }
-    }
-    w.write_record(&header).expect("in-memory CSV");
-    for r in rows {
-        let mut rec = vec![
-            format!("{}", r.t_s),
-            format!("{}", r.t_s / 86_400.0),
-            format!("{:e}", r.alpha_rad),
-            format!("{:e}", r.alpha_rate_rad_s),
-            format!("{:e}", r.alpha_rigid_rad),
-        ];
-        rec.extend(r.q[..na].iter().map(|v| format!("{v:e}")));
-        rec.extend(r.a_bar.iter().map(|v| format!("{v:e}")));
-        rec.extend(r.q[na..].iter().map(|v| format!("{v:e}")));
-        rec.push(format!("{:e}", r.tip_extension_m));
-        rec.extend(r.lateral_m.iter().map(|v| format!("{v:e}")));
-        rec.push(format!("{:e}", r.tension_base_n));
-        rec.push(format!("{:e}", r.tension_geo_n));
-        for c in &r.climbers {
-            rec.extend(c.iter().map(|v| format!("{v:e}")));
-        }
-        w.write_record(&rec).expect("in-memory CSV");
-    }
-    w.into_inner().expect("in-memory CSV")
-}
-
 /// A plot panel: caption, y label and named series.
 type Panel<'a> = (&'a str, &'a str, Vec<(String, Vec<f64>)>);
 
-/// Figs. 5.5–5.6 as SVG: libration of the elastic and rigid ribbons, Ā_k and B_k against days.
-pub fn elastic_plot_svg(
-    rows: &[crate::elastic::run::ElasticRow],
-    na: usize,
-    nb: usize,
-    title: &str,
-) -> Result<String, String> {
-    let days: Vec<f64> = rows.iter().map(|r| r.t_s / 86_400.0).collect();
-    let panels: [Panel; 3] = [
-        (
-            "(a) libration: elastic and rigid",
-            "alpha (mrad)",
-            vec![
-                (
-                    "elastic".into(),
-                    rows.iter().map(|r| r.alpha_rad * 1e3).collect(),
-                ),
-                (
-                    "rigid".into(),
-                    rows.iter().map(|r| r.alpha_rigid_rad * 1e3).collect(),
-                ),
-            ],
-        ),
-        (
-            "(b) longitudinal coordinates A_k − A_k,eq",
-            "A_bar",
-            (0..na)
-                .map(|k| {
-                    (
-                        format!("A{}_bar", k + 1),
-                        rows.iter().map(|r| r.a_bar[k]).collect(),
-                    )
+/// The panels a model asks for ([`PanelSpec`]), drawn from its output table against days, as
+/// SVG. Series whose column the table lacks are left out.
+pub fn run_plot_svg(table: &Table, panels: &[PanelSpec], title: &str) -> Result<String, String> {
+    let days = table.column("t_days").unwrap_or_default();
+    let drawn: Vec<Panel> = panels
+        .iter()
+        .map(|p| {
+            let series = p
+                .series
+                .iter()
+                .filter_map(|(label, column, scale)| {
+                    let v = table.column(column)?;
+                    Some((label.clone(), v.iter().map(|x| x * scale).collect()))
                 })
-                .collect(),
-        ),
-        (
-            "(c) lateral coordinates B_k",
-            "B",
-            (0..nb.min(6))
-                .map(|k| {
-                    (
-                        format!("B{}", k + 1),
-                        rows.iter().map(|r| r.q[na + k]).collect(),
-                    )
-                })
-                .collect(),
-        ),
-    ];
-    draw_panels(title, &days, &panels)
+                .collect();
+            (p.caption.as_str(), p.y_label.as_str(), series)
+        })
+        .collect();
+    draw_panels(title, &days, &drawn)
 }
 
 /// Stacked panels of named series against days, as SVG (non-finite values are skipped).
@@ -330,4 +219,58 @@ fn draw_panels(title: &str, days: &[f64], panels: &[Panel]) -> Result<String, St
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::ErrorKind;
+
+    #[test]
+    fn write_atomic_replaces_regular_files_and_follows_links_to_them() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("a.txt");
+        write_atomic(&file, b"one").unwrap();
+        write_atomic(&file, b"two").unwrap();
+        assert_eq!(std::fs::read(&file).unwrap(), b"two");
+        let link = dir.path().join("link.txt");
+        std::os::unix::fs::symlink(&file, &link).unwrap();
+        write_atomic(&link, b"three").unwrap();
+        assert!(std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert_eq!(std::fs::read(&file).unwrap(), b"three");
+    }
+
+    #[test]
+    fn write_atomic_refuses_non_regular_files() {
+        let dir = tempfile::tempdir().unwrap();
+        let sub = dir.path().join("sub");
+        std::fs::create_dir(&sub).unwrap();
+        let dangling = dir.path().join("dangling");
+        std::os::unix::fs::symlink(dir.path().join("missing"), &dangling).unwrap();
+        let to_dir = dir.path().join("to_dir");
+        std::os::unix::fs::symlink(&sub, &to_dir).unwrap();
+        for (path, what) in [
+            (sub.as_path(), "a directory"),
+            (dangling.as_path(), "missing file"),
+            (to_dir.as_path(), "a directory"),
+            (Path::new("/dev/null"), "a device"),
+        ] {
+            let e = write_atomic(path, b"x").unwrap_err();
+            assert_eq!(e.kind(), ErrorKind::InvalidInput, "{e}");
+            let m = e.to_string();
+            assert!(
+                m.contains(&path.display().to_string()) && m.contains(what),
+                "{m}"
+            );
+        }
+        assert!(sub.is_dir());
+        use std::os::unix::fs::FileTypeExt;
+        let null = std::fs::metadata("/dev/null").unwrap();
+        assert!(null.file_type().is_char_device());
+        // Nothing was left behind next to the refused paths.
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3);
+    }
 }

@@ -1,0 +1,77 @@
+//! The output loop both integrators share.
+
+use super::check::{check, Package};
+use super::owners::UserData;
+use crate::solver::{RootEvent, Solution, SolverError, SolverStats};
+use std::ffi::c_int;
+
+/// Operations the output loop needs from either integrator's session.
+pub(super) trait Stepper<'a> {
+    const PACKAGE: Package;
+    /// The stepping function, for error messages.
+    const NAME: &'static str;
+    /// Its return code for "stopped at a root".
+    const ROOT_RETURN: c_int;
+    /// Steps towards `tout` (normal mode), writing the time reached into `t`.
+    fn advance(&mut self, tout: f64, t: &mut f64) -> c_int;
+    /// Which roots fired at `t` (one entry per root function).
+    fn root_info(&mut self, t: f64) -> Result<Vec<c_int>, SolverError>;
+    fn state(&self) -> &[f64];
+    fn data(&mut self) -> &mut UserData<'a>;
+    fn stats(&mut self) -> Result<SolverStats, SolverError>;
+}
+
+/// Integrates from `t0` through `output_times`, recording the state at each and every root
+/// on the way, then reads the statistics and the warnings SUNDIALS reported. Output times at
+/// `t0` (within roundoff, where SUNDIALS refuses to step: `CV_TOO_CLOSE`) get the initial
+/// state without a SUNDIALS call.
+pub(super) fn drive<'a, S: Stepper<'a>>(
+    session: &mut S,
+    t0: f64,
+    output_times: &[f64],
+    observer: &mut dyn FnMut(f64, &[f64]),
+) -> Result<Solution, SolverError> {
+    let mut solution = Solution {
+        t: Vec::with_capacity(output_times.len()),
+        y: Vec::with_capacity(output_times.len()),
+        events: Vec::new(),
+        stats: SolverStats::default(),
+        warnings: Vec::new(),
+    };
+    let mut t = t0;
+    for &tout in output_times {
+        if t == t0 && too_close(t0, tout) {
+            let y = session.state();
+            observer(tout, y);
+            solution.t.push(tout);
+            solution.y.push(y.to_vec());
+            continue;
+        }
+        loop {
+            let flag = session.advance(tout, &mut t);
+            let flag = check(flag, S::NAME, S::PACKAGE, t, session.data())?;
+            if flag != S::ROOT_RETURN {
+                break;
+            }
+            let fired = session.root_info(t)?;
+            solution.events.push(RootEvent {
+                t,
+                y: session.state().to_vec(),
+                fired,
+            });
+        }
+        let y = session.state();
+        observer(t, y);
+        solution.t.push(t);
+        solution.y.push(y.to_vec());
+    }
+    solution.stats = session.stats()?;
+    solution.warnings = std::mem::take(&mut session.data().get().warnings);
+    Ok(solution)
+}
+
+/// SUNDIALS's test for an output time too close to the initial time to start stepping
+/// (`cvode.c`, `arkode.c`: `|tout − t0| < 2 u max(|t0|, |tout|)`, u the unit roundoff).
+fn too_close(t0: f64, tout: f64) -> bool {
+    (tout - t0).abs() < 2.0 * f64::EPSILON * t0.abs().max(tout.abs()) || tout == t0
+}
