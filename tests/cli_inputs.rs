@@ -2,11 +2,8 @@
 //! with exit 2, naming the key and its documented range, numbers printed readably, before any
 //! memory is allocated or any integration starts.
 
-use assert_cmd::Command;
-
-fn bin() -> Command {
-    Command::cargo_bin("space-elevator").expect("binary built")
-}
+mod common;
+use common::bin;
 
 /// Runs `args` and returns stderr, asserting exit 2 and that stderr contains every `needles`
 /// and no run of ten digits (a number printed with all its digits, e.g. 1e300 in full).

@@ -3,10 +3,11 @@
 //! nothing panics. Values mix ordinary ranges with hostile ones (0, −x, NaN, ±inf, 1e300,
 //! 1e-300, huge integers, strings, arrays, nested tables, unknown keys).
 //!
-//! In-process cases: 6,000 scenario documents, 3,000 override sets, 2,000 designs; plus 50 runs
+//! In-process cases: 6,000 scenario documents, 3,000 override sets, 3,000 designs; plus 50 runs
 //! of the real binary. The seed is fixed (set `PROPTEST_RNG_SEED` to explore others).
 
-use assert_cmd::Command;
+mod common;
+
 use proptest::prelude::*;
 use proptest::strategy::Union;
 use proptest::test_runner::{Config, RngSeed};
@@ -399,20 +400,6 @@ fn override_value() -> BoxedStrategy<String> {
     .boxed()
 }
 
-/// An Earth radius so small that R/L0 underflows to 0: the rigid model's ribbon quadrature
-/// (src/rigid/model.rs `ribbon_rule`, doubling 0.25 R/L0 up to 1) then never ends and
-/// exhausts memory, an abort no test can catch. design.rs accepts any radius > 0; until it
-/// bounds `earth.radius_m`, only the ignored strict test generates these.
-fn underflowing_radius(key: &str, v: &Value) -> bool {
-    key == "earth.radius_m" && matches!(v, Value::Float(x) if *x > 0.0 && *x < 1e-290)
-}
-
-/// Whether a generated document sets such a radius.
-fn document_underflows(doc: &toml::Table) -> bool {
-    let radius = doc.get("earth").and_then(|e| e.get("radius_m"));
-    radius.is_some_and(|r| underflowing_radius("earth.radius_m", r))
-}
-
 // ---------------------------------------------------------------------------------------------
 // Properties
 
@@ -430,25 +417,10 @@ fn names_a_key(key: &str) -> bool {
     ROOTS.contains(&root) || root.starts_with("zz")
 }
 
-/// Keys whose messages this crate's check helpers already format (`check::show`): the run,
-/// aerodynamics and base sections and the climbers' legs. The messages of `[earth]`,
-/// `[ribbon]`, `[operations]` (design.rs), `[elastic]`, `[initial]`, `[[releases]]` and the
-/// overstress check still print some numbers in full: `every_message_prints_numbers_readably`
-/// (ignored) checks them all.
-fn formatted_by_check(key: &str) -> bool {
-    let root = key.split(['.', '[']).next().unwrap_or("");
-    ["run", "aerodynamics", "base"].contains(&root)
-        || (root == "climbers" && !key.ends_with(".mass_kg"))
-}
-
-/// How strictly an error is judged.
+/// What an error is judged against.
 #[derive(Debug, Clone, Copy)]
 struct Judge<'a> {
-    /// Also check what awaits fixes outside this test's files: numbers printed readably in
-    /// every message, not only in those of [`formatted_by_check`] keys, and finite design
-    /// reports for every accepted scenario.
-    strict: bool,
-    /// Check numbers at all (not when the input itself had a number typed in full).
+    /// Check that numbers are printed readably (not when the input had one typed in full).
     digits: bool,
     /// Keys the overrides named (an error may name one of them, even an unknown one).
     overrides: &'a [String],
@@ -461,27 +433,24 @@ fn check_error(e: &ScenarioError, judge: Judge) -> Result<(), TestCaseError> {
         let root = key.split(['.', '[']).next().unwrap_or(key);
         !root.is_empty() && judge.overrides.iter().any(|o| o.starts_with(root))
     };
-    let key = match e {
+    match e {
         ScenarioError::Key { key, message } => {
             // serde names an unknown top-level key by the root path ".".
             let ok =
                 names_a_key(key) || given(key) || (key == "." && message.contains("unknown field"));
             prop_assert!(ok, "error names no key: {text}");
             prop_assert!(!message.is_empty(), "{text}");
-            key.as_str()
         }
         ScenarioError::Design(d) => {
-            prop_assert!(names_a_key(&d.key) || given(&d.key), "{text}");
-            d.key.as_str()
+            prop_assert!(names_a_key(&d.key) || given(&d.key), "{text}")
         }
         // It echoes the text given on the command line.
         ScenarioError::OverrideSyntax(_) => return Ok(()),
         ScenarioError::Syntax { .. } | ScenarioError::Io { .. } => {
-            prop_assert!(false, "generated scenarios are valid TOML: {text}");
-            unreachable!()
+            prop_assert!(false, "generated scenarios are valid TOML: {text}")
         }
-    };
-    if judge.digits && (judge.strict || formatted_by_check(key)) {
+    }
+    if judge.digits {
         prop_assert!(longest_digit_run(&text) < 20, "a number in full: {text}");
     }
     Ok(())
@@ -512,13 +481,19 @@ fn check_report(r: &DesignReport) -> Result<(), TestCaseError> {
     Ok(())
 }
 
-/// An accepted scenario: its design report is computed (finite when strict: design.rs still
-/// gives non-finite masses for some accepted designs) and it round-trips through TOML.
-fn check_accepted(s: &Scenario, judge: Judge) -> Result<(), TestCaseError> {
+/// An accepted scenario: its design report is finite or refused naming a key (the report
+/// checks its own outputs, which the scenario's validation does not compute), and the
+/// scenario round-trips through TOML.
+fn check_accepted(s: &Scenario) -> Result<(), TestCaseError> {
     match DesignReport::new(s.earth, s.ribbon, s.operations) {
-        Ok(r) if judge.strict => check_report(&r)?,
-        Ok(_) => {}
-        Err(e) => prop_assert!(false, "accepted scenario, refused design: {e}"),
+        Ok(r) => check_report(&r)?,
+        Err(e) => {
+            prop_assert!(names_a_key(&e.key), "design refused naming no key: {e}");
+            prop_assert!(
+                longest_digit_run(&e.to_string()) < 20,
+                "a number in full: {e}"
+            );
+        }
     }
     // Compared as TOML: the setups validate `[initial]`, so `initial.alpha_rad = nan` is
     // accepted by a scenario without climbers (and NaN ≠ NaN).
@@ -532,7 +507,7 @@ fn check_accepted(s: &Scenario, judge: Judge) -> Result<(), TestCaseError> {
 
 fn check_scenario(text: &str, overrides: &[Override], judge: Judge) -> Result<(), TestCaseError> {
     match Scenario::from_toml(text, "generated", overrides) {
-        Ok(s) => check_accepted(&s, judge),
+        Ok(s) => check_accepted(&s),
         Err(e) => check_error(&e, judge),
     }
 }
@@ -545,10 +520,8 @@ proptest! {
         base in prop::sample::select(&BASES[..]),
         changes in changes(),
     ) {
-        let doc = document(base, changes);
-        prop_assume!(!document_underflows(&doc));
-        let text = toml::to_string(&doc).expect("tables serialise");
-        check_scenario(&text, &[], Judge { strict: false, digits: true, overrides: &[] })?;
+        let text = toml::to_string(&document(base, changes)).expect("tables serialise");
+        check_scenario(&text, &[], Judge { digits: true, overrides: &[] })?;
     }
 }
 
@@ -563,14 +536,11 @@ proptest! {
         let keys: Vec<String> = sets.iter().map(|(k, _)| k.clone()).collect();
         // A value typed with many digits may come back in its error.
         let echoes = sets.iter().any(|(_, v)| longest_digit_run(v) >= 20);
-        let judge = Judge { strict: false, digits: !echoes, overrides: &keys };
+        let judge = Judge { digits: !echoes, overrides: &keys };
         let mut overrides = Vec::new();
         for (k, v) in &sets {
             match Override::parse(&format!("{k}={v}")) {
-                Ok(o) => {
-                    prop_assume!(!underflowing_radius(&o.key, &o.value));
-                    overrides.push(o)
-                }
+                Ok(o) => overrides.push(o),
                 Err(e) => return check_error(&e, judge),
             }
         }
@@ -578,17 +548,8 @@ proptest! {
     }
 }
 
-/// A positive number within half a decade of `typical`.
-fn ordinary(typical: f64) -> BoxedStrategy<f64> {
-    (-0.5..0.5f64)
-        .prop_map(move |e| typical * 10f64.powf(e))
-        .boxed()
-}
-
-/// Earth, ribbon and operations parameters near the thesis's (within half a decade), or also
-/// hostile ones.
-fn design_inputs(hostile: bool) -> impl Strategy<Value = (Earth, RibbonParams, OperationsParams)> {
-    let number = if hostile { number } else { ordinary };
+/// Earth, ribbon and operations parameters near the thesis's, or hostile.
+fn design_inputs() -> impl Strategy<Value = (Earth, RibbonParams, OperationsParams)> {
     let earth = (number(3.986e14), number(6.378e6), number(7.29e-5)).prop_map(|e| Earth {
         gravitational_parameter_m3_s2: e.0,
         radius_m: e.1,
@@ -627,51 +588,27 @@ fn design_inputs(hostile: bool) -> impl Strategy<Value = (Earth, RibbonParams, O
 
 fn check_design(
     (earth, ribbon, operations): (Earth, RibbonParams, OperationsParams),
-    strict: bool,
 ) -> Result<(), TestCaseError> {
     match DesignReport::new(earth, ribbon, operations) {
         Ok(r) => check_report(&r),
         Err(e) => {
             let root = e.key.split('.').next().unwrap_or("");
             prop_assert!(["earth", "ribbon", "operations"].contains(&root), "{e}");
-            if strict {
-                prop_assert!(
-                    longest_digit_run(&e.to_string()) < 20,
-                    "a number in full: {e}"
-                );
-            }
+            prop_assert!(
+                longest_digit_run(&e.to_string()) < 20,
+                "a number in full: {e}"
+            );
             Ok(())
         }
     }
 }
 
 proptest! {
-    #![proptest_config(config(2_000))]
+    #![proptest_config(config(3_000))]
 
     #[test]
-    fn designs_are_finite_or_refused_naming_a_key(inputs in design_inputs(false)) {
-        check_design(inputs, false)?;
-    }
-}
-
-proptest! {
-    #![proptest_config(config(2_000))]
-
-    /// Awaits fixes in design.rs (non-finite reports for accepted designs, e.g.
-    /// `ribbon.density_kg_m3 = 1e-300`; numbers printed in full; `earth.radius_m = 5e-324`
-    /// accepted, which exhausts memory in the rigid model: run this under `ulimit -v`) and in
-    /// the scenario setups (`[elastic]`, `[initial]`, `[[releases]]`, overstress messages
-    /// print numbers in full).
-    #[test]
-    #[ignore]
-    fn every_message_prints_numbers_readably(
-        base in prop::sample::select(&BASES[..]),
-        changes in changes(),
-        inputs in design_inputs(true),
-    ) {
-        let text = toml::to_string(&document(base, changes)).expect("tables serialise");
-        check_scenario(&text, &[], Judge { strict: true, digits: true, overrides: &[] })?;
-        check_design(inputs, true)?;
+    fn designs_are_finite_or_refused_naming_a_key(inputs in design_inputs()) {
+        check_design(inputs)?;
     }
 }
 
@@ -689,15 +626,11 @@ proptest! {
         ][..]),
         sets in prop::collection::vec((override_key(), override_value()), 1..4),
     ) {
-        let mut cmd = Command::cargo_bin("space-elevator").expect("binary built");
+        let mut cmd = common::bin();
         cmd.arg("design").arg("--json");
         cmd.args(base);
         for (k, v) in &sets {
-            let text = format!("{k}={v}");
-            if let Ok(o) = Override::parse(&text) {
-                prop_assume!(!underflowing_radius(&o.key, &o.value));
-            }
-            cmd.arg("--set").arg(text);
+            cmd.arg("--set").arg(format!("{k}={v}"));
         }
         let out = cmd.output().expect("the binary runs");
         let stderr = String::from_utf8_lossy(&out.stderr);
@@ -714,9 +647,8 @@ proptest! {
             Some(2) => {
                 let named = stderr.contains('`') || stderr.contains("--set");
                 prop_assert!(named, "exit 2 naming no key: {stderr}");
-                let key = stderr.split('`').nth(1).unwrap_or("");
                 let echoes = sets.iter().any(|(_, v)| longest_digit_run(v) >= 20);
-                if formatted_by_check(key) && !echoes {
+                if !echoes {
                     prop_assert!(longest_digit_run(&stderr) < 20, "a number in full: {stderr}");
                 }
             }

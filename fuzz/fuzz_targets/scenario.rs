@@ -22,24 +22,8 @@ fuzz_target!(|data: &[u8]| {
             }
         }
     }
-    if underflowing_radius(doc, &overrides) {
-        return;
-    }
     if let Err(e) = Scenario::from_toml(doc, "fuzz", &overrides) {
         let _ = e.to_string();
     }
 });
 
-/// A known finding, skipped until design.rs bounds `earth.radius_m`: a radius so small that
-/// R/L0 underflows to 0 makes the rigid model's ribbon quadrature loop until memory runs out.
-fn underflowing_radius(doc: &str, overrides: &[Override]) -> bool {
-    let tiny = |v: &toml::Value| v.as_float().is_some_and(|x| x > 0.0 && x < 1e-290);
-    let in_doc = toml::from_str::<toml::Table>(doc)
-        .ok()
-        .and_then(|t| t.get("earth")?.get("radius_m").cloned())
-        .is_some_and(|v| tiny(&v));
-    in_doc
-        || overrides
-            .iter()
-            .any(|o| o.key == "earth.radius_m" && tiny(&o.value))
-}
