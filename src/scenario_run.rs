@@ -181,9 +181,10 @@ impl Default for RunParams {
 /// (key, message) of a range error.
 pub type SpecError = (String, String);
 
-/// Most output rows a run may write: `run.duration_s / run.output_interval_s` (+1) is refused
-/// beyond this (a row is ~100 bytes of CSV and the rows are held in memory until written).
-pub const MAX_OUTPUT_ROWS: usize = 1_000_000;
+/// Most output rows a run may write (`run.duration_s / run.output_interval_s`), defined with
+/// the run's own size check; a scenario with an explicit duration is refused beyond it already
+/// when it is read.
+pub use crate::run::MAX_OUTPUT_ROWS;
 
 /// Fastest climber cruise speed accepted (km/h): 10 km/s, two orders of magnitude above any
 /// climber concept and beyond which a "climber" would be a projectile (escape speed 11.2 km/s).
@@ -300,7 +301,7 @@ fn check_row_count(duration_s: f64, output_interval_s: f64) -> Result<(), SpecEr
         return Err((
             "run.duration_s".into(),
             format!(
-                "= {} s at run.output_interval_s = {} s gives {} output rows, more than the limit of {MAX_OUTPUT_ROWS}: shorten the run or raise run.output_interval_s",
+                "= {} s at run.output_interval_s = {} s gives {} output rows; the limit is {MAX_OUTPUT_ROWS} rows: shorten the run or raise run.output_interval_s",
                 check::show(duration_s),
                 check::show(output_interval_s),
                 check::show(rows.ceil())

@@ -229,7 +229,7 @@ fn inputs_that_would_exhaust_memory_are_refused_up_front() {
                 "--set",
                 set,
             ],
-            &["run.duration_s", "run.output_interval_s", "1000000"],
+            &["run.duration_s", "run.output_interval_s", "1000000 rows"],
         );
     }
 }
