@@ -4,8 +4,8 @@
 //! Times are measured here and only here (tests assert on counts and errors).
 
 use crate::run::RunError;
+use crate::scenario::{MethodName, ModelKind};
 use crate::scenario::{Scenario, ScenarioError};
-use crate::scenario_run::{MethodName, ModelKind};
 use crate::solver::{JacobianMode, SolverStats};
 use serde::Serialize;
 use std::time::Instant;

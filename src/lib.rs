@@ -23,6 +23,5 @@ pub mod quadrature;
 pub mod rigid;
 pub mod run;
 pub mod scenario;
-pub mod scenario_run;
 pub mod solver;
 pub mod sundials;

@@ -11,7 +11,7 @@ use crate::check::show;
 use crate::launch::{orbit_from_state, static_release, Orbit};
 use crate::model::{Event, Model, CLIMBER_COLUMNS};
 use crate::rigid::closed_form::residual;
-use crate::scenario_run::{ReleaseSpec, ReleaseTrigger, RunParams};
+use crate::scenario::{ReleaseSpec, ReleaseTrigger, RunParams};
 use crate::solver::{
     solve_observed, JacobianMatrix, JacobianStructure, ModelError, OdeSystem, RootEvent,
     SolverError, SolverOptions, SolverStats, Tolerance,

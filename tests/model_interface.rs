@@ -11,7 +11,7 @@ use space_elevator::climber::{Climber, Leg};
 use space_elevator::earth::Earth;
 use space_elevator::model::{Event, Model, PanelSpec, PayloadState};
 use space_elevator::run::{run, Table};
-use space_elevator::scenario_run::{ReleaseSpec, ReleaseTrigger, RunParams};
+use space_elevator::scenario::{ReleaseSpec, ReleaseTrigger, RunParams};
 use space_elevator::solver::{ModelError, OdeSystem};
 
 /// A libration oscillator α'' = −w²α with one climber (for the schedule) whose release event

@@ -7,8 +7,8 @@ use space_elevator::design::Ribbon;
 use space_elevator::launch::MAX_LIBRATION_AMPLITUDE_RAD;
 use space_elevator::rigid::closed_form::{cancellation, phasing};
 use space_elevator::rigid::RigidModel;
+use space_elevator::scenario::{ClimberSpec, LegSpec};
 use space_elevator::scenario::{Override, Scenario};
-use space_elevator::scenario_run::{ClimberSpec, LegSpec};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -273,7 +273,7 @@ pub fn plan(kind: PlanKind) -> Result<(), Failure> {
             let model = bare_model(&s)?;
             // The model's own free-libration frequency: W (Eq. 4.16) for the rigid ribbon, the
             // coupled pendulum mode about the parked state for the elastic one (§5.6).
-            let w = if s.model == space_elevator::scenario_run::ModelKind::Elastic {
+            let w = if s.model == space_elevator::scenario::ModelKind::Elastic {
                 space_elevator::model::build(&s)?.libration_frequency().0
             } else {
                 model.libration_frequency()
@@ -430,7 +430,7 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
                 o.push(Override::parse(&format!("{key}={v}"))?);
             }
             let s = Scenario::load(&args.scenario, &o)?;
-            if s.model == space_elevator::scenario_run::ModelKind::Elastic {
+            if s.model == space_elevator::scenario::ModelKind::Elastic {
                 return Err(Failure::input(anyhow::anyhow!(
                     "sweep runs the rigid model; {} is an elastic scenario (use run or bench)",
                     args.scenario.display()

@@ -4,8 +4,8 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use space_elevator::model::{Model, PanelSpec};
 use space_elevator::output::run_plot_svg;
 use space_elevator::run::{RunResult, RunSummary};
+use space_elevator::scenario::MethodName;
 use space_elevator::scenario::Scenario;
-use space_elevator::scenario_run::MethodName;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Clone, Default, clap::Args)]

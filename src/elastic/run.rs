@@ -10,8 +10,8 @@ use crate::design::Ribbon;
 use crate::model::{Model, PanelSpec, PayloadState};
 use crate::rigid::RigidModel;
 use crate::run::Table;
+use crate::scenario::{ModelKind, RunParams};
 use crate::scenario::{Scenario, ScenarioError};
-use crate::scenario_run::{ModelKind, RunParams};
 use crate::solver::ModelError;
 use serde_json::{Map, Value};
 

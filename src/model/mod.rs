@@ -10,8 +10,8 @@
 //! Adding a model is one folder that implements [`Model`] and one line in [`build`].
 
 use crate::climber::Climber;
+use crate::scenario::{ModelKind, RunParams};
 use crate::scenario::{Scenario, ScenarioError};
-use crate::scenario_run::{ModelKind, RunParams};
 use crate::solver::{ModelError, OdeSystem};
 
 /// Where a payload is at an instant: Earth-centred position and velocity (m, m/s) in the

@@ -6,8 +6,8 @@ use crate::climber::{Climber, Leg};
 use crate::design::Ribbon;
 use crate::model::{Model, PanelSpec, PayloadState};
 use crate::run::Table;
+use crate::scenario::RunParams;
 use crate::scenario::{Scenario, ScenarioError};
-use crate::scenario_run::RunParams;
 use crate::solver::ModelError;
 use serde_json::{json, Map, Value};
 

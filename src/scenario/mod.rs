@@ -1,6 +1,9 @@
 //! Scenario files: TOML, SI units in every key name, unknown keys rejected, every error naming
 //! the key path, the allowed range and the unit. `--set key.path=value` overrides any key.
 //!
+//! The sections a run reads besides the design (model, `[elastic]`, climbers, initial state,
+//! `[run]`, releases) are in [`sections`] and re-exported here.
+//!
 //! The schema is documented in the README ("Scenario schema"); `scenarios/thesis-baseline.toml`
 //! shows every key with its default.
 
@@ -8,9 +11,9 @@ use crate::aero::AeroParams;
 use crate::design::{DesignError, OperationsParams, Ribbon, RibbonParams};
 use crate::earth::Earth;
 use crate::rigid::BaseParams;
-use crate::scenario_run::{
-    ClimberSpec, ElasticParams, InitialState, ModelKind, ReleaseSpec, ReleaseTrigger, RunParams,
-};
+
+mod sections;
+pub use sections::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use thiserror::Error;
