@@ -107,8 +107,9 @@ fn monomials_beyond_ten_modes_are_refused_naming_the_keys() {
     for needle in [
         "elastic.longitudinal_modes",
         "elastic.basis",
-        "ill-conditioned beyond N ≈ 10",
-        "--basis legendre",
+        "ill-conditioned beyond N = 10",
+        "--basis",
+        "elastic.basis = \"legendre\"",
     ] {
         assert!(e.contains(needle), "{needle} missing from: {e}");
     }

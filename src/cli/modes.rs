@@ -3,7 +3,7 @@ use super::design::DesignFlags;
 use super::{emit, Failure, ScenarioArgs};
 use space_elevator::design::Ribbon;
 use space_elevator::elastic::basis::LongitudinalBasis;
-use space_elevator::elastic::modes::{generalized_eigen, Modes, TensionFactor, MAX_MONOMIAL_MODES};
+use space_elevator::elastic::modes::{generalized_eigen, Modes, TensionFactor};
 use space_elevator::elastic::{ElasticModel, ModeSet};
 use space_elevator::scenario::Scenario;
 
@@ -113,31 +113,17 @@ pub fn run(args: ModesArgs) -> Result<(), Failure> {
         .longitudinal_modes
         .unwrap_or(s.elastic.longitudinal_modes);
     let nb = args.lateral_modes.unwrap_or(s.elastic.lateral_modes);
-    let max_na = space_elevator::elastic::basis::MAX_LONGITUDINAL_MODES;
-    if !(1..=max_na).contains(&na) {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--longitudinal-modes (elastic.longitudinal_modes) must be in [1, {max_na}], found {na}"
-        )));
-    }
-    if nb > 400 {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--lateral-modes (elastic.lateral_modes) must be in [0, 400], found {nb}"
-        )));
-    }
     let basis = match args.basis {
         Some(BasisArg::Monomial) => LongitudinalBasis::Monomial,
         Some(BasisArg::Legendre) => LongitudinalBasis::Legendre,
         None => s.elastic.basis,
     };
-    if basis == LongitudinalBasis::Monomial && na > MAX_MONOMIAL_MODES {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--longitudinal-modes (elastic.longitudinal_modes) = {na} with --basis monomial \
-             (elastic.basis = \"monomial\"): the monomials ξ^k are ill-conditioned beyond N ≈ \
-             {MAX_MONOMIAL_MODES} (their mass matrix is not numerically positive definite, or \
-             the modes are wrong); use at most {MAX_MONOMIAL_MODES} monomials, or --basis \
-             legendre (elastic.basis = \"legendre\", well conditioned up to N = {max_na})"
-        )));
-    }
+    // The flags --longitudinal-modes, --lateral-modes and --basis set these keys.
+    space_elevator::elastic::run::check_mode_counts(na, nb, basis).map_err(|(k, m)| {
+        Failure::input(anyhow::anyhow!(
+            "{k} (--longitudinal-modes, --lateral-modes, --basis): {m}"
+        ))
+    })?;
     let mut m = build(&s, na, nb, basis)?;
     let omega = m.omega;
     let (lon, lat, lat_thesis) = solve_pair(&m)?;

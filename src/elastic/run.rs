@@ -37,34 +37,46 @@ fn key(k: &str, m: String) -> ScenarioError {
 }
 
 /// Range checks of the `[elastic]` section that need no model.
-fn check_section(s: &Scenario, length: f64) -> Result<(), ScenarioError> {
-    let e = &s.elastic;
+/// The mode counts the elastic model accepts: N in [1, 60] (N = 0 cannot represent the
+/// equilibrium), at most 10 monomials (ill-conditioned beyond), M in [0, 400]; the error as
+/// (key, message). Shared by runs and the `modes` command.
+pub fn check_mode_counts(
+    longitudinal: usize,
+    lateral: usize,
+    basis: super::basis::LongitudinalBasis,
+) -> Result<(), (String, String)> {
     let max = super::basis::MAX_LONGITUDINAL_MODES;
-    if !(1..=max).contains(&e.longitudinal_modes) {
-        return Err(key(
+    let err = |k: &str, m: String| Err((format!("elastic.{k}"), m));
+    if !(1..=max).contains(&longitudinal) {
+        return err(
             "longitudinal_modes",
             format!(
-                "must be in [1, {max}], found {}: the basis needs φ_1 = ξ to represent the equilibrium U = ε0 ξ (Eq. 5.36)",
-                e.longitudinal_modes
+                "must be in [1, {max}], found {longitudinal}: the basis needs φ_1 = ξ to represent the equilibrium U = ε0 ξ (Eq. 5.36)"
             ),
-        ));
+        );
     }
     let monomial = super::modes::MAX_MONOMIAL_MODES;
-    if e.basis == super::basis::LongitudinalBasis::Monomial && e.longitudinal_modes > monomial {
-        return Err(key(
+    if basis == super::basis::LongitudinalBasis::Monomial && longitudinal > monomial {
+        return err(
             "longitudinal_modes",
             format!(
-                "= {} with elastic.basis = \"monomial\": the thesis's monomials ξ^k are ill-conditioned beyond N = {monomial} (the mass matrix stops being numerically positive definite); use elastic.basis = \"legendre\" (the same space, well conditioned to N = {max})",
-                e.longitudinal_modes
+                "= {longitudinal} with elastic.basis = \"monomial\": the thesis's monomials ξ^k are ill-conditioned beyond N = {monomial} (the mass matrix stops being numerically positive definite); use elastic.basis = \"legendre\" (the same space, well conditioned to N = {max})"
             ),
-        ));
+        );
     }
-    if e.lateral_modes > 400 {
-        return Err(key(
+    if lateral > 400 {
+        return err(
             "lateral_modes",
-            format!("must be in [0, 400], found {}", e.lateral_modes),
-        ));
+            format!("must be in [0, 400], found {lateral}"),
+        );
     }
+    Ok(())
+}
+
+fn check_section(s: &Scenario, length: f64) -> Result<(), ScenarioError> {
+    let e = &s.elastic;
+    check_mode_counts(e.longitudinal_modes, e.lateral_modes, e.basis)
+        .map_err(|(k, m)| ScenarioError::Key { key: k, message: m })?;
     if !(e.damping_ratio.is_finite() && (0.0..1.0).contains(&e.damping_ratio)) {
         return Err(key(
             "damping_ratio",
