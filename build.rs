@@ -1,4 +1,4 @@
-//! Binds the part of Debian's SUNDIALS that sundials-sys 0.6 leaves out (ARKODE's ERKStep),
+//! Binds the part of Debian's SUNDIALS that sundials-sys 0.6 leaves out (ARKODE's ERKStep and ARKStep),
 //! re-using sundials-sys's core types, and exposes the SUNDIALS version string as the env
 //! variable `SPACE_ELEVATOR_SUNDIALS_VERSION`.
 //!
@@ -110,6 +110,8 @@ fn main() {
             seen: Mutex::default(),
         }))
         .allowlist_function("ERKStep.*")
+        .allowlist_function("ARKStep.*")
+        .allowlist_function("ARKodeButcherTable_.*")
         .allowlist_type("ARKODE_.*")
         .allowlist_var("ARK_.*")
         .allowlist_var("ARKODE_.*")

@@ -673,6 +673,7 @@ pub fn solver_options(model: &dyn Model, run: &RunParams) -> SolverOptions {
         max_step: run.max_step_s.map(|s| s * omega),
         stability_limit_detection: run.stability_limit_detection,
         jacobian: run.jacobian,
+        ..SolverOptions::default()
     }
 }
 

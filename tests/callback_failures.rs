@@ -8,7 +8,8 @@ mod common;
 use common::assert_sundials_error;
 use space_elevator::solver::problems::Robertson;
 use space_elevator::solver::{
-    solve, ErkTable, JacobianMatrix, Method, ModelError, OdeSystem, SolverError, SolverOptions,
+    solve, DirkTable, ErkTable, ImexTable, ImplicitOptions, JacobianMatrix, Method, ModelError,
+    OdeSystem, SolverError, SolverOptions,
 };
 use space_elevator::sundials::live_objects;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -36,11 +37,9 @@ impl Drop for Faulty {
     }
 }
 
-impl OdeSystem for Faulty {
-    fn dim(&self) -> usize {
-        2
-    }
-    fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+impl Faulty {
+    /// The right-hand side's fault, if it is due at `t`.
+    fn rhs_fault(&mut self, t: f64) -> Result<(), ModelError> {
         if t > 1.0 {
             match self.fault {
                 Fault::RhsError => return Err(ModelError::fatal("density went negative")),
@@ -52,6 +51,24 @@ impl OdeSystem for Faulty {
                 _ => {}
             }
         }
+        Ok(())
+    }
+
+    fn jacobian_fault(&self, t: f64) {
+        if self.fault == Fault::JacobianPanic && t > 1.0 {
+            panic!("Jacobian bug");
+        }
+    }
+}
+
+/// For IMEX the first component's decay is explicit, the second's implicit; the faults sit
+/// in the implicit part (and its Jacobian).
+impl OdeSystem for Faulty {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        self.rhs_fault(t)?;
         ydot[0] = -y[0];
         ydot[1] = -2.0 * y[1];
         Ok(())
@@ -66,10 +83,36 @@ impl OdeSystem for Faulty {
         _fy: &[f64],
         j: &mut JacobianMatrix<'_>,
     ) -> Result<(), ModelError> {
-        if self.fault == Fault::JacobianPanic && t > 1.0 {
-            panic!("Jacobian bug");
-        }
+        self.jacobian_fault(t);
         j.set(0, 0, -1.0);
+        j.set(1, 1, -2.0);
+        Ok(())
+    }
+    fn has_split(&self) -> bool {
+        true
+    }
+    fn rhs_explicit(&mut self, _t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        ydot[0] = -y[0];
+        ydot[1] = 0.0;
+        Ok(())
+    }
+    fn rhs_implicit(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        self.rhs_fault(t)?;
+        ydot[0] = 0.0;
+        ydot[1] = -2.0 * y[1];
+        Ok(())
+    }
+    fn has_jacobian_implicit(&self) -> bool {
+        true
+    }
+    fn jacobian_implicit(
+        &mut self,
+        t: f64,
+        _y: &[f64],
+        _fy: &[f64],
+        j: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        self.jacobian_fault(t);
         j.set(1, 1, -2.0);
         Ok(())
     }
@@ -98,12 +141,21 @@ fn run(fault: Fault, method: Method) -> Result<(), SolverError> {
 fn failures_become_errors_and_everything_is_freed() {
     let before = live_objects();
     let drops_before = DROPS.load(Ordering::SeqCst);
-    let methods = [Method::Bdf, Method::Erk(ErkTable::DormandPrince)];
+    let methods = [
+        Method::Bdf,
+        Method::Erk(ErkTable::DormandPrince),
+        Method::Dirk(DirkTable::Esdirk547L2sa2745),
+        Method::Imex(ImexTable::Ark436),
+    ];
     let mut runs = 0;
     for method in methods {
         for fault in [Fault::RhsError, Fault::RhsPanic, Fault::RootPanic] {
             let err = run(fault, method).expect_err("the fault must surface");
             runs += 1;
+            let rhs_name = match method {
+                Method::Imex(_) => "implicit right-hand side",
+                _ => "right-hand side",
+            };
             match &err {
                 SolverError::Callback {
                     callback,
@@ -119,12 +171,12 @@ fn failures_become_errors_and_everything_is_freed() {
                     assert!(!flag_name.is_empty());
                     match fault {
                         Fault::RhsError => {
-                            assert_eq!(*callback, "right-hand side");
+                            assert_eq!(*callback, rhs_name);
                             assert_eq!(cause, "density went negative");
                             assert!(!panicked);
                         }
                         Fault::RhsPanic => {
-                            assert_eq!(*callback, "right-hand side");
+                            assert_eq!(*callback, rhs_name);
                             assert!(cause.contains("index out of range"));
                             assert!(*panicked);
                         }
@@ -142,27 +194,44 @@ fn failures_become_errors_and_everything_is_freed() {
             assert_eq!(live_objects(), before, "objects leaked after {fault:?}");
         }
     }
-    // The Jacobian is CVODE's only.
-    let err = run(Fault::JacobianPanic, Method::Bdf).expect_err("Jacobian panic surfaces");
-    runs += 1;
-    assert!(
-        matches!(
-            &err,
-            SolverError::Callback {
-                callback: "Jacobian",
-                panicked: true,
-                ..
-            }
+    // The Jacobians: CVODE's and ARKStep's (of f, or of f_I for IMEX); ERKStep has none.
+    for (method, callback, function) in [
+        (Method::Bdf, "Jacobian", "CVode"),
+        (
+            Method::Dirk(DirkTable::Sdirk534),
+            "Jacobian",
+            "ARKStepEvolve",
         ),
-        "{err:?}"
-    );
-    assert!(err.to_string().contains("CVode"), "{err}");
-    assert_eq!(live_objects(), before);
+        (
+            Method::Imex(ImexTable::Ark324),
+            "implicit Jacobian",
+            "ARKStepEvolve",
+        ),
+    ] {
+        let err = run(Fault::JacobianPanic, method).expect_err("Jacobian panic surfaces");
+        runs += 1;
+        assert!(
+            matches!(
+                &err,
+                SolverError::Callback { callback: c, panicked: true, .. } if *c == callback
+            ),
+            "{err:?}"
+        );
+        assert!(err.to_string().contains(function), "{err}");
+        assert_eq!(live_objects(), before);
+    }
 
-    // A recoverable failure that CVODE recovers from is no error at all.
-    run(Fault::RecoverableOnce, Method::Bdf).expect("CVODE retries a recoverable failure");
-    runs += 1;
-    assert_eq!(live_objects(), before);
+    // A recoverable failure that the integrator recovers from is no error at all.
+    for method in [
+        Method::Bdf,
+        Method::Dirk(DirkTable::Kvaerno745),
+        Method::Imex(ImexTable::Ark548),
+    ] {
+        run(Fault::RecoverableOnce, method)
+            .unwrap_or_else(|e| panic!("{method:?} retries a recoverable failure: {e}"));
+        runs += 1;
+        assert_eq!(live_objects(), before);
+    }
     assert_eq!(DROPS.load(Ordering::SeqCst) - drops_before, runs);
 
     // A SUNDIALS failure of its own (too much work) reports the flag, time and message.
@@ -175,6 +244,15 @@ fn failures_become_errors_and_everything_is_freed() {
     let t = assert_sundials_error(&err, "CVode", "CV_TOO_MUCH_WORK", "mxstep");
     assert!(t > 0.0 && t < 4.0e10, "time reached {t}");
     assert_eq!(err.flag(), Some(-1));
+    assert_eq!(live_objects(), before);
+    let options = SolverOptions {
+        method: Method::Dirk(DirkTable::Esdirk436L2sa634),
+        ..options
+    };
+    let err = solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &[4.0e10], &options)
+        .expect_err("10 steps cannot reach 4e10");
+    let t = assert_sundials_error(&err, "ARKStepEvolve", "ARK_TOO_MUCH_WORK", "mxstep");
+    assert!(t > 0.0 && t < 4.0e10, "time reached {t}");
     assert_eq!(live_objects(), before);
 }
 
@@ -191,6 +269,28 @@ fn bad_inputs_are_refused_before_sundials_is_called() {
     };
     let e = solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &[1.0], &bad).unwrap_err();
     assert!(e.to_string().contains("max_order"), "{e}");
+    // Runge–Kutta tables have a fixed order; IMEX needs a split; Newton settings are
+    // ARKStep's.
+    let dirk = SolverOptions {
+        max_order: Some(3),
+        ..SolverOptions::new(Method::Dirk(DirkTable::Sdirk212), 1e-6, 1e-10)
+    };
+    let e = solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &[1.0], &dirk).unwrap_err();
+    assert!(e.to_string().contains("max_order"), "{e}");
+    let imex = SolverOptions::new(Method::Imex(ImexTable::Ark324), 1e-6, 1e-10);
+    let e = solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &[1.0], &imex).unwrap_err();
+    assert!(matches!(e, SolverError::Input(_)), "{e:?}");
+    assert!(e.to_string().contains("Imex(Ark324)"), "{e}");
+    assert!(e.to_string().contains("has_split"), "{e}");
+    let newton = SolverOptions {
+        implicit: ImplicitOptions {
+            max_nonlin_iters: Some(8),
+            ..ImplicitOptions::default()
+        },
+        ..options.clone()
+    };
+    let e = solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &[1.0], &newton).unwrap_err();
+    assert!(e.to_string().contains("ARKStep"), "{e}");
 }
 
 /// The harmonic oscillator y0' = y1, y1' = −y0 (it never decays, so the step count grows with
@@ -253,7 +353,11 @@ impl OdeSystem for Empty {
 fn empty_systems_and_unrepresentable_options_are_refused() {
     let before = live_objects();
     let options = SolverOptions::new(Method::Bdf, 1e-6, 1e-10);
-    for method in [Method::Bdf, Method::Erk(ErkTable::DormandPrince)] {
+    for method in [
+        Method::Bdf,
+        Method::Erk(ErkTable::DormandPrince),
+        Method::Dirk(DirkTable::Trbdf2332),
+    ] {
         let options = SolverOptions {
             method,
             ..options.clone()

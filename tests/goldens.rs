@@ -2,10 +2,13 @@
 //!
 //! Goldens: Debian libsundials-dev 6.4.1, /usr/share/doc/libsundials-dev/examples/
 //! (`cvode/serial/cvRoberts_dns.out`, `arkode/C_serial/ark_analytic_nonlin.out`,
-//! `cvode/serial/cvAdvDiff_bnd.out`), copied into `space_elevator::solver::goldens` so that the
-//! tests do not depend on the doc package. SUNDIALS's own test runner compares floats to 4
-//! significant digits and counters within 10 %; here the printed digits must all agree and the
-//! counters are exact (the same SUNDIALS build).
+//! `cvode/serial/cvAdvDiff_bnd.out`, `arkode/C_serial/ark_robertson.out`), copied into
+//! `space_elevator::solver::goldens` so that the tests do not depend on the doc package.
+//! SUNDIALS's own test runner compares floats to 4 significant digits and counters within
+//! 10 %; here the printed digits must all agree and the counters are exact (the same SUNDIALS
+//! build). The exception is `ark_robertson.out`, which the C example itself, built against
+//! Debian's library, does not reproduce: there the run matches that C build digit for digit
+//! and Debian's file within the run's tolerances.
 
 use space_elevator::solver::goldens::*;
 use space_elevator::solver::problems::{AnalyticNonlinear, Robertson};
@@ -120,4 +123,58 @@ fn cv_adv_diff_bnd_matches_sundials_output() {
         (s.nonlin_iters, s.nonlin_conv_fails, s.err_test_fails),
         (170, 0, 3)
     );
+}
+
+#[test]
+fn ark_robertson_matches_the_c_example_built_against_the_same_library() {
+    let sol = run_ark_robertson().expect("Robertson integrates with ARKStep");
+    assert_eq!(sol.t.len(), ARK_ROBERTSON_C_BUILD_OUTPUT.len());
+    for (k, (t, y)) in ARK_ROBERTSON_C_BUILD_OUTPUT.iter().enumerate() {
+        assert_eq!(sol.t[k], *t, "ARK_NORMAL returns exactly at tout");
+        for c in 0..3 {
+            assert_printed(sol.y[k][c], y[c], 6, &format!("y{} at t = {t}", c + 1));
+        }
+    }
+    assert_eq!(
+        ark_robertson_counts(&sol.stats),
+        ARK_ROBERTSON_C_BUILD_COUNTS
+    );
+    for ((name, value), (_, golden)) in ark_robertson_times(&sol.stats)
+        .into_iter()
+        .zip(ARK_ROBERTSON_C_BUILD_TIMES)
+    {
+        assert_printed(value, golden, 16, name);
+    }
+    assert_eq!(sol.stats.last_order, 4);
+}
+
+#[test]
+fn ark_robertson_agrees_with_debians_out_file_within_the_run_tolerances() {
+    let sol = run_ark_robertson().expect("Robertson integrates with ARKStep");
+    let (rtol, atol) = (1.0e-4, 1.0e-11);
+    for (k, (t, y)) in ARK_ROBERTSON_OUTPUT.iter().enumerate() {
+        assert_eq!(sol.t[k], *t);
+        for c in 0..3 {
+            let err = (sol.y[k][c] - y[c]).abs();
+            assert!(
+                err <= rtol * y[c].abs() + atol,
+                "y{} at t = {t}: {} vs {}",
+                c + 1,
+                sol.y[k][c],
+                y[c]
+            );
+        }
+    }
+    // The large counters within SUNDIALS's own test-runner margin of 10 % (the failure
+    // counts, 3 to 177, differ more between builds).
+    let ours = ark_robertson_counts(&sol.stats);
+    for name in [
+        "Steps",
+        "Step attempts",
+        "Implicit RHS fn evals",
+        "NLS iters",
+    ] {
+        let find = |list: &[(&str, u64)]| list.iter().find(|(n, _)| *n == name).unwrap().1;
+        within_ten_percent(find(&ours), find(&ARK_ROBERTSON_COUNTS), name);
+    }
 }

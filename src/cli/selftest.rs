@@ -76,16 +76,37 @@ fn adv_diff() -> Result<Check, SolverError> {
     })
 }
 
+fn ark_robertson() -> Result<Check, SolverError> {
+    let sol = run_ark_robertson()?;
+    let mut ok = sol.t.len() == ARK_ROBERTSON_C_BUILD_OUTPUT.len();
+    for (y, (_, g)) in sol.y.iter().zip(ARK_ROBERTSON_C_BUILD_OUTPUT.iter()) {
+        ok &= (0..3).all(|c| agrees_to_printed_digits(y[c], g[c], 6));
+    }
+    let counts = ark_robertson_counts(&sol.stats);
+    ok &= counts == ARK_ROBERTSON_C_BUILD_COUNTS;
+    let (steps, golden) = (counts[0].1, ARK_ROBERTSON_C_BUILD_COUNTS[0].1);
+    let (nfi, golden_nfi) = (counts[5].1, ARK_ROBERTSON_C_BUILD_COUNTS[5].1);
+    Ok(Check {
+        problem: "ark_robertson",
+        method: "ARKStep DIRK (SDIRK 5(3)4), dense, user Jacobian",
+        ok,
+        detail: format!(
+            "steps/implicit RHS {steps}/{nfi} (golden of the C example on this library \
+             {golden}/{golden_nfi})"
+        ),
+    })
+}
+
 pub fn run() -> Result<(), Failure> {
     let mut text = format!(
         "SUNDIALS {SUNDIALS_VERSION} (Debian libsundials-dev), against its example outputs:\n"
     );
     let mut all_ok = true;
-    for check in [roberts, analytic, adv_diff] {
+    for check in [roberts, analytic, adv_diff, ark_robertson] {
         let c = check().map_err(Failure::run)?;
         all_ok &= c.ok;
         text.push_str(&format!(
-            "  {:<20} {:<42} {:<4} {}\n",
+            "  {:<20} {:<50} {:<4} {}\n",
             c.problem,
             c.method,
             if c.ok { "ok" } else { "FAIL" },

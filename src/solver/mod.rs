@@ -1,5 +1,5 @@
 //! The solver layer every model and benchmark plugs into: one ODE-system trait, the
-//! integrators SUNDIALS provides (CVODE BDF/Adams, ARKODE ERKStep), their options, statistics
+//! integrators SUNDIALS provides (CVODE BDF/Adams, ARKODE ERKStep and ARKStep), their options, statistics
 //! and errors. This module is safe Rust; the FFI lives in [`crate::sundials`].
 
 mod error;
@@ -10,7 +10,9 @@ pub mod problems;
 
 pub use error::{ModelError, SolverError};
 pub use matrix::{JacobianMatrix, JacobianStructure};
-pub use options::{ErkTable, JacobianMode, Method, SolverOptions, Tolerance};
+pub use options::{
+    DirkTable, ErkTable, ImexTable, ImplicitOptions, JacobianMode, Method, SolverOptions, Tolerance,
+};
 
 use serde::Serialize;
 
@@ -48,6 +50,47 @@ pub trait OdeSystem {
         Err(ModelError::fatal("this system has no analytic Jacobian"))
     }
 
+    /// Whether the system supplies a split `f = f_E + f_I` for [`Method::Imex`]:
+    /// [`rhs_explicit`](Self::rhs_explicit) (non-stiff, treated explicitly) and
+    /// [`rhs_implicit`](Self::rhs_implicit) (stiff, treated implicitly).
+    fn has_split(&self) -> bool {
+        false
+    }
+
+    /// Writes the explicit part `f_E(t, y)` into `ydot` (with a split only).
+    fn rhs_explicit(&mut self, _t: f64, _y: &[f64], _ydot: &mut [f64]) -> Result<(), ModelError> {
+        Err(ModelError::fatal(
+            "this system has no explicit/implicit split",
+        ))
+    }
+
+    /// Writes the implicit part `f_I(t, y)` into `ydot` (with a split only).
+    fn rhs_implicit(&mut self, _t: f64, _y: &[f64], _ydot: &mut [f64]) -> Result<(), ModelError> {
+        Err(ModelError::fatal(
+            "this system has no explicit/implicit split",
+        ))
+    }
+
+    /// Whether [`jacobian_implicit`](Self::jacobian_implicit) is implemented. Without it
+    /// ARKStep uses difference quotients of `f_I`, whatever [`JacobianMode`] asks.
+    fn has_jacobian_implicit(&self) -> bool {
+        false
+    }
+
+    /// Writes `∂f_I/∂y` at `(t, y)` into `jac` (entries start at zero, structure
+    /// [`jacobian_structure`](Self::jacobian_structure)); `fy` is `f_I(t, y)`.
+    fn jacobian_implicit(
+        &mut self,
+        _t: f64,
+        _y: &[f64],
+        _fy: &[f64],
+        _jac: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        Err(ModelError::fatal(
+            "this system has no analytic Jacobian of its implicit part",
+        ))
+    }
+
     /// Number of root (event) functions (at most `i32::MAX`, SUNDIALS's C `int`).
     fn num_roots(&self) -> usize {
         0
@@ -74,10 +117,15 @@ pub struct RootEvent {
 pub struct SolverStats {
     /// Internal steps taken (`nst`).
     pub steps: u64,
-    /// Step attempts, successful or not (ERKStep only; for CVODE steps + failures).
+    /// Step attempts, successful or not (ARKODE's count; for CVODE steps + failures).
     pub step_attempts: u64,
-    /// Right-hand-side evaluations by the integrator itself (`nfe`).
+    /// Right-hand-side evaluations by the integrator itself (`nfe`; for ARKStep the sum
+    /// `nfe + nfi` of explicit and implicit evaluations, the implicit ones also in
+    /// [`rhs_evals_implicit`](Self::rhs_evals_implicit)).
     pub rhs_evals: u64,
+    /// Of [`rhs_evals`](Self::rhs_evals), the evaluations of the implicit part (ARKStep's
+    /// `nfi`; 0 for CVODE and ERKStep).
+    pub rhs_evals_implicit: u64,
     /// Right-hand-side evaluations spent on difference-quotient Jacobians (`nfeLS`).
     pub rhs_evals_jacobian: u64,
     /// Jacobian evaluations, analytic or by difference quotients (`nje`).
@@ -86,15 +134,19 @@ pub struct SolverStats {
     pub lin_setups: u64,
     /// Nonlinear (Newton) iterations (`nni`).
     pub nonlin_iters: u64,
-    /// Nonlinear convergence failures (`ncfn`).
+    /// Nonlinear convergence failures (`ncfn`; ARKStep counts each failed stage solve).
     pub nonlin_conv_fails: u64,
+    /// Steps that failed because a stage's nonlinear solve failed (ARKStep's
+    /// `ARKStepGetNumStepSolveFails`, "NLS step fails"; for CVODE the same as
+    /// [`nonlin_conv_fails`](Self::nonlin_conv_fails); 0 for ERKStep).
+    pub nonlin_step_fails: u64,
     /// Error-test failures (`netf`).
     pub err_test_fails: u64,
     /// Root-function evaluations (`nge`).
     pub root_evals: u64,
     /// Order reductions by BDF stability-limit detection.
     pub stab_lim_order_reductions: u64,
-    /// Method order of the last step (fixed for ERK).
+    /// Method order of the last step (fixed for Runge–Kutta tables).
     pub last_order: i32,
     /// Size of the last step taken.
     pub last_step: f64,
@@ -187,6 +239,13 @@ pub fn solve_observed(
                 "band widths (upper {upper}, lower {lower}) must be below the dimension {n}"
             )));
         }
+    }
+    if matches!(options.method, Method::Imex(_)) && !system.has_split() {
+        return Err(SolverError::Input(format!(
+            "method {:?} needs a system split into explicit and implicit parts \
+             (OdeSystem::has_split); this system has none",
+            options.method
+        )));
     }
     crate::sundials::integrate(system, t0, y0, output_times, options, observer)
 }

@@ -11,6 +11,141 @@ pub enum ErkTable {
     ArkodeDefault,
 }
 
+/// Declares [`DirkTable`] with ARKODE's own table names, in the order of ARKODE's
+/// `ARKODE_DIRKTableID` enum (`arkode_butcher_dirk.h`, SUNDIALS 6.4.1), which numbers the
+/// tables consecutively from `ARKODE_MIN_DIRK_NUM`.
+macro_rules! dirk_tables {
+    ($($(#[$doc:meta])* $variant:ident = $name:literal,)*) => {
+        /// ARKODE's built-in diagonally implicit Runge–Kutta tables (ARKStep, fully
+        /// implicit), named as ARKODE names them: `ARKODE_<name>_<stages>_<embedding
+        /// order>_<order>`.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+        pub enum DirkTable {
+            $($(#[$doc])* #[serde(rename = $name)] $variant,)*
+        }
+
+        impl DirkTable {
+            /// Every table, in ARKODE's numbering order.
+            pub const ALL: &'static [DirkTable] = &[$(DirkTable::$variant),*];
+
+            /// ARKODE's name of the table, for example `"ARKODE_KVAERNO_7_4_5"`.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(DirkTable::$variant => $name,)*
+                }
+            }
+        }
+    };
+}
+
+dirk_tables! {
+    /// 2 stages, order 2 (implicit midpoint with a backward-Euler embedding).
+    Sdirk212 = "ARKODE_SDIRK_2_1_2",
+    Billington332 = "ARKODE_BILLINGTON_3_3_2",
+    /// TR-BDF2, an ESDIRK.
+    Trbdf2332 = "ARKODE_TRBDF2_3_3_2",
+    Kvaerno423 = "ARKODE_KVAERNO_4_2_3",
+    /// The implicit half of the ARK 3(2)4 pair.
+    Ark324L2saDirk423 = "ARKODE_ARK324L2SA_DIRK_4_2_3",
+    Cash524 = "ARKODE_CASH_5_2_4",
+    Cash534 = "ARKODE_CASH_5_3_4",
+    /// ARKStep's default implicit table (order 4).
+    Sdirk534 = "ARKODE_SDIRK_5_3_4",
+    Kvaerno534 = "ARKODE_KVAERNO_5_3_4",
+    /// The implicit half of the ARK 4(3)6 pair.
+    Ark436L2saDirk634 = "ARKODE_ARK436L2SA_DIRK_6_3_4",
+    Kvaerno745 = "ARKODE_KVAERNO_7_4_5",
+    /// The implicit half of the ARK 5(4)8 pair.
+    Ark548L2saDirk845 = "ARKODE_ARK548L2SA_DIRK_8_4_5",
+    Ark437L2saDirk734 = "ARKODE_ARK437L2SA_DIRK_7_3_4",
+    Ark548L2sabDirk845 = "ARKODE_ARK548L2SAb_DIRK_8_4_5",
+    Esdirk324L2sa423 = "ARKODE_ESDIRK324L2SA_4_2_3",
+    Esdirk325L2sa523 = "ARKODE_ESDIRK325L2SA_5_2_3",
+    Esdirk32I5L2sa523 = "ARKODE_ESDIRK32I5L2SA_5_2_3",
+    Esdirk436L2sa634 = "ARKODE_ESDIRK436L2SA_6_3_4",
+    Esdirk43I6L2sa634 = "ARKODE_ESDIRK43I6L2SA_6_3_4",
+    Qesdirk436L2sa634 = "ARKODE_QESDIRK436L2SA_6_3_4",
+    Esdirk437L2sa734 = "ARKODE_ESDIRK437L2SA_7_3_4",
+    Esdirk547L2sa745 = "ARKODE_ESDIRK547L2SA_7_4_5",
+    Esdirk547L2sa2745 = "ARKODE_ESDIRK547L2SA2_7_4_5",
+}
+
+impl DirkTable {
+    /// The table ARKODE calls `name` (exactly as [`name`](Self::name) spells it).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.iter().copied().find(|t| t.name() == name)
+    }
+
+    /// Position in ARKODE's `ARKODE_DIRKTableID` numbering (offset from
+    /// `ARKODE_MIN_DIRK_NUM`).
+    pub(crate) fn index(self) -> usize {
+        Self::ALL
+            .iter()
+            .position(|t| *t == self)
+            .expect("every table is in ALL")
+    }
+
+    /// Stages, embedding order and order, as the name encodes them (`…_s_p_q`).
+    pub fn stages_and_orders(self) -> (u32, u32, u32) {
+        let mut parts = self
+            .name()
+            .rsplit('_')
+            .map(|p| p.parse::<u32>().unwrap_or(0));
+        let (q, p, s) = (
+            parts.next().unwrap_or(0),
+            parts.next().unwrap_or(0),
+            parts.next().unwrap_or(0),
+        );
+        (s, p, q)
+    }
+}
+
+/// ARKODE's additive Runge–Kutta (IMEX) pairs: an explicit table for `f_E` and a DIRK
+/// table for `f_I` sharing their abscissae (Kennedy and Carpenter's ARK methods).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum ImexTable {
+    /// ARK 3(2)4L[2]SA: `ARKODE_ARK324L2SA_ERK_4_2_3` + `ARKODE_ARK324L2SA_DIRK_4_2_3`.
+    #[serde(rename = "ARKODE_ARK324L2SA_4_2_3")]
+    Ark324,
+    /// ARK 4(3)6L[2]SA: `ARKODE_ARK436L2SA_ERK_6_3_4` + `ARKODE_ARK436L2SA_DIRK_6_3_4`.
+    #[serde(rename = "ARKODE_ARK436L2SA_6_3_4")]
+    Ark436,
+    /// ARK 5(4)8L[2]SA: `ARKODE_ARK548L2SA_ERK_8_4_5` + `ARKODE_ARK548L2SA_DIRK_8_4_5`.
+    #[serde(rename = "ARKODE_ARK548L2SA_8_4_5")]
+    Ark548,
+}
+
+impl ImexTable {
+    pub const ALL: &'static [ImexTable] = &[Self::Ark324, Self::Ark436, Self::Ark548];
+
+    /// ARKODE's names of the explicit and the implicit table.
+    pub fn names(self) -> (&'static str, &'static str) {
+        match self {
+            Self::Ark324 => (
+                "ARKODE_ARK324L2SA_ERK_4_2_3",
+                "ARKODE_ARK324L2SA_DIRK_4_2_3",
+            ),
+            Self::Ark436 => (
+                "ARKODE_ARK436L2SA_ERK_6_3_4",
+                "ARKODE_ARK436L2SA_DIRK_6_3_4",
+            ),
+            Self::Ark548 => (
+                "ARKODE_ARK548L2SA_ERK_8_4_5",
+                "ARKODE_ARK548L2SA_DIRK_8_4_5",
+            ),
+        }
+    }
+
+    /// The implicit table of the pair.
+    pub fn implicit(self) -> DirkTable {
+        match self {
+            Self::Ark324 => DirkTable::Ark324L2saDirk423,
+            Self::Ark436 => DirkTable::Ark436L2saDirk634,
+            Self::Ark548 => DirkTable::Ark548L2saDirk845,
+        }
+    }
+}
+
 /// Integration method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -21,6 +156,35 @@ pub enum Method {
     Adams,
     /// ARKODE ERKStep with the given table.
     Erk(ErkTable),
+    /// ARKODE ARKStep, fully implicit (`f_I = f`) with the given DIRK table, Newton iteration
+    /// with a direct solver.
+    Dirk(DirkTable),
+    /// ARKODE ARKStep, implicit–explicit on the system's split `f = f_E + f_I`
+    /// ([`OdeSystem::has_split`](super::OdeSystem::has_split)), Newton on `f_I`.
+    Imex(ImexTable),
+}
+
+impl Method {
+    /// Whether the method runs on ARKODE's ARKStep.
+    pub fn is_arkstep(self) -> bool {
+        matches!(self, Method::Dirk(_) | Method::Imex(_))
+    }
+}
+
+/// Settings of ARKStep's Newton iteration and error control (`None`: ARKODE's default).
+/// They apply to [`Method::Dirk`] and [`Method::Imex`] only.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct ImplicitOptions {
+    /// Newton iterations per stage before a convergence failure (`ARKStepSetMaxNonlinIters`,
+    /// default 3).
+    pub max_nonlin_iters: Option<u32>,
+    /// Safety factor of the Newton convergence test (`ARKStepSetNonlinConvCoef`, default 0.1).
+    pub nonlin_conv_coef: Option<f64>,
+    /// Error-test failures allowed in one step (`ARKStepSetMaxErrTestFails`, default 7).
+    pub max_err_test_fails: Option<u32>,
+    /// Stage predictor (`ARKStepSetPredictorMethod`: 0 trivial, the default; 1 maximum
+    /// order; 2 variable order; 3 cutoff order; 4 bootstrap).
+    pub predictor: Option<u32>,
 }
 
 /// Where CVODE's Newton matrix comes from.
@@ -59,6 +223,9 @@ pub struct SolverOptions {
     /// BDF stability-limit detection (`CVodeSetStabLimDet`), for oscillatory modes.
     pub stability_limit_detection: bool,
     pub jacobian: JacobianMode,
+    /// ARKStep's Newton and error-control settings (DIRK and IMEX only).
+    #[serde(default)]
+    pub implicit: ImplicitOptions,
 }
 
 impl Default for SolverOptions {
@@ -73,6 +240,7 @@ impl Default for SolverOptions {
             max_step: None,
             stability_limit_detection: false,
             jacobian: JacobianMode::Analytic,
+            implicit: ImplicitOptions::default(),
         }
     }
 }
@@ -127,8 +295,12 @@ impl SolverOptions {
             let limit = match self.method {
                 Method::Bdf => 5,
                 Method::Adams => 12,
-                Method::Erk(_) => {
-                    return bad("max_order applies to CVODE's BDF and Adams only".into())
+                Method::Erk(_) | Method::Dirk(_) | Method::Imex(_) => {
+                    return bad(format!(
+                        "max_order applies to CVODE's BDF and Adams only, not to {:?} (a \
+                         Runge–Kutta table has a fixed order)",
+                        self.method
+                    ))
                 }
             };
             if q == 0 || q > limit {
@@ -147,6 +319,33 @@ impl SolverOptions {
         }
         if self.stability_limit_detection && self.method != Method::Bdf {
             return bad("stability-limit detection applies to BDF only".into());
+        }
+        if self.implicit != ImplicitOptions::default() {
+            if !self.method.is_arkstep() {
+                return bad(format!(
+                    "implicit (Newton) options apply to ARKStep's Dirk and Imex methods only, \
+                     not to {:?}",
+                    self.method
+                ));
+            }
+            let i = &self.implicit;
+            if i.max_nonlin_iters == Some(0) || i.max_err_test_fails == Some(0) {
+                return bad(
+                    "implicit.max_nonlin_iters and implicit.max_err_test_fails must be \
+                            ≥ 1"
+                    .into(),
+                );
+            }
+            if let Some(c) = i.nonlin_conv_coef {
+                if !(c > 0.0 && c.is_finite()) {
+                    return bad(format!("implicit.nonlin_conv_coef must be > 0, found {c}"));
+                }
+            }
+            if let Some(p) = i.predictor {
+                if p > 4 {
+                    return bad(format!("implicit.predictor must be in [0, 4], found {p}"));
+                }
+            }
         }
         Ok(())
     }

@@ -58,6 +58,34 @@ impl OdeSystem for Robertson {
     }
 }
 
+/// [`Robertson`] without its root functions (SUNDIALS `ark_robertson.c`).
+#[derive(Debug, Default, Clone)]
+pub struct RobertsonNoRoots;
+
+impl OdeSystem for RobertsonNoRoots {
+    fn dim(&self) -> usize {
+        3
+    }
+
+    fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        Robertson.rhs(t, y, ydot)
+    }
+
+    fn has_jacobian(&self) -> bool {
+        true
+    }
+
+    fn jacobian(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        fy: &[f64],
+        j: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        Robertson.jacobian(t, y, fy, j)
+    }
+}
+
 /// The scalar nonlinear problem of SUNDIALS `ark_analytic_nonlin.c`:
 /// y' = (t + 1) e^(−y), y(0) = 0, with solution y = ln(t²/2 + t + 1).
 #[derive(Debug, Default, Clone)]
@@ -124,6 +152,11 @@ impl KvaernoProtheroRobinson {
     pub fn exact(&self, t: f64) -> [f64; 2] {
         [(1.0 + self.r(t)).sqrt(), (2.0 + self.s(t)).sqrt()]
     }
+
+    /// The stiff term `G a` of `u'`, the implicit part of [`KprSplit`].
+    fn stiff_part(&self, t: f64, u: f64) -> f64 {
+        self.g * (-1.0 + u * u - self.r(t)) / (2.0 * u)
+    }
 }
 
 impl OdeSystem for KvaernoProtheroRobinson {
@@ -159,6 +192,68 @@ impl OdeSystem for KvaernoProtheroRobinson {
         j.set(0, 1, self.e * db);
         j.set(1, 0, self.e * da);
         j.set(1, 1, -db);
+        Ok(())
+    }
+}
+
+/// [`KvaernoProtheroRobinson`] with an IMEX split: the stiff coupling `G a` of `u'` is
+/// implicit (`f_I = (G a, 0)`), the rest explicit (the plain problem declares no split).
+#[derive(Debug, Clone, Default)]
+pub struct KprSplit(pub KvaernoProtheroRobinson);
+
+impl OdeSystem for KprSplit {
+    fn dim(&self) -> usize {
+        2
+    }
+
+    fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        self.0.rhs(t, y, ydot)
+    }
+
+    fn has_jacobian(&self) -> bool {
+        true
+    }
+
+    fn jacobian(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        fy: &[f64],
+        j: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        self.0.jacobian(t, y, fy, j)
+    }
+
+    fn has_split(&self) -> bool {
+        true
+    }
+
+    fn rhs_explicit(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        self.0.rhs(t, y, ydot)?;
+        ydot[0] -= self.0.stiff_part(t, y[0]);
+        Ok(())
+    }
+
+    fn rhs_implicit(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        ydot[0] = self.0.stiff_part(t, y[0]);
+        ydot[1] = 0.0;
+        Ok(())
+    }
+
+    fn has_jacobian_implicit(&self) -> bool {
+        true
+    }
+
+    fn jacobian_implicit(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        _fy: &[f64],
+        j: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        let u = y[0];
+        let k = &self.0;
+        j.set(0, 0, k.g * (0.5 + (1.0 + k.r(t)) / (2.0 * u * u)));
         Ok(())
     }
 }

@@ -2,7 +2,8 @@
 
 use super::check::{c_value, call, counter, CounterFn, Package};
 use super::drive::Stepper;
-use super::owners::{AbsTolerance, Context, CvodeMemory, LinearSolver, Matrix, UserData, Vector};
+use super::owners::{direct_solver, AbsTolerance, Context, CvodeMemory, LinearSolver, Matrix};
+use super::owners::{UserData, Vector};
 use super::trampolines::{self, CallbackData};
 use crate::solver::{JacobianMode, JacobianStructure, Method, OdeSystem, SolverError};
 use crate::solver::{SolverOptions, SolverStats};
@@ -92,10 +93,13 @@ impl<'a> CvodeSession<'a> {
         analytic: bool,
     ) -> Result<(), SolverError> {
         use sys::*;
-        let n = self.y.as_slice().len();
-        let matrix = self.matrix.insert(Matrix::new(&self.ctx, n, structure)?);
-        let ls = LinearSolver::new(&self.ctx, &self.y, matrix, structure)?;
-        let ls = self.linear_solver.insert(ls);
+        let (matrix, ls) = direct_solver(
+            &self.ctx,
+            &self.y,
+            structure,
+            &mut self.matrix,
+            &mut self.linear_solver,
+        )?;
         let (m, d) = (self.mem.as_ptr(), &mut self.data);
         call!(
             d,
@@ -202,6 +206,7 @@ impl<'a> Stepper<'a> for CvodeSession<'a> {
             s.root_evals = count(CVodeGetNumGEvals, "CVodeGetNumGEvals")?;
         }
         s.step_attempts = s.steps + s.err_test_fails + s.nonlin_conv_fails;
+        s.nonlin_step_fails = s.nonlin_conv_fails;
         let d = &mut self.data;
         call!(d, PKG, t, CVodeGetLastOrder(m, &mut s.last_order))?;
         call!(d, PKG, t, CVodeGetLastStep(m, &mut s.last_step))?;

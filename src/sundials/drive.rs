@@ -1,11 +1,11 @@
-//! The output loop both integrators share.
+//! The output loop the integrators share.
 
 use super::check::{check, Package};
 use super::owners::UserData;
 use crate::solver::{RootEvent, Solution, SolverError, SolverStats};
 use std::ffi::c_int;
 
-/// Operations the output loop needs from either integrator's session.
+/// Operations the output loop needs from each integrator's session.
 pub(super) trait Stepper<'a> {
     const PACKAGE: Package;
     /// The stepping function, for error messages.

@@ -1,6 +1,6 @@
 //! The FFI boundary: every `unsafe` block of the crate lives in this module.
 //!
-//! * [`raw`]: the bindgen output for ARKODE's ERKStep (nothing else).
+//! * [`raw`]: the bindgen output for ARKODE's ERKStep and ARKStep (nothing else).
 //! * `owners`: one RAII owner per SUNDIALS object (context, vector, matrix, linear solver,
 //!   integrator memory) and of the boxed callback data, each freeing its object on drop.
 //! * `trampolines`: the `extern "C"` callbacks. Each runs inside `catch_unwind`; a panic or a
@@ -9,12 +9,13 @@
 //! * `check`: the return-code chokepoint. Every SUNDIALS return code passes `check`, which
 //!   builds a [`SolverError`](crate::solver::SolverError) with the function, the flag's name,
 //!   the time reached and SUNDIALS's own message (or the callback's failure that caused it).
-//! * `cvode`, `erkstep`: one session per integrator, owning everything it uses, with fields
+//! * `cvode`, `erkstep`, `arkstep`: one session per integrator, owning everything it uses, with fields
 //!   declared in the order SUNDIALS frees them (Rust drops fields in declaration order).
-//! * `drive`: the output loop both integrators share.
+//! * `drive`: the output loop the integrators share.
 #![allow(unsafe_code)]
 #![warn(unsafe_op_in_unsafe_fn)]
 
+mod arkstep;
 mod check;
 mod cvode;
 mod drive;
@@ -54,6 +55,10 @@ pub(crate) fn integrate(
         }
         Method::Erk(table) => {
             let mut s = erkstep::ErkSession::new(system, t0, y0, options, table)?;
+            drive::drive(&mut s, t0, output_times, observer)
+        }
+        Method::Dirk(_) | Method::Imex(_) => {
+            let mut s = arkstep::ArkSession::new(system, t0, y0, options)?;
             drive::drive(&mut s, t0, output_times, observer)
         }
     }

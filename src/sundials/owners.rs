@@ -220,10 +220,26 @@ impl LinearSolver {
 
 impl Drop for LinearSolver {
     fn drop(&mut self) {
-        // SAFETY: made by SUNLinSol_Dense/Band; CVODE's memory, which used it, is freed first.
+        // SAFETY: made by SUNLinSol_Dense/Band; the integrator memory that used it is freed
+        // first (field order of the owning session).
         unsafe { sys::SUNLinSolFree(self.0) };
         freed();
     }
+}
+
+/// Makes the matrix and the direct linear solver for `structure` in a session's two slots
+/// (matrix first: the solver is made from it and freed before it, by field order).
+pub(super) fn direct_solver<'s>(
+    ctx: &Context,
+    y: &Vector,
+    structure: JacobianStructure,
+    matrix: &'s mut Option<Matrix>,
+    linear_solver: &'s mut Option<LinearSolver>,
+) -> Result<(&'s Matrix, &'s LinearSolver), SolverError> {
+    let n = y.as_slice().len();
+    let matrix = matrix.insert(Matrix::new(ctx, n, structure)?);
+    let ls = linear_solver.insert(LinearSolver::new(ctx, y, matrix, structure)?);
+    Ok((matrix, ls))
 }
 
 /// CVODE's integrator memory.
@@ -287,6 +303,44 @@ impl Drop for ErkMemory {
     fn drop(&mut self) {
         // SAFETY: made by ERKStepCreate; ERKStepFree frees it and sets the pointer to NULL.
         unsafe { super::raw::ERKStepFree(&mut self.0) };
+        freed();
+    }
+}
+
+/// ARKODE ARKStep's integrator memory.
+#[derive(Debug)]
+pub(super) struct ArkMemory(*mut c_void);
+
+impl ArkMemory {
+    /// A stepper for `y' = fe(t, y) + fi(t, y)` from `(t0, y0)` (either part may be `None`).
+    pub(super) fn new(
+        fe: super::raw::ARKRhsFn,
+        fi: super::raw::ARKRhsFn,
+        t0: f64,
+        y0: &Vector,
+        ctx: &Context,
+    ) -> Result<Self, SolverError> {
+        // SAFETY: ARKStepCreate copies the live vector y0 and allocates the stepper for the
+        // context (or returns NULL, also when both parts are NULL).
+        let mem = unsafe { super::raw::ARKStepCreate(fe, fi, t0, y0.as_ptr(), ctx.as_ptr()) };
+        if mem.is_null() {
+            return Err(SolverError::Allocation("ARKStep memory"));
+        }
+        created();
+        Ok(Self(mem))
+    }
+
+    pub(super) fn as_ptr(&self) -> *mut c_void {
+        self.0
+    }
+}
+
+impl Drop for ArkMemory {
+    fn drop(&mut self) {
+        // SAFETY: made by ARKStepCreate; ARKStepFree frees it (and its linear-solver
+        // interface, which may still reach the attached solver and matrix: those are freed
+        // after) and sets the pointer to NULL.
+        unsafe { super::raw::ARKStepFree(&mut self.0) };
         freed();
     }
 }

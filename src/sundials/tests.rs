@@ -2,13 +2,16 @@
 //! (everything freed, in order) and trampolines given objects they cannot use (an error with
 //! a cause, never a panic across C or an abort).
 
+use super::arkstep::{dirk_id, imex_ids, ArkSession};
 use super::cvode::CvodeSession;
 use super::erkstep::ErkSession;
 use super::live_objects;
 use super::owners::{Context, Matrix, UserData, Vector};
+use super::raw;
 use super::trampolines::{self, CallbackData};
 use crate::solver::problems::Robertson;
-use crate::solver::{ErkTable, JacobianStructure, Method, SolverError, SolverOptions, Tolerance};
+use crate::solver::{DirkTable, ErkTable, ImexTable, JacobianStructure, Method, SolverError};
+use crate::solver::{SolverOptions, Tolerance};
 use std::ffi::{c_int, c_void};
 use std::ptr;
 use sundials_sys as sys;
@@ -80,9 +83,59 @@ fn constructors_rejected_part_way_free_everything() {
         ErkSession::new(&mut Robertson, 0.0, &Y0, &opts, ErkTable::DormandPrince).unwrap_err();
     assert_rejected(err, "ERKStepSVtolerances", "ARK_ILL_INPUT");
     assert_eq!(live_objects(), before);
+    let dirk = Method::Dirk(DirkTable::Kvaerno745);
+    let opts = SolverOptions {
+        atol: Tolerance::PerComponent(vec![1e-8, -1.0, 1e-6]),
+        ..options(dirk)
+    };
+    let err = ArkSession::new(&mut Robertson, 0.0, &Y0, &opts).unwrap_err();
+    assert_rejected(err, "ARKStepSVtolerances", "ARK_ILL_INPUT");
+    assert_eq!(live_objects(), before);
     // And the sessions that succeed free as much.
     drop(CvodeSession::new(&mut Robertson, 0.0, &Y0, &options(Method::Bdf)).unwrap());
+    drop(ArkSession::new(&mut Robertson, 0.0, &Y0, &options(dirk)).unwrap());
     assert_eq!(live_objects(), before);
+}
+
+/// Stages, embedding order and order of ARKODE's built-in table `id` (DIRK or ERK).
+fn loaded_table(id: c_int, dirk: bool) -> (c_int, c_int, c_int) {
+    // SAFETY: the loaders return a new copy of a built-in table (or NULL), which we read and
+    // free exactly once with the table's own destructor.
+    unsafe {
+        let b = if dirk {
+            raw::ARKodeButcherTable_LoadDIRK(id)
+        } else {
+            raw::ARKodeButcherTable_LoadERK(id)
+        };
+        assert!(!b.is_null(), "table {id}");
+        let shape = ((*b).stages, (*b).p, (*b).q);
+        raw::ARKodeButcherTable_Free(b);
+        shape
+    }
+}
+
+#[test]
+fn dirk_tables_are_numbered_as_arkode_numbers_them() {
+    for &table in DirkTable::ALL {
+        let (s, p, q) = table.stages_and_orders();
+        let expected = (s as c_int, p as c_int, q as c_int);
+        let id = dirk_id(table).unwrap();
+        assert_eq!(loaded_table(id, true), expected, "{}", table.name());
+        assert_eq!(DirkTable::from_name(table.name()), Some(table));
+    }
+    let last = DirkTable::ALL[DirkTable::ALL.len() - 1];
+    assert_eq!(dirk_id(last).unwrap(), raw::ARKODE_MAX_DIRK_NUM);
+    assert_eq!(DirkTable::from_name("ARKODE_NO_SUCH_TABLE"), None);
+    for &pair in ImexTable::ALL {
+        let shape = pair.implicit().stages_and_orders();
+        let (dirk, erk) = imex_ids(pair).unwrap();
+        assert_eq!(dirk, dirk_id(pair.implicit()).unwrap());
+        let (s, p, q) = shape;
+        assert_eq!(
+            loaded_table(erk, false),
+            (s as c_int, p as c_int, q as c_int)
+        );
+    }
 }
 
 /// A trampoline call given the user-data pointer.

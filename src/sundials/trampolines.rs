@@ -230,6 +230,34 @@ unsafe fn matrix_view<'a>(jac: sys::SUNMatrix, n: usize) -> Result<JacobianMatri
     }
 }
 
+/// Which right-hand side of the system a callback evaluates.
+type RhsBody = fn(&mut dyn OdeSystem, f64, &[f64], &mut [f64]) -> Result<(), ModelError>;
+
+/// The body of every right-hand-side trampoline: `body(system, t, y, ydot)` under the
+/// callback name `callback`.
+///
+/// # Safety
+/// As for [`rhs`]: `user_data` is the registered pointer, `y` and `ydot` are NULL or two
+/// distinct live serial vectors nobody else touches while the callback runs.
+unsafe fn rhs_of(
+    callback: &'static str,
+    body: RhsBody,
+    t: sys::realtype,
+    y: sys::N_Vector,
+    ydot: sys::N_Vector,
+    user_data: *mut c_void,
+) -> c_int {
+    // SAFETY: guaranteed by the caller, see above.
+    unsafe {
+        with_data(user_data, -1, |data| {
+            data.guard(callback, t, |system, n, _| {
+                let (y, ydot) = (vector(y, n, "y")?, vector_mut(ydot, n, "ydot")?);
+                body(system, t, y, ydot)
+            })
+        })
+    }
+}
+
 /// `CVRhsFn` / `ARKRhsFn`: `ydot = f(t, y)`.
 pub(super) unsafe extern "C" fn rhs(
     t: sys::realtype,
@@ -241,12 +269,42 @@ pub(super) unsafe extern "C" fn rhs(
     // reference to it held during the C call) and two distinct serial vectors that nobody
     // else touches while the callback runs.
     unsafe {
-        with_data(user_data, -1, |data| {
-            data.guard("right-hand side", t, |system, n, _| {
-                let (y, ydot) = (vector(y, n, "y")?, vector_mut(ydot, n, "ydot")?);
-                system.rhs(t, y, ydot)
-            })
-        })
+        rhs_of(
+            "right-hand side",
+            |s, t, y, yd| s.rhs(t, y, yd),
+            t,
+            y,
+            ydot,
+            user_data,
+        )
+    }
+}
+
+/// `ARKRhsFn` for ARKStep's explicit part: `ydot = f_E(t, y)`.
+pub(super) unsafe extern "C" fn rhs_explicit(
+    t: sys::realtype,
+    y: sys::N_Vector,
+    ydot: sys::N_Vector,
+    user_data: *mut c_void,
+) -> c_int {
+    // SAFETY: as for `rhs`.
+    unsafe {
+        let body: RhsBody = |s, t, y, yd| s.rhs_explicit(t, y, yd);
+        rhs_of("explicit right-hand side", body, t, y, ydot, user_data)
+    }
+}
+
+/// `ARKRhsFn` for ARKStep's implicit part: `ydot = f_I(t, y)`.
+pub(super) unsafe extern "C" fn rhs_implicit(
+    t: sys::realtype,
+    y: sys::N_Vector,
+    ydot: sys::N_Vector,
+    user_data: *mut c_void,
+) -> c_int {
+    // SAFETY: as for `rhs`.
+    unsafe {
+        let body: RhsBody = |s, t, y, yd| s.rhs_implicit(t, y, yd);
+        rhs_of("implicit right-hand side", body, t, y, ydot, user_data)
     }
 }
 
@@ -272,7 +330,39 @@ pub(super) unsafe extern "C" fn roots(
     }
 }
 
-/// `CVLsJacFn`: the Jacobian into CVODE's dense or band matrix, zeroed first.
+/// Which Jacobian of the system a callback evaluates.
+type JacobianBody =
+    fn(&mut dyn OdeSystem, f64, &[f64], &[f64], &mut JacobianMatrix<'_>) -> Result<(), ModelError>;
+
+/// The body of both Jacobian trampolines: the matrix zeroed, then `body(system, t, y, fy,
+/// jac)` under the callback name `callback`.
+///
+/// # Safety
+/// As for [`jacobian`]: `user_data` is the registered pointer, `y`, `fy` NULL or live serial
+/// vectors, `jac` NULL or the matrix attached to the linear solver, none aliased meanwhile.
+unsafe fn jacobian_of(
+    callback: &'static str,
+    body: JacobianBody,
+    t: sys::realtype,
+    y: sys::N_Vector,
+    fy: sys::N_Vector,
+    jac: sys::SUNMatrix,
+    user_data: *mut c_void,
+) -> c_int {
+    // SAFETY: guaranteed by the caller, see above.
+    unsafe {
+        with_data(user_data, -1, |data| {
+            data.guard(callback, t, |system, n, _| {
+                let (y, fy) = (vector(y, n, "y")?, vector(fy, n, "f(t, y)")?);
+                let mut view = matrix_view(jac, n)?;
+                view.fill_zero();
+                body(system, t, y, fy, &mut view)
+            })
+        })
+    }
+}
+
+/// `CVLsJacFn` / `ARKLsJacFn`: the Jacobian of `f` into the dense or band matrix.
 #[allow(clippy::too_many_arguments)]
 pub(super) unsafe extern "C" fn jacobian(
     t: sys::realtype,
@@ -285,16 +375,29 @@ pub(super) unsafe extern "C" fn jacobian(
     _tmp3: sys::N_Vector,
 ) -> c_int {
     // SAFETY: user_data is our CallbackData, as for `rhs`; `jac` is the matrix we attached
-    // to CVODE's linear solver, not aliased while the callback runs.
+    // to the integrator's linear solver, not aliased while the callback runs.
     unsafe {
-        with_data(user_data, -1, |data| {
-            data.guard("Jacobian", t, |system, n, _| {
-                let (y, fy) = (vector(y, n, "y")?, vector(fy, n, "f(t, y)")?);
-                let mut view = matrix_view(jac, n)?;
-                view.fill_zero();
-                system.jacobian(t, y, fy, &mut view)
-            })
-        })
+        let body: JacobianBody = |s, t, y, fy, j| s.jacobian(t, y, fy, j);
+        jacobian_of("Jacobian", body, t, y, fy, jac, user_data)
+    }
+}
+
+/// `ARKLsJacFn` for IMEX: the Jacobian of the implicit part `f_I` (`fy` is `f_I(t, y)`).
+#[allow(clippy::too_many_arguments)]
+pub(super) unsafe extern "C" fn jacobian_implicit(
+    t: sys::realtype,
+    y: sys::N_Vector,
+    fy: sys::N_Vector,
+    jac: sys::SUNMatrix,
+    user_data: *mut c_void,
+    _tmp1: sys::N_Vector,
+    _tmp2: sys::N_Vector,
+    _tmp3: sys::N_Vector,
+) -> c_int {
+    // SAFETY: as for `jacobian`.
+    unsafe {
+        let body: JacobianBody = |s, t, y, fy, j| s.jacobian_implicit(t, y, fy, j);
+        jacobian_of("implicit Jacobian", body, t, y, fy, jac, user_data)
     }
 }
 
