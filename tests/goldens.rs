@@ -143,7 +143,10 @@ fn ark_robertson_matches_the_c_example_built_against_the_same_library() {
         .into_iter()
         .zip(ARK_ROBERTSON_C_BUILD_TIMES)
     {
-        assert_printed(value, golden, 16, name);
+        assert!(
+            prints_as(value, golden, 16),
+            "{name}: {value:e} vs {golden:e}"
+        );
     }
     assert_eq!(sol.stats.last_order, 4);
 }

@@ -97,12 +97,36 @@ fn ark_robertson() -> Result<Check, SolverError> {
     })
 }
 
+fn ida_roberts() -> Result<Check, SolverError> {
+    let sol = run_ida_roberts(IDA_ROBERTS_OUTPUT.len())?;
+    let mut ok = sol.t.len() == IDA_ROBERTS_OUTPUT.len();
+    for (y, (_, g, ..)) in sol.y.iter().zip(IDA_ROBERTS_OUTPUT.iter()) {
+        ok &= (0..3).all(|c| agrees_to_printed_digits(y[c], g[c], 5));
+    }
+    ok &= sol.events.len() == 2
+        && sol
+            .events
+            .iter()
+            .zip(IDA_ROBERTS_ROOTS)
+            .all(|(e, (t, _, f))| agrees_to_printed_digits(e.t, t, 5) && e.fired == f);
+    let counts = ida_roberts_counts(&sol.stats);
+    ok &= counts == IDA_ROBERTS_COUNTS;
+    let (steps, golden) = (counts[0].1, IDA_ROBERTS_COUNTS[0].1);
+    let (nre, golden_nre) = (counts[3].1, IDA_ROBERTS_COUNTS[3].1);
+    Ok(Check {
+        problem: "idaRoberts_dns",
+        method: "IDA, dense, user Jacobian, 2 roots",
+        ok,
+        detail: format!("steps/residuals {steps}/{nre} (golden {golden}/{golden_nre})"),
+    })
+}
+
 pub fn run() -> Result<(), Failure> {
     let mut text = format!(
         "SUNDIALS {SUNDIALS_VERSION} (Debian libsundials-dev), against its example outputs:\n"
     );
     let mut all_ok = true;
-    for check in [roberts, analytic, adv_diff, ark_robertson] {
+    for check in [roberts, analytic, adv_diff, ark_robertson, ida_roberts] {
         let c = check().map_err(Failure::run)?;
         all_ok &= c.ok;
         text.push_str(&format!(

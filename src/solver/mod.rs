@@ -2,12 +2,14 @@
 //! integrators SUNDIALS provides (CVODE BDF/Adams, ARKODE ERKStep and ARKStep), their options, statistics
 //! and errors. This module is safe Rust; the FFI lives in [`crate::sundials`].
 
+mod dae;
 mod error;
 pub mod goldens;
 mod matrix;
 mod options;
 pub mod problems;
 
+pub use dae::{solve_dae, DaeOptions, DaeSystem};
 pub use error::{ModelError, SolverError};
 pub use matrix::{JacobianMatrix, JacobianStructure};
 pub use options::{
@@ -198,24 +200,52 @@ pub fn solve_observed(
     options: &SolverOptions,
     observer: &mut dyn FnMut(f64, &[f64]),
 ) -> Result<Solution, SolverError> {
-    if system.dim() == 0 {
+    validate_problem(
+        system.dim(),
+        system.num_roots(),
+        system.jacobian_structure(),
+        t0,
+        y0,
+        output_times,
+    )?;
+    options.validate(system.dim())?;
+    if matches!(options.method, Method::Imex(_)) && !system.has_split() {
+        return Err(SolverError::Input(format!(
+            "method {:?} needs a system split into explicit and implicit parts \
+             (OdeSystem::has_split); this system has none",
+            options.method
+        )));
+    }
+    crate::sundials::integrate(system, t0, y0, output_times, options, observer)
+}
+
+/// The checks every integration makes before calling SUNDIALS: dimension, number of roots,
+/// initial state, output times and band widths.
+pub(crate) fn validate_problem(
+    dim: usize,
+    num_roots: usize,
+    structure: JacobianStructure,
+    t0: f64,
+    y0: &[f64],
+    output_times: &[f64],
+) -> Result<(), SolverError> {
+    if dim == 0 {
         return Err(SolverError::Input(
             "the system has 0 states; it needs at least 1".into(),
         ));
     }
-    if i32::try_from(system.num_roots()).is_err() {
+    if i32::try_from(num_roots).is_err() {
         return Err(SolverError::Input(format!(
             "the system has {} root functions, more than SUNDIALS takes ({})",
-            system.num_roots(),
+            num_roots,
             i32::MAX
         )));
     }
-    options.validate(system.dim())?;
-    if y0.len() != system.dim() {
+    if y0.len() != dim {
         return Err(SolverError::Input(format!(
             "initial state has {} components, the system has {}",
             y0.len(),
-            system.dim()
+            dim
         )));
     }
     if y0.iter().any(|v| !v.is_finite()) || !t0.is_finite() {
@@ -232,20 +262,13 @@ pub fn solve_observed(
         }
         previous = t;
     }
-    if let JacobianStructure::Band { upper, lower } = system.jacobian_structure() {
-        let n = system.dim();
+    if let JacobianStructure::Band { upper, lower } = structure {
+        let n = dim;
         if upper >= n.max(1) || lower >= n.max(1) {
             return Err(SolverError::Input(format!(
                 "band widths (upper {upper}, lower {lower}) must be below the dimension {n}"
             )));
         }
     }
-    if matches!(options.method, Method::Imex(_)) && !system.has_split() {
-        return Err(SolverError::Input(format!(
-            "method {:?} needs a system split into explicit and implicit parts \
-             (OdeSystem::has_split); this system has none",
-            options.method
-        )));
-    }
-    crate::sundials::integrate(system, t0, y0, output_times, options, observer)
+    Ok(())
 }

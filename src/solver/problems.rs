@@ -2,7 +2,7 @@
 //! Each is written from its mathematical definition (the SUNDIALS example it mirrors is
 //! named so that its `.out` file can serve as a golden).
 
-use super::{JacobianMatrix, JacobianStructure, ModelError, OdeSystem};
+use super::{DaeSystem, JacobianMatrix, JacobianStructure, ModelError, OdeSystem};
 
 /// Robertson's three-species kinetics (SUNDIALS `cvRoberts_dns.c`):
 /// y1' = −0.04 y1 + 1e4 y2 y3, y2' = 0.04 y1 − 1e4 y2 y3 − 3e7 y2², y3' = 3e7 y2²,
@@ -83,6 +83,71 @@ impl OdeSystem for RobertsonNoRoots {
         j: &mut JacobianMatrix<'_>,
     ) -> Result<(), ModelError> {
         Robertson.jacobian(t, y, fy, j)
+    }
+}
+
+/// Robertson's kinetics as the DAE of SUNDIALS `idaRoberts_dns.c` (the conservation law
+/// y1 + y2 + y3 = 1 replaces y3's equation; y3 is algebraic), with its two roots
+/// g1 = y1 − 1e-4 and g2 = y3 − 0.01. Written in the C file's order of operations.
+#[derive(Debug, Default, Clone)]
+pub struct RobertsonDae;
+
+impl DaeSystem for RobertsonDae {
+    fn dim(&self) -> usize {
+        3
+    }
+
+    fn residual(
+        &mut self,
+        _t: f64,
+        y: &[f64],
+        yp: &[f64],
+        r: &mut [f64],
+    ) -> Result<(), ModelError> {
+        r[0] = -0.04 * y[0] + 1.0e4 * y[1] * y[2];
+        r[1] = -r[0] - 3.0e7 * y[1] * y[1] - yp[1];
+        r[0] -= yp[0];
+        r[2] = y[0] + y[1] + y[2] - 1.0;
+        Ok(())
+    }
+
+    fn has_jacobian(&self) -> bool {
+        true
+    }
+
+    fn jacobian(
+        &mut self,
+        _t: f64,
+        cj: f64,
+        y: &[f64],
+        _yp: &[f64],
+        _r: &[f64],
+        j: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        j.set(0, 0, -0.04 - cj);
+        j.set(1, 0, 0.04);
+        j.set(2, 0, 1.0);
+        j.set(0, 1, 1.0e4 * y[2]);
+        j.set(1, 1, -1.0e4 * y[2] - 6.0e7 * y[1] - cj);
+        j.set(2, 1, 1.0);
+        j.set(0, 2, 1.0e4 * y[1]);
+        j.set(1, 2, -1.0e4 * y[1]);
+        j.set(2, 2, 1.0);
+        Ok(())
+    }
+
+    fn num_roots(&self) -> usize {
+        2
+    }
+
+    fn roots(&mut self, _t: f64, y: &[f64], _yp: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
+        g[0] = y[0] - 0.0001;
+        g[1] = y[2] - 0.01;
+        Ok(())
+    }
+
+    fn differential_components(&self) -> Option<Vec<bool>> {
+        Some(vec![true, true, false])
     }
 }
 

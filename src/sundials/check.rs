@@ -16,15 +16,17 @@ extern "C" {
 pub(super) enum Package {
     Cvode,
     Arkode,
+    Ida,
 }
 
 fn flag_name(package: Package, flag: c_int) -> String {
-    // SAFETY: both functions take any integer and return either NULL or a NUL-terminated
+    // SAFETY: the three functions take any integer and return either NULL or a NUL-terminated
     // string allocated with malloc, which we copy and then free exactly once.
     unsafe {
         let p = match package {
             Package::Cvode => sys::CVodeGetReturnFlagName(c_long::from(flag)),
             Package::Arkode => raw::ERKStepGetReturnFlagName(c_long::from(flag)),
+            Package::Ida => sys::IDAGetReturnFlagName(c_long::from(flag)),
         };
         if p.is_null() {
             return format!("flag {flag}");

@@ -9,7 +9,7 @@
 //! * `check`: the return-code chokepoint. Every SUNDIALS return code passes `check`, which
 //!   builds a [`SolverError`](crate::solver::SolverError) with the function, the flag's name,
 //!   the time reached and SUNDIALS's own message (or the callback's failure that caused it).
-//! * `cvode`, `erkstep`, `arkstep`: one session per integrator, owning everything it uses, with fields
+//! * `cvode`, `erkstep`, `arkstep`, `ida`: one session per integrator, owning everything it uses, with fields
 //!   declared in the order SUNDIALS frees them (Rust drops fields in declaration order).
 //! * `drive`: the output loop the integrators share.
 #![allow(unsafe_code)]
@@ -20,13 +20,15 @@ mod check;
 mod cvode;
 mod drive;
 mod erkstep;
+mod ida;
 mod owners;
 pub mod raw;
 #[cfg(test)]
 mod tests;
 mod trampolines;
 
-use crate::solver::{Method, OdeSystem, Solution, SolverError, SolverOptions};
+use crate::solver::SolverOptions;
+use crate::solver::{DaeOptions, DaeSystem, Method, OdeSystem, Solution, SolverError};
 
 /// The SUNDIALS version the crate was bound against (read from Debian's headers).
 pub const SUNDIALS_VERSION: &str = env!("SPACE_ELEVATOR_SUNDIALS_VERSION");
@@ -62,4 +64,22 @@ pub(crate) fn integrate(
             drive::drive(&mut s, t0, output_times, observer)
         }
     }
+}
+
+/// Runs IDA on a DAE (see [`crate::solver::solve_dae`], which validates the arguments first).
+pub(crate) fn integrate_dae(
+    system: &mut dyn DaeSystem,
+    t0: f64,
+    y0: &[f64],
+    yp0: &[f64],
+    differential: Option<&[bool]>,
+    output_times: &[f64],
+    options: &DaeOptions,
+) -> Result<Solution, SolverError> {
+    let mut s = ida::IdaSession::new(system, t0, y0, yp0, differential, options)?;
+    if options.consistent_initial_conditions {
+        let tout1 = output_times.iter().copied().find(|t| *t > t0);
+        s.consistent_initial_conditions(t0, tout1.unwrap_or(t0))?;
+    }
+    drive::drive(&mut s, t0, output_times, &mut |_, _| {})
 }

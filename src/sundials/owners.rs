@@ -345,6 +345,35 @@ impl Drop for ArkMemory {
     }
 }
 
+/// IDA's integrator memory.
+#[derive(Debug)]
+pub(super) struct IdaMemory(*mut c_void);
+
+impl IdaMemory {
+    pub(super) fn new(ctx: &Context) -> Result<Self, SolverError> {
+        // SAFETY: IDACreate allocates integrator memory for the context (or returns NULL).
+        let mem = unsafe { sys::IDACreate(ctx.as_ptr()) };
+        if mem.is_null() {
+            return Err(SolverError::Allocation("IDA memory"));
+        }
+        created();
+        Ok(Self(mem))
+    }
+
+    pub(super) fn as_ptr(&self) -> *mut c_void {
+        self.0
+    }
+}
+
+impl Drop for IdaMemory {
+    fn drop(&mut self) {
+        // SAFETY: made by IDACreate; IDAFree frees it (and its linear-solver interface, which
+        // may still reach the attached solver and matrix: those are freed after).
+        unsafe { sys::IDAFree(&mut self.0) };
+        freed();
+    }
+}
+
 /// Owner of the boxed [`CallbackData`] handed to C as a raw pointer. All access after
 /// creation goes through that pointer, so no Rust reference aliases what C is using.
 pub(super) struct UserData<'a>(NonNull<CallbackData<'a>>);

@@ -4,7 +4,7 @@
 //! the error handler, directly); every failure return records its cause, which `check`
 //! turns into the `Err` of the SUNDIALS call that ran the callback.
 
-use crate::solver::{JacobianMatrix, ModelError, OdeSystem};
+use crate::solver::{DaeSystem, JacobianMatrix, ModelError, OdeSystem};
 use std::ffi::{c_char, c_int, c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use sundials_sys as sys;
@@ -19,9 +19,33 @@ pub(super) struct CallbackFailure {
     pub(super) recoverable: bool,
 }
 
+/// The model behind a session: an ODE system (CVODE, ARKODE) or a DAE (IDA).
+pub(super) enum System<'a> {
+    Ode(&'a mut dyn OdeSystem),
+    Dae(&'a mut dyn DaeSystem),
+}
+
+impl System<'_> {
+    /// The ODE system (a DAE session never registers the ODE callbacks).
+    fn ode(&mut self) -> Result<&mut dyn OdeSystem, ModelError> {
+        match self {
+            System::Ode(s) => Ok(&mut **s),
+            System::Dae(_) => Err(ModelError::fatal("an ODE callback was given a DAE")),
+        }
+    }
+
+    /// The DAE (an ODE session never registers the DAE callbacks).
+    fn dae(&mut self) -> Result<&mut dyn DaeSystem, ModelError> {
+        match self {
+            System::Dae(s) => Ok(&mut **s),
+            System::Ode(_) => Err(ModelError::fatal("a DAE callback was given an ODE system")),
+        }
+    }
+}
+
 /// What the callbacks reach through SUNDIALS's `user_data` pointer.
 pub(super) struct CallbackData<'a> {
-    system: &'a mut dyn OdeSystem,
+    system: System<'a>,
     n: usize,
     nroots: usize,
     /// The last callback failure not yet reported or recovered from.
@@ -37,6 +61,15 @@ const MAX_WARNINGS: usize = 20;
 impl<'a> CallbackData<'a> {
     pub(super) fn new(system: &'a mut dyn OdeSystem) -> Self {
         let (n, nroots) = (system.dim(), system.num_roots());
+        Self::with(System::Ode(system), n, nroots)
+    }
+
+    pub(super) fn new_dae(system: &'a mut dyn DaeSystem) -> Self {
+        let (n, nroots) = (system.dim(), system.num_roots());
+        Self::with(System::Dae(system), n, nroots)
+    }
+
+    fn with(system: System<'a>, n: usize, nroots: usize) -> Self {
         Self {
             system,
             n,
@@ -55,10 +88,10 @@ impl<'a> CallbackData<'a> {
         &mut self,
         callback: &'static str,
         t: f64,
-        body: impl FnOnce(&mut dyn OdeSystem, usize, usize) -> Result<(), ModelError>,
+        body: impl FnOnce(&mut System<'a>, usize, usize) -> Result<(), ModelError>,
     ) -> c_int {
         let (n, nroots) = (self.n, self.nroots);
-        let system = &mut *self.system;
+        let system = &mut self.system;
         let (code, failure) = match catch_unwind(AssertUnwindSafe(|| body(system, n, nroots))) {
             Ok(Ok(())) => {
                 if self
@@ -252,7 +285,7 @@ unsafe fn rhs_of(
         with_data(user_data, -1, |data| {
             data.guard(callback, t, |system, n, _| {
                 let (y, ydot) = (vector(y, n, "y")?, vector_mut(ydot, n, "ydot")?);
-                body(system, t, y, ydot)
+                body(system.ode()?, t, y, ydot)
             })
         })
     }
@@ -324,7 +357,8 @@ pub(super) unsafe extern "C" fn roots(
                 if gout.is_null() {
                     return Err(ModelError::fatal("SUNDIALS passed no array for the roots"));
                 }
-                system.roots(t, y, std::slice::from_raw_parts_mut(gout, nroots))
+                let g = std::slice::from_raw_parts_mut(gout, nroots);
+                system.ode()?.roots(t, y, g)
             })
         })
     }
@@ -356,7 +390,7 @@ unsafe fn jacobian_of(
                 let (y, fy) = (vector(y, n, "y")?, vector(fy, n, "f(t, y)")?);
                 let mut view = matrix_view(jac, n)?;
                 view.fill_zero();
-                body(system, t, y, fy, &mut view)
+                body(system.ode()?, t, y, fy, &mut view)
             })
         })
     }
@@ -401,7 +435,78 @@ pub(super) unsafe extern "C" fn jacobian_implicit(
     }
 }
 
-/// `CVErrHandlerFn` / `ARKErrHandlerFn`: keeps SUNDIALS's last error message and its first
+/// `IDAResFn`: `r = F(t, y, y')`.
+pub(super) unsafe extern "C" fn residual(
+    t: sys::realtype,
+    y: sys::N_Vector,
+    yp: sys::N_Vector,
+    r: sys::N_Vector,
+    user_data: *mut c_void,
+) -> c_int {
+    // SAFETY: user_data is our CallbackData, as for `rhs`; y, y' and r are distinct serial
+    // vectors that nobody else touches while the callback runs.
+    unsafe {
+        with_data(user_data, -1, |data| {
+            data.guard("residual", t, |system, n, _| {
+                let (y, yp) = (vector(y, n, "y")?, vector(yp, n, "y'")?);
+                system.dae()?.residual(t, y, yp, vector_mut(r, n, "r")?)
+            })
+        })
+    }
+}
+
+/// `IDARootFn`: `gout = g(t, y, y')`.
+pub(super) unsafe extern "C" fn dae_roots(
+    t: sys::realtype,
+    y: sys::N_Vector,
+    yp: sys::N_Vector,
+    gout: *mut sys::realtype,
+    user_data: *mut c_void,
+) -> c_int {
+    // SAFETY: as for `roots`; `gout` has room for the functions registered with IDARootInit.
+    unsafe {
+        with_data(user_data, -1, |data| {
+            data.guard("root functions", t, |system, n, nroots| {
+                let (y, yp) = (vector(y, n, "y")?, vector(yp, n, "y'")?);
+                if gout.is_null() {
+                    return Err(ModelError::fatal("SUNDIALS passed no array for the roots"));
+                }
+                let g = std::slice::from_raw_parts_mut(gout, nroots);
+                system.dae()?.roots(t, y, yp, g)
+            })
+        })
+    }
+}
+
+/// `IDALsJacFn`: `dF/dy + c_j dF/dy'` into IDA's dense or band matrix, zeroed first.
+#[allow(clippy::too_many_arguments)]
+pub(super) unsafe extern "C" fn dae_jacobian(
+    t: sys::realtype,
+    cj: sys::realtype,
+    y: sys::N_Vector,
+    yp: sys::N_Vector,
+    r: sys::N_Vector,
+    jac: sys::SUNMatrix,
+    user_data: *mut c_void,
+    _tmp1: sys::N_Vector,
+    _tmp2: sys::N_Vector,
+    _tmp3: sys::N_Vector,
+) -> c_int {
+    // SAFETY: as for `jacobian`; `jac` is the matrix attached to IDA's linear solver.
+    unsafe {
+        with_data(user_data, -1, |data| {
+            data.guard("Jacobian", t, |system, n, _| {
+                let (y, yp) = (vector(y, n, "y")?, vector(yp, n, "y'")?);
+                let r = vector(r, n, "F(t, y, y')")?;
+                let mut view = matrix_view(jac, n)?;
+                view.fill_zero();
+                system.dae()?.jacobian(t, cj, y, yp, r, &mut view)
+            })
+        })
+    }
+}
+
+/// `CVErrHandlerFn` / `ARKErrHandlerFn` / `IDAErrHandlerFn`: keeps SUNDIALS's last error message and its first
 /// warnings.
 pub(super) unsafe extern "C" fn error_handler(
     error_code: c_int,

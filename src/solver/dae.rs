@@ -1,0 +1,178 @@
+//! Differential-algebraic systems `F(t, y, y') = 0`, integrated by SUNDIALS's IDA (variable-
+//! order BDF, Newton with a dense or band direct solver).
+
+use super::{
+    validate_problem, JacobianMatrix, JacobianMode, JacobianStructure, Method, ModelError,
+    Solution, SolverError, SolverOptions, Tolerance,
+};
+use serde::{Deserialize, Serialize};
+
+/// A DAE `F(t, y, y') = 0` (implicit ODEs and index-1 DAEs), the seam between models and IDA.
+pub trait DaeSystem {
+    /// Number of unknowns (at least 1).
+    fn dim(&self) -> usize;
+
+    /// Writes the residual `F(t, y, y')` into `r` (all of length [`dim`](Self::dim)).
+    fn residual(&mut self, t: f64, y: &[f64], yp: &[f64], r: &mut [f64]) -> Result<(), ModelError>;
+
+    /// Whether [`jacobian`](Self::jacobian) is implemented (otherwise IDA uses difference
+    /// quotients, whatever [`JacobianMode`] asks).
+    fn has_jacobian(&self) -> bool {
+        false
+    }
+
+    /// Storage of the iteration matrix and so of the direct solver.
+    fn jacobian_structure(&self) -> JacobianStructure {
+        JacobianStructure::Dense
+    }
+
+    /// Writes `∂F/∂y + c_j ∂F/∂y'` at `(t, y, y')` into `jac` (entries start at zero); `r` is
+    /// `F(t, y, y')`.
+    fn jacobian(
+        &mut self,
+        _t: f64,
+        _cj: f64,
+        _y: &[f64],
+        _yp: &[f64],
+        _r: &[f64],
+        _jac: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        Err(ModelError::fatal("this system has no analytic Jacobian"))
+    }
+
+    /// Number of root (event) functions (at most `i32::MAX`).
+    fn num_roots(&self) -> usize {
+        0
+    }
+
+    /// Writes the root functions `g_i(t, y, y')` into `g`.
+    fn roots(
+        &mut self,
+        _t: f64,
+        _y: &[f64],
+        _yp: &[f64],
+        _g: &mut [f64],
+    ) -> Result<(), ModelError> {
+        Ok(())
+    }
+
+    /// Per component, whether it is differential (`true`: y' appears in F) or algebraic
+    /// (`false`), IDA's `id` vector. Needed by [`DaeOptions::consistent_initial_conditions`].
+    fn differential_components(&self) -> Option<Vec<bool>> {
+        None
+    }
+}
+
+/// IDA's settings (SUNDIALS's defaults where an option is `None`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DaeOptions {
+    /// Relative tolerance (≥ 0).
+    pub rtol: f64,
+    /// Absolute tolerance (≥ 0; not all zero together with `rtol = 0`).
+    pub atol: Tolerance,
+    /// Internal steps allowed per output interval.
+    pub max_steps: u64,
+    /// Maximum BDF order (1–5).
+    pub max_order: Option<u32>,
+    pub initial_step: Option<f64>,
+    pub max_step: Option<f64>,
+    pub jacobian: JacobianMode,
+    /// Before the first step, make the initial conditions consistent with `IDACalcIC`
+    /// (`IDA_YA_YDP_INIT`: the algebraic components of y and the differential ones of y'
+    /// from the given differential y), towards the first output time after t0; needs
+    /// [`DaeSystem::differential_components`].
+    pub consistent_initial_conditions: bool,
+}
+
+impl Default for DaeOptions {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-8,
+            atol: Tolerance::Scalar(1e-10),
+            max_steps: 100_000,
+            max_order: None,
+            initial_step: None,
+            max_step: None,
+            jacobian: JacobianMode::Analytic,
+            consistent_initial_conditions: false,
+        }
+    }
+}
+
+impl DaeOptions {
+    /// Options with scalar tolerances, the rest at their defaults.
+    pub fn new(rtol: f64, atol: f64) -> Self {
+        Self {
+            rtol,
+            atol: Tolerance::Scalar(atol),
+            ..Self::default()
+        }
+    }
+
+    /// The same checks and messages as for CVODE's BDF (IDA is a BDF code too).
+    fn validate(&self, dim: usize) -> Result<(), SolverError> {
+        SolverOptions {
+            method: Method::Bdf,
+            rtol: self.rtol,
+            atol: self.atol.clone(),
+            max_steps: self.max_steps,
+            max_order: self.max_order,
+            initial_step: self.initial_step,
+            max_step: self.max_step,
+            jacobian: self.jacobian,
+            ..SolverOptions::default()
+        }
+        .validate(dim)
+    }
+}
+
+/// Integrates the DAE `system` from `(t0, y0, yp0)` and returns y at each of `output_times`
+/// (increasing, not before `t0`), the roots that fired and IDA's statistics (`rhs_evals`
+/// counts residual evaluations).
+pub fn solve_dae(
+    system: &mut dyn DaeSystem,
+    t0: f64,
+    y0: &[f64],
+    yp0: &[f64],
+    output_times: &[f64],
+    options: &DaeOptions,
+) -> Result<Solution, SolverError> {
+    let n = system.dim();
+    validate_problem(
+        n,
+        system.num_roots(),
+        system.jacobian_structure(),
+        t0,
+        y0,
+        output_times,
+    )?;
+    options.validate(n)?;
+    if yp0.len() != n || yp0.iter().any(|v| !v.is_finite()) {
+        return Err(SolverError::Input(format!(
+            "initial y' has {} components, the system has {n}, and all must be finite",
+            yp0.len()
+        )));
+    }
+    let id = system.differential_components();
+    if let Some(id) = &id {
+        if id.len() != n {
+            return Err(SolverError::Input(format!(
+                "differential_components has {} entries, the system has {n}",
+                id.len()
+            )));
+        }
+    }
+    if options.consistent_initial_conditions {
+        if id.is_none() {
+            return Err(SolverError::Input(
+                "consistent_initial_conditions needs DaeSystem::differential_components".into(),
+            ));
+        }
+        if !output_times.iter().any(|t| *t > t0) {
+            return Err(SolverError::Input(format!(
+                "consistent_initial_conditions needs an output time after t0 = {t0}"
+            )));
+        }
+    }
+    crate::sundials::integrate_dae(system, t0, y0, yp0, id.as_deref(), output_times, options)
+}
