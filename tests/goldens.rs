@@ -181,3 +181,39 @@ fn ark_robertson_agrees_with_debians_out_file_within_the_run_tolerances() {
         within_ten_percent(find(&ours), find(&ARK_ROBERTSON_COUNTS), name);
     }
 }
+
+#[test]
+fn arkstep_with_roots_and_the_band_solver_agrees_with_the_cvode_goldens() {
+    use space_elevator::solver::problems::AdvectionDiffusion;
+    use space_elevator::solver::{DirkTable, Method, SolverOptions};
+    // cvRoberts_dns's problem and roots with ark_robertson's DIRK settings instead of BDF.
+    let options = ark_robertson_options();
+    let times: Vec<f64> = ROBERTS_OUTPUT.iter().map(|g| g.0).collect();
+    let sol = solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &times, &options).unwrap();
+    for (k, (t, y)) in ROBERTS_OUTPUT.iter().enumerate() {
+        for c in [0, 2] {
+            let err = (sol.y[k][c] - y[c]).abs();
+            assert!(err < 1e-3 * y[c].abs() + 1e-6, "y{} at {t}", c + 1);
+        }
+    }
+    assert_eq!(sol.events.len(), ROBERTS_ROOTS.len());
+    for (ev, (t, _, fired)) in sol.events.iter().zip(ROBERTS_ROOTS) {
+        assert!((ev.t - t).abs() < 1e-3 * t, "root at {} vs {t}", ev.t);
+        assert_eq!(ev.fired, fired.to_vec());
+    }
+    assert!(sol.stats.root_evals > 0);
+    // cvAdvDiff_bnd's banded problem (band Jacobian, band solver) with ARKStep.
+    let mut problem = AdvectionDiffusion::new(10, 5);
+    let u0 = problem.initial_state();
+    let options = SolverOptions {
+        max_steps: 10_000,
+        ..SolverOptions::new(Method::Dirk(DirkTable::Kvaerno534), 0.0, 1.0e-5)
+    };
+    let times: Vec<f64> = (1..=10).map(|k| 0.1 * k as f64).collect();
+    let sol = solve(&mut problem, 0.0, &u0, &times, &options).unwrap();
+    for (k, (umax, _)) in ADV_DIFF_OUTPUT.iter().enumerate() {
+        let err = (max_norm(&sol.y[k]) - umax).abs();
+        assert!(err < 1e-3 * umax + 1e-4, "max norm at {}", sol.t[k]);
+    }
+    assert!(sol.stats.jac_evals > 0 && sol.stats.rhs_evals_jacobian == 0);
+}

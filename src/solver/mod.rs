@@ -35,7 +35,7 @@ pub trait OdeSystem {
         false
     }
 
-    /// Storage of the Jacobian and so of CVODE's direct linear solver: dense, or banded with
+    /// Storage of the Jacobian and so of the direct linear solver: dense, or banded with
     /// the given bandwidths (the band solver is used even with difference quotients).
     fn jacobian_structure(&self) -> JacobianStructure {
         JacobianStructure::Dense

@@ -187,13 +187,13 @@ pub struct ImplicitOptions {
     pub predictor: Option<u32>,
 }
 
-/// Where CVODE's Newton matrix comes from.
+/// Where the Newton matrix of CVODE, ARKStep and IDA comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum JacobianMode {
     /// The system's own [`jacobian`](super::OdeSystem::jacobian) (if it has one).
     Analytic,
-    /// CVODE's internal difference quotients (dense or banded, by column groups).
+    /// The integrator's internal difference quotients (dense or banded, by column groups).
     DifferenceQuotient,
 }
 
