@@ -134,10 +134,12 @@ fn a_dae_with_a_known_solution_is_solved_with_consistent_initial_conditions() {
             ([1.0, 1.0], [-1.0, -2.0])
         };
         let sol = solve_dae(&mut decay(), 0.0, &y0, &yp0, &times, &options).unwrap();
-        for (t, y) in sol.t.iter().zip(&sol.y) {
+        assert_eq!(sol.yp.len(), sol.t.len());
+        for ((t, y), yp) in sol.t.iter().zip(&sol.y).zip(&sol.yp) {
             let e = (-t).exp();
             assert!((y[0] - e).abs() < 1e-6, "{calc_ic}: y1({t}) = {}", y[0]);
             assert!((y[1] - e * e).abs() < 1e-6, "{calc_ic}: y2({t}) = {}", y[1]);
+            assert!((yp[0] + e).abs() < 1e-5, "{calc_ic}: y1'({t}) = {}", yp[0]);
         }
         assert_eq!(sol.events.len(), 1);
         assert!((sol.events[0].t - 2f64.ln()).abs() < 1e-6);

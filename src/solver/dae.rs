@@ -126,9 +126,9 @@ impl DaeOptions {
     }
 }
 
-/// Integrates the DAE `system` from `(t0, y0, yp0)` and returns y at each of `output_times`
-/// (increasing, not before `t0`), the roots that fired and IDA's statistics (`rhs_evals`
-/// counts residual evaluations).
+/// Integrates the DAE `system` from `(t0, y0, yp0)` and returns y and y' at each of
+/// `output_times` (increasing, not before `t0`), the roots that fired and IDA's statistics
+/// (`rhs_evals` counts residual evaluations).
 pub fn solve_dae(
     system: &mut dyn DaeSystem,
     t0: f64,

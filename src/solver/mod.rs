@@ -172,6 +172,9 @@ pub struct Solution {
     pub t: Vec<f64>,
     /// States, row `k` (`dim` values) at `t[k]`.
     pub y: Vec<Vec<f64>>,
+    /// Derivatives y' at `t[k]`, for DAEs ([`solve_dae`]) only: IDA returns them with y.
+    /// Empty for the ODE integrators.
+    pub yp: Vec<Vec<f64>>,
     /// Roots in the order they fired.
     pub events: Vec<RootEvent>,
     pub stats: SolverStats,

@@ -350,3 +350,50 @@ impl SolverOptions {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tables_serialize_under_arkodes_names() {
+        let m = Method::Dirk(DirkTable::Esdirk547L2sa2745);
+        let text = serde_json::to_string(&m).unwrap();
+        assert_eq!(text, r#"{"dirk":"ARKODE_ESDIRK547L2SA2_7_4_5"}"#);
+        assert_eq!(serde_json::from_str::<Method>(&text).unwrap(), m);
+        let imex = serde_json::to_string(&Method::Imex(ImexTable::Ark436)).unwrap();
+        assert_eq!(imex, r#"{"imex":"ARKODE_ARK436L2SA_6_3_4"}"#);
+        for &t in DirkTable::ALL {
+            let quoted = serde_json::to_string(&t).unwrap();
+            assert_eq!(quoted, format!("\"{}\"", t.name()));
+        }
+        assert_eq!(DirkTable::ALL.len(), 23);
+        assert_eq!(DirkTable::Kvaerno745.stages_and_orders(), (7, 4, 5));
+    }
+
+    #[test]
+    fn arkstep_options_are_refused_where_they_do_not_apply() {
+        let bdf = SolverOptions {
+            implicit: ImplicitOptions {
+                predictor: Some(1),
+                ..ImplicitOptions::default()
+            },
+            ..SolverOptions::default()
+        };
+        let e = bdf.validate(3).unwrap_err().to_string();
+        assert!(e.contains("Dirk and Imex") && e.contains("Bdf"), "{e}");
+        let bad = SolverOptions {
+            method: Method::Dirk(DirkTable::Sdirk534),
+            implicit: ImplicitOptions {
+                predictor: Some(7),
+                ..ImplicitOptions::default()
+            },
+            ..SolverOptions::default()
+        };
+        let e = bad.validate(3).unwrap_err().to_string();
+        assert!(
+            e.contains("implicit.predictor") && e.contains("[0, 4]"),
+            "{e}"
+        );
+    }
+}

@@ -17,6 +17,10 @@ pub(super) trait Stepper<'a> {
     /// Which roots fired at `t` (one entry per root function).
     fn root_info(&mut self, t: f64) -> Result<Vec<c_int>, SolverError>;
     fn state(&self) -> &[f64];
+    /// The derivative y' that goes with the state, where the integrator returns one (IDA).
+    fn derivative(&self) -> Option<&[f64]> {
+        None
+    }
     fn data(&mut self) -> &mut UserData<'a>;
     fn stats(&mut self) -> Result<SolverStats, SolverError>;
 }
@@ -34,6 +38,7 @@ pub(super) fn drive<'a, S: Stepper<'a>>(
     let mut solution = Solution {
         t: Vec::with_capacity(output_times.len()),
         y: Vec::with_capacity(output_times.len()),
+        yp: Vec::new(),
         events: Vec::new(),
         stats: SolverStats::default(),
         warnings: Vec::new(),
@@ -45,6 +50,7 @@ pub(super) fn drive<'a, S: Stepper<'a>>(
             observer(tout, y);
             solution.t.push(tout);
             solution.y.push(y.to_vec());
+            push_derivative(&mut solution, session);
             continue;
         }
         loop {
@@ -64,10 +70,17 @@ pub(super) fn drive<'a, S: Stepper<'a>>(
         observer(t, y);
         solution.t.push(t);
         solution.y.push(y.to_vec());
+        push_derivative(&mut solution, session);
     }
     solution.stats = session.stats()?;
     solution.warnings = std::mem::take(&mut session.data().get().warnings);
     Ok(solution)
+}
+
+fn push_derivative<'a, S: Stepper<'a>>(solution: &mut Solution, session: &S) {
+    if let Some(yp) = session.derivative() {
+        solution.yp.push(yp.to_vec());
+    }
 }
 
 /// SUNDIALS's test for an output time too close to the initial time to start stepping

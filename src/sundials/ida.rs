@@ -188,6 +188,10 @@ impl<'a> Stepper<'a> for IdaSession<'a> {
         self.y.as_slice()
     }
 
+    fn derivative(&self) -> Option<&[f64]> {
+        Some(self.yp.as_slice())
+    }
+
     fn data(&mut self) -> &mut UserData<'a> {
         &mut self.data
     }
