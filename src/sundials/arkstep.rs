@@ -1,7 +1,7 @@
 //! ARKODE's ARKStep: diagonally implicit (DIRK) or implicit–explicit (ARK) Runge–Kutta, with
 //! Newton iteration and a dense or band direct solver.
 
-use super::check::{c_value, call, counter, CounterFn, Package};
+use super::check::{c_value, call, counter, root_info, CounterFn, Package};
 use super::drive::Stepper;
 use super::owners::{direct_solver, AbsTolerance, ArkMemory, Context, LinearSolver, Matrix};
 use super::owners::{UserData, Vector};
@@ -200,12 +200,8 @@ impl<'a> Stepper<'a> for ArkSession<'a> {
     }
 
     fn root_info(&mut self, t: f64) -> Result<Vec<c_int>, SolverError> {
-        use raw::*;
-        let mut fired = vec![0 as c_int; self.nroots];
-        let (m, f) = (self.mem.as_ptr(), fired.as_mut_ptr());
-        // `fired` has one slot per root function registered with ARKStepRootInit.
-        call!(&mut self.data, PKG, t, ARKStepGetRootInfo(m, f))?;
-        Ok(fired)
+        use raw::ARKStepGetRootInfo;
+        root_info!(self, PKG, t, ARKStepGetRootInfo)
     }
 
     fn state(&self) -> &[f64] {

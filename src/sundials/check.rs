@@ -125,3 +125,35 @@ pub(super) fn counter(
     check(flag, name, package, t, data)?;
     Ok(u64::try_from(v).unwrap_or(0))
 }
+
+/// The signature of SUNDIALS's `*GetRootInfo` functions.
+pub(super) type RootInfoFn = unsafe extern "C" fn(*mut c_void, *mut c_int) -> c_int;
+
+/// Which of the `nroots` root functions of the integrator memory `mem` fired (+1 rising, −1
+/// falling, 0 not), read through [`check`].
+pub(super) fn root_info_of(
+    mem: *mut c_void,
+    get: RootInfoFn,
+    name: &'static str,
+    nroots: usize,
+    package: Package,
+    t: f64,
+    data: &mut UserData<'_>,
+) -> Result<Vec<c_int>, SolverError> {
+    let mut fired = vec![0 as c_int; nroots];
+    // SAFETY: `mem` is the caller's live integrator memory of `package`, which `get` belongs
+    // to, with `nroots` root functions registered: `fired` has one slot for each.
+    let flag = unsafe { get(mem, fired.as_mut_ptr()) };
+    check(flag, name, package, t, data)?;
+    Ok(fired)
+}
+
+/// `root_info!(session, package, t, GetRootInfo)`: [`root_info_of`] of a session (fields `mem`,
+/// `nroots`, `data`) under the getter's own name.
+macro_rules! root_info {
+    ($s:expr, $pkg:expr, $t:expr, $f:ident) => {{
+        let (m, n) = ($s.mem.as_ptr(), $s.nroots);
+        $crate::sundials::check::root_info_of(m, $f, stringify!($f), n, $pkg, $t, &mut $s.data)
+    }};
+}
+pub(super) use root_info;

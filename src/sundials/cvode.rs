@@ -1,6 +1,6 @@
 //! CVODE (BDF or Adams, Newton iteration with a dense or band direct solver).
 
-use super::check::{c_value, call, counter, CounterFn, Package};
+use super::check::{c_value, call, counter, root_info, CounterFn, Package};
 use super::drive::Stepper;
 use super::owners::{direct_solver, AbsTolerance, Context, CvodeMemory, LinearSolver, Matrix};
 use super::owners::{UserData, Vector};
@@ -156,11 +156,7 @@ impl<'a> Stepper<'a> for CvodeSession<'a> {
 
     fn root_info(&mut self, t: f64) -> Result<Vec<c_int>, SolverError> {
         use sys::CVodeGetRootInfo;
-        let mut fired = vec![0 as c_int; self.nroots];
-        let (m, f) = (self.mem.as_ptr(), fired.as_mut_ptr());
-        // `fired` has one slot per root function registered with CVodeRootInit.
-        call!(&mut self.data, PKG, t, CVodeGetRootInfo(m, f))?;
-        Ok(fired)
+        root_info!(self, PKG, t, CVodeGetRootInfo)
     }
 
     fn state(&self) -> &[f64] {

@@ -1,6 +1,6 @@
 //! ARKODE's ERKStep (explicit Runge–Kutta with an embedded error estimate).
 
-use super::check::{c_value, call, counter, CounterFn, Package};
+use super::check::{c_value, call, counter, root_info, CounterFn, Package};
 use super::drive::Stepper;
 use super::owners::{AbsTolerance, Context, ErkMemory, UserData, Vector};
 use super::raw;
@@ -122,12 +122,8 @@ impl<'a> Stepper<'a> for ErkSession<'a> {
     }
 
     fn root_info(&mut self, t: f64) -> Result<Vec<c_int>, SolverError> {
-        use raw::*;
-        let mut fired = vec![0 as c_int; self.nroots];
-        let (m, f) = (self.mem.as_ptr(), fired.as_mut_ptr());
-        // `fired` has one slot per root function registered with ERKStepRootInit.
-        call!(&mut self.data, PKG, t, ERKStepGetRootInfo(m, f))?;
-        Ok(fired)
+        use raw::ERKStepGetRootInfo;
+        root_info!(self, PKG, t, ERKStepGetRootInfo)
     }
 
     fn state(&self) -> &[f64] {

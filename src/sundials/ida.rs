@@ -1,7 +1,7 @@
 //! IDA (variable-order BDF for DAEs `F(t, y, y') = 0`, Newton iteration with a dense or band
 //! direct solver).
 
-use super::check::{c_value, call, counter, CounterFn, Package};
+use super::check::{c_value, call, counter, root_info, CounterFn, Package};
 use super::drive::Stepper;
 use super::owners::{direct_solver, AbsTolerance, Context, IdaMemory, LinearSolver, Matrix};
 use super::owners::{UserData, Vector};
@@ -177,11 +177,7 @@ impl<'a> Stepper<'a> for IdaSession<'a> {
 
     fn root_info(&mut self, t: f64) -> Result<Vec<c_int>, SolverError> {
         use sys::IDAGetRootInfo;
-        let mut fired = vec![0 as c_int; self.nroots];
-        let (m, f) = (self.mem.as_ptr(), fired.as_mut_ptr());
-        // `fired` has one slot per root function registered with IDARootInit.
-        call!(&mut self.data, PKG, t, IDAGetRootInfo(m, f))?;
-        Ok(fired)
+        root_info!(self, PKG, t, IDAGetRootInfo)
     }
 
     fn state(&self) -> &[f64] {
