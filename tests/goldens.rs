@@ -2,10 +2,13 @@
 //!
 //! Goldens: Debian libsundials-dev 6.4.1, /usr/share/doc/libsundials-dev/examples/
 //! (`cvode/serial/cvRoberts_dns.out`, `arkode/C_serial/ark_analytic_nonlin.out`,
-//! `cvode/serial/cvAdvDiff_bnd.out`), copied into `space_elevator::solver::goldens` so that the
-//! tests do not depend on the doc package. SUNDIALS's own test runner compares floats to 4
-//! significant digits and counters within 10 %; here the printed digits must all agree and the
-//! counters are exact (the same SUNDIALS build).
+//! `cvode/serial/cvAdvDiff_bnd.out`, `arkode/C_serial/ark_robertson.out`), copied into
+//! `space_elevator::solver::goldens` so that the tests do not depend on the doc package.
+//! SUNDIALS's own test runner compares floats to 4 significant digits and counters within
+//! 10 %; here the printed digits must all agree and the counters are exact (the same SUNDIALS
+//! build). The exception is `ark_robertson.out`, which the C example itself, built against
+//! Debian's library, does not reproduce: there the run matches that C build digit for digit
+//! and Debian's file within the run's tolerances.
 
 use space_elevator::solver::goldens::*;
 use space_elevator::solver::problems::{AnalyticNonlinear, Robertson};
@@ -120,4 +123,97 @@ fn cv_adv_diff_bnd_matches_sundials_output() {
         (s.nonlin_iters, s.nonlin_conv_fails, s.err_test_fails),
         (170, 0, 3)
     );
+}
+
+#[test]
+fn ark_robertson_matches_the_c_example_built_against_the_same_library() {
+    let sol = run_ark_robertson().expect("Robertson integrates with ARKStep");
+    assert_eq!(sol.t.len(), ARK_ROBERTSON_C_BUILD_OUTPUT.len());
+    for (k, (t, y)) in ARK_ROBERTSON_C_BUILD_OUTPUT.iter().enumerate() {
+        assert_eq!(sol.t[k], *t, "ARK_NORMAL returns exactly at tout");
+        for c in 0..3 {
+            assert_printed(sol.y[k][c], y[c], 6, &format!("y{} at t = {t}", c + 1));
+        }
+    }
+    assert_eq!(
+        ark_robertson_counts(&sol.stats),
+        ARK_ROBERTSON_C_BUILD_COUNTS
+    );
+    for ((name, value), (_, golden)) in ark_robertson_times(&sol.stats)
+        .into_iter()
+        .zip(ARK_ROBERTSON_C_BUILD_TIMES)
+    {
+        assert!(
+            prints_as(value, golden, 16),
+            "{name}: {value:e} vs {golden:e}"
+        );
+    }
+    assert_eq!(sol.stats.last_order, 4);
+}
+
+#[test]
+fn ark_robertson_agrees_with_debians_out_file_within_the_run_tolerances() {
+    let sol = run_ark_robertson().expect("Robertson integrates with ARKStep");
+    let (rtol, atol) = (1.0e-4, 1.0e-11);
+    for (k, (t, y)) in ARK_ROBERTSON_OUTPUT.iter().enumerate() {
+        assert_eq!(sol.t[k], *t);
+        for c in 0..3 {
+            let err = (sol.y[k][c] - y[c]).abs();
+            assert!(
+                err <= rtol * y[c].abs() + atol,
+                "y{} at t = {t}: {} vs {}",
+                c + 1,
+                sol.y[k][c],
+                y[c]
+            );
+        }
+    }
+    // The large counters within SUNDIALS's own test-runner margin of 10 % (the failure
+    // counts, 3 to 177, differ more between builds).
+    let ours = ark_robertson_counts(&sol.stats);
+    for name in [
+        "Steps",
+        "Step attempts",
+        "Implicit RHS fn evals",
+        "NLS iters",
+    ] {
+        let find = |list: &[(&str, u64)]| list.iter().find(|(n, _)| *n == name).unwrap().1;
+        within_ten_percent(find(&ours), find(&ARK_ROBERTSON_COUNTS), name);
+    }
+}
+
+#[test]
+fn arkstep_with_roots_and_the_band_solver_agrees_with_the_cvode_goldens() {
+    use space_elevator::solver::problems::AdvectionDiffusion;
+    use space_elevator::solver::{DirkTable, Method, SolverOptions};
+    // cvRoberts_dns's problem and roots with ark_robertson's DIRK settings instead of BDF.
+    let options = ark_robertson_options();
+    let times: Vec<f64> = ROBERTS_OUTPUT.iter().map(|g| g.0).collect();
+    let sol = solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &times, &options).unwrap();
+    for (k, (t, y)) in ROBERTS_OUTPUT.iter().enumerate() {
+        for c in [0, 2] {
+            let err = (sol.y[k][c] - y[c]).abs();
+            assert!(err < 1e-3 * y[c].abs() + 1e-6, "y{} at {t}", c + 1);
+        }
+    }
+    assert_eq!(sol.events.len(), ROBERTS_ROOTS.len());
+    for (ev, (t, _, fired)) in sol.events.iter().zip(ROBERTS_ROOTS) {
+        assert!((ev.t - t).abs() < 1e-3 * t, "root at {} vs {t}", ev.t);
+        assert_eq!(ev.fired, fired.to_vec());
+    }
+    assert!(sol.stats.root_evals > 0);
+    // cvAdvDiff_bnd's banded problem (band Jacobian, band solver) with ARKStep.
+    let mut problem = AdvectionDiffusion::new(10, 5);
+    let u0 = problem.initial_state();
+    let options = SolverOptions {
+        max_steps: 10_000,
+        ..SolverOptions::new(Method::Dirk(DirkTable::Kvaerno534), 0.0, 1.0e-5)
+    };
+    let times: Vec<f64> = (1..=10).map(|k| 0.1 * k as f64).collect();
+    let sol = solve(&mut problem, 0.0, &u0, &times, &options).unwrap();
+    for (k, (umax, _)) in ADV_DIFF_OUTPUT.iter().enumerate() {
+        let err = (max_norm(&sol.y[k]) - umax).abs();
+        assert!(err < 1e-3 * umax + 1e-4, "max norm at {}", sol.t[k]);
+    }
+    assert!(sol.stats.jac_evals > 0 && sol.stats.rhs_evals_jacobian == 0);
 }

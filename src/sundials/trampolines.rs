@@ -4,7 +4,7 @@
 //! the error handler, directly); every failure return records its cause, which `check`
 //! turns into the `Err` of the SUNDIALS call that ran the callback.
 
-use crate::solver::{JacobianMatrix, ModelError, OdeSystem};
+use crate::solver::{DaeSystem, JacobianMatrix, ModelError, OdeSystem};
 use std::ffi::{c_char, c_int, c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use sundials_sys as sys;
@@ -19,9 +19,33 @@ pub(super) struct CallbackFailure {
     pub(super) recoverable: bool,
 }
 
+/// The model behind a session: an ODE system (CVODE, ARKODE) or a DAE (IDA).
+pub(super) enum System<'a> {
+    Ode(&'a mut dyn OdeSystem),
+    Dae(&'a mut dyn DaeSystem),
+}
+
+impl System<'_> {
+    /// The ODE system (a DAE session never registers the ODE callbacks).
+    fn ode(&mut self) -> Result<&mut dyn OdeSystem, ModelError> {
+        match self {
+            System::Ode(s) => Ok(&mut **s),
+            System::Dae(_) => Err(ModelError::fatal("an ODE callback was given a DAE")),
+        }
+    }
+
+    /// The DAE (an ODE session never registers the DAE callbacks).
+    fn dae(&mut self) -> Result<&mut dyn DaeSystem, ModelError> {
+        match self {
+            System::Dae(s) => Ok(&mut **s),
+            System::Ode(_) => Err(ModelError::fatal("a DAE callback was given an ODE system")),
+        }
+    }
+}
+
 /// What the callbacks reach through SUNDIALS's `user_data` pointer.
 pub(super) struct CallbackData<'a> {
-    system: &'a mut dyn OdeSystem,
+    system: System<'a>,
     n: usize,
     nroots: usize,
     /// The last callback failure not yet reported or recovered from.
@@ -37,6 +61,15 @@ const MAX_WARNINGS: usize = 20;
 impl<'a> CallbackData<'a> {
     pub(super) fn new(system: &'a mut dyn OdeSystem) -> Self {
         let (n, nroots) = (system.dim(), system.num_roots());
+        Self::with(System::Ode(system), n, nroots)
+    }
+
+    pub(super) fn new_dae(system: &'a mut dyn DaeSystem) -> Self {
+        let (n, nroots) = (system.dim(), system.num_roots());
+        Self::with(System::Dae(system), n, nroots)
+    }
+
+    fn with(system: System<'a>, n: usize, nroots: usize) -> Self {
         Self {
             system,
             n,
@@ -55,10 +88,10 @@ impl<'a> CallbackData<'a> {
         &mut self,
         callback: &'static str,
         t: f64,
-        body: impl FnOnce(&mut dyn OdeSystem, usize, usize) -> Result<(), ModelError>,
+        body: impl FnOnce(&mut System<'a>, usize, usize) -> Result<(), ModelError>,
     ) -> c_int {
         let (n, nroots) = (self.n, self.nroots);
-        let system = &mut *self.system;
+        let system = &mut self.system;
         let (code, failure) = match catch_unwind(AssertUnwindSafe(|| body(system, n, nroots))) {
             Ok(Ok(())) => {
                 if self
@@ -230,6 +263,34 @@ unsafe fn matrix_view<'a>(jac: sys::SUNMatrix, n: usize) -> Result<JacobianMatri
     }
 }
 
+/// Which right-hand side of the system a callback evaluates.
+type RhsBody = fn(&mut dyn OdeSystem, f64, &[f64], &mut [f64]) -> Result<(), ModelError>;
+
+/// The body of every right-hand-side trampoline: `body(system, t, y, ydot)` under the
+/// callback name `callback`.
+///
+/// # Safety
+/// As for [`rhs`]: `user_data` is the registered pointer, `y` and `ydot` are NULL or two
+/// distinct live serial vectors nobody else touches while the callback runs.
+unsafe fn rhs_of(
+    callback: &'static str,
+    body: RhsBody,
+    t: sys::realtype,
+    y: sys::N_Vector,
+    ydot: sys::N_Vector,
+    user_data: *mut c_void,
+) -> c_int {
+    // SAFETY: guaranteed by the caller, see above.
+    unsafe {
+        with_data(user_data, -1, |data| {
+            data.guard(callback, t, |system, n, _| {
+                let (y, ydot) = (vector(y, n, "y")?, vector_mut(ydot, n, "ydot")?);
+                body(system.ode()?, t, y, ydot)
+            })
+        })
+    }
+}
+
 /// `CVRhsFn` / `ARKRhsFn`: `ydot = f(t, y)`.
 pub(super) unsafe extern "C" fn rhs(
     t: sys::realtype,
@@ -241,12 +302,42 @@ pub(super) unsafe extern "C" fn rhs(
     // reference to it held during the C call) and two distinct serial vectors that nobody
     // else touches while the callback runs.
     unsafe {
-        with_data(user_data, -1, |data| {
-            data.guard("right-hand side", t, |system, n, _| {
-                let (y, ydot) = (vector(y, n, "y")?, vector_mut(ydot, n, "ydot")?);
-                system.rhs(t, y, ydot)
-            })
-        })
+        rhs_of(
+            "right-hand side",
+            |s, t, y, yd| s.rhs(t, y, yd),
+            t,
+            y,
+            ydot,
+            user_data,
+        )
+    }
+}
+
+/// `ARKRhsFn` for ARKStep's explicit part: `ydot = f_E(t, y)`.
+pub(super) unsafe extern "C" fn rhs_explicit(
+    t: sys::realtype,
+    y: sys::N_Vector,
+    ydot: sys::N_Vector,
+    user_data: *mut c_void,
+) -> c_int {
+    // SAFETY: as for `rhs`.
+    unsafe {
+        let body: RhsBody = |s, t, y, yd| s.rhs_explicit(t, y, yd);
+        rhs_of("explicit right-hand side", body, t, y, ydot, user_data)
+    }
+}
+
+/// `ARKRhsFn` for ARKStep's implicit part: `ydot = f_I(t, y)`.
+pub(super) unsafe extern "C" fn rhs_implicit(
+    t: sys::realtype,
+    y: sys::N_Vector,
+    ydot: sys::N_Vector,
+    user_data: *mut c_void,
+) -> c_int {
+    // SAFETY: as for `rhs`.
+    unsafe {
+        let body: RhsBody = |s, t, y, yd| s.rhs_implicit(t, y, yd);
+        rhs_of("implicit right-hand side", body, t, y, ydot, user_data)
     }
 }
 
@@ -266,13 +357,46 @@ pub(super) unsafe extern "C" fn roots(
                 if gout.is_null() {
                     return Err(ModelError::fatal("SUNDIALS passed no array for the roots"));
                 }
-                system.roots(t, y, std::slice::from_raw_parts_mut(gout, nroots))
+                let g = std::slice::from_raw_parts_mut(gout, nroots);
+                system.ode()?.roots(t, y, g)
             })
         })
     }
 }
 
-/// `CVLsJacFn`: the Jacobian into CVODE's dense or band matrix, zeroed first.
+/// Which Jacobian of the system a callback evaluates.
+type JacobianBody =
+    fn(&mut dyn OdeSystem, f64, &[f64], &[f64], &mut JacobianMatrix<'_>) -> Result<(), ModelError>;
+
+/// The body of both Jacobian trampolines: the matrix zeroed, then `body(system, t, y, fy,
+/// jac)` under the callback name `callback`.
+///
+/// # Safety
+/// As for [`jacobian`]: `user_data` is the registered pointer, `y`, `fy` NULL or live serial
+/// vectors, `jac` NULL or the matrix attached to the linear solver, none aliased meanwhile.
+unsafe fn jacobian_of(
+    callback: &'static str,
+    body: JacobianBody,
+    t: sys::realtype,
+    y: sys::N_Vector,
+    fy: sys::N_Vector,
+    jac: sys::SUNMatrix,
+    user_data: *mut c_void,
+) -> c_int {
+    // SAFETY: guaranteed by the caller, see above.
+    unsafe {
+        with_data(user_data, -1, |data| {
+            data.guard(callback, t, |system, n, _| {
+                let (y, fy) = (vector(y, n, "y")?, vector(fy, n, "f(t, y)")?);
+                let mut view = matrix_view(jac, n)?;
+                view.fill_zero();
+                body(system.ode()?, t, y, fy, &mut view)
+            })
+        })
+    }
+}
+
+/// `CVLsJacFn` / `ARKLsJacFn`: the Jacobian of `f` into the dense or band matrix.
 #[allow(clippy::too_many_arguments)]
 pub(super) unsafe extern "C" fn jacobian(
     t: sys::realtype,
@@ -285,20 +409,104 @@ pub(super) unsafe extern "C" fn jacobian(
     _tmp3: sys::N_Vector,
 ) -> c_int {
     // SAFETY: user_data is our CallbackData, as for `rhs`; `jac` is the matrix we attached
-    // to CVODE's linear solver, not aliased while the callback runs.
+    // to the integrator's linear solver, not aliased while the callback runs.
+    unsafe {
+        let body: JacobianBody = |s, t, y, fy, j| s.jacobian(t, y, fy, j);
+        jacobian_of("Jacobian", body, t, y, fy, jac, user_data)
+    }
+}
+
+/// `ARKLsJacFn` for IMEX: the Jacobian of the implicit part `f_I` (`fy` is `f_I(t, y)`).
+#[allow(clippy::too_many_arguments)]
+pub(super) unsafe extern "C" fn jacobian_implicit(
+    t: sys::realtype,
+    y: sys::N_Vector,
+    fy: sys::N_Vector,
+    jac: sys::SUNMatrix,
+    user_data: *mut c_void,
+    _tmp1: sys::N_Vector,
+    _tmp2: sys::N_Vector,
+    _tmp3: sys::N_Vector,
+) -> c_int {
+    // SAFETY: as for `jacobian`.
+    unsafe {
+        let body: JacobianBody = |s, t, y, fy, j| s.jacobian_implicit(t, y, fy, j);
+        jacobian_of("implicit Jacobian", body, t, y, fy, jac, user_data)
+    }
+}
+
+/// `IDAResFn`: `r = F(t, y, y')`.
+pub(super) unsafe extern "C" fn residual(
+    t: sys::realtype,
+    y: sys::N_Vector,
+    yp: sys::N_Vector,
+    r: sys::N_Vector,
+    user_data: *mut c_void,
+) -> c_int {
+    // SAFETY: user_data is our CallbackData, as for `rhs`; y, y' and r are distinct serial
+    // vectors that nobody else touches while the callback runs.
     unsafe {
         with_data(user_data, -1, |data| {
-            data.guard("Jacobian", t, |system, n, _| {
-                let (y, fy) = (vector(y, n, "y")?, vector(fy, n, "f(t, y)")?);
-                let mut view = matrix_view(jac, n)?;
-                view.fill_zero();
-                system.jacobian(t, y, fy, &mut view)
+            data.guard("residual", t, |system, n, _| {
+                let (y, yp) = (vector(y, n, "y")?, vector(yp, n, "y'")?);
+                system.dae()?.residual(t, y, yp, vector_mut(r, n, "r")?)
             })
         })
     }
 }
 
-/// `CVErrHandlerFn` / `ARKErrHandlerFn`: keeps SUNDIALS's last error message and its first
+/// `IDARootFn`: `gout = g(t, y, y')`.
+pub(super) unsafe extern "C" fn dae_roots(
+    t: sys::realtype,
+    y: sys::N_Vector,
+    yp: sys::N_Vector,
+    gout: *mut sys::realtype,
+    user_data: *mut c_void,
+) -> c_int {
+    // SAFETY: as for `roots`; `gout` has room for the functions registered with IDARootInit.
+    unsafe {
+        with_data(user_data, -1, |data| {
+            data.guard("root functions", t, |system, n, nroots| {
+                let (y, yp) = (vector(y, n, "y")?, vector(yp, n, "y'")?);
+                if gout.is_null() {
+                    return Err(ModelError::fatal("SUNDIALS passed no array for the roots"));
+                }
+                let g = std::slice::from_raw_parts_mut(gout, nroots);
+                system.dae()?.roots(t, y, yp, g)
+            })
+        })
+    }
+}
+
+/// `IDALsJacFn`: `dF/dy + c_j dF/dy'` into IDA's dense or band matrix, zeroed first.
+#[allow(clippy::too_many_arguments)]
+pub(super) unsafe extern "C" fn dae_jacobian(
+    t: sys::realtype,
+    cj: sys::realtype,
+    y: sys::N_Vector,
+    yp: sys::N_Vector,
+    r: sys::N_Vector,
+    jac: sys::SUNMatrix,
+    user_data: *mut c_void,
+    _tmp1: sys::N_Vector,
+    _tmp2: sys::N_Vector,
+    _tmp3: sys::N_Vector,
+) -> c_int {
+    // SAFETY: as for `jacobian`; `jac` is the matrix attached to IDA's linear solver.
+    unsafe {
+        with_data(user_data, -1, |data| {
+            data.guard("Jacobian", t, |system, n, _| {
+                let (y, yp) = (vector(y, n, "y")?, vector(yp, n, "y'")?);
+                let r = vector(r, n, "F(t, y, y')")?;
+                let mut view = matrix_view(jac, n)?;
+                view.fill_zero();
+                system.dae()?.jacobian(t, cj, y, yp, r, &mut view)
+            })
+        })
+    }
+}
+
+/// `CVErrHandlerFn` / `ARKErrHandlerFn` / `IDAErrHandlerFn`: keeps SUNDIALS's last error message and its first
 /// warnings.
 pub(super) unsafe extern "C" fn error_handler(
     error_code: c_int,
