@@ -561,6 +561,28 @@ impl OdeSystem for WithRoots<'_> {
     ) -> Result<(), ModelError> {
         self.model.jacobian(t, y, fy, jac)
     }
+    // Every capability of the model passes through: the wrapper only adds root functions.
+    fn has_split(&self) -> bool {
+        self.model.has_split()
+    }
+    fn rhs_explicit(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        self.model.rhs_explicit(t, y, ydot)
+    }
+    fn rhs_implicit(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        self.model.rhs_implicit(t, y, ydot)
+    }
+    fn has_jacobian_implicit(&self) -> bool {
+        self.model.has_jacobian_implicit()
+    }
+    fn jacobian_implicit(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        fy: &[f64],
+        jac: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        self.model.jacobian_implicit(t, y, fy, jac)
+    }
     fn num_roots(&self) -> usize {
         self.roots.len()
     }

@@ -266,6 +266,22 @@ fn an_output_folder_that_cannot_be_made_is_refused_before_integrating() {
 }
 
 #[test]
+fn a_device_or_file_as_the_output_folder_is_refused() {
+    bin()
+        .args(["run", "scenarios/thesis-fig4-2.toml", "--out", "/dev/null"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains(
+            "/dev/null exists and is not a folder",
+        ));
+    use std::os::unix::fs::FileTypeExt;
+    assert!(std::fs::metadata("/dev/null")
+        .unwrap()
+        .file_type()
+        .is_char_device());
+}
+
+#[test]
 fn elastic_residual_uses_the_coupled_pendulum_frequency() {
     // Issue 9 C12: with the uncoupled modal frequency (0.174) Eq. (4.23) gave 0.994 mrad where
     // the amplitude that follows is 1.064 mrad.

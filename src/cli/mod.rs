@@ -207,6 +207,12 @@ pub fn write_output(path: &std::path::Path, bytes: &[u8]) -> Result<(), Failure>
 
 /// Creates an output folder, naming it in the error (exit 2: the user chose the path).
 pub fn create_output_dir(dir: &std::path::Path) -> Result<(), Failure> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--out {} exists and is not a folder (the outputs are a set of files in a folder)",
+            dir.display()
+        )));
+    }
     std::fs::create_dir_all(dir).map_err(|e| {
         Failure::input(anyhow::Error::new(e).context(format!("cannot create {}", dir.display())))
     })

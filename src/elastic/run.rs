@@ -134,7 +134,7 @@ impl ElasticModel {
         };
         let mut warnings = Vec::new();
         // Fractions of the material coordinate; speeds over the stretched length L.
-        let climbers = crate::rigid::scenario_climbers(s, &ribbon, &mut warnings)?;
+        let climbers = s.climbers_within_limit(&ribbon, &mut warnings)?;
         let e = &s.elastic;
         let modes = ModeSet {
             longitudinal: e.longitudinal_modes,

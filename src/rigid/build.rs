@@ -31,38 +31,6 @@ impl SingleTransit {
     }
 }
 
-/// The scenario's climbers in model units, each checked against m_e,max of Eq. (2.29) for
-/// `ribbon` (the excess refused, or accepted with a warning under `run.accept_overstress`).
-pub(crate) fn scenario_climbers(
-    s: &Scenario,
-    ribbon: &Ribbon,
-    warnings: &mut Vec<String>,
-) -> Result<Vec<Climber>, ScenarioError> {
-    let nu = s.operations.max_stress_increase_fraction;
-    let limit = ribbon.max_climber_mass_kg(nu);
-    let climbers = s.climbers_in_model_units()?;
-    for (i, c) in climbers.iter().enumerate() {
-        if c.mass_kg > limit {
-            let ratio = c.mass_kg / limit;
-            let text = format!(
-                "climbers[{i}].mass_kg = {} kg exceeds m_e,max = {limit:.1} kg of Eq. (2.29) for ν = {nu} by a factor {ratio:.3}: the base stress would rise by {:.1} % of σ0",
-                c.mass_kg,
-                100.0 * ratio * nu
-            );
-            if !s.run.accept_overstress {
-                return Err(ScenarioError::Key {
-                    key: format!("climbers[{i}].mass_kg"),
-                    message: format!(
-                        "{text}; lower the mass, raise operations.max_stress_increase_fraction, or set run.accept_overstress = true"
-                    ),
-                });
-            }
-            warnings.push(format!("overstress accepted: {text}"));
-        }
-    }
-    Ok(climbers)
-}
-
 impl RigidModel {
     /// The rigid model of a scenario (Ch. 3: ε0 = 0, L0 = L), with every climber checked
     /// against the ribbon and against m_e,max of Eq. (2.29), and its initial state.
@@ -73,7 +41,7 @@ impl RigidModel {
         let ribbon = Ribbon::rigid(s.earth, s.ribbon)?;
         let omega = s.earth.rotation_rate_rad_s;
         let mut warnings = Vec::new();
-        let climbers = scenario_climbers(s, &ribbon, &mut warnings)?;
+        let climbers = s.climbers_within_limit(&ribbon, &mut warnings)?;
         let i = &s.initial;
         let mut y0 = vec![i.alpha_rad, i.alpha_rate_rad_s / omega];
         if !s.base.fixed {

@@ -34,6 +34,5 @@ pub mod closed_form;
 mod model;
 mod params;
 
-pub(crate) use build::scenario_climbers;
 pub use model::{RigidModel, RIGID_STATE_NAMES};
 pub use params::{BaseParams, ThrustReaction};

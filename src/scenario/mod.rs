@@ -344,6 +344,39 @@ impl Scenario {
             .collect()
     }
 
+    /// The climbers in model units, each checked against m_e,max of Eq. (2.29) for the model's
+    /// `ribbon` (the excess refused, or accepted with a warning under `run.accept_overstress`).
+    pub fn climbers_within_limit(
+        &self,
+        ribbon: &Ribbon,
+        warnings: &mut Vec<String>,
+    ) -> Result<Vec<crate::climber::Climber>, ScenarioError> {
+        let s = self;
+        let nu = s.operations.max_stress_increase_fraction;
+        let limit = ribbon.max_climber_mass_kg(nu);
+        let climbers = s.climbers_in_model_units()?;
+        for (i, c) in climbers.iter().enumerate() {
+            if c.mass_kg > limit {
+                let ratio = c.mass_kg / limit;
+                let text = format!(
+                "climbers[{i}].mass_kg = {} kg exceeds m_e,max = {limit:.1} kg of Eq. (2.29) for ν = {nu} by a factor {ratio:.3}: the base stress would rise by {:.1} % of σ0",
+                c.mass_kg,
+                100.0 * ratio * nu
+            );
+                if !s.run.accept_overstress {
+                    return Err(ScenarioError::Key {
+                    key: format!("climbers[{i}].mass_kg"),
+                    message: format!(
+                        "{text}; lower the mass, raise operations.max_stress_increase_fraction, or set run.accept_overstress = true"
+                    ),
+                });
+                }
+                warnings.push(format!("overstress accepted: {text}"));
+            }
+        }
+        Ok(climbers)
+    }
+
     /// Checks `[[releases]]` against the climbers, the ribbon length (m) and the run's length.
     pub fn validate_releases(
         &self,
