@@ -25,3 +25,4 @@ pub mod run;
 pub mod scenario;
 pub mod solver;
 pub mod sundials;
+pub mod sweep;

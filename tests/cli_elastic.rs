@@ -164,17 +164,7 @@ fn releases_from_the_elastic_ribbon_report_orbits() {
 }
 
 #[test]
-fn sweep_refuses_elastic_scenarios_and_plan_uses_the_pendulum_mode() {
-    bin()
-        .args([
-            "sweep",
-            "scenarios/thesis-fig5-5.toml",
-            "--param",
-            "elastic.lateral_modes=3,4",
-        ])
-        .assert()
-        .code(2)
-        .stderr(predicate::str::contains("elastic scenario"));
+fn plan_uses_the_pendulum_mode() {
     // §5.6: the phasing uses the elastic ribbon's own libration frequency, not the rigid W:
     // the coupled pendulum mode about the parked state (0.1593 at N = M = 3; the modal
     // problem (5.43) without gyroscopic coupling gives 0.1740, the rigid W 0.1833).

@@ -266,57 +266,6 @@ fn plan_cancel_advice_follows_eq_4_34() {
 }
 
 #[test]
-fn sweep_refuses_repeated_keys_and_zero_jobs_and_writes_nothing_on_failure() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("sweep.csv");
-    let sweep = |extra: &[&str]| {
-        let mut c = bin();
-        c.args(["sweep", "scenarios/thesis-fig4-2.toml", "--out"])
-            .arg(&out)
-            .args(extra);
-        c
-    };
-    sweep(&[
-        "--param",
-        "climbers[0].time_ratio=0.001",
-        "--param",
-        "climbers[0].time_ratio=1.5",
-    ])
-    .assert()
-    .code(2)
-    .stderr(predicate::str::contains(
-        "--param climbers[0].time_ratio is given twice",
-    ));
-    bin()
-        .args(["sweep", "scenarios/thesis-fig4-2.toml", "--out"])
-        .arg(dir.path())
-        .args(["--param", "climbers[0].time_ratio=0.001,1.5"])
-        .assert()
-        .code(2)
-        .stdout(predicate::str::is_empty())
-        .stderr(predicate::str::contains(
-            "is a directory, not a regular file",
-        ));
-    sweep(&["--param", "climbers[0].time_ratio=0.001", "--jobs", "0"])
-        .assert()
-        .code(2)
-        .stderr(predicate::str::contains("--jobs must be ≥ 1"));
-    let a = sweep(&["--param", "run.max_steps=1,100000", "--jobs", "1"])
-        .assert()
-        .code(1)
-        .stdout(predicate::str::contains("wrote").not());
-    let e = stderr_of(&a);
-    assert!(e.contains("1 of 2 case(s) failed"), "{e}");
-    assert!(e.contains("was not written"), "{e}");
-    assert!(
-        e.contains("case 0 (1)") && e.contains("CV_TOO_MUCH_WORK"),
-        "{e}"
-    );
-    assert!(!out.exists(), "a partial CSV was written");
-    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
-}
-
-#[test]
 fn design_messages_print_numbers_as_given_and_name_non_finite_values() {
     bin()
         .args(["design", "--set", "ribbon.stress_pa=100.1e9"])

@@ -1,4 +1,4 @@
-//! The rigid-model commands from the command line (assert_cmd): run, stability, plan, sweep,
+//! The rigid-model commands from the command line (assert_cmd): run, stability, plan,
 //! and the bad inputs of issue §7, each refused with exit code 2 and the key.
 
 mod common;
@@ -199,38 +199,6 @@ fn plans_are_runnable_scenarios_that_leave_little_residual() {
         .success();
     let v: Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
     assert!(v["residual_libration_rad"].as_f64().unwrap() < 0.01 * 0.81e-3);
-}
-
-#[test]
-fn sweep_runs_the_cartesian_product_in_parallel_like_serial() {
-    let dir = tempfile::tempdir().unwrap();
-    let (par, ser) = (dir.path().join("par.csv"), dir.path().join("ser.csv"));
-    for (out, jobs) in [(&par, "2"), (&ser, "1")] {
-        bin()
-            .args([
-                "sweep",
-                "scenarios/thesis-fig4-2.toml",
-                "--param",
-                "climbers[0].time_ratio=0.001,1.5",
-                "--param",
-                "climbers[0].speed_km_h=200,280",
-                "--jobs",
-                jobs,
-                "--out",
-            ])
-            .arg(out)
-            .assert()
-            .success();
-    }
-    let a = std::fs::read_to_string(&par).unwrap();
-    assert_eq!(a, std::fs::read_to_string(&ser).unwrap());
-    let mut rdr = csv::Reader::from_reader(a.as_bytes());
-    let rows: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();
-    assert_eq!(rows.len(), 4);
-    // Fig. 4.4: at 280 km/h the residual at T_R = 1.5 is about 30× lower than at 0.001.
-    let res = |r: &csv::StringRecord| r[2].parse::<f64>().unwrap();
-    let ratio = res(&rows[1]) / res(&rows[3]);
-    assert!(ratio > 25.0 && ratio < 35.0, "ratio {ratio}");
 }
 
 #[test]

@@ -7,6 +7,7 @@ mod modes;
 mod rigid_tools;
 mod run;
 mod selftest;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use space_elevator::scenario::{Override, Scenario, ScenarioError};
@@ -46,8 +47,10 @@ enum Command {
     /// several climbers so that they leave none; write them as runnable scenarios.
     #[command(subcommand)]
     Plan(rigid_tools::PlanKind),
-    /// Run a scenario over a grid of parameter values in parallel, one summary row per case.
-    Sweep(Box<rigid_tools::SweepArgs>),
+    /// Run a scenario (any model) over a grid of parameter values or a random or Latin-hypercube
+    /// sample, in parallel, one summary row per case; in shards (--shard k/N) merged by
+    /// `sweep merge` (docs/sweeps.md).
+    Sweep(Box<sweep::SweepArgs>),
     /// Orbits of payloads released from the ribbon (Ch. 6): free orbits by altitude, the
     /// parabolic and lowest useful release, circularisation costs, the effect of libration.
     Launch(Box<launch::LaunchArgs>),
@@ -142,7 +145,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Run(args)) => run::run(*args),
         Some(Command::Stability(args)) => rigid_tools::stability(*args),
         Some(Command::Plan(kind)) => rigid_tools::plan(kind),
-        Some(Command::Sweep(args)) => rigid_tools::sweep(*args),
+        Some(Command::Sweep(args)) => sweep::run(*args),
         Some(Command::Launch(args)) => launch::run(*args),
         Some(Command::Modes(args)) => modes::run(*args),
         Some(Command::Bubble(args)) => bubble::run(*args),
@@ -178,10 +181,28 @@ impl ScenarioArgs {
     }
 }
 
+thread_local! {
+    /// Set by [`capture`]: what [`emit`] writes on this thread is kept here instead.
+    static CAPTURED: std::cell::RefCell<Option<String>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Runs `f` with what [`emit`] writes on this thread returned instead of printed: the Python
+/// package (python/, which compiles this module) calls the commands this way.
+#[allow(dead_code)]
+pub fn capture<T>(f: impl FnOnce() -> T) -> (T, String) {
+    let previous = CAPTURED.with(|c| c.replace(Some(String::new())));
+    let value = f();
+    let text = CAPTURED.with(|c| c.replace(previous)).unwrap_or_default();
+    (value, text)
+}
+
 /// Writes results to stdout. A closed pipe (`space-elevator … | head`) ends the program quietly
 /// with success, as for any Unix filter, instead of a panic.
 pub fn emit(text: &str) -> Result<(), Failure> {
     use std::io::Write;
+    if CAPTURED.with(|c| c.borrow_mut().as_mut().map(|s| s.push_str(text)).is_some()) {
+        return Ok(());
+    }
     let mut out = std::io::stdout().lock();
     match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
         Ok(()) => Ok(()),
