@@ -2,7 +2,8 @@
 //!
 //! * `run` is [`space_elevator::run::run_scenario`] with the GIL released while it integrates
 //!   and an optional progress callback (called with the GIL held; an exception in it stops the
-//!   run, which is unwound out of the solver layer and freed, and is raised again).
+//!   run, which is unwound out of the solver layer and freed, and is raised again; so does
+//!   Ctrl-C, checked at the same points).
 //! * `sweep` is [`space_elevator::sweep`] (grid or sample, all models, in parallel).
 //! * `command` runs a command of src/cli/ (compiled into this crate) with its stdout captured:
 //!   `design`, `modes`, `launch`, `bench` give the CLI's own results and messages.
@@ -282,13 +283,19 @@ fn run<'py>(
     let outcome = py.detach(|| {
         let mut last = -1.0f64;
         let mut report = |f: f64| {
-            let Some(cb) = &progress else { return };
             // At most ~1000 calls a run, and always the end.
             if f < 1.0 && f - last < 1e-3 {
                 return;
             }
             last = f;
-            let result = Python::attach(|py| cb.call1(py, (f.min(1.0),)).map(|_| ()));
+            // Ctrl-C (KeyboardInterrupt) stops a run as an exception in the callback does.
+            let result = Python::attach(|py| {
+                py.check_signals()?;
+                match &progress {
+                    Some(cb) => cb.call1(py, (f.min(1.0),)).map(|_| ()),
+                    None => Ok(()),
+                }
+            });
             if let Err(e) = result {
                 *raised.lock().expect("no panic while locked") = Some(e);
                 std::panic::panic_any(Cancelled);

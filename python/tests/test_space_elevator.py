@@ -181,3 +181,20 @@ def test_sweep_grid_and_sample():
     with pytest.raises(se.ScenarioError) as e:
         se.sweep(FIG42, {"climbers[0].speed_km_h": [200]}, sample=3)
     assert "--sample needs a range" in str(e.value)
+
+
+CLI = ROOT / "target" / "release" / "space-elevator"
+
+
+@pytest.mark.skipif(not CLI.exists(), reason="the CLI is not built (cargo build --release)")
+def test_errors_carry_the_message_the_cli_prints(tmp_path):
+    import subprocess
+
+    bad = {"climbers[0].sped_km_h": 200}
+    with pytest.raises(se.ScenarioError) as e:
+        se.run(str(FIG42), set=bad)
+    cli = subprocess.run([str(CLI), "run", str(FIG42), "--set", "climbers[0].sped_km_h=200",
+                          "--out", str(tmp_path / "o")], capture_output=True, text=True)
+    assert cli.returncode == e.value.exit_code == 2
+    assert cli.stderr.strip() == f"error: {e.value}"
+    assert e.value.key == "climbers[0].sped_km_h"
