@@ -152,7 +152,10 @@ fn to_toml(v: &Bound<'_, PyAny>, key: &str) -> PyResult<toml::Value> {
         }
         return Ok(toml::Value::Array(a));
     }
-    // NumPy scalars and other numbers.
+    // NumPy scalars and other numbers: integers (with __index__) stay integers.
+    if let Ok(i) = v.extract::<i64>() {
+        return Ok(toml::Value::Integer(i));
+    }
     if let Ok(x) = v.extract::<f64>() {
         return Ok(toml::Value::Float(x));
     }

@@ -54,6 +54,11 @@ def test_every_input_form_gives_the_same_run():
     by_dict, _ = se.run(as_dict)
     for key in ("max_abs_libration_rad", "last_arrival_days"):
         assert by_path[key] == by_text[key] == by_dict[key]
+    # NumPy scalars as values: an integer key takes a NumPy integer.
+    numpy_set = {"run.duration_s": np.float64(8.64e5), "run.output_interval_s": 21600.0,
+                 "run.max_steps": np.int64(100000)}
+    by_numpy, _ = se.run(FIG42, set=numpy_set)
+    assert by_numpy["max_abs_libration_rad"] == by_path["max_abs_libration_rad"]
     faster, _ = se.run(FIG42, set={**SHORT, "climbers[0].speed_km_h": 200})
     assert faster["max_abs_libration_rad"] != by_path["max_abs_libration_rad"]
 
