@@ -158,6 +158,10 @@ def test_design_modes_launch_and_bench():
     assert d["self_balanced_length_m"] == pytest.approx(1.44e8, rel=0.01)
     longer = se.design(length_km=120000)
     assert longer["stretched_length_m"] == pytest.approx(1.2e8)
+    by_text = se.design("[ribbon]\nlength_m = 1.2e8\n")
+    by_dict = se.design({"ribbon": {"length_m": 1.2e8}})
+    by_set = se.design(set={"ribbon.length_m": 1.2e8})
+    assert by_text == by_dict == by_set == longer
     m = se.modes(set={"elastic.longitudinal_modes": 3, "elastic.lateral_modes": 3})
     assert len(m["lateral_frequencies"]) == 4 and m["lateral_frequencies"][0] > 0
     launch = se.launch(altitude_km=[25000, 47000])
