@@ -20,6 +20,7 @@ pub mod launch;
 pub mod model;
 pub mod output;
 pub mod quadrature;
+pub mod reproduce;
 pub mod rigid;
 pub mod run;
 pub mod scenario;

@@ -124,14 +124,108 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// A plot panel: caption, y label and named series.
-type Panel<'a> = (&'a str, &'a str, Vec<(String, Vec<f64>)>);
+/// One named series of a [`Chart`]: its points (non-finite ones are skipped) and how it is
+/// drawn.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    pub name: String,
+    pub points: Vec<(f64, f64)>,
+    /// Markers at the points as well as the line.
+    pub markers: bool,
+}
+
+impl Series {
+    /// A line through `points`.
+    pub fn line(name: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            name: name.into(),
+            points,
+            markers: false,
+        }
+    }
+
+    /// A line with a marker at each point.
+    pub fn marked(name: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            markers: true,
+            ..Self::line(name, points)
+        }
+    }
+}
+
+/// One panel of a figure: caption, axis labels (with units), series; either axis may be
+/// logarithmic (drawn as log10 of the values, non-positive values skipped, ticks labelled 1eN).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Chart {
+    pub caption: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub log_x: bool,
+    pub log_y: bool,
+    pub series: Vec<Series>,
+}
+
+impl Chart {
+    pub fn new(caption: &str, x_label: &str, y_label: &str, series: Vec<Series>) -> Self {
+        Self {
+            caption: caption.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            series,
+            ..Self::default()
+        }
+    }
+
+    /// The same chart with logarithmic axes (x, y).
+    pub fn log(self, log_x: bool, log_y: bool) -> Self {
+        Self {
+            log_x,
+            log_y,
+            ..self
+        }
+    }
+}
+
+/// A figure: a title and panels stacked top to bottom, in pixels (width, height).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    pub title: String,
+    pub charts: Vec<Chart>,
+    pub size: (u32, u32),
+}
+
+impl Figure {
+    /// A figure whose height grows with its panels (900 px wide, 330 px a panel, 500 at least).
+    pub fn new(title: &str, charts: Vec<Chart>) -> Self {
+        let height = (60 + 330 * charts.len() as u32).max(500);
+        Self {
+            title: title.into(),
+            charts,
+            size: (900, height),
+        }
+    }
+
+    /// The figure as SVG.
+    pub fn to_svg(&self) -> Result<String, String> {
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, self.size).into_drawing_area();
+            draw_figure(root, self)?;
+        }
+        Ok(svg)
+    }
+
+    /// The figure as PNG (the same drawing on plotters' bitmap backend).
+    pub fn to_png(&self) -> Result<Vec<u8>, String> {
+        Err("PNG output is not built in".into())
+    }
+}
 
 /// The panels a model asks for ([`PanelSpec`]), drawn from its output table against days, as
 /// SVG. Series whose column the table lacks are left out.
 pub fn run_plot_svg(table: &Table, panels: &[PanelSpec], title: &str) -> Result<String, String> {
     let days = table.column("t_days").unwrap_or_default();
-    let drawn: Vec<Panel> = panels
+    let charts = panels
         .iter()
         .map(|p| {
             let series = p
@@ -139,86 +233,136 @@ pub fn run_plot_svg(table: &Table, panels: &[PanelSpec], title: &str) -> Result<
                 .iter()
                 .filter_map(|(label, column, scale)| {
                     let v = table.column(column)?;
-                    Some((label.clone(), v.iter().map(|x| x * scale).collect()))
+                    Some(Series::line(
+                        label.clone(),
+                        days.iter().zip(&v).map(|(d, x)| (*d, x * scale)).collect(),
+                    ))
                 })
                 .collect();
-            (p.caption.as_str(), p.y_label.as_str(), series)
+            Chart::new(&p.caption, "t (days)", &p.y_label, series)
         })
         .collect();
-    draw_panels(title, &days, &drawn)
+    Figure {
+        title: title.into(),
+        charts,
+        size: (900, 1000),
+    }
+    .to_svg()
 }
 
-/// Stacked panels of named series against days, as SVG (non-finite values are skipped).
-fn draw_panels(title: &str, days: &[f64], panels: &[Panel]) -> Result<String, String> {
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (900, 1000)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let root = root
-            .titled(title, ("sans-serif", 20))
-            .map_err(|e| e.to_string())?;
-        let areas = root.split_evenly((panels.len(), 1));
-        let (d0, d1) = (
-            days.first().copied().unwrap_or(0.0),
-            days.last().copied().unwrap_or(1.0),
-        );
-        let colors = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
-        for (area, (caption, ylabel, lines)) in areas.iter().zip(panels) {
-            let (lo, hi) = range(
-                lines
-                    .iter()
-                    .flat_map(|(_, v)| v.iter().copied())
-                    .filter(|v| v.is_finite())
-                    .chain([0.0]),
+/// A chart's points as drawn: log10 on logarithmic axes, only finite (and, on a log axis,
+/// positive) values.
+fn drawn_points(chart: &Chart, series: &Series) -> Vec<(f64, f64)> {
+    let axis = |v: f64, log: bool| {
+        if log {
+            (v > 0.0).then(|| v.log10())
+        } else {
+            Some(v)
+        }
+    };
+    series
+        .points
+        .iter()
+        .filter_map(|&(x, y)| Some((axis(x, chart.log_x)?, axis(y, chart.log_y)?)))
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .collect()
+}
+
+/// A tick label: `1eN` on a log axis, otherwise a short fixed or scientific form.
+fn tick_label(v: f64, log: bool, span: f64) -> String {
+    if log {
+        let p = 10f64.powf(v);
+        return if (v - v.round()).abs() < 1e-9 {
+            format!("1e{}", v.round())
+        } else {
+            format!("{p:.1e}")
+        };
+    }
+    if v.abs() < 1e-9 * span {
+        "0".to_string()
+    } else if v.abs() >= 1e4 || v.abs() < 1e-2 {
+        format!("{v:.2e}")
+    } else {
+        let t = format!("{v:.3}");
+        t.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
+
+/// Draws a figure on any plotters backend (SVG or bitmap): the one drawing routine.
+fn draw_figure<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    figure: &Figure,
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let root = root
+        .titled(&figure.title, ("sans-serif", 20))
+        .map_err(|e| e.to_string())?;
+    let areas = root.split_evenly((figure.charts.len().max(1), 1));
+    let colors = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
+    for (area, chart) in areas.iter().zip(&figure.charts) {
+        let lines: Vec<Vec<(f64, f64)>> = chart
+            .series
+            .iter()
+            .map(|s| drawn_points(chart, s))
+            .collect();
+        let xs = || lines.iter().flatten().map(|p| p.0);
+        let (x0, x1) = if chart.log_x {
+            range(xs())
+        } else {
+            let (lo, hi) = range(xs());
+            // A time axis starts where the data starts (no padding on x).
+            let (a, b) = (
+                xs().fold(f64::INFINITY, f64::min),
+                xs().fold(f64::NEG_INFINITY, f64::max),
             );
-            let span = hi - lo;
-            let mut chart = ChartBuilder::on(area)
-                .margin(10)
-                .x_label_area_size(35)
-                .y_label_area_size(80)
-                .caption(*caption, ("sans-serif", 16))
-                .build_cartesian_2d(d0..d1, lo..hi)
-                .map_err(|e| e.to_string())?;
-            chart
-                .configure_mesh()
-                .x_desc("t (days)")
-                .y_desc(*ylabel)
-                .y_label_formatter(&|v| {
-                    if v.abs() < 1e-9 * span {
-                        "0".to_string()
-                    } else if v.abs() >= 1e-2 {
-                        format!("{v:.3}")
-                    } else {
-                        format!("{v:.2e}")
-                    }
-                })
-                .draw()
-                .map_err(|e| e.to_string())?;
-            for (i, (name, v)) in lines.iter().enumerate() {
-                let c = colors[i % colors.len()];
-                chart
-                    .draw_series(LineSeries::new(
-                        days.iter()
-                            .zip(v)
-                            .filter(|(_, y)| y.is_finite())
-                            .map(|(d, y)| (*d, *y)),
-                        c,
-                    ))
-                    .map_err(|e| e.to_string())?
-                    .label(name.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+            if a.is_finite() && b > a {
+                (a, b)
+            } else {
+                (lo, hi)
             }
-            if !lines.is_empty() {
-                chart
-                    .configure_series_labels()
-                    .border_style(BLACK)
-                    .draw()
+        };
+        let ys = lines.iter().flatten().map(|p| p.1);
+        let (y0, y1) = if chart.log_y {
+            range(ys)
+        } else {
+            range(ys.chain([0.0]))
+        };
+        let (xspan, yspan) = (x1 - x0, y1 - y0);
+        let mut c = ChartBuilder::on(area)
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(80)
+            .caption(&chart.caption, ("sans-serif", 16))
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| e.to_string())?;
+        c.configure_mesh()
+            .x_desc(&chart.x_label)
+            .y_desc(&chart.y_label)
+            .x_label_formatter(&|v| tick_label(*v, chart.log_x, xspan))
+            .y_label_formatter(&|v| tick_label(*v, chart.log_y, yspan))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for (i, (series, points)) in chart.series.iter().zip(&lines).enumerate() {
+            let col = colors[i % colors.len()];
+            c.draw_series(LineSeries::new(points.iter().copied(), col))
+                .map_err(|e| e.to_string())?
+                .label(series.name.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col));
+            if series.markers {
+                c.draw_series(points.iter().map(|p| Circle::new(*p, 3, col.filled())))
                     .map_err(|e| e.to_string())?;
             }
         }
-        root.present().map_err(|e| e.to_string())?;
+        if !chart.series.is_empty() {
+            c.configure_series_labels()
+                .border_style(BLACK)
+                .background_style(WHITE.mix(0.8))
+                .draw()
+                .map_err(|e| e.to_string())?;
+        }
     }
-    Ok(svg)
+    root.present().map_err(|e| e.to_string())?;
+    Ok(())
 }
 
 #[cfg(test)]

@@ -4,6 +4,7 @@ mod bubble;
 mod design;
 mod launch;
 mod modes;
+mod reproduce;
 mod rigid_tools;
 mod run;
 mod selftest;
@@ -60,6 +61,9 @@ enum Command {
     /// Work–precision benchmark: each integrator at several tolerances, errors against a
     /// tight reference, wall times and counts; writes bench.csv, bench.json and an SVG plot.
     Bench(Box<bench::BenchArgs>),
+    /// Every thesis figure and table the tool covers (Chs. 2, 4, 5, 6) and the work–precision
+    /// diagram, regenerated into one folder: SVG figures, report.md and report.json.
+    Reproduce(Box<reproduce::ReproduceArgs>),
     /// Check the linked SUNDIALS against its own example outputs (cvRoberts_dns,
     /// ark_analytic_nonlin, cvAdvDiff_bnd): values to every printed digit, exact counters.
     Selftest,
@@ -147,6 +151,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Modes(args)) => modes::run(*args),
         Some(Command::Bubble(args)) => bubble::run(*args),
         Some(Command::Bench(args)) => bench::run(*args),
+        Some(Command::Reproduce(args)) => reproduce::run(*args),
         None => design::run(design::DesignArgs::default()),
     }
 }
