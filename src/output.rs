@@ -215,10 +215,55 @@ impl Figure {
         Ok(svg)
     }
 
-    /// The figure as PNG (the same drawing on plotters' bitmap backend).
+    /// The figure as PNG: its SVG rasterised ([`svg_to_png`]), the same pixels' size.
     pub fn to_png(&self) -> Result<Vec<u8>, String> {
-        Err("PNG output is not built in".into())
+        svg_to_png(&self.to_svg()?)
     }
+}
+
+/// The system's fonts, loaded once, with the generic `sans-serif` family of the SVG plots
+/// set to DejaVu Sans (Debian's fonts-dejavu-core) or else the first family found. Without
+/// any font the PNG has its lines and no text.
+fn font_database() -> std::sync::Arc<resvg::usvg::fontdb::Database> {
+    static FONTS: std::sync::OnceLock<std::sync::Arc<resvg::usvg::fontdb::Database>> =
+        std::sync::OnceLock::new();
+    FONTS
+        .get_or_init(|| {
+            let mut db = resvg::usvg::fontdb::Database::new();
+            db.load_system_fonts();
+            let family = db
+                .faces()
+                .flat_map(|f| f.families.iter().map(|(name, _)| name.clone()))
+                .min_by_key(|name| match name.as_str() {
+                    "DejaVu Sans" => 0,
+                    n if n.contains("Sans") && !n.contains("Mono") => 1,
+                    _ => 2,
+                });
+            if let Some(family) = family {
+                db.set_sans_serif_family(family);
+            }
+            std::sync::Arc::new(db)
+        })
+        .clone()
+}
+
+/// Rasterises an SVG (as the plots here write it) to PNG on a white background, with the
+/// pure-Rust resvg.
+pub fn svg_to_png(svg: &str) -> Result<Vec<u8>, String> {
+    use resvg::{tiny_skia, usvg};
+    let fontdb = font_database();
+    let options = usvg::Options {
+        font_family: "sans-serif".into(),
+        fontdb,
+        ..usvg::Options::default()
+    };
+    let tree = usvg::Tree::from_str(svg, &options).map_err(|e| format!("SVG: {e}"))?;
+    let size = tree.size().to_int_size();
+    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height())
+        .ok_or_else(|| "the figure has no area".to_string())?;
+    pixmap.fill(tiny_skia::Color::WHITE);
+    resvg::render(&tree, tiny_skia::Transform::default(), &mut pixmap.as_mut());
+    pixmap.encode_png().map_err(|e| format!("PNG: {e}"))
 }
 
 /// The panels a model asks for ([`PanelSpec`]), drawn from its output table against days, as
@@ -369,6 +414,59 @@ fn draw_figure<DB: DrawingBackend>(
 mod tests {
     use super::*;
     use std::io::ErrorKind;
+
+    /// Polylines through more than two points: the series (grid lines and legend samples
+    /// have two).
+    fn series_drawn(svg: &str) -> Vec<usize> {
+        svg.split("<polyline")
+            .skip(1)
+            .filter_map(|p| {
+                let pts = p.split("points=\"").nth(1)?.split('"').next()?;
+                Some(pts.split_whitespace().count())
+            })
+            .filter(|&n| n > 2)
+            .collect()
+    }
+
+    #[test]
+    fn figures_draw_each_series_once_and_log_axes_skip_non_positive_values() {
+        let pts: Vec<(f64, f64)> = (0..10).map(|k| (k as f64, (k as f64 - 2.0))).collect();
+        let fig = Figure::new(
+            "t",
+            vec![
+                Chart::new(
+                    "a",
+                    "x",
+                    "y",
+                    vec![
+                        Series::line("one", pts.clone()),
+                        Series::marked("two", pts.clone()),
+                    ],
+                ),
+                Chart::new("b", "x", "y", vec![Series::line("three", pts.clone())]).log(true, true),
+            ],
+        );
+        let svg = fig.to_svg().unwrap();
+        // Linear: all 10 points; log–log: x = 0 and y ≤ 0 dropped (k = 3…9).
+        assert_eq!(series_drawn(&svg), vec![10, 10, 7]);
+        assert_eq!(svg.matches("<circle").count(), 10);
+        for name in ["one", "two", "three"] {
+            assert!(
+                svg.contains(&format!(">\n{name}\n</text>")),
+                "legend {name}"
+            );
+        }
+        let png = fig.to_png().unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+        assert_eq!(
+            u32::from_be_bytes(png[16..20].try_into().unwrap()),
+            fig.size.0
+        );
+        assert_eq!(
+            u32::from_be_bytes(png[20..24].try_into().unwrap()),
+            fig.size.1
+        );
+    }
 
     #[test]
     fn write_atomic_replaces_regular_files_and_follows_links_to_them() {

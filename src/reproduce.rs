@@ -343,7 +343,9 @@ fn days_series(
 
 /// The libration envelope of a run: the largest and smallest α (mrad) within half a libration
 /// period (2π/(ΩW)) either side of each output time. After the last arrival it is ±α_res of
-/// Eq. (4.23); in transit it follows the drift that the climbers' Coriolis forces cause.
+/// Eq. (4.23); in transit it follows the drift that the climbers' Coriolis forces cause. It
+/// ends half a period before the run does (the window would run past it); at the start the
+/// window is clipped (the ribbon starts at rest in the thesis's cases).
 pub fn libration_envelope_mrad(table: &Table, omega: f64, w: f64) -> Option<[Vec<(f64, f64)>; 2]> {
     let days = table.column("t_days")?;
     let alpha = table.column("alpha_rad")?;
@@ -351,7 +353,11 @@ pub fn libration_envelope_mrad(table: &Table, omega: f64, w: f64) -> Option<[Vec
     let (mut upper, mut lower) = (Vec::new(), Vec::new());
     let mut lo = 0;
     let mut hi = 0;
+    let last = *days.last()?;
     for (i, &d) in days.iter().enumerate() {
+        if d + half > last {
+            break;
+        }
         while days[lo] < d - half {
             lo += 1;
         }
@@ -864,7 +870,7 @@ fn fig4_3() -> Result<Item, ReproduceError> {
     );
     it.q(
         "Fig. 4.3",
-        "residual libration, Eq. (4.23)",
+        "residual libration after descent, Eq. (4.23)",
         "mrad",
         "—",
         None,
@@ -2133,15 +2139,36 @@ pub fn check_out_dir(dir: &Path, existing: Existing) -> Result<(), WriteError> {
 }
 
 /// The files of a report: each figure as SVG (and PNG when `png`), report.md and report.json.
+/// The figures are drawn on the available cores (rasterising is the slow part).
 pub fn report_files(report: &Report, png: bool) -> Result<Vec<(String, Vec<u8>)>, String> {
-    let mut files = Vec::new();
-    for it in &report.items {
-        for (stem, fig) in &it.plots {
-            files.push((format!("{stem}.svg"), fig.to_svg()?.into_bytes()));
-            if png {
-                files.push((format!("{stem}.png"), fig.to_png()?));
-            }
+    let plots: Vec<&(String, Figure)> = report.items.iter().flat_map(|i| &i.plots).collect();
+    let draw = |(stem, fig): &(String, Figure)| -> Result<Vec<(String, Vec<u8>)>, String> {
+        let svg = fig.to_svg()?;
+        let mut out = Vec::new();
+        if png {
+            out.push((format!("{stem}.png"), crate::output::svg_to_png(&svg)?));
         }
+        out.insert(0, (format!("{stem}.svg"), svg.into_bytes()));
+        Ok(out)
+    };
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let chunk = plots.len().div_ceil(threads).max(1);
+    let drawn: Vec<Result<Vec<_>, String>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = plots
+            .chunks(chunk)
+            .map(|part| scope.spawn(move || part.iter().map(|p| draw(p)).collect::<Vec<_>>()))
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| vec![Err("a plot panicked".into())])
+            })
+            .collect()
+    });
+    let mut files = Vec::new();
+    for d in drawn {
+        files.extend(d?);
     }
     files.push(("report.md".into(), report.to_markdown().into_bytes()));
     let json = serde_json::to_vec_pretty(report).map_err(|e| e.to_string())?;
@@ -2204,4 +2231,89 @@ pub fn write_report(
         ))
     })?;
     Ok(files.into_iter().map(|(n, _)| n).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_envelope_of_a_free_oscillation_is_its_amplitude() {
+        // α = 2 mrad sin(W Ω t), hourly for 30 days.
+        let (omega, w) = (7.27220521664304e-5, 0.1833);
+        let rows: Vec<Vec<f64>> = (0..=720)
+            .map(|h| {
+                let t = h as f64 * 3600.0;
+                vec![t / 86_400.0, 2e-3 * (w * omega * t).sin()]
+            })
+            .collect();
+        let table = Table {
+            columns: vec!["t_days".into(), "alpha_rad".into()],
+            rows,
+        };
+        let [upper, lower] = libration_envelope_mrad(&table, omega, w).unwrap();
+        let period_days = 2.0 * std::f64::consts::PI / (w * omega) / 86_400.0;
+        assert!(upper.len() > 500 && upper.len() == lower.len());
+        // It stops half a period before the run's end.
+        assert!(upper.last().unwrap().0 <= 30.0 - period_days / 2.0);
+        for (u, l) in upper
+            .iter()
+            .zip(&lower)
+            .filter(|(u, _)| u.0 > period_days / 2.0)
+        {
+            assert!(
+                (u.1 - 2.0).abs() < 2e-3 && (l.1 + 2.0).abs() < 2e-3,
+                "{u:?} {l:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn parts_parse_in_report_order_and_unknown_ones_are_named() {
+        assert_eq!(parse_parts(&[]).unwrap(), PARTS.to_vec());
+        let p = parse_parts(&["ch6".into(), "ch2".into(), "ch6".into()]).unwrap();
+        assert_eq!(p, ["ch2", "ch6"]);
+        let e = parse_parts(&["ch3".into()]).unwrap_err();
+        assert!(
+            e.contains("\"ch3\"") && e.contains("ch2, ch4, ch5, ch6, bench"),
+            "{e}"
+        );
+        for part in PARTS {
+            assert!(!item_ids(part).is_empty(), "{part}");
+        }
+    }
+
+    #[test]
+    fn verdicts_follow_the_checks() {
+        assert_eq!(
+            Quantity::verdict(0.809, Some(0.81), Check::Relative(0.01)),
+            Some(true)
+        );
+        assert_eq!(
+            Quantity::verdict(0.70, Some(0.81), Check::Relative(0.01)),
+            Some(false)
+        );
+        assert_eq!(
+            Quantity::verdict(4.523, Some(4.52), Check::Absolute(0.01)),
+            Some(true)
+        );
+        assert_eq!(Quantity::verdict(0.9, None, Check::Below(1.0)), Some(true));
+        assert_eq!(Quantity::verdict(0.9, None, Check::Above(1.0)), Some(false));
+        assert_eq!(Quantity::verdict(5.69, Some(6.0), Check::None), None);
+    }
+
+    #[test]
+    fn a_non_empty_folder_is_refused_unless_replaced() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("o");
+        assert!(check_out_dir(&out, Existing::Refuse).is_ok());
+        std::fs::create_dir(&out).unwrap();
+        assert!(check_out_dir(&out, Existing::Refuse).is_ok());
+        std::fs::write(out.join("a"), "x").unwrap();
+        let e = check_out_dir(&out, Existing::Refuse).unwrap_err();
+        assert!(e.usage && e.message.contains("--force"), "{e}");
+        assert!(check_out_dir(&out, Existing::Replace).is_ok());
+        let e = check_out_dir(&out.join("a"), Existing::Replace).unwrap_err();
+        assert!(e.usage && e.message.contains("not a folder"), "{e}");
+    }
 }
