@@ -325,8 +325,10 @@ fn tick_label(v: f64, log: bool, span: f64) -> String {
     }
     if v.abs() < 1e-9 * span {
         "0".to_string()
-    } else if v.abs() >= 1e4 || v.abs() < 1e-2 {
+    } else if v.abs() >= 1e6 || v.abs() < 1e-2 {
         format!("{v:.2e}")
+    } else if v.abs() >= 100.0 {
+        format!("{v:.0}")
     } else {
         let t = format!("{v:.3}");
         t.trim_end_matches('0').trim_end_matches('.').to_string()

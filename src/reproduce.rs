@@ -572,13 +572,13 @@ fn ch2() -> Result<Item, ReproduceError> {
         Figure::new(
             "Fig. 2.1: loads per unit mass against radial position",
             vec![Chart::new(
-                "centripetal Ω²r, gravitational −μ/r² and net load",
+                "centripetal Ω²r, gravitational −μ/r² and net load (outward positive)",
                 "r (1000 km)",
                 "load (m/s²)",
                 vec![
                     Series::line("centripetal", pts(&|r| om2 * r)),
                     Series::line("gravitational", pts(&|r| -mu / (r * r))),
-                    Series::line("net", pts(&|r| earth.net_load_per_mass(r))),
+                    Series::line("net (outward)", pts(&|r| -earth.net_load_per_mass(r))),
                 ],
             )],
         ),
