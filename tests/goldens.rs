@@ -2,7 +2,8 @@
 //!
 //! Goldens: Debian libsundials-dev 6.4.1, /usr/share/doc/libsundials-dev/examples/
 //! (`cvode/serial/cvRoberts_dns.out`, `arkode/C_serial/ark_analytic_nonlin.out`,
-//! `cvode/serial/cvAdvDiff_bnd.out`, `arkode/C_serial/ark_robertson.out`), copied into
+//! `cvode/serial/cvAdvDiff_bnd.out`, `arkode/C_serial/ark_robertson.out`,
+//! `ida/serial/idaRoberts_dns.out`, `kinsol/serial/kinLaplace_bnd.out`), copied into
 //! `space_elevator::solver::goldens` so that the tests do not depend on the doc package.
 //! SUNDIALS's own test runner compares floats to 4 significant digits and counters within
 //! 10 %; here the printed digits must all agree and the counters are exact (the same SUNDIALS
@@ -216,4 +217,25 @@ fn arkstep_with_roots_and_the_band_solver_agrees_with_the_cvode_goldens() {
         assert!(err < 1e-3 * umax + 1e-4, "max norm at {}", sol.t[k]);
     }
     assert!(sol.stats.jac_evals > 0 && sol.stats.rhs_evals_jacobian == 0);
+}
+
+#[test]
+fn kin_laplace_bnd_matches_sundials_output() {
+    let (u, stats) = run_kin_laplace().expect("kinLaplace_bnd solves");
+    let printed = kin_laplace_printed(&u);
+    for (r, (row, golden)) in printed.iter().zip(KIN_LAPLACE_OUTPUT.iter()).enumerate() {
+        for (c, (v, g)) in row.iter().zip(golden.iter()).enumerate() {
+            assert!(
+                prints_fixed(*v, *g, 5),
+                "u at printed row {r}, column {c}: computed {v:.9}, golden {g:.5}"
+            );
+        }
+    }
+    assert!(
+        prints_as(stats.final_fnorm, KIN_LAPLACE_FNORM, 5),
+        "||F|| = {:e}, golden {KIN_LAPLACE_FNORM:e}",
+        stats.final_fnorm
+    );
+    assert_eq!(kin_laplace_counts(&stats), KIN_LAPLACE_COUNTS);
+    assert_eq!(stats.linear_solver, "band");
 }

@@ -121,12 +121,40 @@ fn ida_roberts() -> Result<Check, SolverError> {
     })
 }
 
+fn kin_laplace() -> Result<Check, SolverError> {
+    let (u, stats) = run_kin_laplace()?;
+    let printed = kin_laplace_printed(&u);
+    let mut ok = printed
+        .iter()
+        .flatten()
+        .zip(KIN_LAPLACE_OUTPUT.iter().flatten())
+        .all(|(v, g)| prints_fixed(*v, *g, 5));
+    ok &= prints_as(stats.final_fnorm, KIN_LAPLACE_FNORM, 5);
+    let counts = kin_laplace_counts(&stats);
+    ok &= counts == KIN_LAPLACE_COUNTS;
+    let (nni, golden) = (counts[0].1, KIN_LAPLACE_COUNTS[0].1);
+    let (nfeb, golden_nfeb) = (counts[5].1, KIN_LAPLACE_COUNTS[5].1);
+    Ok(Check {
+        problem: "kinLaplace_bnd",
+        method: "KINSOL Newton, line search, band, DQ Jacobian",
+        ok,
+        detail: format!("iterations/DQ residuals {nni}/{nfeb} (golden {golden}/{golden_nfeb})"),
+    })
+}
+
 pub fn run() -> Result<(), Failure> {
     let mut text = format!(
         "SUNDIALS {SUNDIALS_VERSION} (Debian libsundials-dev), against its example outputs:\n"
     );
     let mut all_ok = true;
-    for check in [roberts, analytic, adv_diff, ark_robertson, ida_roberts] {
+    for check in [
+        roberts,
+        analytic,
+        adv_diff,
+        ark_robertson,
+        ida_roberts,
+        kin_laplace,
+    ] {
         let c = check().map_err(Failure::run)?;
         all_ok &= c.ok;
         text.push_str(&format!(

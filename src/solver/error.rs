@@ -32,7 +32,8 @@ impl ModelError {
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SolverError {
     #[error(
-        "{function} failed at t = {t} with {flag_name} ({flag}){}",
+        "{function} failed{} with {flag_name} ({flag}){}",
+        at_time(*t),
         suffix(message)
     )]
     Sundials {
@@ -43,8 +44,9 @@ pub enum SolverError {
         message: Option<String>,
     },
     #[error(
-        "the model's {callback} {} at t = {t}: {cause} ({function} returned {flag_name})",
-        if *panicked { "panicked" } else { "failed" }
+        "the model's {callback} {}{}: {cause} ({function} returned {flag_name})",
+        if *panicked { "panicked" } else { "failed" },
+        at_time(*t)
     )]
     Callback {
         callback: &'static str,
@@ -59,6 +61,15 @@ pub enum SolverError {
     Allocation(&'static str),
     #[error("invalid solver input: {0}")]
     Input(String),
+}
+
+/// " at t = …", or nothing for solvers without a time (KINSOL reports NaN).
+fn at_time(t: f64) -> String {
+    if t.is_nan() {
+        String::new()
+    } else {
+        format!(" at t = {t}")
+    }
 }
 
 fn suffix(message: &Option<String>) -> String {

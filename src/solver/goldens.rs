@@ -8,6 +8,10 @@ use super::{
     solve, solve_dae, DaeOptions, DirkTable, ErkTable, ImplicitOptions, JacobianMode, Method,
     Solution, SolverError, SolverOptions, SolverStats, Tolerance,
 };
+use super::{
+    solve_nonlinear, Globalization, JacobianStructure, ModelError, NonlinearOptions,
+    NonlinearStats, NonlinearSystem,
+};
 
 /// `cvode/serial/cvRoberts_dns.out`: (t, y1, y2, y3) at the output times.
 pub const ROBERTS_OUTPUT: [(f64, [f64; 3]); 12] = [
@@ -586,6 +590,137 @@ pub fn run_adv_diff() -> Result<(Vec<f64>, Solution), SolverError> {
     let times: Vec<f64> = (1..=10).map(|k| 0.1 * k as f64).collect();
     let sol = solve(&mut problem, 0.0, &u0, &times, &options)?;
     Ok((u0, sol))
+}
+
+/// `kinsol/serial/kinLaplace_bnd.out`: the solution at every third grid point,
+/// `[row j][column i]` for `i, j = 1, 4, …, 31`, printed `%8.5f`.
+#[rustfmt::skip]
+pub const KIN_LAPLACE_OUTPUT: [[f64; 11]; 11] = [
+    [0.00405, 0.01165, 0.01617, 0.01896, 0.02051, 0.02100, 0.02051, 0.01896, 0.01617, 0.01165, 0.00405],
+    [0.01165, 0.03772, 0.05461, 0.06530, 0.07126, 0.07318, 0.07126, 0.06530, 0.05461, 0.03772, 0.01165],
+    [0.01617, 0.05461, 0.08098, 0.09813, 0.10780, 0.11093, 0.10780, 0.09813, 0.08098, 0.05461, 0.01617],
+    [0.01896, 0.06530, 0.09813, 0.11989, 0.13229, 0.13631, 0.13229, 0.11989, 0.09813, 0.06530, 0.01896],
+    [0.02051, 0.07126, 0.10780, 0.13229, 0.14632, 0.15089, 0.14632, 0.13229, 0.10780, 0.07126, 0.02051],
+    [0.02100, 0.07318, 0.11093, 0.13631, 0.15089, 0.15564, 0.15089, 0.13631, 0.11093, 0.07318, 0.02100],
+    [0.02051, 0.07126, 0.10780, 0.13229, 0.14632, 0.15089, 0.14632, 0.13229, 0.10780, 0.07126, 0.02051],
+    [0.01896, 0.06530, 0.09813, 0.11989, 0.13229, 0.13631, 0.13229, 0.11989, 0.09813, 0.06530, 0.01896],
+    [0.01617, 0.05461, 0.08098, 0.09813, 0.10780, 0.11093, 0.10780, 0.09813, 0.08098, 0.05461, 0.01617],
+    [0.01165, 0.03772, 0.05461, 0.06530, 0.07126, 0.07318, 0.07126, 0.06530, 0.05461, 0.03772, 0.01165],
+    [0.00405, 0.01165, 0.01617, 0.01896, 0.02051, 0.02100, 0.02051, 0.01896, 0.01617, 0.01165, 0.00405],
+];
+
+/// `kinLaplace_bnd.out`: `||F||` printed `%g` (5 significant digits).
+pub const KIN_LAPLACE_FNORM: f64 = 1.3498e-12;
+
+/// `kinLaplace_bnd.out`'s final statistics.
+pub const KIN_LAPLACE_COUNTS: [(&str, u64); 10] = [
+    ("nni", 7),
+    ("nfe", 8),
+    ("nbcfails", 0),
+    ("nbacktr", 0),
+    ("nje", 1),
+    ("nfeB", 63),
+    ("lenrw", 4822),
+    ("leniw", 27),
+    ("lenrwB", 962),
+    ("leniwB", 985),
+];
+
+/// The statistics of a KINSOL solve by the names `kinLaplace_bnd.out` prints.
+pub fn kin_laplace_counts(s: &NonlinearStats) -> [(&'static str, u64); 10] {
+    [
+        ("nni", s.iterations),
+        ("nfe", s.residual_evals),
+        ("nbcfails", s.beta_condition_fails),
+        ("nbacktr", s.backtracks),
+        ("nje", s.jacobian_evals),
+        ("nfeB", s.residual_evals_jacobian),
+        ("lenrw", s.real_workspace),
+        ("leniw", s.int_workspace),
+        ("lenrwB", s.linear_real_workspace),
+        ("leniwB", s.linear_int_workspace),
+    ]
+}
+
+/// Grid points per direction of `kinLaplace_bnd.c`.
+pub const KIN_LAPLACE_N: usize = 31;
+
+/// `kinLaplace_bnd.c`'s problem: `Δu = u³ − u + 2` on the unit square, homogeneous Dirichlet
+/// conditions, 5-point differences on a 31 × 31 interior grid, `u(i, j)` at `(j−1) + (i−1)·31`
+/// (the C's `IJth`); band widths 31.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct KinLaplace;
+
+impl NonlinearSystem for KinLaplace {
+    fn dim(&self) -> usize {
+        KIN_LAPLACE_N * KIN_LAPLACE_N
+    }
+
+    fn jacobian_structure(&self) -> JacobianStructure {
+        JacobianStructure::Band {
+            upper: KIN_LAPLACE_N,
+            lower: KIN_LAPLACE_N,
+        }
+    }
+
+    fn residual(&mut self, u: &[f64], f: &mut [f64]) -> Result<(), ModelError> {
+        // The C's arithmetic, operation by operation (the counters depend on the last bits).
+        let n = KIN_LAPLACE_N;
+        let dx = 1.0 / (n as f64 + 1.0);
+        let dy = 1.0 / (n as f64 + 1.0);
+        let (hdc, vdc) = (1.0 / (dx * dx), 1.0 / (dy * dy));
+        let at = |i: usize, j: usize| (j - 1) + (i - 1) * n;
+        for j in 1..=n {
+            for i in 1..=n {
+                let uij = u[at(i, j)];
+                let udn = if j == 1 { 0.0 } else { u[at(i, j - 1)] };
+                let uup = if j == n { 0.0 } else { u[at(i, j + 1)] };
+                let ult = if i == 1 { 0.0 } else { u[at(i - 1, j)] };
+                let urt = if i == n { 0.0 } else { u[at(i + 1, j)] };
+                let hdiff = hdc * (ult - 2.0 * uij + urt);
+                let vdiff = vdc * (uup - 2.0 * uij + udn);
+                f[at(i, j)] = hdiff + vdiff + uij - uij * uij * uij + 2.0;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The printed points of a `kinLaplace_bnd` solution, as [`KIN_LAPLACE_OUTPUT`] holds them.
+pub fn kin_laplace_printed(u: &[f64]) -> [[f64; 11]; 11] {
+    let mut out = [[0.0; 11]; 11];
+    for (r, j) in (1..=KIN_LAPLACE_N).step_by(3).enumerate() {
+        for (c, i) in (1..=KIN_LAPLACE_N).step_by(3).enumerate() {
+            out[r][c] = u[(j - 1) + (i - 1) * KIN_LAPLACE_N];
+        }
+    }
+    out
+}
+
+/// The options of `kinLaplace_bnd.c`: ftol 1e-12, line search, modified Newton (a Jacobian
+/// at most every 100 iterations, the residual monitored every iteration), band difference
+/// quotients, no scaling.
+pub fn kin_laplace_options() -> NonlinearOptions {
+    NonlinearOptions {
+        ftol: 1.0e-12,
+        globalization: Globalization::LineSearch,
+        msbset: Some(100),
+        msbset_sub: Some(1),
+        jacobian: JacobianMode::DifferenceQuotient,
+        ..NonlinearOptions::default()
+    }
+}
+
+/// `kinLaplace_bnd`: KINSOL from u = 0; the solution and the statistics.
+pub fn run_kin_laplace() -> Result<(Vec<f64>, NonlinearStats), SolverError> {
+    let mut u = vec![0.0; KinLaplace.dim()];
+    let stats = solve_nonlinear(&mut KinLaplace, &mut u, &kin_laplace_options())?;
+    Ok((u, stats))
+}
+
+/// Whether `value` prints as `printed` with C's `%.{decimals}f` (fixed decimals).
+pub fn prints_fixed(value: f64, printed: f64, decimals: usize) -> bool {
+    format!("{value:.decimals$}") == format!("{printed:.decimals$}")
 }
 
 /// Whether `value` rounds to `printed` at `digits` significant digits (half a unit of the

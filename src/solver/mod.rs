@@ -6,12 +6,16 @@ mod dae;
 mod error;
 pub mod goldens;
 mod matrix;
+mod nonlinear;
 mod options;
 pub mod problems;
 
 pub use dae::{solve_dae, DaeOptions, DaeSystem};
 pub use error::{ModelError, SolverError};
 pub use matrix::{JacobianMatrix, JacobianStructure};
+pub use nonlinear::{
+    solve_nonlinear, Globalization, NonlinearOptions, NonlinearStats, NonlinearSystem,
+};
 pub use options::{
     DirkTable, ErkTable, ImexTable, ImplicitOptions, JacobianMode, Method, SolverOptions, Tolerance,
 };

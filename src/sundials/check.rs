@@ -17,16 +17,18 @@ pub(super) enum Package {
     Cvode,
     Arkode,
     Ida,
+    Kinsol,
 }
 
 fn flag_name(package: Package, flag: c_int) -> String {
-    // SAFETY: the three functions take any integer and return either NULL or a NUL-terminated
+    // SAFETY: the four functions take any integer and return either NULL or a NUL-terminated
     // string allocated with malloc, which we copy and then free exactly once.
     unsafe {
         let p = match package {
             Package::Cvode => sys::CVodeGetReturnFlagName(c_long::from(flag)),
             Package::Arkode => raw::ERKStepGetReturnFlagName(c_long::from(flag)),
             Package::Ida => sys::IDAGetReturnFlagName(c_long::from(flag)),
+            Package::Kinsol => sys::KINGetReturnFlagName(c_long::from(flag)),
         };
         if p.is_null() {
             return format!("flag {flag}");

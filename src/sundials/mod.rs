@@ -9,7 +9,7 @@
 //! * `check`: the return-code chokepoint. Every SUNDIALS return code passes `check`, which
 //!   builds a [`SolverError`](crate::solver::SolverError) with the function, the flag's name,
 //!   the time reached and SUNDIALS's own message (or the callback's failure that caused it).
-//! * `cvode`, `erkstep`, `arkstep`, `ida`: one session per integrator, owning everything it uses, with fields
+//! * `cvode`, `erkstep`, `arkstep`, `ida`, `kinsol`: one session per integrator (and KINSOL), owning everything it uses, with fields
 //!   declared in the order SUNDIALS frees them (Rust drops fields in declaration order).
 //! * `drive`: the output loop the integrators share.
 #![allow(unsafe_code)]
@@ -21,6 +21,7 @@ mod cvode;
 mod drive;
 mod erkstep;
 mod ida;
+mod kinsol;
 mod owners;
 pub mod raw;
 #[cfg(test)]
@@ -29,6 +30,7 @@ mod trampolines;
 
 use crate::solver::SolverOptions;
 use crate::solver::{DaeOptions, DaeSystem, Method, OdeSystem, Solution, SolverError};
+use crate::solver::{NonlinearOptions, NonlinearStats, NonlinearSystem};
 
 /// The SUNDIALS version the crate was bound against (read from Debian's headers).
 pub const SUNDIALS_VERSION: &str = env!("SPACE_ELEVATOR_SUNDIALS_VERSION");
@@ -82,4 +84,18 @@ pub(crate) fn integrate_dae(
         s.consistent_initial_conditions(t0, tout1.unwrap_or(t0))?;
     }
     drive::drive(&mut s, t0, output_times, &mut |_, _| {})
+}
+
+/// Runs KINSOL on `F(u) = 0` from the guess in `u` (see [`crate::solver::solve_nonlinear`],
+/// which validates the arguments first); `u` gets the solution on success only.
+pub(crate) fn solve_nonlinear(
+    system: &mut dyn NonlinearSystem,
+    u: &mut [f64],
+    options: &NonlinearOptions,
+) -> Result<NonlinearStats, SolverError> {
+    let mut s = kinsol::KinsolSession::new(system, u, options)?;
+    s.solve(options.globalization)?;
+    let stats = s.stats()?;
+    u.copy_from_slice(s.solution());
+    Ok(stats)
 }

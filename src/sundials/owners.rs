@@ -374,6 +374,36 @@ impl Drop for IdaMemory {
     }
 }
 
+/// KINSOL's solver memory.
+#[derive(Debug)]
+pub(super) struct KinsolMemory(*mut c_void);
+
+impl KinsolMemory {
+    pub(super) fn new(ctx: &Context) -> Result<Self, SolverError> {
+        // SAFETY: KINCreate allocates solver memory for the context (or returns NULL).
+        let mem = unsafe { sys::KINCreate(ctx.as_ptr()) };
+        if mem.is_null() {
+            return Err(SolverError::Allocation("KINSOL memory"));
+        }
+        created();
+        Ok(Self(mem))
+    }
+
+    pub(super) fn as_ptr(&self) -> *mut c_void {
+        self.0
+    }
+}
+
+impl Drop for KinsolMemory {
+    fn drop(&mut self) {
+        // SAFETY: made by KINCreate; KINFree frees it (and its linear-solver interface, which
+        // may still reach the attached solver and matrix: those are freed after) and sets the
+        // pointer to NULL.
+        unsafe { sys::KINFree(&mut self.0) };
+        freed();
+    }
+}
+
 /// Owner of the boxed [`CallbackData`] handed to C as a raw pointer. All access after
 /// creation goes through that pointer, so no Rust reference aliases what C is using.
 pub(super) struct UserData<'a>(NonNull<CallbackData<'a>>);

@@ -5,13 +5,15 @@
 use super::arkstep::{dirk_id, imex_ids, ArkSession};
 use super::cvode::CvodeSession;
 use super::erkstep::ErkSession;
+use super::kinsol::KinsolSession;
 use super::live_objects;
 use super::owners::{Context, Matrix, UserData, Vector};
 use super::raw;
 use super::trampolines::{self, CallbackData};
+use crate::solver::goldens::KinLaplace;
 use crate::solver::problems::Robertson;
 use crate::solver::{DirkTable, ErkTable, ImexTable, JacobianStructure, Method, SolverError};
-use crate::solver::{SolverOptions, Tolerance};
+use crate::solver::{NonlinearOptions, SolverOptions, Tolerance};
 use std::ffi::{c_int, c_void};
 use std::ptr;
 use sundials_sys as sys;
@@ -94,6 +96,55 @@ fn constructors_rejected_part_way_free_everything() {
     // And the sessions that succeed free as much.
     drop(CvodeSession::new(&mut Robertson, 0.0, &Y0, &options(Method::Bdf)).unwrap());
     drop(ArkSession::new(&mut Robertson, 0.0, &Y0, &options(dirk)).unwrap());
+    assert_eq!(live_objects(), before);
+}
+
+#[test]
+fn kinsol_sessions_rejected_part_way_free_everything() {
+    let before = live_objects();
+    let u0 = vec![0.0; 31 * 31];
+    // Options that NonlinearOptions::validate would refuse, passed straight to the session so
+    // that KINSOL rejects them: before the linear solver is attached (a negative tolerance)
+    // and after (a negative largest step), with user scales so that every owner exists.
+    let scaled = NonlinearOptions {
+        u_scale: Some(vec![1.0; u0.len()]),
+        f_scale: Some(vec![2.0; u0.len()]),
+        ..NonlinearOptions::default()
+    };
+    let cases = [
+        (
+            NonlinearOptions {
+                ftol: -1.0,
+                ..scaled.clone()
+            },
+            "KINSetFuncNormTol",
+        ),
+        (
+            NonlinearOptions {
+                max_newton_step: Some(-1.0),
+                ..scaled.clone()
+            },
+            "KINSetMaxNewtonStep",
+        ),
+    ];
+    // KINSOL's setters report through KINProcessError(NULL, …), which prints to stderr and
+    // skips the registered handler: there is no message to keep (validate() refuses these).
+    for (opts, function) in cases {
+        let err = KinsolSession::new(&mut KinLaplace, &u0, &opts).unwrap_err();
+        assert!(
+            matches!(&err, SolverError::Sundials { function: f, flag_name, .. }
+                if *f == function && flag_name == "KIN_ILL_INPUT"),
+            "expected {function} to be rejected, got {err:?}"
+        );
+        assert_eq!(live_objects(), before, "after {function}");
+    }
+    // A session that solves frees as much, and so does one dropped before solving.
+    let mut model = KinLaplace;
+    let mut s = KinsolSession::new(&mut model, &u0, &scaled).unwrap();
+    assert!(s.solve(crate::solver::Globalization::LineSearch).is_ok());
+    assert!(s.stats().unwrap().iterations > 0);
+    drop(s);
+    drop(KinsolSession::new(&mut KinLaplace, &u0, &scaled).unwrap());
     assert_eq!(live_objects(), before);
 }
 

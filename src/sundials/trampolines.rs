@@ -4,7 +4,7 @@
 //! the error handler, directly); every failure return records its cause, which `check`
 //! turns into the `Err` of the SUNDIALS call that ran the callback.
 
-use crate::solver::{DaeSystem, JacobianMatrix, ModelError, OdeSystem};
+use crate::solver::{DaeSystem, JacobianMatrix, ModelError, NonlinearSystem, OdeSystem};
 use std::ffi::{c_char, c_int, c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use sundials_sys as sys;
@@ -19,10 +19,12 @@ pub(super) struct CallbackFailure {
     pub(super) recoverable: bool,
 }
 
-/// The model behind a session: an ODE system (CVODE, ARKODE) or a DAE (IDA).
+/// The model behind a session: an ODE system (CVODE, ARKODE), a DAE (IDA) or a nonlinear
+/// system (KINSOL).
 pub(super) enum System<'a> {
     Ode(&'a mut dyn OdeSystem),
     Dae(&'a mut dyn DaeSystem),
+    Nonlinear(&'a mut dyn NonlinearSystem),
 }
 
 impl System<'_> {
@@ -30,7 +32,9 @@ impl System<'_> {
     fn ode(&mut self) -> Result<&mut dyn OdeSystem, ModelError> {
         match self {
             System::Ode(s) => Ok(&mut **s),
-            System::Dae(_) => Err(ModelError::fatal("an ODE callback was given a DAE")),
+            _ => Err(ModelError::fatal(
+                "an ODE callback was given another kind of system",
+            )),
         }
     }
 
@@ -38,7 +42,19 @@ impl System<'_> {
     fn dae(&mut self) -> Result<&mut dyn DaeSystem, ModelError> {
         match self {
             System::Dae(s) => Ok(&mut **s),
-            System::Ode(_) => Err(ModelError::fatal("a DAE callback was given an ODE system")),
+            _ => Err(ModelError::fatal(
+                "a DAE callback was given another kind of system",
+            )),
+        }
+    }
+
+    /// The nonlinear system (the integrators never register the KINSOL callbacks).
+    fn nonlinear(&mut self) -> Result<&mut dyn NonlinearSystem, ModelError> {
+        match self {
+            System::Nonlinear(s) => Ok(&mut **s),
+            _ => Err(ModelError::fatal(
+                "a KINSOL callback was given another kind of system",
+            )),
         }
     }
 }
@@ -67,6 +83,11 @@ impl<'a> CallbackData<'a> {
     pub(super) fn new_dae(system: &'a mut dyn DaeSystem) -> Self {
         let (n, nroots) = (system.dim(), system.num_roots());
         Self::with(System::Dae(system), n, nroots)
+    }
+
+    pub(super) fn new_nonlinear(system: &'a mut dyn NonlinearSystem) -> Self {
+        let n = system.dim();
+        Self::with(System::Nonlinear(system), n, 0)
     }
 
     fn with(system: System<'a>, n: usize, nroots: usize) -> Self {
@@ -506,7 +527,54 @@ pub(super) unsafe extern "C" fn dae_jacobian(
     }
 }
 
-/// `CVErrHandlerFn` / `ARKErrHandlerFn` / `IDAErrHandlerFn`: keeps SUNDIALS's last error message and its first
+/// `KINSysFn`: `f = F(u)`. A residual with a NaN or infinite component is a recoverable
+/// failure (KINSOL then shortens the step), named in the error if KINSOL gives up.
+pub(super) unsafe extern "C" fn nonlinear_residual(
+    u: sys::N_Vector,
+    f: sys::N_Vector,
+    user_data: *mut c_void,
+) -> c_int {
+    // SAFETY: user_data is our CallbackData, as for `rhs`; u and f are distinct serial
+    // vectors that nobody else touches while the callback runs.
+    unsafe {
+        with_data(user_data, -1, |data| {
+            data.guard("residual", f64::NAN, |system, n, _| {
+                let (u, f) = (vector(u, n, "u")?, vector_mut(f, n, "F(u)")?);
+                system.nonlinear()?.residual(u, f)?;
+                match f.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                    Some((i, v)) => Err(ModelError::recoverable(format!(
+                        "F(u) is not finite: component {i} is {v}"
+                    ))),
+                    None => Ok(()),
+                }
+            })
+        })
+    }
+}
+
+/// `KINLsJacFn`: `∂F/∂u` into KINSOL's dense or band matrix, zeroed first.
+pub(super) unsafe extern "C" fn nonlinear_jacobian(
+    u: sys::N_Vector,
+    fu: sys::N_Vector,
+    jac: sys::SUNMatrix,
+    user_data: *mut c_void,
+    _tmp1: sys::N_Vector,
+    _tmp2: sys::N_Vector,
+) -> c_int {
+    // SAFETY: as for `jacobian`; `jac` is the matrix attached to KINSOL's linear solver.
+    unsafe {
+        with_data(user_data, -1, |data| {
+            data.guard("Jacobian", f64::NAN, |system, n, _| {
+                let (u, fu) = (vector(u, n, "u")?, vector(fu, n, "F(u)")?);
+                let mut view = matrix_view(jac, n)?;
+                view.fill_zero();
+                system.nonlinear()?.jacobian(u, fu, &mut view)
+            })
+        })
+    }
+}
+
+/// `CVErrHandlerFn` / `ARKErrHandlerFn` / `IDAErrHandlerFn` / `KINErrHandlerFn`: keeps SUNDIALS's last error message and its first
 /// warnings.
 pub(super) unsafe extern "C" fn error_handler(
     error_code: c_int,
