@@ -17,6 +17,7 @@ pub mod design;
 pub mod earth;
 pub mod elastic;
 pub mod launch;
+pub mod linear_modes;
 pub mod model;
 pub mod output;
 pub mod quadrature;
