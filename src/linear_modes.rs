@@ -1043,15 +1043,17 @@ fn gyroscopic_arnoldi(
         } else {
             0.0
         };
+        // The `want` largest |ν| and two more, so that a conjugate pair split at the
+        // boundary (by a real Ritz value) is whole among the candidates.
         let mut found = Vec::new();
-        for &i in order.iter().take(want.min(dim)) {
+        for &i in order.iter().take((want + 2).min(dim)) {
             let nu = ritz[i];
             let s = hessenberg_vector(&h, nu);
             let est = last_tail * s[dim - 1].norm() / cnorm(&s);
             found.push((nu, s, est <= opts.tol * nu.norm()));
         }
-        let converged = found.iter().filter(|f| f.2).count();
-        if (converged == found.len() && found.len() == want) || dim >= max {
+        let converged = found.iter().take(want).filter(|f| f.2).count();
+        if (converged == want && found.len() >= want) || dim >= max {
             if converged < want {
                 return Err(ModesError::NotConverged {
                     converged: converged / 2,
@@ -1059,8 +1061,9 @@ fn gyroscopic_arnoldi(
                     krylov_dim: dim,
                 });
             }
-            let pairs: Vec<(Complex<f64>, Vec<Complex<f64>>)> = found
+            let pairs: ComplexPairs = found
                 .into_iter()
+                .filter(|f| f.2)
                 .map(|(nu, s, _)| {
                     let lambda = Complex::new(sigma, 0.0) + Complex::new(1.0, 0.0) / nu;
                     // q-part of the Ritz vector V s.

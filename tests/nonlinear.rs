@@ -411,6 +411,10 @@ fn kinsol_failures_carry_the_function_and_flag() {
     };
     let err = solve_nonlinear(&mut sys, &mut vec![0.0; 50], &opts).unwrap_err();
     assert_eq!(kinsol_flag(&err), Some("KIN_MAXITER_REACHED"), "{err:?}");
+    assert!(
+        matches!(&err, SolverError::Sundials { message: Some(m), .. } if m.contains("KINSol")),
+        "KINSOL's own message is kept: {err}"
+    );
     // No root at all: KINSOL stalls or its line search fails; either way an error.
     for globalization in [Globalization::LineSearch, Globalization::None] {
         let opts = NonlinearOptions {

@@ -1,9 +1,9 @@
 //! ARKODE's ARKStep: diagonally implicit (DIRK) or implicit–explicit (ARK) Runge–Kutta, with
 //! Newton iteration and a dense or band direct solver.
 
-use super::check::{c_value, call, counter, root_info, CounterFn, Package};
+use super::check::{attach_direct_solver, c_value, call, counter, root_info, CounterFn, Package};
 use super::drive::Stepper;
-use super::owners::{direct_solver, AbsTolerance, ArkMemory, Context, LinearSolver, Matrix};
+use super::owners::{AbsTolerance, ArkMemory, Context, LinearSolver, Matrix};
 use super::owners::{UserData, Vector};
 use super::raw;
 use super::trampolines::{self, CallbackData};
@@ -100,21 +100,9 @@ impl<'a> ArkSession<'a> {
             nroots,
         };
         session.set_options(t0, options, tables)?;
-        let (matrix, ls) = direct_solver(
-            &session.ctx,
-            &session.y,
-            structure,
-            &mut session.matrix,
-            &mut session.linear_solver,
-        )?;
-        let (m, d) = (session.mem.as_ptr(), &mut session.data);
         use raw::*;
-        call!(
-            d,
-            PKG,
-            t0,
-            ARKStepSetLinearSolver(m, ls.as_ptr(), matrix.as_ptr())
-        )?;
+        attach_direct_solver!(session, y, structure, PKG, t0, ARKStepSetLinearSolver)?;
+        let (m, d) = (session.mem.as_ptr(), &mut session.data);
         if jac.is_some() {
             call!(d, PKG, t0, ARKStepSetJacFn(m, jac))?;
         }

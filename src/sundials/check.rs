@@ -93,6 +93,25 @@ macro_rules! call {
 }
 pub(super) use call;
 
+/// `attach_direct_solver!(session, y, structure, package, t, SetLinearSolver)`: makes the
+/// session's matrix and direct linear solver for `structure` (sized by its vector field `y`)
+/// in its `matrix` and `linear_solver` slots, and attaches them to its `mem` with the
+/// package's `SetLinearSolver`, through [`check`].
+macro_rules! attach_direct_solver {
+    ($s:expr, $y:ident, $structure:expr, $pkg:expr, $t:expr, $set:ident) => {{
+        let (matrix, ls) = $crate::sundials::owners::direct_solver(
+            &$s.ctx,
+            &$s.$y,
+            $structure,
+            &mut $s.matrix,
+            &mut $s.linear_solver,
+        )?;
+        let (m, d) = ($s.mem.as_ptr(), &mut $s.data);
+        $crate::sundials::check::call!(d, $pkg, $t, $set(m, ls.as_ptr(), matrix.as_ptr()))
+    }};
+}
+pub(super) use attach_direct_solver;
+
 /// A count or size as the C integer type a SUNDIALS setter takes, refused (not wrapped) when
 /// it does not fit: a negative `max_steps`, for example, would mean "no limit" to CVODE.
 pub(super) fn c_value<T, V>(name: &str, value: V) -> Result<T, SolverError>

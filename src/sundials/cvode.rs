@@ -1,8 +1,8 @@
 //! CVODE (BDF or Adams, Newton iteration with a dense or band direct solver).
 
-use super::check::{c_value, call, counter, root_info, CounterFn, Package};
+use super::check::{attach_direct_solver, c_value, call, counter, root_info, CounterFn, Package};
 use super::drive::Stepper;
-use super::owners::{direct_solver, AbsTolerance, Context, CvodeMemory, LinearSolver, Matrix};
+use super::owners::{AbsTolerance, Context, CvodeMemory, LinearSolver, Matrix};
 use super::owners::{UserData, Vector};
 use super::trampolines::{self, CallbackData};
 use crate::solver::{JacobianMode, JacobianStructure, Method, OdeSystem, SolverError};
@@ -93,20 +93,8 @@ impl<'a> CvodeSession<'a> {
         analytic: bool,
     ) -> Result<(), SolverError> {
         use sys::*;
-        let (matrix, ls) = direct_solver(
-            &self.ctx,
-            &self.y,
-            structure,
-            &mut self.matrix,
-            &mut self.linear_solver,
-        )?;
+        attach_direct_solver!(self, y, structure, PKG, t0, CVodeSetLinearSolver)?;
         let (m, d) = (self.mem.as_ptr(), &mut self.data);
-        call!(
-            d,
-            PKG,
-            t0,
-            CVodeSetLinearSolver(m, ls.as_ptr(), matrix.as_ptr())
-        )?;
         if analytic {
             call!(d, PKG, t0, CVodeSetJacFn(m, Some(trampolines::jacobian)))?;
         }

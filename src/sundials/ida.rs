@@ -1,9 +1,9 @@
 //! IDA (variable-order BDF for DAEs `F(t, y, y') = 0`, Newton iteration with a dense or band
 //! direct solver).
 
-use super::check::{c_value, call, counter, root_info, CounterFn, Package};
+use super::check::{attach_direct_solver, c_value, call, counter, root_info, CounterFn, Package};
 use super::drive::Stepper;
-use super::owners::{direct_solver, AbsTolerance, Context, IdaMemory, LinearSolver, Matrix};
+use super::owners::{AbsTolerance, Context, IdaMemory, LinearSolver, Matrix};
 use super::owners::{UserData, Vector};
 use super::trampolines::{self, CallbackData};
 use crate::solver::{DaeOptions, DaeSystem, JacobianMode, SolverError, SolverStats};
@@ -69,21 +69,9 @@ impl<'a> IdaSession<'a> {
             nroots,
         };
         session.init(t0, options)?;
-        let (matrix, ls) = direct_solver(
-            &session.ctx,
-            &session.y,
-            structure,
-            &mut session.matrix,
-            &mut session.linear_solver,
-        )?;
-        let (m, d) = (session.mem.as_ptr(), &mut session.data);
         use sys::*;
-        call!(
-            d,
-            PKG,
-            t0,
-            IDASetLinearSolver(m, ls.as_ptr(), matrix.as_ptr())
-        )?;
+        attach_direct_solver!(session, y, structure, PKG, t0, IDASetLinearSolver)?;
+        let (m, d) = (session.mem.as_ptr(), &mut session.data);
         if analytic {
             call!(d, PKG, t0, IDASetJacFn(m, Some(trampolines::dae_jacobian)))?;
         }

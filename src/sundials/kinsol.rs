@@ -1,8 +1,8 @@
 //! KINSOL (Newton's method for `F(u) = 0`, with or without a line search, on a dense or band
 //! direct solver with the system's Jacobian or KINSOL's difference quotients).
 
-use super::check::{c_value, call, counter, CounterFn, Package};
-use super::owners::{direct_solver, Context, KinsolMemory, LinearSolver, Matrix};
+use super::check::{attach_direct_solver, c_value, call, counter, CounterFn, Package};
+use super::owners::{Context, KinsolMemory, LinearSolver, Matrix};
 use super::owners::{UserData, Vector};
 use super::trampolines::{self, CallbackData};
 use crate::solver::{Globalization, JacobianMode, JacobianStructure, NonlinearOptions};
@@ -61,21 +61,9 @@ impl<'a> KinsolSession<'a> {
             structure,
         };
         session.init(options)?;
-        let (matrix, ls) = direct_solver(
-            &session.ctx,
-            &session.u,
-            structure,
-            &mut session.matrix,
-            &mut session.linear_solver,
-        )?;
-        let (m, d) = (session.mem.as_ptr(), &mut session.data);
         use sys::*;
-        call!(
-            d,
-            PKG,
-            NO_TIME,
-            KINSetLinearSolver(m, ls.as_ptr(), matrix.as_ptr())
-        )?;
+        attach_direct_solver!(session, u, structure, PKG, NO_TIME, KINSetLinearSolver)?;
+        let (m, d) = (session.mem.as_ptr(), &mut session.data);
         if analytic {
             call!(
                 d,
