@@ -1,6 +1,8 @@
 //! The solver layer every model and benchmark plugs into: one ODE-system trait, the
 //! integrators SUNDIALS provides (CVODE BDF/Adams, ARKODE ERKStep and ARKStep), their options, statistics
-//! and errors. This module is safe Rust; the FFI lives in [`crate::sundials`].
+//! and errors; IDA for DAEs ([`DaeSystem`]) and KINSOL for nonlinear systems `F(u) = 0`
+//! ([`NonlinearSystem`], [`solve_nonlinear`]). This module is safe Rust; the FFI lives in
+//! [`crate::sundials`].
 
 mod dae;
 mod error;

@@ -249,6 +249,43 @@ fn trampolines_refuse_objects_they_cannot_use_with_a_cause() {
     assert_eq!(live_objects(), before);
 }
 
+#[test]
+fn kinsol_trampolines_refuse_what_they_cannot_use_with_a_cause() {
+    let before = live_objects();
+    let ctx = Context::new().unwrap();
+    let u = Vector::from_slice(&ctx, &vec![0.0; 31 * 31]).unwrap();
+    let short = Vector::from_slice(&ctx, &[1.0, 2.0]).unwrap();
+    let three = Vector::from_slice(&ctx, &Y0).unwrap();
+    let (up, sp, tp) = (u.as_ptr(), short.as_ptr(), three.as_ptr());
+    let null = ptr::null_mut();
+    let mut model = KinLaplace;
+    let mut data = UserData::new(CallbackData::new_nonlinear(&mut model));
+    let ud = data.as_ptr();
+    let mut check = |code: c_int, expected: &str| {
+        assert_eq!(code, -1, "{expected}");
+        let cause = data.get().failure.take().map(|f| f.cause);
+        let cause = cause.unwrap_or_else(|| panic!("no cause recorded for {expected}"));
+        assert!(cause.contains(expected), "{expected}: {cause}");
+    };
+    // SAFETY (the three calls below): the vectors are live owners above, the user data is
+    // live callback data (of a nonlinear system, or of an ODE system in `call_with_data`),
+    // and nothing else uses them.
+    check(
+        unsafe { trampolines::nonlinear_residual(sp, up, ud) },
+        "of length 2",
+    );
+    check(
+        unsafe { trampolines::nonlinear_jacobian(up, up, ptr::null_mut(), ud, null, null) },
+        "no Jacobian matrix",
+    );
+    let (code, cause) = call_with_data(|ud| unsafe { trampolines::nonlinear_residual(tp, tp, ud) });
+    assert_eq!(code, -1);
+    assert!(cause.is_some_and(|c| c.contains("another kind of system")));
+    drop(data);
+    drop((u, short, three, ctx));
+    assert_eq!(live_objects(), before);
+}
+
 /// Runs `f` on an empty matrix of a custom type (neither dense nor band).
 fn with_custom_matrix(ctx: &Context, f: impl FnOnce(sys::SUNMatrix) -> i32) -> i32 {
     unsafe extern "C" fn custom_id(_: sys::SUNMatrix) -> sys::SUNMatrix_ID {
