@@ -3,7 +3,8 @@
 //! Goldens: Debian libsundials-dev 6.4.1, /usr/share/doc/libsundials-dev/examples/
 //! (`cvode/serial/cvRoberts_dns.out`, `arkode/C_serial/ark_analytic_nonlin.out`,
 //! `cvode/serial/cvAdvDiff_bnd.out`, `arkode/C_serial/ark_robertson.out`,
-//! `ida/serial/idaRoberts_dns.out`, `kinsol/serial/kinLaplace_bnd.out`), copied into
+//! `ida/serial/idaRoberts_dns.out`, `kinsol/serial/kinLaplace_bnd.out`,
+//! `kinsol/serial/kinFerTron_dns.out`), copied into
 //! `space_elevator::solver::goldens` so that the tests do not depend on the doc package.
 //! SUNDIALS's own test runner compares floats to 4 significant digits and counters within
 //! 10 %; here the printed digits must all agree and the counters are exact (the same SUNDIALS
@@ -238,4 +239,29 @@ fn kin_laplace_bnd_matches_sundials_output() {
     );
     assert_eq!(kin_laplace_counts(&stats), KIN_LAPLACE_COUNTS);
     assert_eq!(stats.linear_solver, "band");
+}
+
+#[test]
+fn kin_fertron_dns_matches_sundials_output() {
+    for (which, exact, globalization, x, counts) in KIN_FERTRON_OUTPUT {
+        let case = format!("guess {which}, exact {exact}, {globalization:?}");
+        let (u, s) = run_kin_fertron(which, exact, globalization).expect(&case);
+        for c in 0..2 {
+            assert!(
+                prints_as(u[c], x[c], 6),
+                "{case}: x{} = {:.9}, golden {}",
+                c + 1,
+                u[c],
+                x[c]
+            );
+        }
+        let got = [
+            s.iterations,
+            s.residual_evals,
+            s.jacobian_evals,
+            s.residual_evals_jacobian,
+        ];
+        assert_eq!(got, counts, "{case}: nni, nfe, nje, nfeD");
+        assert_eq!(s.linear_solver, "dense");
+    }
 }

@@ -255,7 +255,7 @@ fn bad_input_is_refused_before_kinsol_runs() {
     }
     let err = solve_nonlinear(&mut Wide(&mut wide), &mut [0.0; 3], &opts).unwrap_err();
     expect_input_error(err, "band widths");
-    let cases: [(NonlinearOptions, &str); 7] = [
+    let cases: [(NonlinearOptions, &str); 10] = [
         (
             NonlinearOptions {
                 ftol: -1.0,
@@ -304,6 +304,27 @@ fn bad_input_is_refused_before_kinsol_runs() {
                 ..opts.clone()
             },
             "msbset = 0",
+        ),
+        (
+            NonlinearOptions {
+                constraints: Some(vec![1.0]),
+                ..opts.clone()
+            },
+            "constraints has 1",
+        ),
+        (
+            NonlinearOptions {
+                constraints: Some(vec![0.0, 3.0]),
+                ..opts.clone()
+            },
+            "constraints[1] = 3",
+        ),
+        (
+            NonlinearOptions {
+                constraints: Some(vec![0.0, -1.0]),
+                ..opts.clone()
+            },
+            "violates constraints[1]",
         ),
     ];
     for (o, needle) in cases {

@@ -142,6 +142,29 @@ fn kin_laplace() -> Result<Check, SolverError> {
     })
 }
 
+fn kin_fertron() -> Result<Check, SolverError> {
+    let (mut ok, mut nni, mut golden) = (true, 0, 0);
+    for (which, exact, globalization, x, counts) in KIN_FERTRON_OUTPUT {
+        let (u, s) = run_kin_fertron(which, exact, globalization)?;
+        ok &= (0..2).all(|c| prints_as(u[c], x[c], 6));
+        let got = [
+            s.iterations,
+            s.residual_evals,
+            s.jacobian_evals,
+            s.residual_evals_jacobian,
+        ];
+        ok &= got == counts;
+        nni += s.iterations;
+        golden += counts[0];
+    }
+    Ok(Check {
+        problem: "kinFerTron_dns",
+        method: "KINSOL, 8 solves, dense, DQ Jacobian, constraints",
+        ok,
+        detail: format!("iterations {nni} in all (golden {golden})"),
+    })
+}
+
 pub fn run() -> Result<(), Failure> {
     let mut text = format!(
         "SUNDIALS {SUNDIALS_VERSION} (Debian libsundials-dev), against its example outputs:\n"
@@ -154,6 +177,7 @@ pub fn run() -> Result<(), Failure> {
         ark_robertson,
         ida_roberts,
         kin_laplace,
+        kin_fertron,
     ] {
         let c = check().map_err(Failure::run)?;
         all_ok &= c.ok;

@@ -718,6 +718,91 @@ pub fn run_kin_laplace() -> Result<(Vec<f64>, NonlinearStats), SolverError> {
     Ok((u, stats))
 }
 
+/// One solve of `kinFerTron_dns`: initial guess (1 or 2), exact Newton or not, the global
+/// strategy, the printed solution and `(nni, nfe, nje, nfeD)`.
+pub type FerTronCase = (usize, bool, Globalization, [f64; 2], [u64; 4]);
+
+/// `kinsol/serial/kinFerTron_dns.out`: per solve (guess 1 on the lower bounds, guess 2 in
+/// the middle of the feasible region; exact Newton or modified; line search or not) the
+/// solution `[x1, x2]` printed `%8.6g` and `(nni, nfe, nje, nfeD)`.
+#[allow(clippy::approx_constant)] // the printed digits, not π
+#[rustfmt::skip]
+pub const KIN_FERTRON_OUTPUT: [FerTronCase; 8] = [
+    (1, true, Globalization::None, [0.299449, 2.83693], [3, 4, 3, 18]),
+    (1, true, Globalization::LineSearch, [0.299449, 2.83693], [3, 4, 3, 18]),
+    (1, false, Globalization::None, [0.299449, 2.83693], [11, 12, 2, 12]),
+    (1, false, Globalization::LineSearch, [0.299449, 2.83693], [11, 12, 2, 12]),
+    (2, true, Globalization::None, [0.5, 3.14159], [5, 6, 5, 30]),
+    (2, true, Globalization::LineSearch, [0.5, 3.14159], [5, 6, 5, 30]),
+    (2, false, Globalization::None, [0.500003, 3.1416], [12, 13, 2, 12]),
+    (2, false, Globalization::LineSearch, [0.500003, 3.1416], [12, 13, 2, 12]),
+];
+
+/// `kinFerTron_dns.c`'s bounds `lb ≤ (x1, x2) ≤ ub` and its constants π, e as it writes them.
+const FERTRON_LB: [f64; 2] = [0.25, 1.5];
+#[allow(clippy::approx_constant)] // the C's constant, not π
+const FERTRON_UB: [f64; 2] = [1.0, 2.0 * 3.1415926];
+#[allow(clippy::approx_constant)]
+const FERTRON_PI: f64 = 3.1415926;
+#[allow(clippy::approx_constant)]
+const FERTRON_E: f64 = 2.7182818;
+
+/// Ferraris and Tronconi's problem as `kinFerTron_dns.c` poses it: two equations in
+/// `(x1, x2)` and four slack unknowns `l1 = x1 − lb1 ≥ 0`, `L1 = x1 − ub1 ≤ 0`, `l2`, `L2`
+/// (constrained in sign), dense difference quotients.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct KinFerTron;
+
+impl NonlinearSystem for KinFerTron {
+    fn dim(&self) -> usize {
+        6
+    }
+
+    fn residual(&mut self, u: &[f64], f: &mut [f64]) -> Result<(), ModelError> {
+        let (lb, ub, pi, e) = (FERTRON_LB, FERTRON_UB, FERTRON_PI, FERTRON_E);
+        let (x1, x2, l1, cap1, l2, cap2) = (u[0], u[1], u[2], u[3], u[4], u[5]);
+        f[0] = 0.5 * (x1 * x2).sin() - 0.25 * x2 / pi - 0.5 * x1;
+        f[1] = (1.0 - 0.25 / pi) * ((2.0 * x1).exp() - e) + e * x2 / pi - 2.0 * e * x1;
+        f[2] = l1 - x1 + lb[0];
+        f[3] = cap1 - x1 + ub[0];
+        f[4] = l2 - x2 + lb[1];
+        f[5] = cap2 - x2 + ub[1];
+        Ok(())
+    }
+}
+
+/// `kinFerTron_dns`'s initial guess 1 (on the lower bounds) or 2 (mid-way).
+pub fn kin_fertron_guess(which: usize) -> Vec<f64> {
+    let (lb, ub) = (FERTRON_LB, FERTRON_UB);
+    let (x1, x2) = if which == 1 {
+        (lb[0], lb[1])
+    } else {
+        (0.5 * (lb[0] + ub[0]), 0.5 * (lb[1] + ub[1]))
+    };
+    vec![x1, x2, x1 - lb[0], x1 - ub[0], x2 - lb[1], x2 - ub[1]]
+}
+
+/// One solve of `kinFerTron_dns`: ftol = steptol = 1e-5, no scaling, the sign constraints,
+/// dense difference quotients, exact Newton (`msbset` 1) or modified (KINSOL's default 10).
+pub fn run_kin_fertron(
+    which: usize,
+    exact: bool,
+    globalization: Globalization,
+) -> Result<(Vec<f64>, NonlinearStats), SolverError> {
+    let mut u = kin_fertron_guess(which);
+    let options = NonlinearOptions {
+        ftol: 1.0e-5,
+        steptol: 1.0e-5,
+        globalization,
+        msbset: exact.then_some(1),
+        jacobian: JacobianMode::DifferenceQuotient,
+        constraints: Some(vec![0.0, 0.0, 1.0, -1.0, 1.0, -1.0]),
+        ..NonlinearOptions::default()
+    };
+    let stats = solve_nonlinear(&mut KinFerTron, &mut u, &options)?;
+    Ok((u, stats))
+}
+
 /// Whether `value` prints as `printed` with C's `%.{decimals}f` (fixed decimals).
 pub fn prints_fixed(value: f64, printed: f64, decimals: usize) -> bool {
     format!("{value:.decimals$}") == format!("{printed:.decimals$}")

@@ -21,6 +21,7 @@
 //!     pub msbset: Option<u64>,       // Jacobian reuse: at most this many iterations per setup
 //!     pub msbset_sub: Option<u64>,   // residual-monitoring interval (KINSetMaxSubSetupCalls)
 //!     pub jacobian: JacobianMode,    // Analytic (if the system has one) or DifferenceQuotient
+//!     pub constraints: Option<Vec<f64>>, // per unknown 0 (none), 1 (≥ 0), 2 (> 0), −1, −2
 //! }
 //! impl Default for NonlinearOptions    // KINSOL's own defaults, line search
 //! pub struct NonlinearStats { pub iterations: u64, pub residual_evals: u64,
@@ -117,6 +118,11 @@ pub struct NonlinearOptions {
     pub msbset_sub: Option<u64>,
     /// The system's own Jacobian (if it has one) or KINSOL's difference quotients.
     pub jacobian: JacobianMode,
+    /// Sign constraints on the unknowns (`KINSetConstraints`), one per unknown: 0 none,
+    /// 1 `u ≥ 0`, 2 `u > 0`, −1 `u ≤ 0`, −2 `u < 0`. The initial guess must satisfy them;
+    /// KINSOL shortens steps that would leave them.
+    #[serde(default)]
+    pub constraints: Option<Vec<f64>>,
 }
 
 impl Default for NonlinearOptions {
@@ -132,6 +138,7 @@ impl Default for NonlinearOptions {
             msbset: None,
             msbset_sub: None,
             jacobian: JacobianMode::Analytic,
+            constraints: None,
         }
     }
 }
@@ -167,6 +174,23 @@ impl NonlinearOptions {
                         "{name}[{i}] = {v}: scales must be finite and > 0 (1 / the unit of the component)"
                     ));
                 }
+            }
+        }
+        if let Some(c) = &self.constraints {
+            if c.len() != dim {
+                return bad(format!(
+                    "constraints has {} components, the system has {dim}",
+                    c.len()
+                ));
+            }
+            if let Some((i, v)) = c
+                .iter()
+                .enumerate()
+                .find(|(_, v)| ![0.0, 1.0, 2.0, -1.0, -2.0].contains(*v))
+            {
+                return bad(format!(
+                    "constraints[{i}] = {v}: must be 0 (none), 1 (≥ 0), 2 (> 0), -1 (≤ 0) or -2 (< 0)"
+                ));
             }
         }
         if let Some(m) = self.max_newton_step {
@@ -244,5 +268,20 @@ pub fn solve_nonlinear(
     // Band widths (the rest was checked above).
     validate_problem(n, 0, sys.jacobian_structure(), 0.0, u, &[])?;
     opts.validate(n)?;
+    if let Some(c) = &opts.constraints {
+        let holds = |c: f64, v: f64| match c as i32 {
+            1 => v >= 0.0,
+            2 => v > 0.0,
+            -1 => v <= 0.0,
+            -2 => v < 0.0,
+            _ => true,
+        };
+        if let Some(i) = (0..n).find(|&i| !holds(c[i], u[i])) {
+            return Err(SolverError::Input(format!(
+                "the initial guess violates constraints[{i}] = {}: component {i} is {}",
+                c[i], u[i]
+            )));
+        }
+    }
     crate::sundials::solve_nonlinear(sys, u, opts)
 }

@@ -25,6 +25,7 @@ pub(super) struct KinsolSession<'a> {
     u: Vector,
     u_scale: Vector,
     f_scale: Vector,
+    constraints: Option<Vector>,
     data: UserData<'a>,
     ctx: Context,
     structure: JacobianStructure,
@@ -44,6 +45,10 @@ impl<'a> KinsolSession<'a> {
         let u = Vector::from_slice(&ctx, u0)?;
         let u_scale = Vector::from_slice(&ctx, options.u_scale.as_deref().unwrap_or(&ones()))?;
         let f_scale = Vector::from_slice(&ctx, options.f_scale.as_deref().unwrap_or(&ones()))?;
+        let constraints = match &options.constraints {
+            Some(c) => Some(Vector::from_slice(&ctx, c)?),
+            None => None,
+        };
         let data = UserData::new(CallbackData::new_nonlinear(model));
         let mem = KinsolMemory::new(&ctx)?;
         // Until here an early return drops the locals in reverse order of creation (user
@@ -56,6 +61,7 @@ impl<'a> KinsolSession<'a> {
             u,
             u_scale,
             f_scale,
+            constraints,
             data,
             ctx,
             structure,
@@ -114,6 +120,9 @@ impl<'a> KinsolSession<'a> {
         }
         if let Some(step) = options.max_newton_step {
             call!(d, PKG, NO_TIME, KINSetMaxNewtonStep(m, step))?;
+        }
+        if let Some(c) = &self.constraints {
+            call!(d, PKG, NO_TIME, KINSetConstraints(m, c.as_ptr()))?;
         }
         Ok(())
     }

@@ -105,10 +105,12 @@ fn kinsol_sessions_rejected_part_way_free_everything() {
     let u0 = vec![0.0; 31 * 31];
     // Options that NonlinearOptions::validate would refuse, passed straight to the session so
     // that KINSOL rejects them: before the linear solver is attached (a negative tolerance)
-    // and after (a negative largest step), with user scales so that every owner exists.
+    // and after (a negative largest step), with user scales and constraints so that every
+    // owner exists.
     let scaled = NonlinearOptions {
         u_scale: Some(vec![1.0; u0.len()]),
         f_scale: Some(vec![2.0; u0.len()]),
+        constraints: Some(vec![0.0; u0.len()]),
         ..NonlinearOptions::default()
     };
     let cases = [
