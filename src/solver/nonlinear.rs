@@ -41,6 +41,11 @@
 //! residual with a NaN or infinite component is a recoverable failure of the residual
 //! callback: KINSOL shortens the step, and if that does not help the error names the
 //! component.
+//!
+//! Two KINSOL habits worth knowing: its default largest step is `1000 ‖D_u u0‖₂` but at least
+//! 1, so from `u0 = 0` (or with large `u_scale`) set
+//! [`max_newton_step`](NonlinearOptions::max_newton_step); and a stop on `steptol` with the
+//! residual test unmet (`KIN_STEP_LT_STPTOL`) is returned as an error here, not a root.
 
 use super::{validate_problem, JacobianMatrix, JacobianMode, JacobianStructure};
 use super::{ModelError, SolverError};
