@@ -1,17 +1,23 @@
 //! The solver layer every model and benchmark plugs into: one ODE-system trait, the
 //! integrators SUNDIALS provides (CVODE BDF/Adams, ARKODE ERKStep and ARKStep), their options, statistics
-//! and errors. This module is safe Rust; the FFI lives in [`crate::sundials`].
+//! and errors; IDA for DAEs ([`DaeSystem`]) and KINSOL for nonlinear systems `F(u) = 0`
+//! ([`NonlinearSystem`], [`solve_nonlinear`]). This module is safe Rust; the FFI lives in
+//! [`crate::sundials`].
 
 mod dae;
 mod error;
 pub mod goldens;
 mod matrix;
+mod nonlinear;
 mod options;
 pub mod problems;
 
 pub use dae::{solve_dae, DaeOptions, DaeSystem};
 pub use error::{ModelError, SolverError};
 pub use matrix::{JacobianMatrix, JacobianStructure};
+pub use nonlinear::{
+    solve_nonlinear, Globalization, NonlinearOptions, NonlinearStats, NonlinearSystem,
+};
 pub use options::{
     DirkTable, ErkTable, ImexTable, ImplicitOptions, JacobianMode, Method, SolverOptions, Tolerance,
 };
