@@ -116,7 +116,7 @@ pub fn trajectory(s: &Scenario) -> Result<Trajectory, BenchError> {
     let r = crate::run::run(model.as_mut(), &s.run, &[], false, &mut |_| {})?;
     let t = &r.table;
     let modal = match s.model {
-        ModelKind::Rigid => Vec::new(),
+        ModelKind::Rigid | ModelKind::FiniteElement => Vec::new(),
         ModelKind::Elastic => {
             let first = t.index("alpha_rate_rad_s").map_or(0, |i| i + 1);
             let cols: Vec<usize> = (first..t.columns.len())

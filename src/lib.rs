@@ -16,6 +16,7 @@ pub mod climber;
 pub mod design;
 pub mod earth;
 pub mod elastic;
+pub mod fem;
 pub mod launch;
 pub mod model;
 pub mod output;

@@ -138,5 +138,6 @@ pub fn build(scenario: &Scenario) -> Result<Box<dyn Model>, ScenarioError> {
     Ok(match scenario.model {
         ModelKind::Rigid => Box::new(crate::rigid::RigidModel::from_scenario(scenario)?),
         ModelKind::Elastic => Box::new(crate::elastic::ElasticModel::from_scenario(scenario)?),
+        ModelKind::FiniteElement => Box::new(crate::fem::FemModel::from_scenario(scenario)?),
     })
 }

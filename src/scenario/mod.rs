@@ -12,7 +12,9 @@ use crate::design::{DesignError, OperationsParams, Ribbon, RibbonParams};
 use crate::earth::Earth;
 use crate::rigid::BaseParams;
 
+mod finite_element;
 mod sections;
+pub use finite_element::*;
 pub use sections::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -38,6 +40,8 @@ pub struct Scenario {
     pub base: BaseParams,
     #[serde(default)]
     pub elastic: ElasticParams,
+    #[serde(default)]
+    pub finite_element: FiniteElementParams,
     #[serde(default)]
     pub climbers: Vec<ClimberSpec>,
     /// Aerodynamic loads; none without this table.
@@ -295,6 +299,9 @@ impl Scenario {
         let key = |(k, m): (String, String)| ScenarioError::Key { key: k, message: m };
         self.base.validate().map_err(key)?;
         self.run.validate().map_err(key)?;
+        self.finite_element
+            .validate(self.model, self.ribbon.length_m, self.ribbon.stress_pa)
+            .map_err(key)?;
         let i = &self.initial;
         for (k, v, unit) in [
             ("initial.alpha_rad", i.alpha_rad, "rad"),

@@ -15,6 +15,8 @@ pub enum ModelKind {
     Rigid,
     /// Elastic ribbon by assumed modes, fixed base (Ch. 5).
     Elastic,
+    /// Elastic ribbon by finite elements, node by node (`[finite_element]`).
+    FiniteElement,
 }
 
 /// The elastic model's modes and damping (scenario table `[elastic]`).

@@ -1,0 +1,172 @@
+//! The `[finite_element]` section: mesh, out-of-plane motion and damping of the
+//! finite-element ribbon (`model = "finite-element"`), and its range checks.
+
+use super::ModelKind;
+use crate::check::{self, KeyError};
+use serde::{Deserialize, Serialize};
+
+/// Fewest and most elements of a mesh.
+pub const MIN_ELEMENTS: usize = 10;
+pub const MAX_ELEMENTS: usize = 20_000;
+/// Largest ratio of the longest to the shortest element of a graded mesh.
+pub const MAX_GRADING_RATIO: f64 = 1000.0;
+
+/// How the elements are spaced along the ribbon.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum MeshKind {
+    /// Equal unstretched lengths.
+    #[default]
+    Uniform,
+    /// Refined towards the base and the geosynchronous altitude: element length inversely
+    /// proportional to 1 + (ratio − 1) max(e^{−s/w}, e^{−|s − s_G|/w}).
+    Graded,
+}
+
+/// The finite-element ribbon's settings (scenario table `[finite_element]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FiniteElementParams {
+    /// Number of elements, 10 to 20,000.
+    pub elements: usize,
+    pub mesh: MeshKind,
+    /// Graded mesh: longest over shortest element, in [1, 1000].
+    pub grading_ratio: f64,
+    /// Graded mesh: e-folding length w of the refinement at the base and at GEO (m along the
+    /// unstretched ribbon), in (0, L].
+    pub refinement_length_m: f64,
+    /// Nodes move in 3-D (the third coordinate along Earth's axis); in the equatorial plane
+    /// otherwise.
+    pub out_of_plane: bool,
+    /// ζ, Kelvin–Voigt damping as the damping ratio of the first longitudinal mode, [0, 1)
+    /// (the elastic model's meaning).
+    pub damping_ratio: f64,
+    /// Or the Kelvin–Voigt time constant η of σ = E(ε + η ε̇) directly (s), ≥ 0.
+    pub kelvin_voigt_time_s: Option<f64>,
+    /// Stress at which the ribbon breaks (Pa), ≥ ribbon.stress_pa: the summary's margin and
+    /// the run's rupture events. None: no rupture check.
+    pub rupture_stress_pa: Option<f64>,
+    /// Write the tension of every `tension_stride`-th element at every output time (≥ 1).
+    pub tension_stride: usize,
+    /// Number of ribbon-shape snapshots plotted (0 to 20), evenly spaced over the run.
+    pub snapshots: usize,
+}
+
+impl Default for FiniteElementParams {
+    fn default() -> Self {
+        Self {
+            elements: 200,
+            mesh: MeshKind::Uniform,
+            grading_ratio: 10.0,
+            refinement_length_m: 2.0e6,
+            out_of_plane: false,
+            damping_ratio: 0.0,
+            kelvin_voigt_time_s: None,
+            rupture_stress_pa: None,
+            tension_stride: 1,
+            snapshots: 6,
+        }
+    }
+}
+
+impl FiniteElementParams {
+    /// Range checks of the section for a scenario of model `model`, ribbon length `length_m`
+    /// (m) and nominal stress `stress_pa`: (key, message).
+    pub fn validate(
+        &self,
+        model: ModelKind,
+        length_m: f64,
+        stress_pa: f64,
+    ) -> Result<(), KeyError> {
+        let key = |k: &str| format!("finite_element.{k}");
+        if model != ModelKind::FiniteElement {
+            if self.out_of_plane {
+                return Err((
+                    key("out_of_plane"),
+                    format!(
+                        "= true needs model = \"finite-element\": the {} model has no third coordinate",
+                        match model {
+                            ModelKind::Rigid => "rigid",
+                            ModelKind::Elastic => "elastic",
+                            ModelKind::FiniteElement => "finite-element",
+                        }
+                    ),
+                ));
+            }
+            return Ok(());
+        }
+        if !(MIN_ELEMENTS..=MAX_ELEMENTS).contains(&self.elements) {
+            return Err((
+                key("elements"),
+                format!(
+                    "must be in [{MIN_ELEMENTS}, {MAX_ELEMENTS}] (elements), found {}",
+                    self.elements
+                ),
+            ));
+        }
+        check::within(
+            &key("grading_ratio"),
+            self.grading_ratio,
+            1.0,
+            MAX_GRADING_RATIO,
+            "longest over shortest element, dimensionless",
+        )?;
+        check::positive(&key("refinement_length_m"), self.refinement_length_m, "m")?;
+        if self.refinement_length_m > length_m {
+            return Err((
+                key("refinement_length_m"),
+                format!(
+                    "must be in (0, {}] m (the ribbon length), found {}",
+                    check::show(length_m),
+                    check::show(self.refinement_length_m)
+                ),
+            ));
+        }
+        if !(self.damping_ratio.is_finite() && (0.0..1.0).contains(&self.damping_ratio)) {
+            return Err((
+                key("damping_ratio"),
+                format!(
+                    "must be in [0, 1) (fraction of critical, first longitudinal mode), found {}",
+                    check::show(self.damping_ratio)
+                ),
+            ));
+        }
+        if let Some(t) = self.kelvin_voigt_time_s {
+            check::non_negative(&key("kelvin_voigt_time_s"), t, "s")?;
+            if self.damping_ratio > 0.0 {
+                return Err((
+                    key("kelvin_voigt_time_s"),
+                    "give damping_ratio or kelvin_voigt_time_s, not both".into(),
+                ));
+            }
+        }
+        if let Some(r) = self.rupture_stress_pa {
+            if !(r.is_finite() && r >= stress_pa) {
+                return Err((
+                    key("rupture_stress_pa"),
+                    format!(
+                        "must be finite and ≥ ribbon.stress_pa = {} Pa (the design stress σ0), found {} Pa",
+                        check::show(stress_pa),
+                        check::show(r)
+                    ),
+                ));
+            }
+        }
+        if self.tension_stride == 0 || self.tension_stride > self.elements {
+            return Err((
+                key("tension_stride"),
+                format!(
+                    "must be in [1, {}] (elements, at most finite_element.elements), found {}",
+                    self.elements, self.tension_stride
+                ),
+            ));
+        }
+        if self.snapshots > 20 {
+            return Err((
+                key("snapshots"),
+                format!("must be in [0, 20] (shapes), found {}", self.snapshots),
+            ));
+        }
+        Ok(())
+    }
+}

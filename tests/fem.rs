@@ -1,0 +1,146 @@
+//! The finite-element ribbon (`model = "finite-element"`, issue 11): Jacobian against finite
+//! differences, the static equilibrium against the design, invariants and comparisons with
+//! the rigid and elastic models.
+
+use space_elevator::fem::FemModel;
+use space_elevator::model::Model;
+use space_elevator::scenario::{Override, Scenario};
+use space_elevator::solver::{JacobianMatrix, JacobianStructure, OdeSystem};
+
+fn scenario(path: &str, extra: &[&str]) -> Scenario {
+    let o: Vec<Override> = extra.iter().map(|s| Override::parse(s).unwrap()).collect();
+    Scenario::load(std::path::Path::new(path), &o).unwrap()
+}
+
+fn fig42(extra: &[&str]) -> Scenario {
+    scenario("scenarios/fem-fig4-2.toml", extra)
+}
+
+/// The analytic band Jacobian of `m` at (τ, y) against central differences of the RHS: the
+/// largest entry error over the largest entry of its row.
+fn jacobian_error(m: &mut FemModel, tau: f64, y: &[f64]) -> f64 {
+    let n = m.dim();
+    let JacobianStructure::Band { upper, lower } = m.jacobian_structure() else {
+        panic!("band expected")
+    };
+    let smu = upper + lower;
+    let ldim = smu + lower + 1;
+    let mut data = vec![0.0; n * ldim];
+    let mut f0 = vec![0.0; n];
+    m.rhs(tau, y, &mut f0).unwrap();
+    let mut jac = JacobianMatrix::band(&mut data, n, upper, lower, smu, ldim);
+    m.jacobian(tau, y, &f0, &mut jac).unwrap();
+    let mut fd = vec![vec![0.0; n]; n];
+    let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+    for j in 0..n {
+        let h = 1e-6 * y[j].abs().max(1e-4);
+        let mut yp = y.to_vec();
+        yp[j] += h;
+        m.rhs(tau, &yp, &mut fp).unwrap();
+        yp[j] -= 2.0 * h;
+        m.rhs(tau, &yp, &mut fm).unwrap();
+        for i in 0..n {
+            fd[i][j] = (fp[i] - fm[i]) / (2.0 * h);
+        }
+    }
+    let mut worst: f64 = 0.0;
+    for (i, row) in fd.iter().enumerate() {
+        let scale = row.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        if scale == 0.0 {
+            continue;
+        }
+        for (j, v) in row.iter().enumerate() {
+            let a = if jac.in_structure(i, j) {
+                jac.get(i, j)
+            } else {
+                0.0
+            };
+            worst = worst.max((a - v).abs() / scale);
+        }
+    }
+    worst
+}
+
+/// A state near the equilibrium with small deterministic displacements and velocities.
+fn disturbed(m: &FemModel, amp: f64) -> Vec<f64> {
+    let mut y = m.initial_state().to_vec();
+    for (k, v) in y.iter_mut().enumerate() {
+        let s = ((k as f64) * 0.731).sin();
+        *v += amp * s * if k % (2 * m.d) < m.d { 1.0 } else { 0.01 };
+    }
+    // Held components stay where they are.
+    let b = 2 * m.d;
+    for c in 0..m.d {
+        if !m.is_free(0, c) {
+            y[c] = m.initial_state()[c];
+            y[m.d + c] = 0.0;
+        }
+    }
+    let _ = b;
+    y
+}
+
+#[test]
+fn banded_jacobian_matches_finite_differences() {
+    // A climber mid-leg, Kelvin–Voigt damping, mobile base; in plane and in 3-D; uniform and
+    // graded meshes.
+    for (oop, mesh, base) in [
+        ("false", "uniform", "false"),
+        ("true", "graded", "false"),
+        ("false", "graded", "true"),
+        ("true", "uniform", "true"),
+    ] {
+        let s = fig42(&[
+            "finite_element.elements=12",
+            &format!("finite_element.out_of_plane={oop}"),
+            &format!("finite_element.mesh={mesh}"),
+            "finite_element.damping_ratio=0.05",
+            &format!("base.fixed={base}"),
+            "base.anchor_stiffness_n_m=1e4",
+            "base.anchor_damping_n_s_m=1e3",
+        ]);
+        let mut m = FemModel::from_scenario(&s).unwrap();
+        let y = disturbed(&m, 1e-4);
+        // τ in the ramp-up (θ'' ≠ 0) and in the cruise.
+        for tau in [0.5, 30.0] {
+            let err = jacobian_error(&mut m, tau, &y);
+            assert!(
+                err < 1e-6,
+                "out_of_plane {oop}, {mesh}, fixed {base}, τ {tau}: {err:e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn equilibrium_tensions_equal_the_design_at_1000_elements() {
+    let s = fig42(&["finite_element.elements=1000"]);
+    let m = FemModel::from_scenario(&s).unwrap();
+    let r = m.equilibrium_report();
+    println!("{r:#?}");
+    assert!(r.max_rel_error_vs_element_mean <= 1e-6, "{r:?}");
+    // The midpoint differs by O(h²): small, but visible.
+    assert!(r.max_rel_error_vs_midpoint < 1e-4, "{r:?}");
+    // The tip node balances the last element's tension against the counterweight and the
+    // ribbon mass its hat function carries; the design's σ0 A(L0) is the counterweight's load.
+    assert!(r.tip_balance_rel_error < 1e-9, "tip balance {r:?}");
+    let design =
+        (r.design_tip_tension_n - r.counterweight_net_force_n).abs() / r.counterweight_net_force_n;
+    assert!(design < 1e-9, "design tip {r:?}");
+    assert!(r.newton_iterations >= 2 && r.newton_iterations < 30);
+}
+
+#[test]
+fn in_plane_loading_keeps_out_of_plane_coordinates_at_zero() {
+    let s = fig42(&[
+        "finite_element.elements=20",
+        "finite_element.out_of_plane=true",
+        "run.duration_s=864000",
+        "run.output_interval_s=86400",
+    ]);
+    let r = space_elevator::run::run_scenario(&s, &mut |_| {}).unwrap();
+    let z = r.table.max_abs("max_out_of_plane_displacement_m").unwrap();
+    assert!(z == 0.0, "out-of-plane displacement {z} m");
+    let a = r.table.max_abs("alpha_rad").unwrap();
+    assert!(a > 1e-5, "the climber moves the ribbon in plane: {a}");
+}
