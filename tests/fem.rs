@@ -144,3 +144,112 @@ fn in_plane_loading_keeps_out_of_plane_coordinates_at_zero() {
     let a = r.table.max_abs("alpha_rad").unwrap();
     assert!(a > 1e-5, "the climber moves the ribbon in plane: {a}");
 }
+
+#[test]
+fn jacobi_integral_is_conserved_undamped_with_a_parked_climber() {
+    // The climber waits at mid-ribbon beyond the end of the run; the ribbon librates from
+    // α = 1 mrad on a mobile base with an anchor spring (no damper): nothing does work.
+    let s = fig42(&[
+        "finite_element.elements=20",
+        "climbers[0].from_fraction=0.5",
+        "climbers[0].start_s=1e8",
+        "initial.alpha_rad=1e-3",
+        "base.anchor_stiffness_n_m=1e3",
+        "run.rtol=1e-11",
+        "run.atol_base_m=1e-5",
+        "run.atol_base_velocity_m_s=1e-10",
+    ]);
+    let mut m = FemModel::from_scenario(&s).unwrap();
+    let days = 30.0;
+    let omega = m.omega;
+    let times: Vec<f64> = (0..=30)
+        .map(|k| k as f64 * days / 30.0 * 86_400.0 * omega)
+        .collect();
+    let opts = space_elevator::run::solver_options(&m, &s.run);
+    let y0 = m.initial_state().to_vec();
+    let sol = space_elevator::solver::solve(&mut m, 0.0, &y0, &times, &opts).unwrap();
+    let e0 = m.jacobi_integral(0.0, &y0);
+    let drift = sol
+        .t
+        .iter()
+        .zip(&sol.y)
+        .map(|(t, y)| ((m.jacobi_integral(*t, y) - e0) / e0).abs())
+        .fold(0.0, f64::max);
+    // The libration carries energy of order α² relative to E: a real test of the balance.
+    let alpha_max = sol
+        .y
+        .iter()
+        .map(|y| m.libration(y)[0].abs())
+        .fold(0.0, f64::max);
+    println!("Jacobi drift {drift:e} over {days} days, |α| max {alpha_max:e}");
+    assert!(alpha_max > 5e-4);
+    assert!(drift <= 1e-9, "relative drift {drift:e}");
+}
+
+/// Residual libration (max |α| after the last arrival) and max |d_b| of a run.
+fn after_arrival(r: &space_elevator::run::RunResult, arrival_days: f64) -> (f64, f64) {
+    let t = r.table.column("t_days").unwrap();
+    let a = r.table.column("alpha_rad").unwrap();
+    let res = t
+        .iter()
+        .zip(&a)
+        .filter(|(t, _)| **t > arrival_days)
+        .map(|(_, a)| a.abs())
+        .fold(0.0, f64::max);
+    (res, r.table.max_abs("base_displacement_m").unwrap())
+}
+
+// Minutes of CPU (the climber's node crossings ring the lateral modes, which BDF tracks):
+// run with `cargo test --release --test fem -- --ignored`. Measured (20 elements): residual
+// 0.956 mrad against the rigid model's 0.809 mrad, max |d_b| 1.89 m against 2.06 m — the
+// string's lateral flexibility, which the rigid rod lacks, is not negligible at E × 1000, so
+// this check of issue 11 does not hold yet (see docs/finite-element.md).
+#[test]
+#[ignore]
+fn fig_4_2_mobile_base_with_e_times_1000_matches_the_rigid_model() {
+    let fem = fig42(&[
+        "finite_element.elements=20",
+        "ribbon.modulus_pa=1e15",
+        "run.rtol=1e-8",
+    ]);
+    let rigid = scenario(
+        "scenarios/thesis-fig4-2.toml",
+        &["ribbon.modulus_pa=1e15", "run.rtol=1e-10"],
+    );
+    let rf = space_elevator::run::run_scenario(&fem, &mut |_| {}).unwrap();
+    let rr = space_elevator::run::run_scenario(&rigid, &mut |_| {}).unwrap();
+    let arrival = rr.summary.arrivals[0].t_days;
+    let (af, bf) = after_arrival(&rf, arrival);
+    let (ar, br) = after_arrival(&rr, arrival);
+    println!("residual libration: fem {af:e} rad, rigid {ar:e} rad; |d_b| max: fem {bf:e} m, rigid {br:e} m");
+    assert!(((af - ar) / ar).abs() < 0.01, "libration {af} vs {ar}");
+    assert!(((bf - br) / br).abs() < 0.01, "base {bf} vs {br}");
+}
+
+// Minutes of CPU: run with `cargo test --release --test fem -- --ignored`.
+#[test]
+#[ignore]
+fn fig_5_5_fixed_base_matches_the_elastic_model_n10_m100() {
+    let fem = fig42(&[
+        "finite_element.elements=20",
+        "base.fixed=true",
+        "run.rtol=1e-8",
+    ]);
+    let elastic = scenario(
+        "scenarios/thesis-fig5-5.toml",
+        &[
+            "elastic.longitudinal_modes=10",
+            "elastic.lateral_modes=100",
+            "elastic.basis=legendre",
+            "run.rtol=1e-8",
+        ],
+    );
+    let rf = space_elevator::run::run_scenario(&fem, &mut |_| {}).unwrap();
+    let mut me = space_elevator::model::build(&elastic).unwrap();
+    let re = space_elevator::run::run(me.as_mut(), &elastic.run, &[], false, &mut |_| {}).unwrap();
+    let arrival = re.summary.arrivals[0].t_days;
+    let (af, _) = after_arrival(&rf, arrival);
+    let (ae, _) = after_arrival(&re, arrival);
+    println!("libration amplitude after arrival: fem {af:e} rad, elastic N=10 M=100 {ae:e} rad");
+    assert!(((af - ae) / ae).abs() < 0.01, "libration {af} vs {ae}");
+}

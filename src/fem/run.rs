@@ -166,15 +166,14 @@ impl Model for FemModel {
     }
 
     fn absolute_tolerances(&self, run: &RunParams) -> Vec<f64> {
-        // Positions to atol_base_m (m), velocities to atol_base_velocity_m_s (m/s), in model
-        // units.
+        // Node positions (over L0) and velocities (over L0 Ω): `run.atol_modal` (the
+        // non-dimensional tolerance of the elastic model's displacement coordinates) laterally,
+        // `finite_element.radial_atol` radially.
         let (d, b) = (self.d, self.block());
-        let mut atol = vec![0.0; self.dim()];
+        let mut atol = vec![run.atol_modal; self.dim()];
         for n in 0..self.nodes() {
-            for c in 0..d {
-                atol[n * b + c] = run.atol_base_m / self.l0;
-                atol[n * b + d + c] = run.atol_base_velocity_m_s / (self.l0 * self.omega);
-            }
+            atol[n * b] = self.params.radial_atol;
+            atol[n * b + d] = self.params.radial_atol;
         }
         atol
     }

@@ -50,6 +50,11 @@ pub struct FiniteElementParams {
     pub tension_stride: usize,
     /// Number of ribbon-shape snapshots plotted (0 to 20), evenly spaced over the run.
     pub snapshots: usize,
+    /// Absolute tolerance of the radial (e_v) node positions and velocities (over L0 and
+    /// L0 Ω), > 0; the lateral and out-of-plane ones are `run.atol_modal`. The axial modes
+    /// ring at high frequency each time a climber crosses a node (its load moves from one
+    /// hat function to the next): a radial tolerance above that ringing lets BDF step over it.
+    pub radial_atol: f64,
 }
 
 impl Default for FiniteElementParams {
@@ -65,6 +70,7 @@ impl Default for FiniteElementParams {
             rupture_stress_pa: None,
             tension_stride: 1,
             snapshots: 6,
+            radial_atol: 1e-6,
         }
     }
 }
@@ -161,6 +167,11 @@ impl FiniteElementParams {
                 ),
             ));
         }
+        check::positive(
+            &key("radial_atol"),
+            self.radial_atol,
+            "dimensionless, over L0",
+        )?;
         if self.snapshots > 20 {
             return Err((
                 key("snapshots"),
