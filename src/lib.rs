@@ -18,6 +18,7 @@ pub mod earth;
 pub mod elastic;
 pub mod fem;
 pub mod launch;
+pub mod linear_modes;
 pub mod model;
 pub mod output;
 pub mod quadrature;

@@ -5,13 +5,15 @@
 use super::arkstep::{dirk_id, imex_ids, ArkSession};
 use super::cvode::CvodeSession;
 use super::erkstep::ErkSession;
+use super::kinsol::KinsolSession;
 use super::live_objects;
 use super::owners::{Context, Matrix, UserData, Vector};
 use super::raw;
 use super::trampolines::{self, CallbackData};
+use crate::solver::goldens::KinLaplace;
 use crate::solver::problems::Robertson;
 use crate::solver::{DirkTable, ErkTable, ImexTable, JacobianStructure, Method, SolverError};
-use crate::solver::{SolverOptions, Tolerance};
+use crate::solver::{NonlinearOptions, SolverOptions, Tolerance};
 use std::ffi::{c_int, c_void};
 use std::ptr;
 use sundials_sys as sys;
@@ -94,6 +96,55 @@ fn constructors_rejected_part_way_free_everything() {
     // And the sessions that succeed free as much.
     drop(CvodeSession::new(&mut Robertson, 0.0, &Y0, &options(Method::Bdf)).unwrap());
     drop(ArkSession::new(&mut Robertson, 0.0, &Y0, &options(dirk)).unwrap());
+    assert_eq!(live_objects(), before);
+}
+
+#[test]
+fn kinsol_sessions_rejected_part_way_free_everything() {
+    let before = live_objects();
+    let u0 = vec![0.0; 31 * 31];
+    // Options that NonlinearOptions::validate would refuse, passed straight to the session so
+    // that KINSOL rejects them: before the linear solver is attached (a negative tolerance)
+    // and after (a negative largest step), with user scales so that every owner exists.
+    let scaled = NonlinearOptions {
+        u_scale: Some(vec![1.0; u0.len()]),
+        f_scale: Some(vec![2.0; u0.len()]),
+        ..NonlinearOptions::default()
+    };
+    let cases = [
+        (
+            NonlinearOptions {
+                ftol: -1.0,
+                ..scaled.clone()
+            },
+            "KINSetFuncNormTol",
+        ),
+        (
+            NonlinearOptions {
+                max_newton_step: Some(-1.0),
+                ..scaled.clone()
+            },
+            "KINSetMaxNewtonStep",
+        ),
+    ];
+    // KINSOL's setters report through KINProcessError(NULL, …), which prints to stderr and
+    // skips the registered handler: there is no message to keep (validate() refuses these).
+    for (opts, function) in cases {
+        let err = KinsolSession::new(&mut KinLaplace, &u0, &opts).unwrap_err();
+        assert!(
+            matches!(&err, SolverError::Sundials { function: f, flag_name, .. }
+                if *f == function && flag_name == "KIN_ILL_INPUT"),
+            "expected {function} to be rejected, got {err:?}"
+        );
+        assert_eq!(live_objects(), before, "after {function}");
+    }
+    // A session that solves frees as much, and so does one dropped before solving.
+    let mut model = KinLaplace;
+    let mut s = KinsolSession::new(&mut model, &u0, &scaled).unwrap();
+    assert!(s.solve(crate::solver::Globalization::LineSearch).is_ok());
+    assert!(s.stats().unwrap().iterations > 0);
+    drop(s);
+    drop(KinsolSession::new(&mut KinLaplace, &u0, &scaled).unwrap());
     assert_eq!(live_objects(), before);
 }
 
@@ -195,6 +246,43 @@ fn trampolines_refuse_objects_they_cannot_use_with_a_cause() {
         -1
     );
     drop((y, short, small, ctx));
+    assert_eq!(live_objects(), before);
+}
+
+#[test]
+fn kinsol_trampolines_refuse_what_they_cannot_use_with_a_cause() {
+    let before = live_objects();
+    let ctx = Context::new().unwrap();
+    let u = Vector::from_slice(&ctx, &vec![0.0; 31 * 31]).unwrap();
+    let short = Vector::from_slice(&ctx, &[1.0, 2.0]).unwrap();
+    let three = Vector::from_slice(&ctx, &Y0).unwrap();
+    let (up, sp, tp) = (u.as_ptr(), short.as_ptr(), three.as_ptr());
+    let null = ptr::null_mut();
+    let mut model = KinLaplace;
+    let mut data = UserData::new(CallbackData::new_nonlinear(&mut model));
+    let ud = data.as_ptr();
+    let mut check = |code: c_int, expected: &str| {
+        assert_eq!(code, -1, "{expected}");
+        let cause = data.get().failure.take().map(|f| f.cause);
+        let cause = cause.unwrap_or_else(|| panic!("no cause recorded for {expected}"));
+        assert!(cause.contains(expected), "{expected}: {cause}");
+    };
+    // SAFETY (the three calls below): the vectors are live owners above, the user data is
+    // live callback data (of a nonlinear system, or of an ODE system in `call_with_data`),
+    // and nothing else uses them.
+    check(
+        unsafe { trampolines::nonlinear_residual(sp, up, ud) },
+        "of length 2",
+    );
+    check(
+        unsafe { trampolines::nonlinear_jacobian(up, up, ptr::null_mut(), ud, null, null) },
+        "no Jacobian matrix",
+    );
+    let (code, cause) = call_with_data(|ud| unsafe { trampolines::nonlinear_residual(tp, tp, ud) });
+    assert_eq!(code, -1);
+    assert!(cause.is_some_and(|c| c.contains("another kind of system")));
+    drop(data);
+    drop((u, short, three, ctx));
     assert_eq!(live_objects(), before);
 }
 
