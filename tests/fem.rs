@@ -253,3 +253,89 @@ fn fig_5_5_fixed_base_matches_the_elastic_model_n10_m100() {
     println!("libration amplitude after arrival: fem {af:e} rad, elastic N=10 M=100 {ae:e} rad");
     assert!(((af - ae) / ae).abs() < 0.01, "libration {af} vs {ae}");
 }
+
+#[test]
+fn in_plane_frequencies_converge_to_the_assumed_modes_values() {
+    use space_elevator::fem::modes::ModePlane;
+    // Thesis baseline (sidereal Ω), fixed base, 1,000 elements: pendulum, lateral 1 and 2,
+    // longitudinal 1 and 2 (per Ω), converged assumed-modes values; with Coriolis the two
+    // lowest.
+    let o: Vec<Override> = [
+        "model=finite-element",
+        "finite_element.elements=1000",
+        "base.fixed=true",
+    ]
+    .iter()
+    .map(|s| Override::parse(s).unwrap())
+    .collect();
+    let s = Scenario::default_with(&o).unwrap();
+    let mut m = FemModel::from_scenario(&s).unwrap();
+    let eq = m.equilibrium_state().to_vec();
+    let plain = m.modes(&eq, ModePlane::InPlane, false, 6).unwrap();
+    println!("in plane: {:?} ({})", plain.frequencies, plain.method);
+    let find = |f: &[f64], target: f64| {
+        f.iter()
+            .map(|w| ((w - target) / target).abs())
+            .fold(f64::INFINITY, f64::min)
+    };
+    for target in [0.15926, 2.42894, 4.65628, 4.35672] {
+        let e = find(&plain.frequencies, target);
+        assert!(
+            e < 0.005,
+            "{target}: nearest off by {e:e} in {:?}",
+            plain.frequencies
+        );
+    }
+    let more = m.modes(&eq, ModePlane::InPlane, false, 12).unwrap();
+    let e = find(&more.frequencies, 12.60993);
+    assert!(e < 0.005, "12.60993: {e:e} in {:?}", more.frequencies);
+    let cor = m.modes(&eq, ModePlane::InPlane, true, 4).unwrap();
+    println!("with Coriolis: {:?} ({})", cor.frequencies, cor.method);
+    for target in [0.14489, 2.39502] {
+        let e = find(&cor.frequencies, target);
+        assert!(e < 0.005, "{target}: {e:e} in {:?}", cor.frequencies);
+    }
+}
+
+#[test]
+fn run_writes_the_tension_file_in_long_format() {
+    let dir = std::env::temp_dir().join(format!("fem-tension-{}", std::process::id()));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_space-elevator"))
+        .args([
+            "run",
+            "scenarios/fem-fig4-2.toml",
+            "--set",
+            "finite_element.elements=10",
+        ])
+        .args([
+            "--set",
+            "run.duration_s=86400",
+            "--set",
+            "run.output_interval_s=21600",
+        ])
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(dir.join("tension.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("t_s,element,s_m,altitude_m,tension_n,stress_pa")
+    );
+    // 5 output times × 10 elements.
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 50);
+    // At t = 0 the stress is the design's σ0 everywhere.
+    for r in rows.iter().take(10) {
+        assert!((r[5] - 35e9).abs() < 35e9 * 1e-4, "{r:?}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -135,7 +135,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         eprintln!("warning: {w}");
     }
     let panels = model.plot_panels();
-    let summary = write_outputs(&args.out, &scenario, &result, &panels)?;
+    let summary = write_outputs(&args.out, &scenario, &result, &panels, &model.extra_files())?;
     if args.json {
         emit(&format!("{}\n", String::from_utf8_lossy(&summary)))
     } else {
@@ -150,6 +150,7 @@ fn write_outputs(
     scenario: &Scenario,
     result: &RunResult,
     panels: &[PanelSpec],
+    extra: &[(String, Vec<u8>)],
 ) -> Result<Vec<u8>, Failure> {
     let title = scenario
         .description
@@ -173,12 +174,19 @@ fn write_outputs(
         "plot.svg",
     ]
     .map(|n| dir.join(n));
-    let files: [(&Path, &[u8]); 4] = [
+    let extra_paths: Vec<PathBuf> = extra.iter().map(|(n, _)| dir.join(n)).collect();
+    let mut files: Vec<(&Path, &[u8])> = vec![
         (&paths[0], &csv),
         (&paths[1], &summary),
         (&paths[2], &manifest),
         (&paths[3], svg.as_bytes()),
     ];
+    files.extend(
+        extra_paths
+            .iter()
+            .zip(extra)
+            .map(|(p, (_, b))| (p.as_path(), b.as_slice())),
+    );
     // A target the user named badly (a folder or device where a file goes) is bad input;
     // anything else (a full disk) is a run that failed.
     space_elevator::output::write_set_atomic(&files).map_err(|e| {

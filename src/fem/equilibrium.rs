@@ -63,11 +63,7 @@ impl FemModel {
                 let na = self.gp_na[e * GAUSS_POINTS + q];
                 let w = self.gp_w[e * GAUSS_POINTS + q];
                 let nb = 1.0 - na;
-                let r = [
-                    na * ra[0] + nb * rb[0],
-                    na * ra[1] + nb * rb[1],
-                    na * ra[2] + nb * rb[2],
-                ];
+                let r = super::lerp(na, nb, &ra, &rb);
                 let (_, h) = potential_gradient(self.mu, r);
                 add(k, e, e, &h, w * na * na);
                 add(k, e, e + 1, &h, w * na * nb);

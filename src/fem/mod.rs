@@ -39,6 +39,7 @@
 mod band;
 mod equilibrium;
 mod model;
+pub mod modes;
 mod run;
 
 pub use band::Band;
@@ -375,6 +376,16 @@ fn potential_gradient(mu: f64, r: [f64; 3]) -> ([f64; 3], [[f64; 3]; 3]) {
     h[0][0] -= 1.0;
     h[1][1] -= 1.0;
     (g, h)
+}
+
+/// N_a r_a + N_b r_b.
+#[inline]
+fn lerp(na: f64, nb: f64, ra: &[f64; 3], rb: &[f64; 3]) -> [f64; 3] {
+    [
+        na * ra[0] + nb * rb[0],
+        na * ra[1] + nb * rb[1],
+        na * ra[2] + nb * rb[2],
+    ]
 }
 
 /// φ at r (model units).

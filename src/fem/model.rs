@@ -63,11 +63,7 @@ impl FemModel {
                 let na = self.gp_na[e * GAUSS_POINTS + q];
                 let w = self.gp_w[e * GAUSS_POINTS + q];
                 let nb = 1.0 - na;
-                let r = [
-                    na * ra[0] + nb * rb[0],
-                    na * ra[1] + nb * rb[1],
-                    na * ra[2] + nb * rb[2],
-                ];
+                let r = super::lerp(na, nb, &ra, &rb);
                 let g = gradient(self.mu, r);
                 for c in 0..d {
                     f[e * d + c] -= w * na * g[c];
@@ -234,11 +230,7 @@ impl FemModel {
             for q in 0..GAUSS_POINTS {
                 let na = self.gp_na[e * GAUSS_POINTS + q];
                 let nb = 1.0 - na;
-                let r = [
-                    na * ra[0] + nb * rb[0],
-                    na * ra[1] + nb * rb[1],
-                    na * ra[2] + nb * rb[2],
-                ];
+                let r = super::lerp(na, nb, &ra, &rb);
                 e_pot += self.gp_w[e * GAUSS_POINTS + q] * potential(self.mu, r);
             }
             let dr = [rb[0] - ra[0], rb[1] - ra[1], rb[2] - ra[2]];
@@ -425,11 +417,7 @@ impl OdeSystem for FemModel {
                 let na = self.gp_na[e * GAUSS_POINTS + q];
                 let w = self.gp_w[e * GAUSS_POINTS + q];
                 let nb = 1.0 - na;
-                let r = [
-                    na * ra[0] + nb * rb[0],
-                    na * ra[1] + nb * rb[1],
-                    na * ra[2] + nb * rb[2],
-                ];
+                let r = super::lerp(na, nb, &ra, &rb);
                 let (_, h) = potential_gradient(self.mu, r);
                 for (blk, s) in blocks.iter_mut().zip([na * na, na * nb, nb * nb]) {
                     for i in 0..3 {

@@ -19,6 +19,9 @@ pub struct RunInputs {
     pub(crate) report: EquilibriumReport,
     pub(crate) warnings: Vec<String>,
     pub(crate) damping_ratio: f64,
+    /// tension.csv being gathered row by row as the output table is written.
+    pub(crate) tension_csv: String,
+    pub(crate) last_row_tau: f64,
 }
 
 fn key(k: &str, m: String) -> ScenarioError {
@@ -109,6 +112,8 @@ impl FemModel {
             report,
             warnings,
             damping_ratio: fe.damping_ratio,
+            tension_csv: String::new(),
+            last_row_tau: 0.0,
         };
         Ok(model)
     }
@@ -189,13 +194,25 @@ impl Model for FemModel {
 
     fn libration_frequency(&mut self) -> (f64, String) {
         let eq = self.run.equilibrium.clone();
-        self.set_time(0.0);
-        (
-            self.pendulum_frequency(&eq).unwrap_or(f64::NAN),
-            "lowest lateral (e_h) frequency of the finite-element ribbon linearised about its \
-             static equilibrium, without Coriolis coupling"
-                .into(),
-        )
+        let coupled = self
+            .modes(&eq, super::modes::ModePlane::InPlane, true, 1)
+            .ok()
+            .and_then(|m| m.frequencies.first().copied())
+            .filter(|w| *w > 0.0);
+        match coupled {
+            Some(w) => (
+                w,
+                "lowest in-plane frequency of the finite-element ribbon linearised about its \
+                 static equilibrium, Coriolis coupling included"
+                    .into(),
+            ),
+            None => (
+                self.pendulum_frequency(&eq).unwrap_or(f64::NAN),
+                "lowest lateral (e_h) frequency of the finite-element ribbon about its static \
+                 equilibrium, without Coriolis coupling (the coupled problem failed)"
+                    .into(),
+            ),
+        }
     }
 
     fn payload_state(&mut self, k: usize, tau: f64, y: &[f64]) -> PayloadState {
@@ -266,7 +283,7 @@ impl Model for FemModel {
         .to_vec()
     }
 
-    fn write_row(&mut self, _tau: f64, y: &[f64], row: &mut [f64]) -> Result<(), ModelError> {
+    fn write_row(&mut self, tau: f64, y: &[f64], row: &mut [f64]) -> Result<(), ModelError> {
         let [a, ap] = self.libration(y);
         let (d, b) = (self.d, self.block());
         let (l, w) = (self.l0, self.omega);
@@ -292,6 +309,7 @@ impl Model for FemModel {
             slack += usize::from(*te <= 0.0);
         }
         let base_t = t[0] * scale;
+        self.gather_tensions(tau, y, &t);
         self.work.tension = t;
         row.copy_from_slice(&[
             a,
@@ -396,5 +414,47 @@ impl Model for FemModel {
 
     fn warnings(&self) -> &[String] {
         &self.run.warnings
+    }
+
+    fn extra_files(&self) -> Vec<(String, Vec<u8>)> {
+        vec![(
+            "tension.csv".into(),
+            self.run.tension_csv.clone().into_bytes(),
+        )]
+    }
+}
+
+impl FemModel {
+    /// Appends the rows of tension.csv at (τ, y) with element tensions `t` (model units):
+    /// long format, one row per element and output time (every `tension_stride`-th element).
+    /// A table written again from its start starts the file again.
+    fn gather_tensions(&mut self, tau: f64, y: &[f64], t: &[f64]) {
+        use std::fmt::Write;
+        let mut csv = std::mem::take(&mut self.run.tension_csv);
+        if csv.is_empty() || tau < self.run.last_row_tau {
+            csv.clear();
+            csv.push_str("t_s,element,s_m,altitude_m,tension_n,stress_pa\n");
+        }
+        self.run.last_row_tau = tau;
+        let (d, b) = (self.d, self.block());
+        let scale = self.tension_scale_n();
+        let t_s = tau / self.omega;
+        for e in (0..self.elements()).step_by(self.params.tension_stride) {
+            // Mid-element: material coordinate and altitude.
+            let s_m = 0.5 * (self.xi[e] + self.xi[e + 1]) * self.l0;
+            let r: f64 = (0..d)
+                .map(|c| 0.5 * (y[e * b + c] + y[(e + 1) * b + c]))
+                .map(|v| v * v)
+                .sum::<f64>()
+                .sqrt();
+            let alt = r * self.l0 - self.ribbon.earth.radius_m;
+            let tn = t[e] * scale;
+            let _ = writeln!(
+                &mut csv,
+                "{t_s},{e},{s_m},{alt},{tn},{}",
+                tn / self.area_e[e]
+            );
+        }
+        self.run.tension_csv = csv;
     }
 }

@@ -127,6 +127,13 @@ pub trait Model: OdeSystem {
         None
     }
 
+    /// Extra output files of the run (name, bytes), written by `run` in the same atomic set
+    /// as timeseries.csv, from what the model gathered while the output table was written
+    /// (the finite-element model's tension.csv).
+    fn extra_files(&self) -> Vec<(String, Vec<u8>)> {
+        Vec::new()
+    }
+
     /// M̄e of climber `k` (Eq. 4.20), where the model defines it.
     fn climber_mass_ratio(&self, _k: usize) -> Option<f64> {
         None

@@ -1,0 +1,114 @@
+//! Linearised modes of the finite-element ribbon about its static equilibrium (no climbers):
+//! M q̈ + G q̇ + K q = 0 over the free node coordinates, M the lumped masses, K the exact
+//! stiffness −∂f/∂r of the equilibrium (elastic, geometric and the potential's Hessian), G the
+//! Coriolis matrix 2 M Ω× (in plane only). Solved by [`crate::linear_modes`]: dense to its
+//! limits, shift-invert Lanczos / Arnoldi on the band matrices beyond.
+
+use super::{Band, FemModel};
+use crate::linear_modes::{gyroscopic_modes, undamped_modes, BandMatrix, ModesError, ModesOptions};
+
+/// Which coordinates a modal analysis keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModePlane {
+    /// x and y (e_v, e_h) of every free node: longitudinal, lateral and pendulum modes.
+    InPlane,
+    /// z (along Earth's axis) of every free node: needs a 3-D model.
+    OutOfPlane,
+}
+
+/// Frequencies (per τ, ascending) of the lowest `nev` modes, each with its shape over the
+/// kept coordinates (node-major) and the solver's residual.
+#[derive(Debug, Clone)]
+pub struct FemModes {
+    pub frequencies: Vec<f64>,
+    pub residuals: Vec<f64>,
+    /// Per mode: (node index, component) of each kept coordinate and the (real part of the)
+    /// shape there.
+    pub coordinates: Vec<(usize, usize)>,
+    pub shapes: Vec<Vec<f64>>,
+    pub method: &'static str,
+}
+
+impl FemModel {
+    /// The lowest `nev` modes about the equilibrium state `eq` in `plane`, with the Coriolis
+    /// coupling when `coriolis` (in plane only).
+    pub fn modes(
+        &mut self,
+        eq: &[f64],
+        plane: ModePlane,
+        coriolis: bool,
+        nev: usize,
+    ) -> Result<FemModes, ModesError> {
+        let d = self.d;
+        let comps: &[usize] = match plane {
+            ModePlane::InPlane => &[0, 1],
+            ModePlane::OutOfPlane if d == 3 => &[2],
+            ModePlane::OutOfPlane => {
+                return Err(ModesError::Input(
+                    "out-of-plane modes need finite_element.out_of_plane = true".into(),
+                ))
+            }
+        };
+        // Parked climbers do not enter: the bare ribbon's modes.
+        let climbers = std::mem::take(&mut self.work.cl);
+        let mut full = Band::zeros(self.nodes() * d, 2 * d - 1);
+        self.stiffness(eq, &mut full);
+        self.work.cl = climbers;
+        let coords: Vec<(usize, usize)> = (0..self.nodes())
+            .flat_map(|i| comps.iter().map(move |&c| (i, c)))
+            .filter(|&(i, c)| self.is_free(i, c))
+            .collect();
+        let n = coords.len();
+        let bw = 2 * comps.len() - 1;
+        let mut k = BandMatrix::zeros(n, bw, bw);
+        for p in 0..n {
+            for q in p.saturating_sub(bw)..(p + bw + 1).min(n) {
+                let (i, a) = coords[p];
+                let (j, b) = coords[q];
+                let (r, c) = (i * d + a, j * d + b);
+                if full.in_band(r, c) {
+                    k.set(p, q, full.get(r, c));
+                }
+            }
+        }
+        let m_diag: Vec<f64> = coords.iter().map(|&(i, _)| self.mass[i]).collect();
+        let m = BandMatrix::diagonal(&m_diag);
+        let opts = ModesOptions {
+            nev,
+            ..ModesOptions::default()
+        };
+        let out = if coriolis && plane == ModePlane::InPlane {
+            // G q̇ = 2 m Ω×q̇ = 2m (−ẏ, ẋ): G_xy = −2m, G_yx = 2m.
+            let mut g = BandMatrix::zeros(n, bw, bw);
+            for p in 0..n {
+                let (i, a) = coords[p];
+                if a == 0 && p + 1 < n && coords[p + 1] == (i, 1) {
+                    g.set(p, p + 1, -2.0 * self.mass[i]);
+                    g.set(p + 1, p, 2.0 * self.mass[i]);
+                }
+            }
+            let r = gyroscopic_modes(&m, &g, &k, &opts)?;
+            FemModes {
+                frequencies: r.modes.iter().map(|x| x.omega).collect(),
+                residuals: r.modes.iter().map(|x| x.residual).collect(),
+                shapes: r
+                    .modes
+                    .iter()
+                    .map(|x| x.shape.iter().map(|c| c.re).collect())
+                    .collect(),
+                coordinates: coords,
+                method: r.method,
+            }
+        } else {
+            let r = undamped_modes(&m, &k, &opts)?;
+            FemModes {
+                frequencies: r.modes.iter().map(|x| x.omega).collect(),
+                residuals: r.modes.iter().map(|x| x.residual).collect(),
+                shapes: r.modes.iter().map(|x| x.shape.clone()).collect(),
+                coordinates: coords,
+                method: r.method,
+            }
+        };
+        Ok(out)
+    }
+}
