@@ -339,3 +339,50 @@ fn run_writes_the_tension_file_in_long_format() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn bad_finite_element_input_exits_2_naming_the_key_and_range() {
+    for (set, key, range) in [
+        (
+            "finite_element.elements=5",
+            "finite_element.elements",
+            "[10, 20000]",
+        ),
+        (
+            "finite_element.elements=20001",
+            "finite_element.elements",
+            "[10, 20000]",
+        ),
+        (
+            "finite_element.grading_ratio=0.5",
+            "finite_element.grading_ratio",
+            "[1, 1000]",
+        ),
+        (
+            "finite_element.refinement_length_m=0",
+            "finite_element.refinement_length_m",
+            "> 0",
+        ),
+        (
+            "finite_element.rupture_stress_pa=1e9",
+            "finite_element.rupture_stress_pa",
+            "≥ ribbon.stress_pa",
+        ),
+        (
+            "model=rigid",
+            "finite_element.out_of_plane",
+            "finite-element",
+        ),
+    ] {
+        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_space-elevator"));
+        cmd.args(["run", "scenarios/fem-fig4-2.toml", "--set", set, "--out"])
+            .arg(std::env::temp_dir().join("fem-bad-input"));
+        if set == "model=rigid" {
+            cmd.args(["--set", "finite_element.out_of_plane=true"]);
+        }
+        let out = cmd.output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{set}: {err}");
+        assert!(err.contains(key) && err.contains(range), "{set}: {err}");
+    }
+}
