@@ -127,6 +127,13 @@ pub trait Model: OdeSystem {
         None
     }
 
+    /// Extra output files of the run (name, bytes), written by `run` in the same atomic set
+    /// as timeseries.csv, from what the model gathered while the output table was written
+    /// (the finite-element model's tension.csv).
+    fn extra_files(&self) -> Vec<(String, Vec<u8>)> {
+        Vec::new()
+    }
+
     /// M̄e of climber `k` (Eq. 4.20), where the model defines it.
     fn climber_mass_ratio(&self, _k: usize) -> Option<f64> {
         None
@@ -138,5 +145,6 @@ pub fn build(scenario: &Scenario) -> Result<Box<dyn Model>, ScenarioError> {
     Ok(match scenario.model {
         ModelKind::Rigid => Box::new(crate::rigid::RigidModel::from_scenario(scenario)?),
         ModelKind::Elastic => Box::new(crate::elastic::ElasticModel::from_scenario(scenario)?),
+        ModelKind::FiniteElement => Box::new(crate::fem::FemModel::from_scenario(scenario)?),
     })
 }
