@@ -148,6 +148,119 @@ fn jacobian_matches_finite_differences() {
     assert!(worst < 1e-6, "worst relative difference {worst:e}");
 }
 
+/// Fourth-order central differences of `f` (a first-order right-hand side) at (τ, y), column
+/// by column, against `jac`: the largest difference relative to the matrix's largest entry.
+fn fd_error_vs_norm(
+    m: &mut ElasticModel,
+    f: fn(&mut ElasticModel, f64, &[f64], &mut [f64]),
+    tau: f64,
+    y: &[f64],
+    jac: &JacobianMatrix<'_>,
+) -> f64 {
+    let dim = y.len();
+    let norm = (0..dim)
+        .flat_map(|r| (0..dim).map(move |c| (r, c)))
+        .fold(0.0f64, |a, (r, c)| a.max(jac.get(r, c).abs()));
+    let mut worst: f64 = 0.0;
+    for c in 0..dim {
+        let h = 1e-4 * y[c].abs().max(1e-3);
+        let eval = |m: &mut ElasticModel, d: f64| {
+            let mut yy = y.to_vec();
+            yy[c] += d;
+            let mut out = vec![0.0; dim];
+            f(m, tau, &yy, &mut out);
+            out
+        };
+        let (f1, f_1) = (eval(m, h), eval(m, -h));
+        let (f2, f_2) = (eval(m, 2.0 * h), eval(m, -2.0 * h));
+        for r in 0..dim {
+            let fd = (8.0 * (f1[r] - f_1[r]) - (f2[r] - f_2[r])) / (12.0 * h);
+            worst = worst.max((fd - jac.get(r, c)).abs() / norm);
+        }
+    }
+    worst
+}
+
+/// The N = 5, M = 50 model with ζ-like damping, a climber at mid-ribbon (τ found by
+/// bisection) and a state off equilibrium in every coordinate and rate.
+fn stiff_case() -> (ElasticModel, f64, Vec<f64>) {
+    let m = model(
+        5,
+        50,
+        false,
+        LongitudinalBasis::Legendre,
+        vec![moving(800.0)],
+        0.02,
+    );
+    let (mut lo, mut hi) = (0.0, 400.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if m.climber_kinematics(0, mid)[0] < 0.5 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let n = m.n;
+    let mut y = m.equilibrium();
+    y.extend(vec![0.0; n]);
+    for (k, v) in y.iter_mut().enumerate() {
+        let scale = if k < n { 3e-4 } else { 1e-3 };
+        *v += scale * ((k as f64) * 1.3 + 0.2).sin() / (1.0 + (k % n) as f64).sqrt();
+    }
+    (m, lo, y)
+}
+
+#[test]
+fn structured_jacobian_matches_finite_differences_at_n5_m50() {
+    // Issue 10 item 3: the structured exact Jacobian (GEMM over nodes, trigonometric sums for
+    // the lateral blocks, rank-1 climber terms) against 4th-order central differences, with a
+    // climber mid-ribbon and Kelvin–Voigt damping on.
+    let (mut m, tau, y) = stiff_case();
+    let dim = y.len();
+    assert!((m.climber_kinematics(0, tau)[0] - 0.5).abs() < 1e-9);
+    let mut f0 = vec![0.0; dim];
+    m.rhs(tau, &y, &mut f0).unwrap();
+    let mut data = vec![0.0; dim * dim];
+    let mut jac = JacobianMatrix::dense(&mut data, dim);
+    m.jacobian(tau, &y, &f0, &mut jac).unwrap();
+    let full = |m: &mut ElasticModel, t: f64, y: &[f64], out: &mut [f64]| m.rhs(t, y, out).unwrap();
+    let worst = fd_error_vs_norm(&mut m, full, tau, &y, &jac);
+    eprintln!("full Jacobian: worst |FD − exact| / max|J| = {worst:e}");
+    assert!(worst < 1e-6, "{worst:e}");
+}
+
+#[test]
+fn elastic_split_sums_to_the_rhs_and_its_jacobian_is_exact() {
+    // Issue 10 item 3: f = f_E + f_I with f_I the stiff elastic terms; ∂f_I/∂y exact.
+    let (mut m, tau, y) = stiff_case();
+    let dim = y.len();
+    assert!(m.has_split() && m.has_jacobian_implicit());
+    let (mut f, mut fe, mut fi) = (vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]);
+    m.rhs(tau, &y, &mut f).unwrap();
+    m.rhs_explicit(tau, &y, &mut fe).unwrap();
+    m.rhs_implicit(tau, &y, &mut fi).unwrap();
+    let scale = data_scale(&f);
+    for k in 0..dim {
+        assert!(
+            (fe[k] + fi[k] - f[k]).abs() <= 1e-12 * scale,
+            "component {k}: {} + {} vs {}",
+            fe[k],
+            fi[k],
+            f[k]
+        );
+    }
+    let mut data = vec![0.0; dim * dim];
+    let mut jac = JacobianMatrix::dense(&mut data, dim);
+    m.jacobian_implicit(tau, &y, &fi, &mut jac).unwrap();
+    let implicit = |m: &mut ElasticModel, t: f64, y: &[f64], out: &mut [f64]| {
+        m.rhs_implicit(t, y, out).unwrap()
+    };
+    let worst = fd_error_vs_norm(&mut m, implicit, tau, &y, &jac);
+    eprintln!("implicit Jacobian: worst |FD − exact| / max|J| = {worst:e}");
+    assert!(worst < 1e-6, "{worst:e}");
+}
+
 fn data_scale(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(1e-12)
 }

@@ -35,12 +35,17 @@ use crate::solver::{JacobianMatrix, ModelError, OdeSystem};
 use nalgebra::{Cholesky, DMatrix, DVector};
 use num_dual::DualSVec64;
 
+mod structured;
+use structured::{Modal, ModalWork, Part};
+
 /// Gauss points per panel of the ribbon quadrature (converged to ~1e-12: see the tests).
 const DEFAULT_POINTS: usize = 8;
 
 /// Size of the dual-number chunks of the Jacobian.
 const CHUNK: usize = 8;
 type Dual8 = DualSVec64<CHUNK>;
+/// A residual-like function of (q, q') in dual numbers at fixed q''.
+type DualResidual = fn(&ElasticModel, &[Dual8], &[Dual8], &[f64], &mut [Dual8]);
 
 /// The elastic model's choices of modes (scenario table `[elastic]`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -131,8 +136,9 @@ struct Work {
     zeros: Vec<f64>,
     dq: Vec<Dual8>,
     dres: Vec<Dual8>,
-    qpp: Vec<f64>,
     cols: DMatrix<f64>,
+    /// The aerodynamic loads' ∂R/∂y (allocated with aerodynamics only).
+    aero_cols: DMatrix<f64>,
 }
 
 /// The elastic model of one design, mode set and set of climbers.
@@ -170,6 +176,9 @@ pub struct ElasticModel {
     /// Time (s) of the last `set_time`, for the wind table.
     work_time: f64,
     work: Work,
+    /// Constant modal data of the structured evaluation, and its buffers.
+    modal: Modal,
+    modal_work: ModalWork,
     /// The run's inputs, set once by [`ElasticModel::from_scenario`].
     pub(super) run: super::run::RunInputs,
 }
@@ -243,8 +252,8 @@ impl Work {
             zeros: vec![0.0; n],
             dq: vec![Dual8::from(0.0); 2 * n],
             dres: vec![Dual8::from(0.0); n],
-            qpp: vec![0.0; n],
             cols: DMatrix::zeros(n, 2 * n),
+            aero_cols: DMatrix::zeros(0, 0),
         }
     }
 }
@@ -364,11 +373,24 @@ impl ElasticModel {
             tip,
             mass_const: DMatrix::zeros(n, n),
             work_time: 0.0,
+            modal: Modal::default(),
+            modal_work: ModalWork::default(),
             run: Default::default(),
             modes,
             ribbon,
         };
         model.mass_const = model.constant_mass();
+        if model.aero.is_some() {
+            model.work.aero_cols = DMatrix::zeros(n, 2 * n);
+        }
+        model.modal = Modal::new(&model);
+        model.modal_work = ModalWork::new(
+            model.nodes.len() + 1,
+            n,
+            model.modes.longitudinal,
+            model.nl(),
+            model.modes.lateral,
+        );
         model
     }
 
@@ -634,16 +656,48 @@ impl ElasticModel {
         let (p, ..) = self.point(&self.tip, q, qp, qpp, 1.0, 0.0, 0.0);
         let (ai, aj) = self.accel(&p, ca, sa, w1, app);
         self.project(&self.tip, &p, ai, aj, self.mc, out);
+        self.add_climbers(q, qp, qpp, out);
+        out[0] += q[0] * self.kt;
+        if let Some(a) = &self.aero {
+            self.subtract_aero(a, q, qp, out);
+        }
+    }
+
+    /// Adds the climbers' m Jᵀ A to `out`.
+    fn add_climbers<D: Real>(&self, q: &[D], qp: &[D], qpp: &[f64], out: &mut [D]) {
+        let (sa, ca) = q[0].sin_cos();
+        let w1 = qp[0] + 1.0;
         for (k, &me) in self.me.iter().enumerate() {
             let [xi, xr, xa] = self.work.kin[k];
             let b = &self.work.climbers[k];
             let (p, ..) = self.point(b, q, qp, qpp, xi, xr, xa);
-            let (ai, aj) = self.accel(&p, ca, sa, w1, app);
+            let (ai, aj) = self.accel(&p, ca, sa, w1, qpp[0]);
             self.project(b, &p, ai, aj, me, out);
         }
-        out[0] += q[0] * self.kt;
+    }
+
+    /// The aerodynamic part of the residual alone (for its dual-number derivative).
+    fn aero_residual<D: Real>(&self, q: &[D], qp: &[D], _qpp: &[f64], out: &mut [D]) {
+        for o in out.iter_mut() {
+            *o = D::from(0.0);
+        }
         if let Some(a) = &self.aero {
             self.subtract_aero(a, q, qp, out);
+        }
+    }
+
+    /// R(q, q', 0) by the structured evaluation ([`structured`]): all of it, or the stiff
+    /// elastic terms alone.
+    fn residual_structured(&mut self, q: &[f64], qp: &[f64], part: Part, out: &mut [f64]) {
+        out.fill(0.0);
+        let mut w = std::mem::take(&mut self.modal_work);
+        self.add_ribbon_residual(&mut w, q, qp, part, out);
+        self.modal_work = w;
+        if part != Part::Stiff {
+            self.add_climbers(q, qp, &self.work.zeros, out);
+            if let Some(a) = &self.aero {
+                self.subtract_aero(a, q, qp, out);
+            }
         }
     }
 
@@ -694,9 +748,11 @@ impl ElasticModel {
     }
 
     /// The mass matrix Σ m Jᵀ J at q (time last set) into `m`.
-    fn mass_into(&self, q: &[f64], m: &mut DMatrix<f64>) {
+    /// The ribbon's and counterweight's α row comes from the constant modal integrals.
+    fn mass_into(&self, w: &mut ModalWork, q: &[f64], m: &mut DMatrix<f64>) {
         let (na, nb) = (self.modes.longitudinal, self.modes.lateral);
         m.copy_from(&self.mass_const);
+        self.mass_alpha_row(w, q, m);
         let row = |b: &PointBasis, x: f64, y: f64, mass: f64, m: &mut DMatrix<f64>| {
             m[(0, 0)] += mass * (x * x + y * y);
             for k in 0..na {
@@ -729,12 +785,6 @@ impl ElasticModel {
             }
             (u, v)
         };
-        for node in &self.nodes {
-            let (u, v) = disp(&node.basis);
-            row(&node.basis, node.xi + u, v, node.mass, m);
-        }
-        let (u, v) = disp(&self.tip);
-        row(&self.tip, 1.0 + u, v, self.mc, m);
         for (k, &me) in self.me.iter().enumerate() {
             let xi = self.work.kin[k][0];
             let b = &self.work.climbers[k];
@@ -759,7 +809,9 @@ impl ElasticModel {
     pub fn mass_matrix(&mut self, tau: f64, q: &[f64]) -> DMatrix<f64> {
         self.set_time(tau);
         let mut m = DMatrix::zeros(self.n, self.n);
-        self.mass_into(q, &mut m);
+        let mut w = std::mem::take(&mut self.modal_work);
+        self.mass_into(&mut w, q, &mut m);
+        self.modal_work = w;
         m
     }
 
@@ -773,26 +825,12 @@ impl ElasticModel {
             .mass
             .take()
             .unwrap_or_else(|| DMatrix::zeros(n, n));
-        self.mass_into(q, &mut m);
+        let mut w = std::mem::take(&mut self.modal_work);
+        self.mass_into(&mut w, q, &mut m);
+        self.modal_work = w;
         Cholesky::new(m).ok_or_else(|| {
             ModelError::recoverable("the mass matrix is not positive definite at this state")
         })
-    }
-
-    /// q'' at (τ, q, q'): solves M q'' = −R(q, q', 0).
-    fn accelerations(&mut self, q: &[f64], qp: &[f64], qpp: &mut [f64]) -> Result<(), ModelError> {
-        let n = self.n;
-        let mut res = std::mem::take(&mut self.work.res);
-        self.residual(q, qp, &self.work.zeros, &mut res);
-        for i in 0..n {
-            self.work.rhs[i] = -res[i];
-        }
-        self.work.res = res;
-        let chol = self.factor_mass(q)?;
-        chol.solve_mut(&mut self.work.rhs);
-        self.work.mass = Some(chol.unpack());
-        qpp.copy_from_slice(self.work.rhs.as_slice());
-        Ok(())
     }
 
     /// The Jacobi integral over m_tot Ω² L0² (conserved with parked climbers, no damping,
@@ -832,6 +870,18 @@ impl ElasticModel {
 
     /// ∂R/∂y (y = [q, q']) at fixed q'' by forward-mode AD in chunks of 8 directions.
     fn residual_jacobian(&mut self, q: &[f64], qp: &[f64], qpp: &[f64], out: &mut DMatrix<f64>) {
+        self.dual_jacobian(Self::residual::<Dual8>, q, qp, qpp, out);
+    }
+
+    /// ∂F/∂y of the residual-like `f` (y = [q, q']) at fixed q'' by forward-mode AD.
+    fn dual_jacobian(
+        &mut self,
+        f: DualResidual,
+        q: &[f64],
+        qp: &[f64],
+        qpp: &[f64],
+        out: &mut DMatrix<f64>,
+    ) {
         let n = self.n;
         let mut dq = std::mem::take(&mut self.work.dq);
         let mut dres = std::mem::take(&mut self.work.dres);
@@ -844,7 +894,7 @@ impl ElasticModel {
                 }
             }
             let (dqa, dqb) = dq.split_at(n);
-            self.residual(dqa, dqb, qpp, &mut dres);
+            f(self, dqa, dqb, qpp, &mut dres);
             for r in 0..n {
                 let eps = dres[r]
                     .eps
@@ -880,18 +930,12 @@ impl OdeSystem for ElasticModel {
     }
 
     fn rhs(&mut self, tau: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
-        self.set_time(tau);
         let n = self.n;
         ydot[..n].copy_from_slice(&y[n..]);
-        let (q, qp) = y.split_at(n);
-        let mut qpp = std::mem::take(&mut self.work.qpp);
-        let r = self.accelerations(q, qp, &mut qpp);
-        ydot[n..].copy_from_slice(&qpp);
-        self.work.qpp = qpp;
-        r?;
-        if ydot.iter().any(|v| !v.is_finite()) {
+        self.part_accelerations(tau, y, Part::All, &mut ydot[n..])?;
+        if ydot[..n].iter().any(|v| !v.is_finite()) {
             return Err(ModelError::recoverable(format!(
-                "non-finite acceleration at τ = {tau}"
+                "non-finite velocity at τ = {tau}"
             )));
         }
         Ok(())
@@ -908,17 +952,124 @@ impl OdeSystem for ElasticModel {
         fy: &[f64],
         jac: &mut JacobianMatrix<'_>,
     ) -> Result<(), ModelError> {
+        self.first_order_jacobian(tau, y, &fy[self.n..], Part::All, jac)
+    }
+
+    fn has_split(&self) -> bool {
+        true
+    }
+
+    fn rhs_explicit(&mut self, tau: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        let n = self.n;
+        ydot[..n].copy_from_slice(&y[n..]);
+        self.part_accelerations(tau, y, Part::Explicit, &mut ydot[n..])
+    }
+
+    fn rhs_implicit(&mut self, tau: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        let n = self.n;
+        ydot[..n].fill(0.0);
+        self.part_accelerations(tau, y, Part::Stiff, &mut ydot[n..])
+    }
+
+    fn has_jacobian_implicit(&self) -> bool {
+        true
+    }
+
+    fn jacobian_implicit(
+        &mut self,
+        tau: f64,
+        y: &[f64],
+        fy: &[f64],
+        jac: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        self.first_order_jacobian(tau, y, &fy[self.n..], Part::Stiff, jac)
+    }
+}
+
+impl ElasticModel {
+    /// −M⁻¹ R_part(q, q', 0) at (τ, y): the accelerations of one part of the split.
+    fn part_accelerations(
+        &mut self,
+        tau: f64,
+        y: &[f64],
+        part: Part,
+        qpp: &mut [f64],
+    ) -> Result<(), ModelError> {
+        self.set_time(tau);
+        let n = self.n;
+        let (q, qp) = y.split_at(n);
+        let mut res = std::mem::take(&mut self.work.res);
+        self.residual_structured(q, qp, part, &mut res);
+        for i in 0..n {
+            self.work.rhs[i] = -res[i];
+        }
+        self.work.res = res;
+        let chol = self.factor_mass(q)?;
+        chol.solve_mut(&mut self.work.rhs);
+        self.work.mass = Some(chol.unpack());
+        qpp.copy_from_slice(self.work.rhs.as_slice());
+        if qpp.iter().any(|v| !v.is_finite()) {
+            return Err(ModelError::recoverable(format!(
+                "non-finite acceleration at τ = {tau}"
+            )));
+        }
+        Ok(())
+    }
+
+    /// ∂R/∂(q, q') of `part` at fixed q'' = `qpp`, structured (see [`structured`]).
+    fn structured_residual_jacobian(
+        &mut self,
+        q: &[f64],
+        qp: &[f64],
+        qpp: &[f64],
+        part: Part,
+        out: &mut DMatrix<f64>,
+    ) {
+        out.fill(0.0);
+        let mut w = std::mem::take(&mut self.modal_work);
+        self.add_ribbon_jacobian(&mut w, q, qp, part, out);
+        self.add_mass_derivative(&mut w, q, qpp, out);
+        if part == Part::All {
+            self.add_climber_jacobian(&mut w, q, qp, out);
+        }
+        self.modal_work = w;
+        if part == Part::All && self.aero.is_some() {
+            let mut aero = std::mem::replace(&mut self.work.aero_cols, DMatrix::zeros(0, 0));
+            self.dual_jacobian(Self::aero_residual::<Dual8>, q, qp, qpp, &mut aero);
+            *out += &aero;
+            self.work.aero_cols = aero;
+        }
+    }
+
+    /// The first-order system's Jacobian [[0, I], −M⁻¹ ∂R/∂(q, q')] of `part` (for
+    /// `Part::Stiff` the upper right block is zero: q' = v is explicit), with q'' = `qpp`.
+    fn first_order_jacobian(
+        &mut self,
+        tau: f64,
+        y: &[f64],
+        qpp: &[f64],
+        part: Part,
+        jac: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
         self.set_time(tau);
         let n = self.n;
         let (q, qp) = y.split_at(n);
         let mut cols = std::mem::replace(&mut self.work.cols, DMatrix::zeros(0, 0));
-        self.residual_jacobian(q, qp, &fy[n..], &mut cols);
+        self.structured_residual_jacobian(q, qp, qpp, part, &mut cols);
         // ∂q''/∂y = −M⁻¹ ∂R/∂y (implicit function theorem on R(y, q''(y)) = 0).
-        let chol = self.factor_mass(q)?;
+        let chol = match self.factor_mass(q) {
+            Ok(c) => c,
+            Err(e) => {
+                self.work.cols = cols;
+                return Err(e);
+            }
+        };
         chol.solve_mut(&mut cols);
         self.work.mass = Some(chol.unpack());
-        for i in 0..n {
-            jac.set(i, n + i, 1.0);
+        if part != Part::Stiff {
+            for i in 0..n {
+                jac.set(i, n + i, 1.0);
+            }
         }
         for r in 0..n {
             for c in 0..2 * n {

@@ -1,0 +1,59 @@
+//! The structured elastic evaluations allocate nothing per call (allocation-counter's counting
+//! allocator): right-hand side, Jacobian and both halves of the IMEX split with their
+//! Jacobian, at the benchmark size N = 5, M = 50 with a climber and damping.
+use space_elevator::scenario::Scenario;
+use space_elevator::solver::{JacobianMatrix, OdeSystem};
+use std::path::Path;
+
+fn count(f: &mut dyn FnMut()) -> u64 {
+    f(); // warm-up
+    allocation_counter::measure(|| {
+        for _ in 0..3 {
+            f();
+        }
+    })
+    .count_total
+}
+
+#[test]
+fn structured_elastic_evaluations_allocate_nothing() {
+    let s = Scenario::load(Path::new("scenarios/bench/elastic-n5-m50.toml"), &[]).unwrap();
+    let mut m = space_elevator::elastic::ElasticModel::from_scenario(&s).unwrap();
+    let mut y = space_elevator::model::Model::initial_state(&m).to_vec();
+    y[0] = -3e-4;
+    let n = y.len();
+    let (mut f, mut fe, mut fi) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut data = vec![0.0; n * n];
+    let tau = 30.0;
+    m.rhs(tau, &y, &mut f).unwrap();
+    m.rhs_implicit(tau, &y, &mut fi).unwrap();
+    let (f0, fi0) = (f.clone(), fi.clone());
+    let counts = [
+        ("rhs", count(&mut || m.rhs(tau, &y, &mut f).unwrap())),
+        (
+            "rhs_explicit",
+            count(&mut || m.rhs_explicit(tau, &y, &mut fe).unwrap()),
+        ),
+        (
+            "rhs_implicit",
+            count(&mut || m.rhs_implicit(tau, &y, &mut fi).unwrap()),
+        ),
+        (
+            "jacobian",
+            count(&mut || {
+                let mut j = JacobianMatrix::dense(&mut data, n);
+                m.jacobian(tau, &y, &f0, &mut j).unwrap();
+            }),
+        ),
+        (
+            "jacobian_implicit",
+            count(&mut || {
+                let mut j = JacobianMatrix::dense(&mut data, n);
+                m.jacobian_implicit(tau, &y, &fi0, &mut j).unwrap();
+            }),
+        ),
+    ];
+    for (name, c) in counts {
+        assert_eq!(c, 0, "{name} allocated {c} times in 3 calls");
+    }
+}
