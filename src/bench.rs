@@ -10,51 +10,67 @@ use crate::solver::{JacobianMode, SolverStats};
 use serde::Serialize;
 use std::time::Instant;
 
-/// The integrator variants compared.
+/// The integrator variants compared: every [`MethodName`] (ARKODE's DIRK tables and IMEX
+/// pairs among them) and BDF's variants.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
+#[serde(into = "String")]
 pub enum Variant {
-    /// CVODE BDF with the model's exact Jacobian.
-    Bdf,
+    /// A method by its scenario name, with the model's exact Jacobian.
+    Method(MethodName),
     /// CVODE BDF with difference-quotient Jacobians.
     BdfDq,
     /// CVODE BDF, max order 2, stability-limit detection (for undamped oscillatory modes).
     Bdf2Sld,
-    /// CVODE Adams–Moulton.
-    Adams,
-    /// ARKODE ERK, Dormand–Prince 5(4).
-    ErkDp,
-    /// ARKODE's default ERK table.
-    ErkDefault,
+}
+
+impl From<Variant> for String {
+    fn from(v: Variant) -> String {
+        v.name().to_string()
+    }
 }
 
 impl Variant {
-    pub const ALL: [Variant; 6] = [
-        Variant::Bdf,
-        Variant::BdfDq,
-        Variant::Bdf2Sld,
-        Variant::Adams,
-        Variant::ErkDp,
-        Variant::ErkDefault,
-    ];
+    pub const BDF: Variant = Variant::Method(MethodName::Bdf);
+    pub const ADAMS: Variant = Variant::Method(MethodName::Adams);
+
+    /// Every variant (`auto` excluded: it is one of the others).
+    pub fn all() -> Vec<Variant> {
+        let mut v = vec![Self::BDF, Self::BdfDq, Self::Bdf2Sld];
+        v.extend(
+            MethodName::all()
+                .into_iter()
+                .filter(|m| !matches!(m, MethodName::Auto | MethodName::Bdf))
+                .map(Variant::Method),
+        );
+        v
+    }
 
     pub fn name(self) -> &'static str {
         match self {
-            Variant::Bdf => "bdf",
+            Variant::Method(m) => m.name(),
             Variant::BdfDq => "bdf-dq",
             Variant::Bdf2Sld => "bdf2-sld",
-            Variant::Adams => "adams",
-            Variant::ErkDp => "erk-dp",
-            Variant::ErkDefault => "erk-default",
         }
     }
 
     pub fn parse(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|v| v.name() == name)
+        match name {
+            "bdf-dq" => Some(Variant::BdfDq),
+            "bdf2-sld" => Some(Variant::Bdf2Sld),
+            _ => MethodName::parse(name).map(Variant::Method),
+        }
     }
 
     pub fn is_explicit(self) -> bool {
-        matches!(self, Variant::ErkDp | Variant::ErkDefault)
+        matches!(self, Variant::Method(m) if m.is_explicit())
+    }
+
+    /// Whether the variant fits a model with (or without) a split.
+    pub fn fits(self, has_split: bool) -> bool {
+        match self {
+            Variant::Method(m) => m.fits(has_split),
+            _ => true,
+        }
     }
 
     /// The scenario with this integrator and tolerance; absolute tolerances scale with rtol.
@@ -68,12 +84,14 @@ impl Variant {
         r.atol_base_m *= factor;
         r.atol_base_velocity_m_s *= factor;
         r.atol_modal *= factor;
+        r.atol_elastic_m = r.atol_elastic_m.map(|a| a * factor);
+        r.atol_elastic_velocity_m_s = r.atol_elastic_velocity_m_s.map(|a| a * factor);
         r.jacobian = JacobianMode::Analytic;
         r.max_order = None;
         r.stability_limit_detection = false;
         r.max_steps = r.max_steps.max(1_000_000);
         r.method = match self {
-            Variant::Bdf => MethodName::Bdf,
+            Variant::Method(m) => m,
             Variant::BdfDq => {
                 r.jacobian = JacobianMode::DifferenceQuotient;
                 MethodName::Bdf
@@ -83,9 +101,6 @@ impl Variant {
                 r.stability_limit_detection = true;
                 MethodName::Bdf
             }
-            Variant::Adams => MethodName::Adams,
-            Variant::ErkDp => MethodName::ErkDp,
-            Variant::ErkDefault => MethodName::ErkDefault,
         };
         s
     }
@@ -264,9 +279,9 @@ pub fn run_bench(
     progress: &mut dyn FnMut(&str),
 ) -> Result<BenchReport, BenchError> {
     progress("reference (BDF)");
-    let reference = trajectory(&Variant::Bdf.configure(base, reference_rtol))?;
+    let reference = trajectory(&Variant::BDF.configure(base, reference_rtol))?;
     progress("reference check (Adams)");
-    let check = trajectory(&Variant::Adams.configure(base, reference_rtol))?;
+    let check = trajectory(&Variant::ADAMS.configure(base, reference_rtol))?;
     let (reference_check_alpha_rad, _) = errors(&check, &reference);
     let jacobian_cost_rhs = jacobian_cost(base)?;
     let mut rows = Vec::new();
@@ -294,7 +309,16 @@ pub fn run_bench(
                 times.iter().cloned().fold(f64::INFINITY, f64::min),
                 times.iter().cloned().fold(0.0, f64::max),
             );
-            let jac_work = if v == Variant::Bdf || v == Variant::Bdf2Sld || v == Variant::Adams {
+            let jac_work = if matches!(
+                v,
+                Variant::Bdf2Sld
+                    | Variant::Method(
+                        MethodName::Bdf
+                            | MethodName::Adams
+                            | MethodName::Dirk(_)
+                            | MethodName::Imex(_)
+                    )
+            ) {
                 st.jac_evals as f64 * jacobian_cost_rhs
             } else {
                 0.0

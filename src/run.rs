@@ -11,7 +11,7 @@ use crate::check::show;
 use crate::launch::{orbit_from_state, static_release, Orbit};
 use crate::model::{Event, Model, CLIMBER_COLUMNS};
 use crate::rigid::closed_form::residual;
-use crate::scenario::{ReleaseSpec, ReleaseTrigger, RunParams};
+use crate::scenario::{MethodName, ReleaseSpec, ReleaseTrigger, RunParams};
 use crate::solver::{
     solve_observed, JacobianMatrix, JacobianStructure, ModelError, OdeSystem, RootEvent,
     SolverError, SolverOptions, SolverStats, Tolerance,
@@ -682,11 +682,41 @@ fn check_size(duration_s: f64, run: &RunParams, width: usize) -> Result<(), RunE
     Ok(())
 }
 
+/// The method `run.method` names for this model (`auto` resolved: [`MethodName::resolve`]).
+pub fn resolved_method(model: &dyn Model, run: &RunParams) -> MethodName {
+    run.method.resolve(
+        model.has_split(),
+        model.dim(),
+        run.rtol,
+        run.max_order.is_some() || run.stability_limit_detection,
+    )
+}
+
+/// Refuses a method that does not fit the model (IMEX without a split), naming `run.method`
+/// and the methods that fit.
+pub fn check_method_fits(model: &dyn Model, run: &RunParams) -> Result<(), RunError> {
+    if run.method.fits(model.has_split()) {
+        return Ok(());
+    }
+    let fitting: Vec<&str> = MethodName::all()
+        .into_iter()
+        .filter(|m| m.fits(model.has_split()))
+        .map(|m| m.name())
+        .collect();
+    Err(RunError::refused(format!(
+        "run.method = \"{}\" is an IMEX method and needs the model's explicit/implicit split; \
+         the {} model has none. Methods that fit: {}",
+        run.method.name(),
+        model.name(),
+        fitting.join(", ")
+    )))
+}
+
 /// Solver options of a model for a run's settings (absolute tolerances from the model).
 pub fn solver_options(model: &dyn Model, run: &RunParams) -> SolverOptions {
     let omega = model.omega();
     SolverOptions {
-        method: run.method.method(),
+        method: resolved_method(model, run).method(),
         rtol: run.rtol,
         atol: Tolerance::PerComponent(model.absolute_tolerances(run)),
         max_steps: run.max_steps,
@@ -709,8 +739,17 @@ pub fn run(
     compare: bool,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunResult, RunError> {
+    check_method_fits(model, run)?;
     let companion = match model.companion().filter(|_| compare) {
-        Some(mut c) => Some(self::run(c.as_mut(), run, &[], false, &mut |_| {})?),
+        Some(mut c) => {
+            // The companion runs with the same settings, or `auto` where the method does
+            // not fit it (IMEX on the rigid model).
+            let mut own = run.clone();
+            if !own.method.fits(c.has_split()) {
+                own.method = MethodName::Auto;
+            }
+            Some(self::run(c.as_mut(), &own, &[], false, &mut |_| {})?)
+        }
         None => None,
     };
     let omega = model.omega();
@@ -964,7 +1003,7 @@ fn finish(
         |t_s: f64| last.is_some_and(|la| t_s * omega >= first_departure && t_s * omega <= la);
     let summary = RunSummary {
         model: model.name(),
-        method: format!("{:?}", run.method),
+        method: format!("{:?}", resolved_method(model, run)),
         rtol: run.rtol,
         libration_frequency: w,
         libration_frequency_source: source,

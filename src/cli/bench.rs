@@ -12,7 +12,8 @@ pub struct BenchArgs {
     /// Relative tolerances (absolute tolerances scale with them).
     #[arg(long, value_delimiter = ',', default_value = "1e-4,1e-6,1e-8")]
     pub rtol: Vec<f64>,
-    /// Methods: bdf, bdf-dq, bdf2-sld, adams, erk-dp, erk-default (default: all).
+    /// Methods: any run.method name (bdf, adams, erk-dp, erk-default, ARKODE's DIRK tables and
+    /// IMEX pairs by ARKODE's names) and bdf-dq, bdf2-sld (default: all that fit the model).
     #[arg(long, value_delimiter = ',')]
     pub methods: Vec<String>,
     /// Runs per cell; the median wall time is reported with the min and max.
@@ -46,17 +47,33 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
             "--rtol takes tolerances in (0, 1)"
         )));
     }
+    let has_split = space_elevator::model::build(&scenario)?.has_split();
+    let fitting: Vec<Variant> = Variant::all()
+        .into_iter()
+        .filter(|v| v.fits(has_split))
+        .collect();
+    let names = || {
+        fitting
+            .iter()
+            .map(|v| v.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     let variants: Vec<Variant> = if args.methods.is_empty() {
-        Variant::ALL.to_vec()
+        fitting.clone()
     } else {
         args.methods
             .iter()
-            .map(|m| {
-                Variant::parse(m).ok_or_else(|| {
-                    Failure::input(anyhow::anyhow!(
-                        "--methods: unknown method {m:?}; known: bdf, bdf-dq, bdf2-sld, adams, erk-dp, erk-default"
-                    ))
-                })
+            .map(|m| match Variant::parse(m) {
+                Some(v) if v.fits(has_split) => Ok(v),
+                Some(_) => Err(Failure::input(anyhow::anyhow!(
+                    "--methods: {m} is an IMEX method and needs the model's explicit/implicit split; this scenario's model has none. Methods that fit: {}",
+                    names()
+                ))),
+                None => Err(Failure::input(anyhow::anyhow!(
+                    "--methods: unknown method {m:?}; known: {}",
+                    names()
+                ))),
             })
             .collect::<Result<_, _>>()?
     };
@@ -164,7 +181,7 @@ fn plot(r: &BenchReport, title: &str) -> Result<String, String> {
             .draw()
             .map_err(|e| e.to_string())?;
         let colors = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
-        for (i, v) in Variant::ALL.iter().enumerate() {
+        for (i, v) in Variant::all().iter().enumerate() {
             let line: Vec<(f64, f64)> = r
                 .rows
                 .iter()

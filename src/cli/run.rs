@@ -15,31 +15,14 @@ pub struct RunArgs {
     /// Folder for timeseries.csv, summary.json, manifest.json and plot.svg (created if needed).
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
-    /// Integrator, overriding run.method: bdf, adams, erk-dp (Dormand–Prince, ode45's), erk-default.
-    #[arg(long, value_enum)]
-    pub method: Option<MethodArg>,
+    /// Integrator, overriding run.method: auto, bdf, adams, erk-dp (Dormand–Prince, ode45's),
+    /// erk-default, an ARKODE DIRK table or IMEX pair by ARKODE's name
+    /// (e.g. ARKODE_ESDIRK547L2SA2_7_4_5, ARKODE_ARK436L2SA_6_3_4).
+    #[arg(long)]
+    pub method: Option<MethodName>,
     /// Print the summary as JSON on stdout instead of the readable digest.
     #[arg(long)]
     pub json: bool,
-}
-
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum MethodArg {
-    Bdf,
-    Adams,
-    ErkDp,
-    ErkDefault,
-}
-
-impl From<MethodArg> for MethodName {
-    fn from(m: MethodArg) -> Self {
-        match m {
-            MethodArg::Bdf => MethodName::Bdf,
-            MethodArg::Adams => MethodName::Adams,
-            MethodArg::ErkDp => MethodName::ErkDp,
-            MethodArg::ErkDefault => MethodName::ErkDefault,
-        }
-    }
 }
 
 /// A progress reporter: a bar on a terminal; elsewhere a line on stderr at most every 10 s
@@ -117,7 +100,7 @@ fn simulate_model(
 pub fn run(args: RunArgs) -> Result<(), Failure> {
     let mut scenario = args.scenario.load(Vec::new())?;
     if let Some(m) = args.method {
-        scenario.run.method = m.into();
+        scenario.run.method = m;
     }
     let mut model = space_elevator::model::build(&scenario)?;
     for w in model.warnings() {

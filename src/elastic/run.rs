@@ -217,7 +217,14 @@ impl Model for ElasticModel {
 
     fn absolute_tolerances(&self, run: &RunParams) -> Vec<f64> {
         let n = self.n;
-        let mut atol = vec![run.atol_modal; 2 * n];
+        // Modal coordinates are displacements over L0 (|φ_k|, |sin kπξ| ≤ 1), their rates
+        // per τ = Ωt: the SI tolerances convert once.
+        let q = run.atol_elastic_m.map_or(run.atol_modal, |m| m / self.l0);
+        let v = run
+            .atol_elastic_velocity_m_s
+            .map_or(run.atol_modal, |m| m / (self.l0 * self.omega));
+        let mut atol = vec![q; 2 * n];
+        atol[n..].fill(v);
         atol[0] = run.atol_alpha_rad;
         atol[n] = run.atol_alpha_rate_rad_s / self.omega;
         atol

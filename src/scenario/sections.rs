@@ -3,7 +3,7 @@
 
 use crate::check;
 use crate::climber::{Climber, Leg};
-use crate::solver::{ErkTable, JacobianMode, Method};
+use crate::solver::{DirkTable, ErkTable, ImexTable, JacobianMode, Method};
 use serde::{Deserialize, Serialize};
 
 /// Which model a run integrates.
@@ -103,12 +103,18 @@ pub struct InitialState {
     pub base_velocity_m_s: f64,
 }
 
-/// Integrator names accepted in scenarios and on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
+/// Integrator names accepted in scenarios (`run.method`) and on the command line (`--method`,
+/// `bench --methods`): `auto`, `bdf`, `adams`, `erk-dp`, `erk-default`, every ARKODE DIRK
+/// table by ARKODE's own name (e.g. `ARKODE_ESDIRK547L2SA2_7_4_5`) and the three IMEX pairs
+/// (`ARKODE_ARK324L2SA_4_2_3`, `ARKODE_ARK436L2SA_6_3_4`, `ARKODE_ARK548L2SA_8_4_5`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(try_from = "String", into = "String")]
 pub enum MethodName {
-    /// CVODE BDF.
+    /// Chosen per model, size and tolerance from the measured work–precision
+    /// ([`MethodName::resolve`], docs/benchmarks.md).
     #[default]
+    Auto,
+    /// CVODE BDF.
     Bdf,
     /// CVODE Adams–Moulton.
     Adams,
@@ -116,16 +122,114 @@ pub enum MethodName {
     ErkDp,
     /// ARKODE ERK, its default table.
     ErkDefault,
+    /// ARKODE ARKStep, a diagonally implicit table.
+    Dirk(DirkTable),
+    /// ARKODE ARKStep, an IMEX pair (needs the model's explicit/implicit split).
+    Imex(ImexTable),
 }
 
 impl MethodName {
+    /// Every name, in the order they are listed.
+    pub fn all() -> Vec<MethodName> {
+        let mut v = vec![
+            Self::Auto,
+            Self::Bdf,
+            Self::Adams,
+            Self::ErkDp,
+            Self::ErkDefault,
+        ];
+        v.extend(DirkTable::ALL.iter().map(|&t| Self::Dirk(t)));
+        v.extend(ImexTable::ALL.iter().map(|&t| Self::Imex(t)));
+        v
+    }
+
+    /// The name as scenarios and flags spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Auto => "auto",
+            Self::Bdf => "bdf",
+            Self::Adams => "adams",
+            Self::ErkDp => "erk-dp",
+            Self::ErkDefault => "erk-default",
+            Self::Dirk(t) => t.name(),
+            Self::Imex(ImexTable::Ark324) => "ARKODE_ARK324L2SA_4_2_3",
+            Self::Imex(ImexTable::Ark436) => "ARKODE_ARK436L2SA_6_3_4",
+            Self::Imex(ImexTable::Ark548) => "ARKODE_ARK548L2SA_8_4_5",
+        }
+    }
+
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::all().into_iter().find(|m| m.name() == name)
+    }
+
+    /// The accepted names, for error messages.
+    pub fn list() -> String {
+        "auto, bdf, adams, erk-dp, erk-default, one of ARKODE's DIRK tables (".to_string()
+            + &DirkTable::ALL
+                .iter()
+                .map(|t| t.name())
+                .collect::<Vec<_>>()
+                .join(", ")
+            + ") or IMEX pairs (ARKODE_ARK324L2SA_4_2_3, ARKODE_ARK436L2SA_6_3_4, ARKODE_ARK548L2SA_8_4_5)"
+    }
+
+    /// Whether the method fits a model: IMEX needs an explicit/implicit split.
+    pub fn fits(self, has_split: bool) -> bool {
+        !matches!(self, Self::Imex(_)) || has_split
+    }
+
+    /// `auto`'s choice for a model with (or without) a split, `dim` states, the run's rtol
+    /// and its BDF-only settings (max_order, stability-limit detection keep BDF). The rule and
+    /// its measurements are in docs/benchmarks.md: BDF for the rigid model, small elastic
+    /// models and tight tolerances; the L-stable ESDIRK 5(4) ARKODE_ESDIRK547L2SA2_7_4_5 for
+    /// the stiff elastic ribbons (≥ 40 states) at rtol ≥ 1e-5, where it takes 127 steps to
+    /// BDF's 2,539 over the 3-day N = 5, M = 50 window, 17× more accurately.
+    pub fn resolve(self, has_split: bool, dim: usize, rtol: f64, bdf_settings: bool) -> Self {
+        if self != Self::Auto {
+            return self;
+        }
+        if bdf_settings || !has_split || dim < 40 || rtol < 1e-5 {
+            Self::Bdf
+        } else {
+            Self::Dirk(DirkTable::Esdirk547L2sa2745)
+        }
+    }
+
+    /// The solver's method (`auto` as BDF: resolve it against the model first).
     pub fn method(self) -> Method {
         match self {
-            Self::Bdf => Method::Bdf,
+            Self::Auto | Self::Bdf => Method::Bdf,
             Self::Adams => Method::Adams,
             Self::ErkDp => Method::Erk(ErkTable::DormandPrince),
             Self::ErkDefault => Method::Erk(ErkTable::ArkodeDefault),
+            Self::Dirk(t) => Method::Dirk(t),
+            Self::Imex(t) => Method::Imex(t),
         }
+    }
+
+    /// Whether the method is explicit (ERK).
+    pub fn is_explicit(self) -> bool {
+        matches!(self, Self::ErkDp | Self::ErkDefault)
+    }
+}
+
+impl std::str::FromStr for MethodName {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::parse(s).ok_or_else(|| format!("unknown method {s:?}; expected {}", Self::list()))
+    }
+}
+
+impl TryFrom<String> for MethodName {
+    type Error = String;
+    fn try_from(s: String) -> Result<Self, String> {
+        s.parse()
+    }
+}
+
+impl From<MethodName> for String {
+    fn from(m: MethodName) -> String {
+        m.name().to_string()
     }
 }
 
@@ -146,6 +250,14 @@ pub struct RunParams {
     /// Absolute tolerance of the elastic model's modal coordinates A_k, B_k, C and their
     /// τ-rates (dimensionless: strains and lengths over L0).
     pub atol_modal: f64,
+    /// Absolute tolerance of the elastic ribbon's displacement (m): when set, it replaces
+    /// `atol_modal` for the modal coordinates A_k, B_k, C, converted once to model units
+    /// (a modal coordinate of 1 moves the ribbon by at most L0), so that "1 m" means the same
+    /// in every model.
+    pub atol_elastic_m: Option<f64>,
+    /// Absolute tolerance of the elastic ribbon's velocity (m/s): when set, it replaces
+    /// `atol_modal` for the modal rates (converted with L0 Ω).
+    pub atol_elastic_velocity_m_s: Option<f64>,
     pub jacobian: JacobianMode,
     /// Internal steps allowed per output interval.
     pub max_steps: u64,
@@ -161,13 +273,15 @@ impl Default for RunParams {
         Self {
             duration_s: None,
             output_interval_s: 3600.0,
-            method: MethodName::Bdf,
+            method: MethodName::Auto,
             rtol: 1e-9,
             atol_alpha_rad: 1e-12,
             atol_alpha_rate_rad_s: 1e-17,
             atol_base_m: 1e-6,
             atol_base_velocity_m_s: 1e-11,
             atol_modal: 1e-12,
+            atol_elastic_m: None,
+            atol_elastic_velocity_m_s: None,
             jacobian: JacobianMode::Analytic,
             max_steps: 100_000,
             max_step_s: None,
@@ -435,6 +549,18 @@ impl RunParams {
         ] {
             check::positive(&key(k), v, unit)?;
         }
+        for (k, v, unit) in [
+            ("atol_elastic_m", self.atol_elastic_m, "m"),
+            (
+                "atol_elastic_velocity_m_s",
+                self.atol_elastic_velocity_m_s,
+                "m/s",
+            ),
+        ] {
+            if let Some(v) = v {
+                check::positive(&key(k), v, unit)?;
+            }
+        }
         if let Some(h) = self.max_step_s {
             check::positive(&key("max_step_s"), h, "s")?;
         }
@@ -446,12 +572,13 @@ impl RunParams {
         }
         if let Some(q) = self.max_order {
             let limit = match self.method {
-                MethodName::Bdf => 5,
+                // `auto` keeps BDF when max_order is set.
+                MethodName::Bdf | MethodName::Auto => 5,
                 MethodName::Adams => 12,
-                MethodName::ErkDp | MethodName::ErkDefault => {
+                _ => {
                     return Err((
                         key("max_order"),
-                        "applies to method = \"bdf\" (1–5) and \"adams\" (1–12) only; remove it for the explicit methods".into(),
+                        "applies to method = \"bdf\" (1–5) and \"adams\" (1–12) only; remove it for the explicit and ARKODE methods".into(),
                     ))
                 }
             };
@@ -465,7 +592,9 @@ impl RunParams {
                 ));
             }
         }
-        if self.stability_limit_detection && self.method != MethodName::Bdf {
+        if self.stability_limit_detection
+            && !matches!(self.method, MethodName::Bdf | MethodName::Auto)
+        {
             return Err((
                 key("stability_limit_detection"),
                 "applies to method = \"bdf\" only".into(),

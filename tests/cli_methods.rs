@@ -1,0 +1,141 @@
+//! Method names in scenarios and on the command line (issue 10 item 2): every ARKODE DIRK
+//! table and IMEX pair by ARKODE's name, `auto` as the default, methods that do not fit the
+//! model refused with exit 2; IMEX through the run path (the root wrapper forwards the split).
+mod common;
+use common::bin;
+
+use predicates::prelude::*;
+use serde_json::Value;
+
+fn run_json(args: &[&str]) -> Value {
+    let dir = tempfile::tempdir().unwrap();
+    let a = bin()
+        .args(args)
+        .arg("--json")
+        .arg("--out")
+        .arg(dir.path().join("o"))
+        .assert()
+        .success();
+    serde_json::from_slice(&a.get_output().stdout).unwrap()
+}
+
+#[test]
+fn imex_runs_the_elastic_model_through_the_run_path_and_agrees_with_bdf() {
+    let common = [
+        "run",
+        "scenarios/thesis-fig5-5.toml",
+        "--set",
+        "run.duration_s=4.0e5",
+        "--set",
+        "run.rtol=1e-8",
+    ];
+    let mut imex = common.to_vec();
+    imex.extend(["--method", "ARKODE_ARK436L2SA_6_3_4"]);
+    let mut bdf = common.to_vec();
+    bdf.extend(["--method", "bdf"]);
+    let (vi, vb) = (run_json(&imex), run_json(&bdf));
+    assert_eq!(vi["method"], "Imex(Ark436)");
+    assert_eq!(vb["method"], "Bdf");
+    // ARKStep counted its steps and the implicit part's Jacobians.
+    assert!(
+        vi["solver"]["steps"].as_u64().unwrap() > 0,
+        "{}",
+        vi["solver"]
+    );
+    let (ai, ab) = (
+        vi["max_abs_libration_rad"].as_f64().unwrap(),
+        vb["max_abs_libration_rad"].as_f64().unwrap(),
+    );
+    assert!(((ai - ab) / ab).abs() < 1e-4, "IMEX {ai:e} vs BDF {ab:e}");
+}
+
+#[test]
+fn dirk_tables_are_selected_by_arkode_names_in_scenarios() {
+    let v = run_json(&[
+        "run",
+        "scenarios/thesis-fig5-5.toml",
+        "--set",
+        "run.duration_s=2.0e5",
+        "--set",
+        "run.method=\"ARKODE_ESDIRK547L2SA2_7_4_5\"",
+    ]);
+    assert_eq!(v["method"], "Dirk(Esdirk547L2sa2745)");
+}
+
+#[test]
+fn auto_is_the_default_and_keeps_bdf_for_the_thesis_figures() {
+    let v = run_json(&[
+        "run",
+        "scenarios/thesis-fig5-5.toml",
+        "--set",
+        "run.duration_s=2.0e5",
+    ]);
+    assert_eq!(v["method"], "Bdf");
+}
+
+#[test]
+fn imex_on_the_rigid_model_is_refused_naming_run_method_and_the_methods_that_fit() {
+    let dir = tempfile::tempdir().unwrap();
+    bin()
+        .args([
+            "run",
+            "scenarios/thesis-fig4-2.toml",
+            "--method",
+            "ARKODE_ARK548L2SA_8_4_5",
+            "--out",
+        ])
+        .arg(dir.path().join("o"))
+        .assert()
+        .code(2)
+        .stderr(
+            predicate::str::contains("run.method")
+                .and(predicate::str::contains("Methods that fit"))
+                .and(predicate::str::contains("ARKODE_KVAERNO_7_4_5"))
+                .and(predicate::str::contains("ARKODE_ARK548L2SA_8_4_5, ").not()),
+        );
+}
+
+#[test]
+fn unknown_method_names_are_refused_with_the_list() {
+    bin()
+        .args(["run", "--method", "rk4"])
+        .assert()
+        .code(2)
+        .stderr(
+            predicate::str::contains("rk4").and(predicate::str::contains("ARKODE_TRBDF2_3_3_2")),
+        );
+    bin()
+        .args(["run", "--set", "run.method=\"rk4\""])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("run.method").and(predicate::str::contains("auto")));
+}
+
+#[test]
+fn elastic_absolute_tolerances_in_metres_convert_once_to_modal_units() {
+    // Issue 10 item 4: run.atol_elastic_m (m) and run.atol_elastic_velocity_m_s (m/s) replace
+    // the dimensionless atol_modal: a modal coordinate of 1 moves the ribbon by at most L0.
+    use space_elevator::model::Model;
+    use space_elevator::scenario::{Override, Scenario};
+    let o: Vec<Override> = [
+        "run.atol_elastic_m=0.5",
+        "run.atol_elastic_velocity_m_s=2e-3",
+    ]
+    .iter()
+    .map(|s| Override::parse(s).unwrap())
+    .collect();
+    let s = Scenario::load(std::path::Path::new("scenarios/thesis-fig5-5.toml"), &o).unwrap();
+    let m = space_elevator::elastic::ElasticModel::from_scenario(&s).unwrap();
+    let atol = m.absolute_tolerances(&s.run);
+    let n = m.n;
+    assert_eq!(atol[0], s.run.atol_alpha_rad);
+    for k in 1..n {
+        assert!((atol[k] * m.l0 - 0.5).abs() < 1e-12, "{k}: {}", atol[k]);
+        assert!((atol[n + k] * m.l0 * m.omega - 2e-3).abs() < 1e-15);
+    }
+    bin()
+        .args(["run", "--set", "run.atol_elastic_m=-1"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("run.atol_elastic_m").and(predicate::str::contains("m")));
+}
