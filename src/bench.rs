@@ -204,6 +204,61 @@ pub struct BenchReport {
     /// For each explicit method and each BDF tolerance: (rtol, explicit wall / BDF wall at
     /// BDF's error, interpolated on the explicit method's work–precision curve).
     pub ratios: Vec<(String, f64, Option<f64>)>,
+    /// "Best implicit over best explicit" per tolerance ([`best_implicit_over_explicit`]).
+    pub headline: Vec<Headline>,
+}
+
+/// The headline of one tolerance: for each implicit run at `rtol`, the cheapest explicit run
+/// (any tolerance) at least as accurate in every output the run reports (α and the modal
+/// coordinates) over its wall time; the best implicit method's ratio.
+#[derive(Debug, Clone, Serialize)]
+pub struct Headline {
+    pub rtol: f64,
+    pub implicit: Option<&'static str>,
+    pub explicit: Option<&'static str>,
+    pub explicit_rtol: Option<f64>,
+    /// Explicit wall over implicit wall (None: no explicit run is as accurate).
+    pub ratio: Option<f64>,
+}
+
+/// The "best implicit over best explicit" headline of `rows` for each of `rtols`.
+pub fn best_implicit_over_explicit(rows: &[BenchRow], rtols: &[f64]) -> Vec<Headline> {
+    let explicit = |r: &BenchRow| Variant::parse(r.method).is_some_and(|v| v.is_explicit());
+    rtols
+        .iter()
+        .map(|&tol| {
+            let mut best = Headline {
+                rtol: tol,
+                implicit: None,
+                explicit: None,
+                explicit_rtol: None,
+                ratio: None,
+            };
+            for imp in rows.iter().filter(|r| r.rtol == tol && !explicit(r)) {
+                let cheapest = rows
+                    .iter()
+                    .filter(|e| {
+                        explicit(e)
+                            && e.error_alpha_rad <= imp.error_alpha_rad
+                            && e.error_modal <= imp.error_modal
+                    })
+                    .min_by(|a, b| a.wall_median_s.total_cmp(&b.wall_median_s));
+                if let Some(e) = cheapest {
+                    let ratio = e.wall_median_s / imp.wall_median_s;
+                    if best.ratio.is_none_or(|b| ratio > b) {
+                        best = Headline {
+                            rtol: tol,
+                            implicit: Some(imp.method),
+                            explicit: Some(e.method),
+                            explicit_rtol: Some(e.rtol),
+                            ratio: Some(ratio),
+                        };
+                    }
+                }
+            }
+            best
+        })
+        .collect()
 }
 
 fn median(v: &mut [f64]) -> f64 {
@@ -355,18 +410,58 @@ pub fn run_bench(
             ratios.push((format!("{}/bdf", explicit.name()), b.rtol, ratio));
         }
     }
+    let headline = best_implicit_over_explicit(&rows, rtols);
     Ok(BenchReport {
         reference_rtol,
         reference_check_alpha_rad,
         jacobian_cost_rhs,
         rows,
         ratios,
+        headline,
     })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn row(method: &'static str, rtol: f64, ea: f64, eq: f64, wall: f64) -> BenchRow {
+        BenchRow {
+            method,
+            rtol,
+            error_alpha_rad: ea,
+            error_modal: eq,
+            wall_median_s: wall,
+            wall_min_s: wall,
+            wall_max_s: wall,
+            steps: 0,
+            rhs_evals: 0,
+            rhs_evals_jacobian: 0,
+            jac_evals: 0,
+            lin_setups: 0,
+            err_test_fails: 0,
+            nonlin_conv_fails: 0,
+            rhs_equivalent_work: 0.0,
+        }
+    }
+
+    #[test]
+    fn headline_takes_the_cheapest_explicit_run_as_accurate_in_every_output() {
+        let rows = [
+            row("bdf", 1e-4, 7e-9, 2e-7, 2.6),
+            row("ARKODE_ESDIRK547L2SA2_7_4_5", 1e-4, 4e-10, 2e-8, 2.4),
+            // As accurate in α but not in the modal coordinates: not eligible.
+            row("erk-dp", 1e-4, 2e-10, 1e-7, 0.5),
+            row("erk-dp", 1e-6, 2e-11, 1e-9, 7.2),
+            row("erk-default", 1e-6, 1e-11, 1e-8, 9.0),
+        ];
+        let h = best_implicit_over_explicit(&rows, &[1e-4, 1e-6]);
+        assert_eq!(h[0].implicit, Some("ARKODE_ESDIRK547L2SA2_7_4_5"));
+        assert_eq!(h[0].explicit, Some("erk-dp"));
+        assert_eq!(h[0].explicit_rtol, Some(1e-6));
+        assert!((h[0].ratio.unwrap() - 7.2 / 2.4).abs() < 1e-12);
+        assert!(h[1].ratio.is_none());
+    }
 
     #[test]
     fn interpolation_in_log_log() {

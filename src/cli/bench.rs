@@ -118,6 +118,19 @@ fn table(r: &BenchReport, title: &str, out: &std::path::Path) -> String {
         "{title}\n  reference: BDF at rtol {:e}, checked by Adams to {:.2e} rad; one Jacobian costs {:.1} RHS\n\n",
         r.reference_rtol, r.reference_check_alpha_rad, r.jacobian_cost_rhs
     );
+    s.push_str("  best implicit over best explicit (the cheapest explicit run at least as accurate in α and the modal coordinates):\n");
+    for h in &r.headline {
+        s.push_str(&format!(
+            "    rtol {:e}: {}\n",
+            h.rtol,
+            match (h.ratio, h.implicit, h.explicit, h.explicit_rtol) {
+                (Some(v), Some(i), Some(e), Some(et)) =>
+                    format!("{v:.2}× ({i} against {e} at rtol {et:e})"),
+                _ => "no explicit run is as accurate as any implicit one".into(),
+            }
+        ));
+    }
+    s.push('\n');
     s.push_str("  method       rtol     error_alpha_rad  error_modal  wall_s (min–max)         steps    rhs       rhs_jac   jac    setups  netf   ncf   rhs_equiv\n");
     for x in &r.rows {
         s.push_str(&format!(
