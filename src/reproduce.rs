@@ -1933,16 +1933,22 @@ fn fig6_5() -> Result<Item, ReproduceError> {
 
 /// The work–precision diagram of a bench report: error against wall time per method, log–log.
 pub fn work_precision_figure(report: &crate::bench::BenchReport, title: &str) -> Figure {
-    let series = Variant::ALL
-        .iter()
-        .filter_map(|v| {
+    let mut methods: Vec<&str> = Vec::new();
+    for r in &report.rows {
+        if !methods.contains(&r.method) {
+            methods.push(r.method);
+        }
+    }
+    let series = methods
+        .into_iter()
+        .filter_map(|name| {
             let pts: Vec<(f64, f64)> = report
                 .rows
                 .iter()
-                .filter(|x| x.method == v.name())
+                .filter(|x| x.method == name)
                 .map(|x| (x.wall_median_s, x.error_alpha_rad))
                 .collect();
-            (!pts.is_empty()).then(|| Series::marked(v.name(), pts))
+            (!pts.is_empty()).then(|| Series::marked(name, pts))
         })
         .collect();
     Figure::new(
@@ -1957,6 +1963,26 @@ pub fn work_precision_figure(report: &crate::bench::BenchReport, title: &str) ->
     )
 }
 
+/// The integrators of the reproduced work–precision diagram: CVODE's (exact and
+/// difference-quotient Jacobians, order ≤ 2 with stability-limit detection, Adams), the two
+/// explicit Runge–Kutta tables and two of ARKODE's L-stable DIRKs (`bench --methods` runs
+/// any other).
+fn work_precision_methods() -> Vec<Variant> {
+    [
+        "bdf",
+        "bdf-dq",
+        "bdf2-sld",
+        "adams",
+        "erk-dp",
+        "erk-default",
+        "ARKODE_ESDIRK547L2SA2_7_4_5",
+        "ARKODE_TRBDF2_3_3_2",
+    ]
+    .into_iter()
+    .filter_map(Variant::parse)
+    .collect()
+}
+
 fn work_precision() -> Result<Item, ReproduceError> {
     let id = "work-precision";
     let mut it = Item::new(
@@ -1967,7 +1993,7 @@ fn work_precision() -> Result<Item, ReproduceError> {
     );
     let s = scenario(id, BENCH_RIGID, &[])?;
     let rtols = [1e-4, 1e-6, 1e-8];
-    let report = run_bench(&s, &Variant::ALL, &rtols, 1, 1e-11, &mut |_| {})
+    let report = run_bench(&s, &work_precision_methods(), &rtols, 1, 1e-11, &mut |_| {})
         .map_err(|e| fail(id)(e.to_string()))?;
     for row in report.rows.iter().filter(|r| r.rtol == 1e-6) {
         it.q(
