@@ -5,13 +5,22 @@
 //! integrated by SUNDIALS (CVODE for stiff runs, ARKODE's explicit Runge–Kutta for baselines)
 //! through the safe layer in [`solver`].
 //!
+//! The command line is the [`cli`] module (feature `cli`, on by default): the binary and the
+//! Python package (python/) both call it.
+//!
 //! All `unsafe` code lives in the [`sundials`] module.
 #![deny(unsafe_code)]
+
+// The crate's own name for its own paths: src/cli/ says `space_elevator::…` as it did when it
+// was the binary's.
+extern crate self as space_elevator;
 
 pub mod ad;
 pub mod aero;
 pub mod bench;
 pub mod check;
+#[cfg(feature = "cli")]
+pub mod cli;
 pub mod climber;
 pub mod design;
 pub mod earth;

@@ -1,17 +1,6 @@
-//! `space-elevator`: the command line. Parse, call, map errors to an exit code
-//! (0 ok, 1 run failed, 2 bad input or usage) and print them once on stderr.
-mod cli;
+//! `space-elevator`: the command line, [`space_elevator::cli::main`] (the library's `cli`
+//! feature, on by default).
 
-use clap::Parser;
-use std::process::ExitCode;
-
-fn main() -> ExitCode {
-    let args = cli::Cli::parse();
-    match cli::run(args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(failure) => {
-            eprintln!("error: {}", cli::describe(&failure.error));
-            ExitCode::from(failure.exit_code())
-        }
-    }
+fn main() -> std::process::ExitCode {
+    space_elevator::cli::main()
 }

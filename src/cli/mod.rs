@@ -1,4 +1,6 @@
-//! Command-line definitions and dispatch. The library never depends on clap or anyhow.
+//! Command-line definitions and dispatch (feature `cli`): [`main`] is the binary's, and the
+//! Python package (python/) parses with [`Cli::try_from_argv`] and runs [`run`] under
+//! [`capture`]. The rest of the library never depends on clap, anyhow or indicatif.
 mod bench;
 mod bubble;
 mod design;
@@ -30,6 +32,19 @@ use std::path::PathBuf;
 pub struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+}
+
+impl Cli {
+    /// Parses `argv` (the program's name first) into an error instead of exiting, also for
+    /// `--help` and `--version`: clap's `Parser::try_parse_from`, for callers without clap in
+    /// their dependencies (the Python package).
+    pub fn try_from_argv<I, T>(argv: I) -> Result<Self, clap::Error>
+    where
+        I: IntoIterator<Item = T>,
+        T: Into<std::ffi::OsString> + Clone,
+    {
+        Self::try_parse_from(argv)
+    }
 }
 
 #[derive(Debug, Subcommand)]
@@ -70,6 +85,19 @@ enum Command {
     /// Check the linked SUNDIALS against its own example outputs (cvRoberts_dns,
     /// ark_analytic_nonlin, cvAdvDiff_bnd): values to every printed digit, exact counters.
     Selftest,
+}
+
+/// The `space-elevator` binary: parse, call, map errors to an exit code (0 ok, 1 run failed,
+/// 2 bad input or usage) and print them once on stderr.
+pub fn main() -> std::process::ExitCode {
+    let args = Cli::parse();
+    match run(args) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(failure) => {
+            eprintln!("error: {}", describe(&failure.error));
+            std::process::ExitCode::from(failure.exit_code())
+        }
+    }
 }
 
 /// Whether a failure is the user's input (exit 2) or a run that failed (exit 1).
@@ -192,8 +220,7 @@ thread_local! {
 }
 
 /// Runs `f` with what [`emit`] writes on this thread returned instead of printed: the Python
-/// package (python/, which compiles this module) calls the commands this way.
-#[allow(dead_code)]
+/// package (python/) calls the commands this way.
 pub fn capture<T>(f: impl FnOnce() -> T) -> (T, String) {
     let previous = CAPTURED.with(|c| c.replace(Some(String::new())));
     let value = f();
