@@ -5,22 +5,19 @@
 //!   run, which is unwound out of the solver layer and freed, and is raised again; so does
 //!   Ctrl-C, checked at the same points).
 //! * `sweep` is [`space_elevator::sweep`] (grid or sample, all models, in parallel).
-//! * `command` runs a command of src/cli/ (compiled into this crate) with its stdout captured:
-//!   `design`, `modes`, `launch`, `bench` give the CLI's own results and messages.
+//! * `command` runs a command of [`space_elevator::cli`] (the library's `cli` feature) with its
+//!   stdout captured: `design`, `modes`, `launch`, `bench` give the CLI's own results and
+//!   messages.
 //!
 //! Errors raise `ScenarioError` (bad input: the CLI's exit 2) or `RunError` (exit 1), both
 //! `SpaceElevatorError`s, with the CLI's message, the scenario key or flag (`key`, or None)
 //! and `exit_code`.
 
-#[allow(dead_code, unused_imports)]
-#[path = "../../src/cli/mod.rs"]
-mod cli;
-
-use clap::Parser;
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyBytes, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use space_elevator::cli;
 use space_elevator::run::ScenarioRunError;
 use space_elevator::scenario::{Override, Scenario};
 use std::path::PathBuf;
@@ -95,12 +92,7 @@ fn failure_err(py: Python<'_>, f: &cli::Failure) -> PyErr {
 }
 
 fn scenario_err(py: Python<'_>, e: &space_elevator::scenario::ScenarioError) -> PyErr {
-    error(
-        py,
-        true,
-        cli::describe(&anyhow::anyhow!("{e}")),
-        scenario_key(e),
-    )
+    error(py, true, e.to_string(), scenario_key(e))
 }
 
 /// A Python value as a TOML value; `key` names it in errors.
@@ -321,7 +313,7 @@ fn run<'py>(
             let input = r.refused
                 || (r.t_s == 0.0
                     && matches!(r.source, space_elevator::solver::SolverError::Input(_)));
-            error(py, input, cli::describe(&anyhow::anyhow!("{r}")), None)
+            error(py, input, r.to_string(), None)
         }
     })?;
     let json = serde_json::to_string(&r.summary)
@@ -482,7 +474,7 @@ fn command(
         argv.push(s.clone());
     }
     argv.extend(flags);
-    let parsed = cli::Cli::try_parse_from(&argv).map_err(|e| {
+    let parsed = cli::Cli::try_from_argv(&argv).map_err(|e| {
         let text = e.render().to_string();
         let message = text
             .trim()
