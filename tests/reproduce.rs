@@ -305,7 +305,7 @@ fn reproduce_regenerates_every_item_and_its_numbers_match_the_library_and_the_th
         ("fig4-6", 2, &["numerical |α|", "closed form, Eq. (4.42)"]),
         (
             "work-precision",
-            6,
+            8,
             &[
                 "bdf",
                 "bdf-dq",
@@ -313,6 +313,8 @@ fn reproduce_regenerates_every_item_and_its_numbers_match_the_library_and_the_th
                 "adams",
                 "erk-dp",
                 "erk-default",
+                "ARKODE_ESDIRK547L2SA2_7_4_5",
+                "ARKODE_TRBDF2_3_3_2",
             ],
         ),
         ("lateral-displacement", 5, &["t = 2.0 d", "t = 16.0 d"]),
