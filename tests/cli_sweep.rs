@@ -297,3 +297,59 @@ fn elastic_scenarios_sweep_too() {
         assert!(steps > 0.0, "{r:?}");
     }
 }
+
+#[test]
+fn finite_element_scenarios_sweep_and_shard_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let common = [
+        "scenarios/fem-fig4-2.toml",
+        "--set",
+        "finite_element.elements=10",
+        "--set",
+        "run.duration_s=2e5",
+        "--param",
+        "climbers[0].mass_kg=400..800",
+        "--sample",
+        "3",
+        "--seed",
+        "7",
+    ];
+    let whole = dir.path().join("whole.csv");
+    bin()
+        .arg("sweep")
+        .args(common)
+        .arg("--out")
+        .arg(&whole)
+        .assert()
+        .success();
+    let mut parts = Vec::new();
+    for k in 0..2 {
+        let part = dir.path().join(format!("part{k}.csv"));
+        bin()
+            .arg("sweep")
+            .args(common)
+            .args(["--shard", &format!("{k}/2"), "--out"])
+            .arg(&part)
+            .assert()
+            .success();
+        parts.push(part);
+    }
+    let merged = dir.path().join("merged.csv");
+    bin()
+        .args(["sweep", "merge"])
+        .args(&parts)
+        .arg("--out")
+        .arg(&merged)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&whole).unwrap();
+    assert_eq!(text, std::fs::read_to_string(&merged).unwrap());
+    let rows = rows(&text);
+    assert_eq!(rows.len(), 3);
+    for r in &rows {
+        let mass: f64 = r[1].parse().unwrap();
+        assert!((400.0..800.0).contains(&mass), "{r:?}");
+        let max_alpha: f64 = r[4].parse().unwrap();
+        assert!(max_alpha > 0.0 && max_alpha.is_finite(), "{r:?}");
+    }
+}
