@@ -113,6 +113,85 @@ fn banded_jacobian_matches_finite_differences() {
 }
 
 #[test]
+fn banded_jacobian_is_exact_with_climbers_sharing_kernel_nodes() {
+    // Three climbers in the same and adjacent elements: their kernels share nodes, the
+    // Woodbury correction chains them, and the band must hold every entry.
+    for oop in ["false", "true"] {
+        let mut s = fig42(&[
+            "finite_element.elements=14",
+            &format!("finite_element.out_of_plane={oop}"),
+            "finite_element.mesh=graded",
+        ]);
+        let first = s.climbers[0].clone();
+        for (k, from) in [0.37, 0.41].into_iter().enumerate() {
+            let mut c = first.clone();
+            c.from_fraction = Some(from);
+            c.mass_kg = 600.0 + 100.0 * k as f64;
+            s.climbers.push(c);
+        }
+        let mut m = FemModel::from_scenario(&s).unwrap();
+        let y = disturbed(&m, 1e-4);
+        for tau in [0.5, 3.0] {
+            let err = jacobian_error(&mut m, tau, &y);
+            assert!(err < 1e-6, "out_of_plane {oop}, τ {tau}: {err:e}");
+        }
+    }
+}
+
+#[test]
+fn climber_kernel_is_c1_and_reproduces_linear_fields() {
+    // Weights sum to 1 and reproduce ξ; weights and dw/dξ are continuous at nodes and at
+    // element midpoints (where the nearest node changes), on uniform and graded meshes.
+    for mesh in ["uniform", "graded"] {
+        let s = fig42(&[
+            "finite_element.elements=20",
+            &format!("finite_element.mesh={mesh}"),
+        ]);
+        let m = FemModel::from_scenario(&s).unwrap();
+        let full = |x: f64| {
+            let (n0, w, wx, _) = m.kernel(x);
+            let mut a = vec![[0.0; 2]; m.nodes()];
+            for j in 0..3 {
+                a[n0 + j] = [w[j], wx[j]];
+            }
+            a
+        };
+        for x in (0..=4000).map(|k| k as f64 / 4000.0) {
+            let (n0, w, wx, _) = m.kernel(x);
+            let sum: f64 = w.iter().sum();
+            let lin: f64 = (0..3).map(|j| w[j] * m.xi[n0 + j]).sum();
+            let dsum: f64 = wx.iter().sum();
+            let dlin: f64 = (0..3).map(|j| wx[j] * m.xi[n0 + j]).sum();
+            assert!(
+                (sum - 1.0).abs() < 1e-12 && (lin - x).abs() < 1e-12,
+                "{mesh} ξ {x}"
+            );
+            assert!(
+                dsum.abs() < 1e-9 && (dlin - 1.0).abs() < 1e-9,
+                "{mesh} ξ {x}"
+            );
+            assert!(w.iter().all(|v| *v >= -1e-15), "{mesh} ξ {x}: {w:?}");
+        }
+        let mut joints: Vec<f64> = m.xi[1..m.elements()].to_vec();
+        joints.extend(m.xi.windows(2).map(|p| 0.5 * (p[0] + p[1])));
+        for x in joints {
+            let h = 1e-9;
+            let (a, b) = (full(x - h), full(x + h));
+            for (l, r) in a.iter().zip(&b) {
+                assert!((l[0] - r[0]).abs() < 1e-6, "{mesh}: w jumps at ξ {x}");
+                let scale = m.elements() as f64;
+                assert!(
+                    (l[1] - r[1]).abs() < 1e-5 * scale,
+                    "{mesh}: dw/dξ jumps at ξ {x}: {} vs {}",
+                    l[1],
+                    r[1]
+                );
+            }
+        }
+    }
+}
+
+#[test]
 fn equilibrium_tensions_equal_the_design_at_1000_elements() {
     let s = fig42(&["finite_element.elements=1000"]);
     let m = FemModel::from_scenario(&s).unwrap();

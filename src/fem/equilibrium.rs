@@ -32,8 +32,18 @@ pub struct EquilibriumReport {
 }
 
 impl FemModel {
+    /// Half-bandwidth of [`stiffness`](Self::stiffness): 2d − 1 (neighbours), 3d − 1 with
+    /// climbers (each climber's kernel spans three nodes).
+    pub fn stiffness_band(&self) -> usize {
+        if self.work.cl.is_empty() {
+            2 * self.d - 1
+        } else {
+            3 * self.d - 1
+        }
+    }
+
     /// K = −∂f/∂r at rest at state `y` (positions of every node, `nodes × d` unknowns, half
-    /// band 2d − 1), climbers parked where `work.cl` holds them; rows and columns of held
+    /// band [`stiffness_band`](Self::stiffness_band)), climbers parked where `work.cl` holds them; rows and columns of held
     /// components are replaced by the identity.
     pub fn stiffness(&self, y: &[f64], k: &mut Band) {
         let d = self.d;
@@ -81,18 +91,22 @@ impl FemModel {
             k.add(1, 1, kb);
         }
         for (p, at) in self.work.cl.iter().enumerate() {
-            let (a, bn) = (at.element, at.element + 1);
-            let (ra, rb) = (vec3(a * b), vec3(bn * b));
             let mut rc = [0.0; 3];
-            for c in 0..3 {
-                rc[c] = at.na * ra[c] + at.nb * rb[c];
+            for (n, w, _, _) in at.nodes() {
+                let r = vec3(n * b);
+                for c in 0..3 {
+                    rc[c] += w * r[c];
+                }
             }
             let (_, h) = potential_gradient(self.mu, rc);
             let me = self.me[p];
-            add(k, a, a, &h, me * at.na * at.na);
-            add(k, a, bn, &h, me * at.na * at.nb);
-            add(k, bn, a, &h, me * at.na * at.nb);
-            add(k, bn, bn, &h, me * at.nb * at.nb);
+            for (i, wi, _, _) in at.nodes() {
+                for (j, wj, _, _) in at.nodes() {
+                    if wi * wj != 0.0 {
+                        add(k, i, j, &h, me * wi * wj);
+                    }
+                }
+            }
         }
         for i in 0..self.nodes() {
             for c in 0..d {
@@ -138,8 +152,8 @@ impl FemModel {
     pub fn equilibrium(&mut self) -> Result<(Vec<f64>, EquilibriumReport), String> {
         self.set_time(0.0);
         for at in &mut self.work.cl {
-            at.tp = 0.0;
-            at.tpp = 0.0;
+            at.wp = [0.0; 3];
+            at.wpp = [0.0; 3];
         }
         let d = self.d;
         let b = 2 * d;
@@ -152,7 +166,7 @@ impl FemModel {
                 y[i * b + 1] = 1e-4 * x * (1.0 - x);
             }
         }
-        let mut k = Band::zeros(nn * d, 2 * d - 1);
+        let mut k = Band::zeros(nn * d, self.stiffness_band());
         let mut f = vec![0.0; nn * d];
         let mut report = EquilibriumReport::default();
         let mut converged = false;
@@ -264,7 +278,7 @@ impl FemModel {
     fn lowest_frequency_of_component(&self, y: &[f64], c: usize) -> Option<f64> {
         let d = self.d;
         let nn = self.nodes();
-        let mut full = Band::zeros(nn * d, 2 * d - 1);
+        let mut full = Band::zeros(nn * d, self.stiffness_band());
         self.stiffness(y, &mut full);
         let idx: Vec<usize> = (0..nn).filter(|&i| self.is_free(i, c)).collect();
         let n = idx.len();

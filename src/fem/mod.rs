@@ -23,18 +23,21 @@
 //!   σ0 Ā_e, which is exactly the tension the consistent loads need (the mean of σ0 A(s)
 //!   obeys the hat-weighted nodal balance); so the design is the discrete equilibrium up to
 //!   quadrature error.
-//! - climbers: point masses at material coordinate ξ_c(τ) in element j, r_c = Σ N_i r_i; their
-//!   kinetic energy ½ m_c |ṙ_c|² gives a rank-1 consistent mass on the element's two nodes,
+//! - climbers: point masses at material coordinate ξ_c(τ), r_c = Σ w_j(ξ_c) r_j with a C¹
+//!   kernel over three nodes (`FemModel::kernel`: the hats plus a quadratic-B-spline
+//!   smoothing about the nearest node), so their loads vary smoothly across node crossings;
+//!   their kinetic energy ½ m_c |ṙ_c|² gives a rank-1 consistent mass on those nodes,
 //!   inverted by the Woodbury (Sherman–Morrison) formula; their gravity, centrifugal and
 //!   Coriolis terms, and the reaction of their prescribed motion along the ribbon (the
-//!   thrust), are distributed by N_i.
+//!   thrust), are distributed by w_j.
 //! - the base node fixed, or moving along e_h (the rigid model's mobile base: mass m_b, anchor
 //!   spring k_b and damper c_b); x of the base is held.
 //!
 //! State: interleaved node by node, [x, y, (z), ẋ, ẏ, (ż)] of node 0, then node 1, …; the
-//! components a node cannot move in have zero derivatives. The Jacobian is banded (two nodes
-//! either side: the climbers' consistent mass couples an element's two nodes) and assembled
-//! analytically element by element.
+//! components a node cannot move in have zero derivatives. The Jacobian is banded
+//! (`FemModel::band_nodes`: one node either side without climbers, 2k + 1 with k climbers,
+//! whose consistent mass couples their kernels) and assembled analytically element by
+//! element; every entry lies in the band.
 
 mod band;
 mod equilibrium;
@@ -120,15 +123,26 @@ struct Work {
 
 #[derive(Debug, Clone, Copy, Default)]
 struct ClimberAt {
-    element: usize,
-    na: f64,
-    nb: f64,
-    /// θ' and θ'': the local coordinate's rates (per τ).
-    tp: f64,
-    tpp: f64,
+    /// The first of the kernel's three nodes.
+    n0: usize,
+    /// Kernel weights w_j on nodes n0 + j, r_c = Σ w_j r_j, and their rates w_j' and w_j''
+    /// (per τ, per τ²).
+    w: [f64; 3],
+    wp: [f64; 3],
+    wpp: [f64; 3],
+    /// dw_j/dξ (the tangent dr_c/dξ = Σ dw_j/dξ r_j).
+    wx: [f64; 3],
     /// ξ and ξ' of the climber.
     xi: f64,
     xip: f64,
+}
+
+impl ClimberAt {
+    /// (node, w, w', w'') of the kernel's three nodes.
+    #[inline]
+    fn nodes(&self) -> impl Iterator<Item = (usize, f64, f64, f64)> + '_ {
+        (0..3).map(move |j| (self.n0 + j, self.w[j], self.wp[j], self.wpp[j]))
+    }
 }
 
 /// The finite-element ribbon of one design, mesh, base and set of climbers.
@@ -333,23 +347,84 @@ impl FemModel {
         r
     }
 
-    /// Fills the climbers' element, shape functions and local rates at τ.
+    /// The climber kernel at material coordinate ξ: first node n0, weights w_j on nodes
+    /// n0 + j and their first and second derivatives in ξ.
+    ///
+    /// A C¹ kernel (the quadratic B-spline's smoothing on a graded mesh): the linear hat
+    /// weights of ξ's element plus g(ξ) s around the nearest interior node i, where
+    /// s = (h₊/H, −1, h₋/H) on nodes i − 1, i, i + 1 (H = h₋ + h₊) and
+    /// g = (|ξ − ξ_i|/h± − ½)². s keeps Σ w_j = 1 and Σ w_j ξ_j = ξ; g and g' vanish at the
+    /// element midpoints, where the nearest node changes, and g' jumps at ξ_i by exactly the
+    /// opposite of the hats' kink, so w(ξ) is C¹ everywhere: the climber's loads no longer
+    /// jump in rate at node crossings. On a uniform mesh this is the quadratic B-spline
+    /// (1/8, 3/4, 1/8 at a node). Around the end nodes (base, tip) the kernel is the hats'.
+    pub fn kernel(&self, xi: f64) -> (usize, [f64; 3], [f64; 3], [f64; 3]) {
+        let ne = self.elements();
+        let e = self.element_of(xi);
+        let h = self.l0e[e];
+        let na = (self.xi[e + 1] - xi) / h;
+        let i = if xi - self.xi[e] <= self.xi[e + 1] - xi {
+            e
+        } else {
+            e + 1
+        };
+        let n0 = i.saturating_sub(1).min(ne - 2);
+        let mut w = [0.0; 3];
+        let mut wx = [0.0; 3];
+        let mut wxx = [0.0; 3];
+        w[e - n0] += na;
+        w[e + 1 - n0] += 1.0 - na;
+        wx[e - n0] -= 1.0 / h;
+        wx[e + 1 - n0] += 1.0 / h;
+        if i > 0 && i < ne {
+            let (hm, hp) = (self.l0e[i - 1], self.l0e[i]);
+            let hh = hm + hp;
+            let s = [hp / hh, -1.0, hm / hh];
+            let t = xi - self.xi[i];
+            let (hs, sign) = if t >= 0.0 { (hp, 1.0) } else { (hm, -1.0) };
+            let u = t.abs() / hs - 0.5;
+            let (g, gx, gxx) = (u * u, 2.0 * u * sign / hs, 2.0 / (hs * hs));
+            for j in 0..3 {
+                w[j] += g * s[j];
+                wx[j] += gx * s[j];
+                wxx[j] += gxx * s[j];
+            }
+        }
+        (n0, w, wx, wxx)
+    }
+
+    /// Fills the climbers' element, kernel weights and their rates at τ.
     fn set_time(&mut self, tau: f64) {
         for k in 0..self.climbers.len() {
             let [xi, xip, xipp] = self.climbers[k].kinematics(tau);
             let xi_c = xi.clamp(0.0, 1.0);
-            let e = self.element_of(xi_c);
-            let h = self.l0e[e];
-            let na = (self.xi[e + 1] - xi_c) / h;
+            let (n0, w, wx, wxx) = self.kernel(xi_c);
+            let mut wp = [0.0; 3];
+            let mut wpp = [0.0; 3];
+            for j in 0..3 {
+                wp[j] = wx[j] * xip;
+                wpp[j] = wxx[j] * xip * xip + wx[j] * xipp;
+            }
             self.work.cl[k] = ClimberAt {
-                element: e,
-                na,
-                nb: 1.0 - na,
-                tp: xip / h,
-                tpp: xipp / h,
+                n0,
+                w,
+                wp,
+                wpp,
+                wx,
                 xi: xi_c,
                 xip,
             };
+        }
+    }
+
+    /// Half-bandwidth in nodes of the Jacobian: the elements couple neighbours; k climbers'
+    /// consistent mass (Woodbury) couples their kernels' nodes (three each, chained when
+    /// kernels share nodes, as for climbers in the same or adjacent elements) and one node
+    /// either side, so 2k + 1 nodes cover every entry the model can produce.
+    pub fn band_nodes(&self) -> usize {
+        match self.climbers.len() {
+            0 => 1,
+            k => 2 * k + 1,
         }
     }
 }

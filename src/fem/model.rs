@@ -93,26 +93,27 @@ impl FemModel {
         if let BaseMotion::Mobile { kb, cb } = self.base {
             f[1] -= kb * y[1] + cb * y[d + 1];
         }
-        // Climbers: −m_c (2θ'(v_b − v_a) + θ''(r_b − r_a) + 2Ω×v_c + ∇φ(r_c)), by N_a, N_b.
+        // Climbers: −m_c (Σ 2w_j' v_j + w_j'' r_j + 2Ω×v_c + ∇φ(r_c)), distributed by w_j.
         for (k, at) in self.work.cl.iter().enumerate() {
             let me = self.me[k];
-            let (ia, ib) = (at.element * b, (at.element + 1) * b);
-            let (ra, rb) = (vec3(y, ia, d), vec3(y, ib, d));
-            let (va, vb) = (vec3(y, ia + d, d), vec3(y, ib + d, d));
             let mut rc = [0.0; 3];
             let mut vc = [0.0; 3];
             let mut ax = [0.0; 3];
-            for c in 0..3 {
-                rc[c] = at.na * ra[c] + at.nb * rb[c];
-                vc[c] = at.na * va[c] + at.nb * vb[c] + at.tp * (rb[c] - ra[c]);
-                ax[c] = 2.0 * at.tp * (vb[c] - va[c]) + at.tpp * (rb[c] - ra[c]);
+            for (n, w, wp, wpp) in at.nodes() {
+                let (r, v) = (vec3(y, n * b, d), vec3(y, n * b + d, d));
+                for c in 0..3 {
+                    rc[c] += w * r[c];
+                    vc[c] += w * v[c] + wp * r[c];
+                    ax[c] += 2.0 * wp * v[c] + wpp * r[c];
+                }
             }
             let g = gradient(self.mu, rc);
             let cor = [-2.0 * vc[1], 2.0 * vc[0], 0.0];
             for c in 0..d {
                 let fc = -me * (ax[c] + cor[c] + g[c]);
-                f[at.element * d + c] += at.na * fc;
-                f[(at.element + 1) * d + c] += at.nb * fc;
+                for (n, w, _, _) in at.nodes() {
+                    f[n * d + c] += w * fc;
+                }
             }
         }
     }
@@ -126,8 +127,8 @@ impl FemModel {
                 let (a, b) = (&self.work.cl[p], &self.work.cl[q]);
                 let s = (self.me[p] * self.me[q]).sqrt();
                 let mut v = if p == q { 1.0 } else { 0.0 };
-                for (np, wp) in [(a.element, a.na), (a.element + 1, a.nb)] {
-                    for (nq, wq) in [(b.element, b.na), (b.element + 1, b.nb)] {
+                for (np, wp, _, _) in a.nodes() {
+                    for (nq, wq, _, _) in b.nodes() {
                         if np == nq {
                             v += s * wp * wq * self.inv_mass[np * d + c];
                         }
@@ -177,15 +178,16 @@ impl FemModel {
             self.capacitance(c);
             for (p, at) in self.work.cl.iter().enumerate() {
                 let s = self.me[p].sqrt();
-                self.work.p[p] = s
-                    * (at.na * ydot[at.element * b + d + c]
-                        + at.nb * ydot[(at.element + 1) * b + d + c]);
+                self.work.p[p] = s * at
+                    .nodes()
+                    .map(|(n, w, _, _)| w * ydot[n * b + d + c])
+                    .sum::<f64>();
             }
             self.solve_capacitance();
             for p in 0..k {
                 let at = self.work.cl[p];
                 let s = self.me[p].sqrt() * self.work.p[p];
-                for (n, w) in [(at.element, at.na), (at.element + 1, at.nb)] {
+                for (n, w, _, _) in at.nodes() {
                     ydot[n * b + d + c] -= self.inv_mass[n * d + c] * w * s;
                 }
             }
@@ -246,14 +248,14 @@ impl FemModel {
             e_pot += 0.5 * kb * y[1] * y[1];
         }
         for (k, at) in self.work.cl.iter().enumerate() {
-            let (ia, ib) = (at.element * b, (at.element + 1) * b);
-            let (ra, rb) = (vec3(y, ia, d), vec3(y, ib, d));
-            let (va, vb) = (vec3(y, ia + d, d), vec3(y, ib + d, d));
             let mut rc = [0.0; 3];
             let mut vc = [0.0; 3];
-            for c in 0..3 {
-                rc[c] = at.na * ra[c] + at.nb * rb[c];
-                vc[c] = at.na * va[c] + at.nb * vb[c] + at.tp * (rb[c] - ra[c]);
+            for (n, w, wp, _) in at.nodes() {
+                let (r, v) = (vec3(y, n * b, d), vec3(y, n * b + d, d));
+                for c in 0..3 {
+                    rc[c] += w * r[c];
+                    vc[c] += w * v[c] + wp * r[c];
+                }
             }
             e_kin += 0.5 * self.me[k] * (vc[0] * vc[0] + vc[1] * vc[1] + vc[2] * vc[2]);
             e_pot += self.me[k] * potential(self.mu, rc);
@@ -367,9 +369,11 @@ impl OdeSystem for FemModel {
     }
 
     fn jacobian_structure(&self) -> JacobianStructure {
+        let (b, d) = (self.band_nodes(), self.d);
+        let cap = self.dim().saturating_sub(1);
         JacobianStructure::Band {
-            upper: 5 * self.d - 1,
-            lower: 6 * self.d - 1,
+            upper: ((2 * b + 1) * d - 1).min(cap),
+            lower: ((2 * b + 2) * d - 1).min(cap),
         }
     }
 
@@ -451,31 +455,31 @@ impl OdeSystem for FemModel {
         for k in 0..self.climbers.len() {
             let at = self.work.cl[k];
             let me = self.me[k];
-            let (a, bn) = (at.element, at.element + 1);
-            let (ra, rb) = (vec3(y, a * b, d), vec3(y, bn * b, d));
             let mut rc = [0.0; 3];
-            for c in 0..3 {
-                rc[c] = at.na * ra[c] + at.nb * rb[c];
-            }
-            let (_, h) = potential_gradient(self.mu, rc);
-            let mut dra = [[0.0; 3]; 3];
-            let mut drb = [[0.0; 3]; 3];
-            let mut dva = [[0.0; 3]; 3];
-            let mut dvb = [[0.0; 3]; 3];
-            for i in 0..3 {
-                for j in 0..3 {
-                    let (e, o) = (eye[i][j], OMEGA_CROSS[i][j]);
-                    dra[i][j] = -me * (-at.tpp * e - 2.0 * at.tp * o + at.na * h[i][j]);
-                    drb[i][j] = -me * (at.tpp * e + 2.0 * at.tp * o + at.nb * h[i][j]);
-                    dva[i][j] = -me * (-2.0 * at.tp * e + 2.0 * at.na * o);
-                    dvb[i][j] = -me * (2.0 * at.tp * e + 2.0 * at.nb * o);
+            for (n, w, _, _) in at.nodes() {
+                let r = vec3(y, n * b, d);
+                for c in 0..3 {
+                    rc[c] += w * r[c];
                 }
             }
-            for (node, w) in [(a, at.na), (bn, at.nb)] {
-                self.add_block(jac, node, a, false, &dra, w);
-                self.add_block(jac, node, bn, false, &drb, w);
-                self.add_block(jac, node, a, true, &dva, w);
-                self.add_block(jac, node, bn, true, &dvb, w);
+            let (_, h) = potential_gradient(self.mu, rc);
+            // ∂F_c/∂r_j = −m(w_j'' I + 2w_j' Ω× + w_j H), ∂F_c/∂v_j = −m(2w_j' I + 2w_j Ω×).
+            for (col, wc, wpc, wppc) in at.nodes() {
+                let mut dr = [[0.0; 3]; 3];
+                let mut dv = [[0.0; 3]; 3];
+                for i in 0..3 {
+                    for j in 0..3 {
+                        let (e, o) = (eye[i][j], OMEGA_CROSS[i][j]);
+                        dr[i][j] = -me * (wppc * e + 2.0 * wpc * o + wc * h[i][j]);
+                        dv[i][j] = -me * (2.0 * wpc * e + 2.0 * wc * o);
+                    }
+                }
+                for (row, w, _, _) in at.nodes() {
+                    if w != 0.0 {
+                        self.add_block(jac, row, col, false, &dr, w);
+                        self.add_block(jac, row, col, true, &dv, w);
+                    }
+                }
             }
         }
         self.woodbury_jacobian(jac);
@@ -485,8 +489,8 @@ impl OdeSystem for FemModel {
 
 impl FemModel {
     /// Applies the climbers' Woodbury correction to the velocity rows of `jac` (which hold
-    /// D⁻¹ ∂f/∂y): rows of the climbers' nodes only; entries outside the band (climbers in
-    /// adjacent elements) are left out.
+    /// D⁻¹ ∂f/∂y): rows of the climbers' kernel nodes only, every entry inside the band
+    /// ([`band_nodes`](FemModel::band_nodes)).
     fn woodbury_jacobian(&mut self, jac: &mut JacobianMatrix<'_>) {
         let k = self.climbers.len();
         if k == 0 {
@@ -495,14 +499,8 @@ impl FemModel {
         let d = self.d;
         let b = 2 * d;
         let n = self.dim();
-        let lo_node = self.work.cl.iter().map(|a| a.element).min().unwrap_or(0);
-        let hi_node = self
-            .work
-            .cl
-            .iter()
-            .map(|a| a.element + 1)
-            .max()
-            .unwrap_or(0);
+        let lo_node = self.work.cl.iter().map(|a| a.n0).min().unwrap_or(0);
+        let hi_node = self.work.cl.iter().map(|a| a.n0 + 2).max().unwrap_or(0);
         let col_lo = lo_node.saturating_sub(1) * b;
         let col_hi = ((hi_node + 2) * b).min(n);
         let get = |jac: &JacobianMatrix<'_>, r: usize, c: usize| {
@@ -518,9 +516,10 @@ impl FemModel {
                 for p in 0..k {
                     let at = self.work.cl[p];
                     let s = self.me[p].sqrt();
-                    self.work.p[p] = s
-                        * (at.na * get(jac, at.element * b + d + c, col)
-                            + at.nb * get(jac, (at.element + 1) * b + d + c, col));
+                    self.work.p[p] = s * at
+                        .nodes()
+                        .map(|(nd, w, _, _)| w * get(jac, nd * b + d + c, col))
+                        .sum::<f64>();
                 }
                 if self.work.p.iter().all(|v| *v == 0.0) {
                     continue;
@@ -529,7 +528,7 @@ impl FemModel {
                 for p in 0..k {
                     let at = self.work.cl[p];
                     let s = self.me[p].sqrt() * self.work.p[p];
-                    for (node, w) in [(at.element, at.na), (at.element + 1, at.nb)] {
+                    for (node, w, _, _) in at.nodes() {
                         let row = node * b + d + c;
                         let v = self.inv_mass[node * d + c] * w * s;
                         if v != 0.0 && jac.in_structure(row, col) {

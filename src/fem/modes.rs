@@ -51,7 +51,7 @@ impl FemModel {
         };
         // Parked climbers do not enter: the bare ribbon's modes.
         let climbers = std::mem::take(&mut self.work.cl);
-        let mut full = Band::zeros(self.nodes() * d, 2 * d - 1);
+        let mut full = Band::zeros(self.nodes() * d, self.stiffness_band());
         self.stiffness(eq, &mut full);
         self.work.cl = climbers;
         let coords: Vec<(usize, usize)> = (0..self.nodes())

@@ -133,18 +133,19 @@ impl FemModel {
         self.set_time(tau);
         let at = self.work.cl[k];
         let (d, b) = (self.d, self.block());
-        let (ia, ib) = (at.element * b, (at.element + 1) * b);
         let mut r = [0.0; 3];
         let mut v = [0.0; 3];
-        let mut len2 = 0.0;
-        for c in 0..d {
-            let (ra, rb) = (y[ia + c], y[ib + c]);
-            r[c] = at.na * ra + at.nb * rb;
-            v[c] = at.na * y[ia + d + c] + at.nb * y[ib + d + c] + at.tp * (rb - ra);
-            len2 += (rb - ra) * (rb - ra);
+        let mut t = [0.0; 3];
+        for (j, (n, w, wp, _)) in at.nodes().enumerate() {
+            for c in 0..d {
+                let rn = y[n * b + c];
+                r[c] += w * rn;
+                v[c] += w * y[n * b + d + c] + wp * rn;
+                t[c] += at.wx[j] * rn;
+            }
         }
-        // Speed along the ribbon: ξ' times the stretch of the element.
-        let speed = at.xip * len2.sqrt() / self.l0e[at.element];
+        // Speed along the ribbon: ξ' times the stretch |dr_c/dξ|.
+        let speed = at.xip * (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
         (r, v, speed)
     }
 }
@@ -238,17 +239,16 @@ impl Model for FemModel {
         for (k, o) in out.iter_mut().enumerate() {
             let (r, v, speed) = self.climber_point(k, tau, y);
             let at = self.work.cl[k];
-            let (ia, ib) = (at.element * b, (at.element + 1) * b);
-            // Force of the ribbon on the climber: m (r̈_c + 2Ω×ṙ_c + ∇φ(r_c)), along the tangent.
+            // Force of the ribbon on the climber: m (r̈_c + 2Ω×ṙ_c + ∇φ(r_c)), along the
+            // tangent dr_c/dξ.
             let mut t = [0.0; 3];
             let mut acc = [0.0; 3];
-            for c in 0..d {
-                let (ra, rb) = (y[ia + c], y[ib + c]);
-                t[c] = rb - ra;
-                acc[c] = at.na * ydot[ia + d + c]
-                    + at.nb * ydot[ib + d + c]
-                    + 2.0 * at.tp * (y[ib + d + c] - y[ia + d + c])
-                    + at.tpp * (rb - ra);
+            for (j, (n, w, wp, wpp)) in at.nodes().enumerate() {
+                for c in 0..d {
+                    let rn = y[n * b + c];
+                    t[c] += at.wx[j] * rn;
+                    acc[c] += w * ydot[n * b + d + c] + 2.0 * wp * y[n * b + d + c] + wpp * rn;
+                }
             }
             let tl = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
             let (g, _) = super::potential_gradient(self.mu, r);
