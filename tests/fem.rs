@@ -235,6 +235,8 @@ fn jacobi_integral_is_conserved_undamped_with_a_parked_climber() {
         "initial.alpha_rad=1e-3",
         "base.anchor_stiffness_n_m=1e3",
         "run.rtol=1e-11",
+        // High order at this tolerance (the scenario's BDF2 is for the long transits).
+        "run.max_order=5",
         "run.atol_base_m=1e-5",
         "run.atol_base_velocity_m_s=1e-10",
     ]);
