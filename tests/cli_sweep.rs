@@ -190,8 +190,10 @@ fn shards_run_by_gnu_parallel_or_xargs_merge_into_the_unsharded_csv_byte_for_byt
             exe.display()
         )
     } else {
+        // The placeholder cannot occur in a temporary folder's name (a single letter such as
+        // K did, now and then, and xargs replaced it there too).
         format!(
-            "printf '%s\\n' 0 1 2 | xargs -P 2 -I K {} sweep {study} --shard K/3 --out {d}/part-K.csv",
+            "printf '%s\\n' 0 1 2 | xargs -P 2 -I @SHARD@ {} sweep {study} --shard @SHARD@/3 --out {d}/part-@SHARD@.csv",
             exe.display()
         )
     };
