@@ -138,6 +138,11 @@ impl BandMatrix {
         j * (self.lower + self.upper + 1) + (i + self.upper - j)
     }
 
+    /// Sets every entry to zero (the matrix is refilled in place).
+    pub fn fill_zero(&mut self) {
+        self.data.fill(0.0);
+    }
+
     /// Entry `(i, j)` (0 outside the band).
     pub fn get(&self, i: usize, j: usize) -> f64 {
         if self.in_band(i, j) {

@@ -2,7 +2,8 @@
 //! banded stiffness), the stiffness and mass matrices of the linearisation about it, and the
 //! first longitudinal frequency (inverse iteration on the radial chain).
 
-use super::{potential_gradient, Band, FemModel, GAUSS_POINTS};
+use super::{potential_gradient, FemModel, GAUSS_POINTS};
+use crate::linear_modes::BandMatrix;
 use serde::Serialize;
 
 /// What the equilibrium solve found.
@@ -45,12 +46,12 @@ impl FemModel {
     /// K = −∂f/∂r at rest at state `y` (positions of every node, `nodes × d` unknowns, half
     /// band [`stiffness_band`](Self::stiffness_band)), climbers parked where `work.cl` holds them; rows and columns of held
     /// components are replaced by the identity.
-    pub fn stiffness(&self, y: &[f64], k: &mut Band) {
+    pub fn stiffness(&self, y: &[f64], k: &mut BandMatrix) {
         let d = self.d;
         let b = 2 * d;
         let ne = self.elements();
         k.fill_zero();
-        let add = |k: &mut Band, i: usize, j: usize, m: &[[f64; 3]; 3], s: f64| {
+        let add = |k: &mut BandMatrix, i: usize, j: usize, m: &[[f64; 3]; 3], s: f64| {
             for r in 0..d {
                 for c in 0..d {
                     k.add(i * d + r, j * d + c, s * m[r][c]);
@@ -112,8 +113,8 @@ impl FemModel {
             for c in 0..d {
                 if !self.is_free(i, c) {
                     let row = i * d + c;
-                    let lo = row.saturating_sub(k.k);
-                    let hi = (row + k.k).min(k.n - 1);
+                    let lo = row.saturating_sub(k.lower());
+                    let hi = (row + k.upper()).min(k.dim() - 1);
                     for j in lo..=hi {
                         k.set(row, j, 0.0);
                         k.set(j, row, 0.0);
@@ -166,17 +167,18 @@ impl FemModel {
                 y[i * b + 1] = 1e-4 * x * (1.0 - x);
             }
         }
-        let mut k = Band::zeros(nn * d, self.stiffness_band());
+        let bw = self.stiffness_band();
+        let mut k = BandMatrix::zeros(nn * d, bw, bw);
         let mut f = vec![0.0; nn * d];
         let mut report = EquilibriumReport::default();
         let mut converged = false;
         for it in 1..=50 {
             self.static_forces(&y, &mut f);
             self.stiffness(&y, &mut k);
-            k.factor().map_err(|m| {
+            let lu = k.lu().map_err(|m| {
                 format!("the stiffness matrix of the equilibrium is singular ({m})")
             })?;
-            k.solve(&mut f);
+            lu.solve_in_place(&mut f);
             let mut step: f64 = 0.0;
             for i in 0..nn {
                 for c in 0..d {
@@ -278,11 +280,12 @@ impl FemModel {
     fn lowest_frequency_of_component(&self, y: &[f64], c: usize) -> Option<f64> {
         let d = self.d;
         let nn = self.nodes();
-        let mut full = Band::zeros(nn * d, self.stiffness_band());
+        let bw = self.stiffness_band();
+        let mut full = BandMatrix::zeros(nn * d, bw, bw);
         self.stiffness(y, &mut full);
         let idx: Vec<usize> = (0..nn).filter(|&i| self.is_free(i, c)).collect();
         let n = idx.len();
-        let mut k = Band::zeros(n, 1);
+        let mut k = BandMatrix::zeros(n, 1, 1);
         for (p, &i) in idx.iter().enumerate() {
             for (q, &j) in idx.iter().enumerate().skip(p.saturating_sub(1)).take(3) {
                 if p.abs_diff(q) <= 1 && full.in_band(i * d + c, j * d + c) {
@@ -290,11 +293,7 @@ impl FemModel {
                 }
             }
         }
-        let kf = {
-            let mut f = k.clone();
-            f.factor().ok()?;
-            f
-        };
+        let kf = k.lu().ok()?;
         let m: Vec<f64> = idx.iter().map(|&i| self.mass[i]).collect();
         let mut x = vec![1.0; n];
         let mut w2 = f64::NAN;
@@ -303,10 +302,10 @@ impl FemModel {
             for (xi, mi) in x.iter_mut().zip(&m) {
                 *xi *= mi;
             }
-            kf.solve(&mut x);
+            kf.solve_in_place(&mut x);
             let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
             x.iter_mut().for_each(|v| *v /= norm);
-            k.mul(&x, &mut kx);
+            k.mul_vec(&x, &mut kx);
             let num: f64 = x.iter().zip(&kx).map(|(a, b)| a * b).sum();
             let den: f64 = x.iter().zip(&m).map(|(a, b)| a * a * b).sum();
             let next = num / den;

@@ -39,13 +39,10 @@
 //! whose consistent mass couples their kernels) and assembled analytically element by
 //! element; every entry lies in the band.
 
-mod band;
 mod equilibrium;
 mod model;
 pub mod modes;
 mod run;
-
-pub use band::Band;
 
 use crate::climber::Climber;
 use crate::design::Ribbon;

@@ -4,7 +4,7 @@
 //! Coriolis matrix 2 M Ω× (in plane only). Solved by [`crate::linear_modes`]: dense to its
 //! limits, shift-invert Lanczos / Arnoldi on the band matrices beyond.
 
-use super::{Band, FemModel};
+use super::FemModel;
 use crate::linear_modes::{gyroscopic_modes, undamped_modes, BandMatrix, ModesError, ModesOptions};
 
 /// Which coordinates a modal analysis keeps.
@@ -51,7 +51,8 @@ impl FemModel {
         };
         // Parked climbers do not enter: the bare ribbon's modes.
         let climbers = std::mem::take(&mut self.work.cl);
-        let mut full = Band::zeros(self.nodes() * d, self.stiffness_band());
+        let sb = self.stiffness_band();
+        let mut full = BandMatrix::zeros(self.nodes() * d, sb, sb);
         self.stiffness(eq, &mut full);
         self.work.cl = climbers;
         let coords: Vec<(usize, usize)> = (0..self.nodes())
