@@ -1130,22 +1130,7 @@ fn modal_model(
     nb: usize,
     basis: LongitudinalBasis,
 ) -> Result<ElasticModel, ReproduceError> {
-    let ribbon = Ribbon::new(s.earth, s.ribbon).map_err(|e| fail(item)(e.to_string()))?;
-    let modes = ModeSet {
-        longitudinal: na,
-        lateral: nb,
-        aerodynamic: false,
-        basis,
-    };
-    Ok(ElasticModel::new(
-        ribbon,
-        modes,
-        vec![],
-        None,
-        s.base.torsional_stiffness_n_m_rad,
-        0.0,
-        7074.0,
-    ))
+    ElasticModel::for_modes(s, na, nb, basis).map_err(|e| fail(item)(e.to_string()))
 }
 
 fn longitudinal(item: &str, m: &ElasticModel) -> Result<Modes, ReproduceError> {

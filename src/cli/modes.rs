@@ -1,10 +1,9 @@
 //! `space-elevator modes`: modal analysis of the elastic ribbon (thesis §5.5.2–5.5.3).
 use super::design::DesignFlags;
 use super::{emit, Failure, ScenarioArgs};
-use space_elevator::design::Ribbon;
 use space_elevator::elastic::basis::LongitudinalBasis;
 use space_elevator::elastic::modes::{generalized_eigen, Modes, TensionFactor};
-use space_elevator::elastic::{ElasticModel, ModeSet};
+use space_elevator::elastic::ElasticModel;
 use space_elevator::scenario::Scenario;
 
 #[derive(Debug, Clone, Default, clap::Args)]
@@ -41,22 +40,7 @@ fn build(
     nb: usize,
     basis: LongitudinalBasis,
 ) -> Result<ElasticModel, Failure> {
-    let ribbon = Ribbon::new(s.earth, s.ribbon).map_err(Failure::input)?;
-    let modes = ModeSet {
-        longitudinal: na,
-        lateral: nb,
-        aerodynamic: false,
-        basis,
-    };
-    Ok(ElasticModel::new(
-        ribbon,
-        modes,
-        vec![],
-        None,
-        s.base.torsional_stiffness_n_m_rad,
-        0.0,
-        7074.0,
-    ))
+    ElasticModel::for_modes(s, na, nb, basis).map_err(Failure::input)
 }
 
 /// Not positive definite: name the keys that make it so.

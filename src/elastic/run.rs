@@ -5,6 +5,7 @@
 
 use super::modes::{generalized_eigen, TensionFactor};
 use super::{ElasticModel, ModeSet};
+use crate::aero::AeroParams;
 use crate::climber::Climber;
 use crate::design::Ribbon;
 use crate::model::{Model, PanelSpec, PayloadState};
@@ -142,7 +143,10 @@ impl ElasticModel {
             aerodynamic: e.aerodynamic_mode,
             basis: e.basis,
         };
-        let h = s.aerodynamics.as_ref().map_or(7074.0, |a| a.scale_height_m);
+        let h = s
+            .aerodynamics
+            .as_ref()
+            .map_or(AeroParams::default().scale_height_m, |a| a.scale_height_m);
         let omega = s.earth.rotation_rate_rad_s;
         let kt = s.base.torsional_stiffness_n_m_rad;
         let undamped =
@@ -191,6 +195,34 @@ impl ElasticModel {
         generalized_eigen(&mb, &kb)
             .and_then(|m| m.frequencies.first().copied())
             .unwrap_or(f64::NAN)
+    }
+}
+
+impl ElasticModel {
+    /// The bare ribbon of a scenario's design for the modal problems (no climbers, no
+    /// damping, no aerodynamics; N, M and the basis given): what `modes` and `reproduce` solve.
+    pub fn for_modes(
+        s: &Scenario,
+        longitudinal: usize,
+        lateral: usize,
+        basis: super::basis::LongitudinalBasis,
+    ) -> Result<Self, crate::design::DesignError> {
+        let ribbon = Ribbon::new(s.earth, s.ribbon)?;
+        let modes = ModeSet {
+            longitudinal,
+            lateral,
+            aerodynamic: false,
+            basis,
+        };
+        Ok(ElasticModel::new(
+            ribbon,
+            modes,
+            vec![],
+            None,
+            s.base.torsional_stiffness_n_m_rad,
+            0.0,
+            AeroParams::default().scale_height_m,
+        ))
     }
 }
 
