@@ -61,6 +61,19 @@ pub fn non_negative(key: &str, v: f64, unit: &str) -> Result<(), KeyError> {
     }
 }
 
+/// An absolute tolerance: finite, > 0 and at most `max` (beyond the quantity's own scale the
+/// error control would be off without a word).
+pub fn tolerance(key: &str, v: f64, max: f64, unit: &str) -> Result<(), KeyError> {
+    if v.is_finite() && v > 0.0 && v <= max {
+        Ok(())
+    } else {
+        Err((
+            key.into(),
+            format!("must be in (0, {}] ({unit}), {}", show(max), found(v)),
+        ))
+    }
+}
+
 /// `v` must be finite and in [lo, hi].
 pub fn within(key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), KeyError> {
     if v.is_finite() && v >= lo && v <= hi {

@@ -179,7 +179,21 @@ fn tolerances_outside_what_sundials_can_meet_are_refused() {
     );
     refused(
         &["run", "--set", "run.atol_base_m=0"],
-        &["run.atol_base_m", "> 0 (m)"],
+        &["run.atol_base_m", "(0, 10000] (m)", "found 0"],
+    );
+    // A tolerance beyond the quantity's own scale would switch error control off unnoticed.
+    refused(
+        &["run", "--set", "run.atol_elastic_m=1e300"],
+        &["run.atol_elastic_m", "(0, 100000] (m)", "1e300"],
+    );
+    refused(
+        &[
+            "run",
+            "scenarios/fem-fig4-2.toml",
+            "--set",
+            "finite_element.radial_atol=1e300",
+        ],
+        &["finite_element.radial_atol", "(0, 0.01]", "1e300"],
     );
     refused(
         &["run", "--set", "run.atol_modal=-inf"],

@@ -167,9 +167,10 @@ impl FiniteElementParams {
                 ),
             ));
         }
-        check::positive(
+        check::tolerance(
             &key("radial_atol"),
             self.radial_atol,
+            1e-2,
             "dimensionless, over L0",
         )?;
         if self.snapshots > 20 {

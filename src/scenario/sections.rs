@@ -542,25 +542,38 @@ impl RunParams {
             };
             (k, format!("{m}: {why}"))
         })?;
-        for (k, v, unit) in [
-            ("atol_alpha_rad", self.atol_alpha_rad, "rad"),
-            ("atol_alpha_rate_rad_s", self.atol_alpha_rate_rad_s, "rad/s"),
-            ("atol_base_m", self.atol_base_m, "m"),
-            ("atol_base_velocity_m_s", self.atol_base_velocity_m_s, "m/s"),
-            ("atol_modal", self.atol_modal, "dimensionless"),
-        ] {
-            check::positive(&key(k), v, unit)?;
-        }
-        for (k, v, unit) in [
-            ("atol_elastic_m", self.atol_elastic_m, "m"),
+        // Ceilings far above any useful setting and below the quantities' own scales.
+        for (k, v, max, unit) in [
+            ("atol_alpha_rad", Some(self.atol_alpha_rad), 0.1, "rad"),
+            (
+                "atol_alpha_rate_rad_s",
+                Some(self.atol_alpha_rate_rad_s),
+                1e-3,
+                "rad/s",
+            ),
+            ("atol_base_m", Some(self.atol_base_m), 1e4, "m"),
+            (
+                "atol_base_velocity_m_s",
+                Some(self.atol_base_velocity_m_s),
+                1e2,
+                "m/s",
+            ),
+            (
+                "atol_modal",
+                Some(self.atol_modal),
+                1e-2,
+                "dimensionless, over L0",
+            ),
+            ("atol_elastic_m", self.atol_elastic_m, 1e5, "m"),
             (
                 "atol_elastic_velocity_m_s",
                 self.atol_elastic_velocity_m_s,
+                1e2,
                 "m/s",
             ),
         ] {
             if let Some(v) = v {
-                check::positive(&key(k), v, unit)?;
+                check::tolerance(&key(k), v, max, unit)?;
             }
         }
         if let Some(h) = self.max_step_s {
