@@ -223,7 +223,10 @@ pub struct ClimberSummary {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunSummary {
     pub model: &'static str,
+    /// The integrator as resolved, in Rust's notation (`Bdf`, `Imex(Ark436)`).
     pub method: String,
+    /// The same by its `run.method` name (`bdf`, `ARKODE_ARK436L2SA_6_3_4`).
+    pub run_method: String,
     pub rtol: f64,
     /// The free-libration frequency about the parked state (per Ω) used by Eq. (4.23), and
     /// how it was found.
@@ -244,6 +247,10 @@ pub struct RunSummary {
     pub climbers: Vec<ClimberSummary>,
     pub arrivals: Vec<Arrival>,
     pub releases: Vec<Release>,
+    /// The model's state events (rupture, slack, …) in the order they happened.
+    pub events: Vec<crate::model::ModelEvent>,
+    /// Where a stopping event (a rupture not accepted) ended the run (s); None if it ran on.
+    pub stopped_at_s: Option<f64>,
     pub solver: SolverStats,
     pub warnings: Vec<String>,
     /// The model's own entries (see each model's `summary`).
@@ -295,6 +302,8 @@ pub struct Segmented {
     pub marks: Vec<(Event, f64, Vec<f64>)>,
     pub events: Vec<RootEvent>,
     pub stats: SolverStats,
+    /// τ where a stopping root ended the run (its state is the last of `states`).
+    pub stopped: Option<f64>,
 }
 
 /// The output grid of a run: 0, dt, 2dt, … below τ_end, and τ_end.
@@ -376,6 +385,7 @@ pub fn integrate_segmented<S: OdeSystem>(
         marks: Vec::new(),
         events: Vec::new(),
         stats: SolverStats::default(),
+        stopped: None,
     };
     // Events at the start act on the initial state.
     for s in schedule.iter().filter(|s| s.tau <= 0.0) {
@@ -425,6 +435,12 @@ pub fn integrate_segmented<S: OdeSystem>(
                     out.marks.push((s.event, *t, seen));
                 }
             }
+        }
+        if let Some(tau) = out.stopped {
+            // A stopping root: the run ends at its state.
+            let y = out.events.last().map(|e| e.y.clone()).unwrap_or(y);
+            out.states.push((tau, y));
+            break;
         }
         t0 = b;
     }
@@ -477,7 +493,9 @@ fn advance<S: OdeSystem>(
         .map_err(|source| RunError::failed(source.time_reached().unwrap_or(t0) / omega, source))?;
         add_stats(&mut out.stats, &sol.stats);
         out.events.extend(sol.events.iter().cloned());
-        if sol.y.len() != times.len() {
+        if sol.stopped_at_root {
+            out.stopped = sol.events.last().map(|e| e.t);
+        } else if sol.y.len() != times.len() {
             return Err(RunError::failed(
                 t0 / omega,
                 SolverError::Input(format!(
@@ -489,19 +507,24 @@ fn advance<S: OdeSystem>(
         }
         Some(sol)
     };
+    // The states of the outputs reached (all, unless a stopping root ended the segment).
     let mut j = 0;
-    Ok(chunk
-        .iter()
-        .map(|(t, _)| match &sol {
+    let mut states = Vec::with_capacity(chunk.len());
+    for (t, _) in chunk {
+        match &sol {
             Some(sol) if !same_instant(*t, t0) => {
-                while !same_instant(sol.t[j], *t) && sol.t[j] < *t {
+                while j < sol.t.len() && !same_instant(sol.t[j], *t) && sol.t[j] < *t {
                     j += 1;
                 }
-                sol.y[j].clone()
+                if j >= sol.t.len() {
+                    break;
+                }
+                states.push(sol.y[j].clone());
             }
-            _ => y.to_vec(),
-        })
-        .collect())
+            _ => states.push(y.to_vec()),
+        }
+    }
+    Ok(states)
 }
 
 /// State-triggered release events, found by rootfinding.
@@ -532,7 +555,8 @@ fn release_roots(releases: &[ReleaseSpec]) -> Vec<(usize, RootSpec)> {
         .collect()
 }
 
-/// A model with the root functions of its releases: the system the integrators see.
+/// A model with the root functions of its releases, then the model's own (state events):
+/// the system the integrators see.
 struct WithRoots<'a> {
     model: &'a mut dyn Model,
     roots: Vec<RootSpec>,
@@ -584,7 +608,10 @@ impl OdeSystem for WithRoots<'_> {
         self.model.jacobian_implicit(t, y, fy, jac)
     }
     fn num_roots(&self) -> usize {
-        self.roots.len()
+        self.roots.len() + self.model.num_event_roots()
+    }
+    fn root_stops(&self, k: usize) -> bool {
+        k >= self.roots.len() && self.model.event_root_stops(k - self.roots.len())
     }
     fn roots(&mut self, tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
         for (k, r) in self.roots.iter().enumerate() {
@@ -599,6 +626,10 @@ impl OdeSystem for WithRoots<'_> {
                     ((p[0] * p[0] + p[1] * p[1]).sqrt() - self.radius_m - altitude_m) / 1e3
                 }
             };
+        }
+        let nr = self.roots.len();
+        if g.len() > nr {
+            self.model.event_roots(tau, y, &mut g[nr..])?;
         }
         Ok(())
     }
@@ -846,7 +877,8 @@ fn release_states(
         }
     }
     for ev in &seg.events {
-        for (k, &f) in ev.fired.iter().enumerate() {
+        // The model's own roots follow the releases'.
+        for (k, &f) in ev.fired.iter().enumerate().take(roots.len()) {
             let i = roots[k].0;
             let after = releases[i].time_s.unwrap_or(0.0) * omega;
             if f != 0 && released[i].is_none() && ev.t >= after {
@@ -928,6 +960,41 @@ fn release_records(
     records
 }
 
+/// The records of the model's own root events (those after the `release_roots` releases').
+/// At most [`MAX_MODEL_EVENTS`] are kept (a ribbon chattering slack–taut fires thousands),
+/// with a warning saying how many were left out.
+fn model_events(
+    model: &mut dyn Model,
+    release_roots: usize,
+    seg: &Segmented,
+    warnings: &mut Vec<String>,
+) -> Vec<crate::model::ModelEvent> {
+    let mut out = Vec::new();
+    let mut left_out = 0usize;
+    for ev in &seg.events {
+        for (k, &f) in ev.fired.iter().enumerate().skip(release_roots) {
+            if f == 0 {
+                continue;
+            }
+            let stops = model.event_root_stops(k - release_roots);
+            if out.len() >= MAX_MODEL_EVENTS && !stops {
+                left_out += 1;
+                continue;
+            }
+            out.extend(model.event_record(k - release_roots, f, ev.t, &ev.y));
+        }
+    }
+    if left_out > 0 {
+        warnings.push(format!(
+            "{left_out} further state events after the first {MAX_MODEL_EVENTS} were not recorded"
+        ));
+    }
+    out
+}
+
+/// The most state events of a model a run records.
+pub const MAX_MODEL_EVENTS: usize = 1000;
+
 fn climber_summaries(model: &dyn Model, table: &Table) -> Vec<ClimberSummary> {
     let omega = model.omega();
     model
@@ -995,6 +1062,7 @@ fn finish(
         ));
     }
     let releases = release_records(model, releases, roots, &seg, t_end, &mut warnings);
+    let events = model_events(model, roots.len(), &seg, &mut warnings);
     let first_departure = climbers
         .iter()
         .map(|c| c.departure())
@@ -1004,6 +1072,7 @@ fn finish(
     let summary = RunSummary {
         model: model.name(),
         method: format!("{:?}", resolved_method(model, run)),
+        run_method: resolved_method(model, run).name().to_string(),
         rtol: run.rtol,
         libration_frequency: w,
         libration_frequency_source: source,
@@ -1021,6 +1090,8 @@ fn finish(
         climbers: climber_summaries(model, &table),
         arrivals,
         releases,
+        events,
+        stopped_at_s: seg.stopped.map(|tau| tau / omega),
         solver: seg.stats,
         warnings,
         details: details(model, &table, companion.as_ref()),

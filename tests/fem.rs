@@ -467,3 +467,90 @@ fn bad_finite_element_input_exits_2_naming_the_key_and_range() {
         assert!(err.contains(key) && err.contains(range), "{set}: {err}");
     }
 }
+
+/// scenarios/release-at-geo.toml made cheap: the climber starts at 0.34 L, arrives at GEO
+/// after 0.30 days, and the payload is released at t = 40,000 s (a time trigger: the vertical
+/// instant comes days later).
+fn release_at_geo(model: &str) -> Scenario {
+    scenario(
+        "scenarios/release-at-geo.toml",
+        &[
+            &format!("model={model}"),
+            "ribbon.modulus_pa=1e15",
+            "finite_element.elements=20",
+            "run.max_order=2",
+            "climbers[0].from_fraction=0.34",
+            "releases[0].trigger=\"time\"",
+            "releases[0].time_s=40000",
+            "run.duration_s=50000",
+            "run.output_interval_s=3600",
+        ],
+    )
+}
+
+#[test]
+fn a_release_on_a_stiff_ribbon_gives_the_rigid_models_orbit() {
+    // E × 1000, 20 elements. Measured: altitude 84 mm apart, release speed 3.3 cm/s,
+    // semi-major axis 904 m (2.1e-5 relative; the ribbon's lateral flexibility: α at release
+    // −3.78e-5 rad against the rod's −3.14e-5, as in the Fig. 4.2 comparison).
+    let rf =
+        space_elevator::run::run_scenario(&release_at_geo("finite-element"), &mut |_| {}).unwrap();
+    let rr = space_elevator::run::run_scenario(&release_at_geo("rigid"), &mut |_| {}).unwrap();
+    let (f, r) = (&rf.summary.releases[0], &rr.summary.releases[0]);
+    println!("fem {f:?}\nrigid {r:?}");
+    assert_eq!(f.t_s, 40000.0);
+    assert!((f.altitude_m - r.altitude_m).abs() < 1.0);
+    let (of, or) = (&f.orbit, &r.orbit);
+    assert!((of.release_speed_m_s - or.release_speed_m_s).abs() < 0.1);
+    assert!(
+        ((of.semi_major_axis_m - or.semi_major_axis_m) / or.semi_major_axis_m).abs() < 5e-5,
+        "{} vs {}",
+        of.semi_major_axis_m,
+        or.semi_major_axis_m
+    );
+    assert!(of.eccentricity < 1e-4 && or.eccentricity < 1e-4);
+    assert!((f.correction_impulse_m_s - r.correction_impulse_m_s).abs() < 0.1);
+}
+
+#[test]
+fn the_payload_state_is_the_node_interpolated_one() {
+    // A parked climber (t before its departure) on a swinging ribbon: position Σ w_j r_j of
+    // the kernel's nodes, inertial velocity Σ w_j v_j + Ω×r (model units, then SI).
+    let s = fig42(&[
+        "finite_element.elements=12",
+        "climbers[0].from_fraction=0.4",
+        "climbers[0].start_s=1e5",
+        "initial.alpha_rate_rad_s=1e-7",
+        "base.fixed=true",
+    ]);
+    let mut m = FemModel::from_scenario(&s).unwrap();
+    let y = m.initial_state().to_vec();
+    let p = m.payload_state(0, 0.0, &y);
+    let mut out = [[0.0; 4]; 1];
+    m.climber_outputs(0.0, &y, &mut out).unwrap();
+    let xi = out[0][0] / m.l0;
+    let (n0, w, _, _) = m.kernel(xi);
+    let (d, b) = (m.d, m.block());
+    let (mut r, mut v) = ([0.0; 2], [0.0; 2]);
+    for j in 0..3 {
+        for c in 0..2 {
+            r[c] += w[j] * y[(n0 + j) * b + c];
+            v[c] += w[j] * y[(n0 + j) * b + d + c];
+        }
+    }
+    let (l, om) = (m.l0, m.omega);
+    let want_r = [r[0] * l, r[1] * l];
+    let want_v = [(v[0] - r[1]) * l * om, (v[1] + r[0]) * l * om];
+    for c in 0..2 {
+        assert!(
+            (p.position_m[c] - want_r[c]).abs() < 1e-6,
+            "{p:?} {want_r:?}"
+        );
+        assert!(
+            (p.velocity_m_s[c] - want_v[c]).abs() < 1e-9,
+            "{p:?} {want_v:?}"
+        );
+    }
+    assert!(v[0].abs() + v[1].abs() > 0.0, "the ribbon moves");
+    assert_eq!(p.speed_along_ribbon_m_s, 0.0);
+}

@@ -1,4 +1,5 @@
-//! `space-elevator modes`: modal analysis of the elastic ribbon (thesis §5.5.2–5.5.3).
+//! `space-elevator modes`: modal analysis of the elastic ribbon (thesis §5.5.2–5.5.3), or of
+//! the finite-element ribbon about its static equilibrium (`model = "finite-element"`).
 use super::design::DesignFlags;
 use super::{emit, Failure, ScenarioArgs};
 use space_elevator::elastic::basis::LongitudinalBasis;
@@ -24,6 +25,14 @@ pub struct ModesArgs {
     /// Also the convergence tables (N = 5…40, M = 10…160) and the thesis's Table 5.2 (monomials).
     #[arg(long)]
     pub convergence: bool,
+    /// Finite-element model: modes per problem (in plane, with Coriolis, out of plane), 1 to 100
+    /// [default 10].
+    #[arg(long)]
+    pub count: Option<usize>,
+    /// Finite-element model: also write the mode shapes as long-format CSV to this file
+    /// (problem, mode, node, altitude_m, component, shape).
+    #[arg(long, value_name = "FILE")]
+    pub shapes_csv: Option<std::path::PathBuf>,
     #[arg(long)]
     pub json: bool,
 }
@@ -93,6 +102,16 @@ fn unstable_warning(what: &str, modes: &Modes) -> Option<String> {
 
 pub fn run(args: ModesArgs) -> Result<(), Failure> {
     let s = args.scenario.load(args.flags.overrides())?;
+    if s.model == space_elevator::scenario::ModelKind::FiniteElement {
+        return fem::run(&args, &s);
+    }
+    if args.count.is_some() || args.shapes_csv.is_some() {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--count and --shapes-csv apply to model = \"finite-element\"; this scenario's \
+             model is \"{}\" (use --longitudinal-modes, --lateral-modes)",
+            format!("{:?}", s.model).to_lowercase()
+        )));
+    }
     let na = args
         .longitudinal_modes
         .unwrap_or(s.elastic.longitudinal_modes);
@@ -284,4 +303,196 @@ pub fn run(args: ModesArgs) -> Result<(), Failure> {
         ));
     }
     emit(&out)
+}
+
+/// `modes` for the finite-element ribbon: M q̈ + G q̇ + K q = 0 about the static equilibrium
+/// (src/fem/modes.rs), in plane without and with Coriolis, and out of plane in 3-D.
+mod fem {
+    use super::{emit, periods_h, show_periods, Failure, ModesArgs};
+    use space_elevator::fem::modes::{FemModes, ModePlane};
+    use space_elevator::fem::FemModel;
+    use space_elevator::linear_modes::{ModesError, ModesOptions};
+    use space_elevator::scenario::Scenario;
+
+    /// One problem's modes and its name.
+    struct Problem {
+        name: &'static str,
+        caption: &'static str,
+        modes: FemModes,
+        shift: f64,
+    }
+
+    /// The shift a singular stiffness (a mobile base without anchor: a rigid-body mode) is
+    /// retried with, per Ω² (undamped) or per Ω (gyroscopic).
+    const RIGID_BODY_SHIFT: f64 = -1e-3;
+
+    fn solve(
+        m: &mut FemModel,
+        eq: &[f64],
+        plane: ModePlane,
+        coriolis: bool,
+        nev: usize,
+    ) -> Result<(FemModes, f64), Failure> {
+        let mut opts = ModesOptions {
+            nev,
+            ..ModesOptions::default()
+        };
+        let fail = |e: ModesError| match e {
+            ModesError::Input(_) => Failure::input(e),
+            _ => Failure::run(anyhow::anyhow!("finite-element modes: {e}")),
+        };
+        match m.modes_with(eq, plane, coriolis, &opts) {
+            Err(ModesError::Singular { .. }) => {
+                opts.shift = RIGID_BODY_SHIFT;
+                let r = m.modes_with(eq, plane, coriolis, &opts).map_err(fail)?;
+                Ok((r, opts.shift))
+            }
+            r => Ok((r.map_err(fail)?, 0.0)),
+        }
+    }
+
+    pub fn run(args: &ModesArgs, s: &Scenario) -> Result<(), Failure> {
+        if args.longitudinal_modes.is_some()
+            || args.lateral_modes.is_some()
+            || args.basis.is_some()
+            || args.convergence
+        {
+            return Err(Failure::input(anyhow::anyhow!(
+                "--longitudinal-modes, --lateral-modes, --basis and --convergence apply to the \
+                 elastic model; with model = \"finite-element\" set finite_element.elements \
+                 (--set) and --count"
+            )));
+        }
+        let nev = args.count.unwrap_or(10);
+        if !(1..=100).contains(&nev) {
+            return Err(Failure::input(anyhow::anyhow!(
+                "--count = {nev}: modes per problem must be in [1, 100]"
+            )));
+        }
+        let mut m = FemModel::from_scenario(s)?;
+        let eq = m.equilibrium_state().to_vec();
+        let omega = m.omega;
+        let mut problems = Vec::new();
+        let mut push = |name, caption, plane, coriolis| -> Result<(), Failure> {
+            let (modes, shift) = solve(&mut m, &eq, plane, coriolis, nev)?;
+            problems.push(Problem {
+                name,
+                caption,
+                modes,
+                shift,
+            });
+            Ok(())
+        };
+        push(
+            "in_plane",
+            "in plane, no Coriolis",
+            ModePlane::InPlane,
+            false,
+        )?;
+        push(
+            "in_plane_coriolis",
+            "in plane, Coriolis",
+            ModePlane::InPlane,
+            true,
+        )?;
+        if s.finite_element.out_of_plane {
+            push("out_of_plane", "out of plane", ModePlane::OutOfPlane, false)?;
+        }
+        let (d, b) = (m.d, m.block());
+        let altitude: Vec<f64> = (0..m.nodes())
+            .map(|n| {
+                let r: f64 = (0..d).map(|c| eq[n * b + c].powi(2)).sum::<f64>().sqrt();
+                r * m.l0 - m.ribbon.earth.radius_m
+            })
+            .collect();
+        const COMPONENT: [&str; 3] = ["vertical", "horizontal", "out_of_plane"];
+        if let Some(path) = &args.shapes_csv {
+            use std::fmt::Write;
+            let mut csv = String::from("problem,mode,node,altitude_m,component,shape\n");
+            for p in &problems {
+                for (k, shape) in p.modes.shapes.iter().enumerate() {
+                    for (&(node, c), v) in p.modes.coordinates.iter().zip(shape) {
+                        let _ = writeln!(
+                            csv,
+                            "{},{k},{node},{},{},{v:e}",
+                            p.name, altitude[node], COMPONENT[c]
+                        );
+                    }
+                }
+            }
+            space_elevator::output::write_atomic(path, csv.as_bytes()).map_err(|e| {
+                let usage = e.kind() == std::io::ErrorKind::InvalidInput;
+                let e = anyhow::Error::new(e)
+                    .context(format!("cannot write --shapes-csv {}", path.display()));
+                if usage {
+                    Failure::input(e)
+                } else {
+                    Failure::run(e)
+                }
+            })?;
+        }
+        if args.json {
+            let list: Vec<serde_json::Value> = problems
+                .iter()
+                .map(|p| {
+                    serde_json::json!({
+                        "problem": p.name,
+                        "method": p.modes.method,
+                        "shift": p.shift,
+                        "frequencies": p.modes.frequencies,
+                        "periods_h": periods_h(&p.modes.frequencies, omega),
+                        "residuals": p.modes.residuals,
+                        "shape_coordinates": p.modes.coordinates.iter()
+                            .map(|&(n, c)| serde_json::json!([n, COMPONENT[c]]))
+                            .collect::<Vec<_>>(),
+                        "shapes": p.modes.shapes,
+                    })
+                })
+                .collect();
+            let value = serde_json::json!({
+                "model": "finite-element",
+                "rotation_rate_rad_s": omega,
+                "elements": m.elements(),
+                "out_of_plane": s.finite_element.out_of_plane,
+                "base_fixed": s.base.fixed,
+                "node_altitudes_m": altitude,
+                "problems": list,
+            });
+            return emit(&format!(
+                "{}\n",
+                serde_json::to_string_pretty(&value).map_err(Failure::run)?
+            ));
+        }
+        let mut out = format!(
+            "Finite-element ribbon modes about the static equilibrium, Ω = {omega:.10e} rad/s, \
+             {} elements ({:?} mesh), {} base, {}\n",
+            m.elements(),
+            s.finite_element.mesh,
+            if s.base.fixed { "fixed" } else { "mobile" },
+            if s.finite_element.out_of_plane {
+                "3-D"
+            } else {
+                "in plane"
+            },
+        );
+        for p in &problems {
+            let f = &p.modes.frequencies;
+            let shift = if p.shift != 0.0 {
+                format!(", shift {}", p.shift)
+            } else {
+                String::new()
+            };
+            out.push_str(&format!(
+                "  {} ({}{shift}):\n    frequencies (per Ω): {}\n    periods (h):         {}\n",
+                p.caption,
+                p.modes.method,
+                f.iter()
+                    .map(|w| format!("{w:.6}"))
+                    .collect::<Vec<_>>()
+                    .join("  "),
+                show_periods(&periods_h(f, omega))
+            ));
+        }
+        emit(&out)
+    }
 }

@@ -76,7 +76,25 @@ impl Progress {
 /// `plan` and `sweep`.
 pub fn simulate(scenario: &Scenario, show_progress: bool) -> Result<RunResult, Failure> {
     let mut model = space_elevator::model::build(scenario)?;
-    simulate_model(model.as_mut(), scenario, show_progress)
+    let result = simulate_model(model.as_mut(), scenario, show_progress)?;
+    match stop_failure(&result.summary) {
+        Some(f) => Err(f),
+        None => Ok(result),
+    }
+}
+
+/// The failure of a run a stopping event (a rupture not accepted) ended early.
+fn stop_failure(s: &RunSummary) -> Option<Failure> {
+    s.stopped_at_s?;
+    let why = s
+        .events
+        .iter()
+        .rev()
+        .find(|e| e.stopped_run)
+        .map_or("a stopping event".to_string(), |e| e.message.clone());
+    Some(Failure::run(anyhow::anyhow!(
+        "the run stopped early: {why}"
+    )))
 }
 
 fn simulate_model(
@@ -118,11 +136,18 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         eprintln!("warning: {w}");
     }
     let panels = model.plot_panels();
-    let summary = write_outputs(&args.out, &scenario, &result, &panels, &model.extra_files())?;
+    let extra = model.extra_files();
+    let summary = write_outputs(&args.out, &scenario, &result, &panels, &extra)?;
     if args.json {
         emit(&format!("{}\n", String::from_utf8_lossy(&summary)))
     } else {
-        emit(&digest(&result, &args.out))
+        let names: Vec<&str> = extra.iter().map(|(n, _)| n.as_str()).collect();
+        emit(&digest(&result, &args.out, &names))
+    }?;
+    // The outputs up to a stop are written; the run still failed.
+    match stop_failure(&result.summary) {
+        Some(f) => Err(f),
+        None => Ok(()),
     }
 }
 
@@ -247,16 +272,37 @@ fn model_lines(s: &RunSummary) -> String {
                 f("max_abs_tip_extension_m")
             ));
         }
+        "finite-element" => {
+            out.push_str(&format!(
+                "  {} elements, {} base: stress {:.4}–{:.4} GPa, rupture margin {}, at most {} slack elements, max |base displacement| {:.3} m, max |tip extension| {:.3} m\n",
+                f("elements"),
+                s.details.get("base").and_then(|v| v.as_str()).unwrap_or("?"),
+                f("min_stress_pa") * 1e-9,
+                f("max_stress_pa") * 1e-9,
+                s.detail_f64("rupture_margin")
+                    .map_or("-".into(), |m| format!("{:.2} %", 100.0 * m)),
+                f("max_slack_elements"),
+                f("max_abs_base_displacement_m"),
+                f("max_abs_tip_extension_m"),
+            ));
+        }
         _ => {}
+    }
+    if let Some(t) = s.stopped_at_s {
+        out.push_str(&format!(
+            "  the run STOPPED at t = {t:.1} s ({:.4} days), before its end at {:.4} days\n",
+            t / 86_400.0,
+            s.duration_days
+        ));
     }
     out
 }
 
-fn digest(result: &RunResult, dir: &Path) -> String {
+fn digest(result: &RunResult, dir: &Path, extra: &[&str]) -> String {
     let s = &result.summary;
     let mut out = format!(
         "{} ribbon, {} rtol {:e}: W = {:.4} (libration period {:.3} days)\n",
-        s.model, s.method, s.rtol, s.libration_frequency, s.libration_period_days
+        s.model, s.run_method, s.rtol, s.libration_frequency, s.libration_period_days
     );
     out.push_str(&format!(
         "  residual libration (Eq. 4.23 at the last arrival) {}   numerical amplitude after arrival {}\n",
@@ -286,14 +332,33 @@ fn digest(result: &RunResult, dir: &Path) -> String {
             r.static_orbit.semi_major_axis_m / 1e3, r.static_orbit.eccentricity, r.correction_impulse_m_s
         ));
     }
+    // The first events (a ribbon that chatters slack–taut records many; all are in
+    // summary.json).
+    const SHOWN: usize = 10;
+    for e in s.events.iter().take(SHOWN) {
+        out.push_str(&format!("  event {}: {}\n", e.kind, e.message));
+    }
+    if s.events.len() > SHOWN {
+        out.push_str(&format!(
+            "  … and {} more events (summary.json)\n",
+            s.events.len() - SHOWN
+        ));
+    }
     let st = &s.solver;
     out.push_str(&format!(
         "  solver: {} steps, {} RHS (+{} for Jacobians), {} Jacobians, {} setups, {} error-test and {} convergence failures\n",
         st.steps, st.rhs_evals, st.rhs_evals_jacobian, st.jac_evals, st.lin_setups, st.err_test_fails, st.nonlin_conv_fails
     ));
-    out.push_str(&format!(
-        "  wrote {0}/timeseries.csv, {0}/summary.json, {0}/manifest.json, {0}/plot.svg\n",
-        dir.display()
-    ));
+    let files: Vec<String> = [
+        "timeseries.csv",
+        "summary.json",
+        "manifest.json",
+        "plot.svg",
+    ]
+    .iter()
+    .chain(extra)
+    .map(|n| format!("{}/{n}", dir.display()))
+    .collect();
+    out.push_str(&format!("  wrote {}\n", files.join(", ")));
     out
 }

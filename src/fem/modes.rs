@@ -39,6 +39,22 @@ impl FemModel {
         coriolis: bool,
         nev: usize,
     ) -> Result<FemModes, ModesError> {
+        let opts = ModesOptions {
+            nev,
+            ..ModesOptions::default()
+        };
+        self.modes_with(eq, plane, coriolis, &opts)
+    }
+
+    /// As [`FemModel::modes`] with the eigensolver's settings (number of modes, method,
+    /// shift: a negative shift finds a mobile base's rigid-body mode).
+    pub fn modes_with(
+        &mut self,
+        eq: &[f64],
+        plane: ModePlane,
+        coriolis: bool,
+        opts: &ModesOptions,
+    ) -> Result<FemModes, ModesError> {
         let d = self.d;
         let comps: &[usize] = match plane {
             ModePlane::InPlane => &[0, 1],
@@ -74,10 +90,6 @@ impl FemModel {
         }
         let m_diag: Vec<f64> = coords.iter().map(|&(i, _)| self.mass[i]).collect();
         let m = BandMatrix::diagonal(&m_diag);
-        let opts = ModesOptions {
-            nev,
-            ..ModesOptions::default()
-        };
         let out = if coriolis && plane == ModePlane::InPlane {
             // G q̇ = 2 m Ω×q̇ = 2m (−ẏ, ẋ): G_xy = −2m, G_yx = 2m.
             let mut g = BandMatrix::zeros(n, bw, bw);
@@ -88,7 +100,7 @@ impl FemModel {
                     g.set(p + 1, p, 2.0 * self.mass[i]);
                 }
             }
-            let r = gyroscopic_modes(&m, &g, &k, &opts)?;
+            let r = gyroscopic_modes(&m, &g, &k, opts)?;
             FemModes {
                 frequencies: r.modes.iter().map(|x| x.omega).collect(),
                 residuals: r.modes.iter().map(|x| x.residual).collect(),
@@ -101,7 +113,7 @@ impl FemModel {
                 method: r.method,
             }
         } else {
-            let r = undamped_modes(&m, &k, &opts)?;
+            let r = undamped_modes(&m, &k, opts)?;
             FemModes {
                 frequencies: r.modes.iter().map(|x| x.omega).collect(),
                 residuals: r.modes.iter().map(|x| x.residual).collect(),

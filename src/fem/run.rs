@@ -4,7 +4,7 @@ use super::equilibrium::EquilibriumReport;
 use super::{BaseMotion, FemModel};
 use crate::climber::Climber;
 use crate::design::Ribbon;
-use crate::model::{Model, PanelSpec, PayloadState};
+use crate::model::{Model, ModelEvent, PanelSpec, PayloadState};
 use crate::run::Table;
 use crate::scenario::{RunParams, Scenario, ScenarioError};
 use crate::solver::{ModelError, OdeSystem};
@@ -22,6 +22,20 @@ pub struct RunInputs {
     /// tension.csv being gathered row by row as the output table is written.
     pub(crate) tension_csv: String,
     pub(crate) last_row_tau: f64,
+    /// The state derivative of `climber_outputs` (kept: no allocation per output row).
+    pub(crate) ydot: Vec<f64>,
+    /// `run.accept_overstress`: a rupture is recorded and the run goes on; otherwise the run
+    /// stops there (exit 1 on the command line).
+    pub(crate) accept_overstress: bool,
+    /// Shape snapshots (`finite_element.snapshots`): the planned times (τ, equally spaced
+    /// over the run), the next one due, shapes.csv being gathered, and per snapshot (t_s,
+    /// per node (altitude_m, lateral_m, out_of_plane_m)) for the plot.
+    pub(crate) snapshot_taus: Vec<f64>,
+    pub(crate) next_snapshot: usize,
+    pub(crate) shapes_csv: String,
+    pub(crate) snapshots: Vec<(f64, Vec<[f64; 3]>)>,
+    /// Tension envelope over the output rows, per element (N): min, max, last.
+    pub(crate) envelope: Vec<[f64; 3]>,
 }
 
 fn key(k: &str, m: String) -> ScenarioError {
@@ -114,6 +128,16 @@ impl FemModel {
             damping_ratio: fe.damping_ratio,
             tension_csv: String::new(),
             last_row_tau: 0.0,
+            ydot: Vec::new(),
+            accept_overstress: s.run.accept_overstress,
+            snapshot_taus: snapshot_times(
+                fe.snapshots,
+                s.run
+                    .duration_s
+                    .unwrap_or_else(|| crate::run::default_duration_s(&model.climbers, omega))
+                    * omega,
+            ),
+            ..RunInputs::default()
         };
         Ok(model)
     }
@@ -232,8 +256,13 @@ impl Model for FemModel {
         y: &[f64],
         out: &mut [[f64; 4]],
     ) -> Result<(), ModelError> {
-        let mut ydot = vec![0.0; self.dim()];
-        self.rhs(tau, y, &mut ydot)?;
+        let mut ydot = std::mem::take(&mut self.run.ydot);
+        ydot.resize(self.dim(), 0.0);
+        let r = self.rhs(tau, y, &mut ydot);
+        if let Err(e) = r {
+            self.run.ydot = ydot;
+            return Err(e);
+        }
         let (d, b) = (self.d, self.block());
         let scale = self.tension_scale_n();
         for (k, o) in out.iter_mut().enumerate() {
@@ -262,6 +291,7 @@ impl Model for FemModel {
                 self.me[k] * f * scale,
             ];
         }
+        self.run.ydot = ydot;
         Ok(())
     }
 
@@ -309,6 +339,7 @@ impl Model for FemModel {
             slack += usize::from(*te <= 0.0);
         }
         let base_t = t[0] * scale;
+        self.gather_shapes(tau, y, &t);
         self.gather_tensions(tau, y, &t);
         self.work.tension = t;
         row.copy_from_slice(&[
@@ -416,15 +447,318 @@ impl Model for FemModel {
         &self.run.warnings
     }
 
+    fn num_event_roots(&self) -> usize {
+        // Slack always; rupture with a rupture stress.
+        1 + usize::from(self.params.rupture_stress_pa.is_some())
+    }
+
+    fn event_roots(&mut self, _tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
+        let (slack, _) = self.least_tension(y);
+        g[0] = slack;
+        if let Some(sr) = self.params.rupture_stress_pa {
+            let (smax, _) = self.largest_stress(y);
+            g[1] = smax / sr - 1.0;
+        }
+        Ok(())
+    }
+
+    fn event_root_stops(&self, k: usize) -> bool {
+        k == 1 && !self.run.accept_overstress
+    }
+
+    fn event_record(
+        &mut self,
+        k: usize,
+        direction: i32,
+        tau: f64,
+        y: &[f64],
+    ) -> Option<ModelEvent> {
+        let t_s = tau / self.omega;
+        let (kind, e) = match (k, direction > 0) {
+            (0, false) => ("slack", self.least_tension(y).1),
+            (0, true) => ("taut", self.least_tension(y).1),
+            (1, true) => ("rupture", self.largest_stress(y).1),
+            _ => return None,
+        };
+        let mut t = std::mem::take(&mut self.work.tension);
+        self.tensions(y, &mut t);
+        let stress = t[e] * self.tension_scale_n() / self.area_e[e];
+        self.work.tension = t;
+        let altitude = self.mid_element_altitude_m(e, y);
+        let stopped = self.event_root_stops(k);
+        let when = format!(
+            "at t = {t_s:.1} s ({:.4} days) in element {e} (altitude {:.1} km)",
+            t_s / 86_400.0,
+            altitude / 1e3
+        );
+        let message = match kind {
+            "slack" => format!("element {e} went slack {when}"),
+            "taut" => format!("every element carries tension again {when} (the last slack)"),
+            _ => format!(
+                "the ribbon's stress reached finite_element.rupture_stress_pa = {:e} Pa {when}{}",
+                self.params.rupture_stress_pa.unwrap_or(f64::NAN),
+                if stopped {
+                    "; the run stops there (set run.accept_overstress = true to run on)"
+                } else {
+                    "; run.accept_overstress = true: the run goes on"
+                }
+            ),
+        };
+        Some(ModelEvent {
+            kind: kind.into(),
+            t_s,
+            t_days: t_s / 86_400.0,
+            element: Some(e),
+            altitude_m: Some(altitude),
+            stress_pa: Some(stress),
+            message,
+            stopped_run: stopped,
+        })
+    }
+
     fn extra_files(&self) -> Vec<(String, Vec<u8>)> {
-        vec![(
+        let mut files = vec![(
             "tension.csv".into(),
             self.run.tension_csv.clone().into_bytes(),
-        )]
+        )];
+        if !self.run.envelope.is_empty() {
+            files.push(("tension_envelope.csv".into(), self.envelope_csv()));
+            // A figure that cannot be drawn (no finite point) is left out, not a failure.
+            if let Ok(svg) = self.envelope_figure().to_svg() {
+                files.push(("tension_envelope.svg".into(), svg.into_bytes()));
+            }
+        }
+        if !self.run.snapshot_taus.is_empty() && !self.run.shapes_csv.is_empty() {
+            files.push((
+                "shapes.csv".into(),
+                self.run.shapes_csv.clone().into_bytes(),
+            ));
+            if let Ok(svg) = self.shapes_figure().to_svg() {
+                files.push(("shapes.svg".into(), svg.into_bytes()));
+            }
+        }
+        files
+    }
+}
+
+/// `n` snapshot times equally spaced over [0, τ_end] (0 and τ_end included; one: τ_end).
+fn snapshot_times(n: usize, tau_end: f64) -> Vec<f64> {
+    match n {
+        0 => Vec::new(),
+        1 => vec![tau_end],
+        _ => (0..n)
+            .map(|k| tau_end * k as f64 / (n - 1) as f64)
+            .collect(),
     }
 }
 
 impl FemModel {
+    /// At each output row: the tension envelope, and a shape snapshot (rows of shapes.csv,
+    /// lateral and out-of-plane displacement from the equilibrium against altitude) at the
+    /// first row at or after each planned snapshot time. A table written again from its start
+    /// starts again.
+    fn gather_shapes(&mut self, tau: f64, y: &[f64], t: &[f64]) {
+        use std::fmt::Write;
+        let scale = self.tension_scale_n();
+        let (d, b) = (self.d, self.block());
+        let run = &mut self.run;
+        if run.envelope.is_empty() || tau < run.last_row_tau {
+            run.envelope = vec![[f64::INFINITY, f64::NEG_INFINITY, 0.0]; t.len()];
+            run.next_snapshot = 0;
+            run.snapshots.clear();
+            run.shapes_csv = "t_s,node,altitude_m,lateral_m,out_of_plane_m\n".into();
+        }
+        for (env, te) in run.envelope.iter_mut().zip(t) {
+            let tn = te * scale;
+            *env = [env[0].min(tn), env[1].max(tn), tn];
+        }
+        let due = run
+            .snapshot_taus
+            .get(run.next_snapshot)
+            .is_some_and(|&ts| tau >= ts * (1.0 - 1e-12));
+        if !due {
+            return;
+        }
+        while run
+            .snapshot_taus
+            .get(run.next_snapshot)
+            .is_some_and(|&ts| tau >= ts * (1.0 - 1e-12))
+        {
+            run.next_snapshot += 1;
+        }
+        let (l, radius) = (self.l0, self.ribbon.earth.radius_m);
+        let eq = &run.equilibrium;
+        let t_s = tau / self.omega;
+        let mut shape = Vec::with_capacity(self.xi.len());
+        for n in 0..self.xi.len() {
+            let r: f64 = (0..d).map(|c| y[n * b + c].powi(2)).sum::<f64>().sqrt();
+            let alt = r * l - radius;
+            let lat = (y[n * b + 1] - eq[n * b + 1]) * l;
+            let oop = if d == 3 {
+                (y[n * b + 2] - eq[n * b + 2]) * l
+            } else {
+                0.0
+            };
+            let _ = writeln!(run.shapes_csv, "{t_s},{n},{alt},{lat:e},{oop:e}");
+            shape.push([alt, lat, oop]);
+        }
+        run.snapshots.push((t_s, shape));
+    }
+
+    /// tension_envelope.csv: per element, its mid-element altitude at equilibrium, the least,
+    /// largest and last tension over the output rows, the design's σ0 Ā_e, and the stresses.
+    fn envelope_csv(&self) -> Vec<u8> {
+        use std::fmt::Write;
+        let mut csv = String::from(
+            "element,altitude_m,min_tension_n,max_tension_n,final_tension_n,design_tension_n,\
+             min_stress_pa,max_stress_pa,final_stress_pa\n",
+        );
+        let eq = &self.run.equilibrium;
+        let s0 = self.ribbon.params.stress_pa;
+        for (e, env) in self.run.envelope.iter().enumerate() {
+            let a = self.area_e[e];
+            let _ = writeln!(
+                csv,
+                "{e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
+                self.mid_element_altitude_m(e, eq),
+                env[0],
+                env[1],
+                env[2],
+                s0 * a,
+                env[0] / a,
+                env[1] / a,
+                env[2] / a
+            );
+        }
+        csv.into_bytes()
+    }
+
+    /// The tension envelope plot: tension (kN) and stress (GPa) along the ribbon against
+    /// altitude, least / largest / last over the run, with the design (σ0 Ā, σ0) and the
+    /// rupture stress (σ_r Ā, σ_r).
+    fn envelope_figure(&self) -> crate::output::Figure {
+        use crate::output::{Chart, Figure, Series};
+        let eq = &self.run.equilibrium;
+        let alt: Vec<f64> = (0..self.elements())
+            .map(|e| self.mid_element_altitude_m(e, eq) / 1e3)
+            .collect();
+        let env = &self.run.envelope;
+        let s0 = self.ribbon.params.stress_pa;
+        let curve = |name: &str, f: &dyn Fn(usize) -> f64| {
+            Series::line(
+                name,
+                alt.iter().enumerate().map(|(e, a)| (*a, f(e))).collect(),
+            )
+        };
+        let mut tension = vec![
+            curve("min", &|e| env[e][0] / 1e3),
+            curve("max", &|e| env[e][1] / 1e3),
+            curve("final", &|e| env[e][2] / 1e3),
+            curve("design σ0·A", &|e| s0 * self.area_e[e] / 1e3),
+        ];
+        let mut stress = vec![
+            curve("min", &|e| env[e][0] / self.area_e[e] * 1e-9),
+            curve("max", &|e| env[e][1] / self.area_e[e] * 1e-9),
+            curve("final", &|e| env[e][2] / self.area_e[e] * 1e-9),
+            curve("design σ0", &|_| s0 * 1e-9),
+        ];
+        if let Some(sr) = self.params.rupture_stress_pa {
+            tension.push(curve("rupture σr·A", &|e| sr * self.area_e[e] / 1e3));
+            stress.push(curve("rupture σr", &|_| sr * 1e-9));
+        }
+        Figure::new(
+            "Tension envelope along the ribbon (finite element)",
+            vec![
+                Chart::new("(a) tension", "altitude (km)", "tension (kN)", tension),
+                Chart::new("(b) stress", "altitude (km)", "stress (GPa)", stress),
+            ],
+        )
+    }
+
+    /// The shape snapshots: lateral (and, in 3-D, out-of-plane) displacement from the
+    /// equilibrium (m) against altitude (km), one line per snapshot.
+    fn shapes_figure(&self) -> crate::output::Figure {
+        use crate::output::{Chart, Figure, Series};
+        let series = |c: usize| {
+            self.run
+                .snapshots
+                .iter()
+                .map(|(t_s, shape)| {
+                    Series::line(
+                        format!("t = {:.2} d", t_s / 86_400.0),
+                        shape.iter().map(|p| (p[0] / 1e3, p[c])).collect(),
+                    )
+                })
+                .collect::<Vec<_>>()
+        };
+        let mut charts = vec![Chart::new(
+            "(a) lateral (e_h) displacement from the equilibrium",
+            "altitude (km)",
+            "lateral (m)",
+            series(1),
+        )];
+        if self.d == 3 {
+            charts.push(Chart::new(
+                "(b) out-of-plane displacement",
+                "altitude (km)",
+                "out of plane (m)",
+                series(2),
+            ));
+        }
+        Figure::new("Ribbon shape snapshots (finite element)", charts)
+    }
+
+    /// The least of the elements' unclamped tension measure ε + η ε̇ over the design strain ε0
+    /// (negative where an element is slack, 1 in the design) and its element: the slack
+    /// event's root function (min over elements: continuous, so a sign change is an element
+    /// going slack or, rising, the last one taut again).
+    fn least_tension(&self, y: &[f64]) -> (f64, usize) {
+        let b = 2 * self.d;
+        let mut best = (f64::INFINITY, 0);
+        for e in 0..self.elements() {
+            let (ia, ib) = (e * b, (e + 1) * b);
+            let mut dr = [0.0; 3];
+            let mut dv = [0.0; 3];
+            for c in 0..self.d {
+                dr[c] = y[ib + c] - y[ia + c];
+                dv[c] = y[ib + self.d + c] - y[ia + self.d + c];
+            }
+            let (_, _, eps, epsd) = super::model::element_tension(1.0, self.l0e[e], 0.0, dr, dv);
+            let v = (eps + self.eta * epsd) / self.ribbon.strain;
+            if v < best.0 {
+                best = (v, e);
+            }
+        }
+        best
+    }
+
+    /// The largest element stress (Pa) and its element.
+    fn largest_stress(&mut self, y: &[f64]) -> (f64, usize) {
+        let mut t = std::mem::take(&mut self.work.tension);
+        self.tensions(y, &mut t);
+        let scale = self.tension_scale_n();
+        let mut best = (f64::NEG_INFINITY, 0);
+        for (e, te) in t.iter().enumerate() {
+            let s = te * scale / self.area_e[e];
+            if s > best.0 {
+                best = (s, e);
+            }
+        }
+        self.work.tension = t;
+        best
+    }
+
+    /// Altitude (m) of element `e`'s midpoint in state `y`.
+    fn mid_element_altitude_m(&self, e: usize, y: &[f64]) -> f64 {
+        let (d, b) = (self.d, self.block());
+        let r: f64 = (0..d)
+            .map(|c| 0.5 * (y[e * b + c] + y[(e + 1) * b + c]))
+            .map(|v| v * v)
+            .sum::<f64>()
+            .sqrt();
+        r * self.l0 - self.ribbon.earth.radius_m
+    }
+
     /// Appends the rows of tension.csv at (τ, y) with element tensions `t` (model units):
     /// long format, one row per element and output time (every `tension_stride`-th element).
     /// A table written again from its start starts the file again.
@@ -436,18 +770,13 @@ impl FemModel {
             csv.push_str("t_s,element,s_m,altitude_m,tension_n,stress_pa\n");
         }
         self.run.last_row_tau = tau;
-        let (d, b) = (self.d, self.block());
+
         let scale = self.tension_scale_n();
         let t_s = tau / self.omega;
         for e in (0..self.elements()).step_by(self.params.tension_stride) {
             // Mid-element: material coordinate and altitude.
             let s_m = 0.5 * (self.xi[e] + self.xi[e + 1]) * self.l0;
-            let r: f64 = (0..d)
-                .map(|c| 0.5 * (y[e * b + c] + y[(e + 1) * b + c]))
-                .map(|v| v * v)
-                .sum::<f64>()
-                .sqrt();
-            let alt = r * self.l0 - self.ribbon.earth.radius_m;
+            let alt = self.mid_element_altitude_m(e, y);
             let tn = t[e] * scale;
             let _ = writeln!(
                 &mut csv,

@@ -38,6 +38,25 @@ pub enum Event {
     Release { index: usize },
 }
 
+/// A state event of a model's own (rupture, slack), found by rootfinding: what happened,
+/// when and where.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ModelEvent {
+    /// `"rupture"`, `"slack"`, `"taut"`, …
+    pub kind: String,
+    pub t_s: f64,
+    pub t_days: f64,
+    /// Where, when the model resolves the ribbon (element index, its mid-element altitude).
+    pub element: Option<usize>,
+    pub altitude_m: Option<f64>,
+    /// The stress there (Pa).
+    pub stress_pa: Option<f64>,
+    /// One sentence for the digest and error messages.
+    pub message: String,
+    /// The run stopped here.
+    pub stopped_run: bool,
+}
+
 /// A plot panel: caption, y label and (legend, column, scale) series drawn from the output
 /// table against days.
 #[derive(Debug, Clone, PartialEq)]
@@ -132,6 +151,35 @@ pub trait Model: OdeSystem {
     /// (the finite-element model's tension.csv).
     fn extra_files(&self) -> Vec<(String, Vec<u8>)> {
         Vec::new()
+    }
+
+    /// Number of the model's own root functions (state events: rupture, slack), found by
+    /// rootfinding beside the releases'.
+    fn num_event_roots(&self) -> usize {
+        0
+    }
+
+    /// Writes the model's root functions at (τ, y) into `g` (length `num_event_roots()`); an
+    /// event fires where one changes sign.
+    fn event_roots(&mut self, _tau: f64, _y: &[f64], _g: &mut [f64]) -> Result<(), ModelError> {
+        Ok(())
+    }
+
+    /// Whether root `k` ends the run where it fires (a rupture the scenario does not accept).
+    fn event_root_stops(&self, _k: usize) -> bool {
+        false
+    }
+
+    /// The record of root `k` firing in `direction` (+1 rising, −1 falling) at (τ, y); None
+    /// for a crossing the model does not report.
+    fn event_record(
+        &mut self,
+        _k: usize,
+        _direction: i32,
+        _tau: f64,
+        _y: &[f64],
+    ) -> Option<ModelEvent> {
+        None
     }
 
     /// M̄e of climber `k` (Eq. 4.20), where the model defines it.

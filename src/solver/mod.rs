@@ -109,6 +109,12 @@ pub trait OdeSystem {
     fn roots(&mut self, _t: f64, _y: &[f64], _g: &mut [f64]) -> Result<(), ModelError> {
         Ok(())
     }
+
+    /// Whether root `k` firing ends the integration there: the solution then holds the
+    /// outputs before it, the event is the last of `events`, and `stopped_at_root` is set.
+    fn root_stops(&self, _k: usize) -> bool {
+        false
+    }
 }
 
 /// A root that fired during the integration.
@@ -174,7 +180,8 @@ impl SolverStats {
 /// States at the requested output times, events and statistics of one integration.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solution {
-    /// Output times reached (all requested ones).
+    /// Output times reached (all requested ones, unless a stopping root ended the
+    /// integration: [`OdeSystem::root_stops`]).
     pub t: Vec<f64>,
     /// States, row `k` (`dim` values) at `t[k]`.
     pub y: Vec<Vec<f64>>,
@@ -186,6 +193,8 @@ pub struct Solution {
     pub stats: SolverStats,
     /// Warnings SUNDIALS reported on the way (for example `t + h = t`).
     pub warnings: Vec<String>,
+    /// A root that stops the integration fired (the last event); later outputs are missing.
+    pub stopped_at_root: bool,
 }
 
 /// Integrates `system` from `(t0, y0)` and returns the states at each of `output_times`

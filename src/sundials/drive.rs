@@ -42,6 +42,7 @@ pub(super) fn drive<'a, S: Stepper<'a>>(
         events: Vec::new(),
         stats: SolverStats::default(),
         warnings: Vec::new(),
+        stopped_at_root: false,
     };
     let mut t = t0;
     for &tout in output_times {
@@ -60,11 +61,23 @@ pub(super) fn drive<'a, S: Stepper<'a>>(
                 break;
             }
             let fired = session.root_info(t)?;
+            let data = session.data().get();
+            let stops = fired
+                .iter()
+                .enumerate()
+                .any(|(k, &f)| f != 0 && data.root_stops(k));
             solution.events.push(RootEvent {
                 t,
                 y: session.state().to_vec(),
                 fired,
             });
+            if stops {
+                solution.stopped_at_root = true;
+                break;
+            }
+        }
+        if solution.stopped_at_root {
+            break;
         }
         let y = session.state();
         observer(t, y);

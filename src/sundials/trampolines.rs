@@ -90,6 +90,14 @@ impl<'a> CallbackData<'a> {
         Self::with(System::Nonlinear(system), n, 0)
     }
 
+    /// Whether root `k` ends the integration ([`OdeSystem::root_stops`]; never for a DAE).
+    pub(super) fn root_stops(&self, k: usize) -> bool {
+        match &self.system {
+            System::Ode(s) => s.root_stops(k),
+            _ => false,
+        }
+    }
+
     fn with(system: System<'a>, n: usize, nroots: usize) -> Self {
         Self {
             system,
