@@ -323,6 +323,11 @@ fn shape_snapshots_and_the_tension_envelope_are_written_with_the_run() {
         "run.output_interval_s=21600",
     ]);
     assert_eq!(code, Some(0), "{err}");
+    // The digest names the method as run.method spells it.
+    assert!(
+        stdout.contains("finite-element ribbon, bdf rtol"),
+        "{stdout}"
+    );
     for f in [
         "shapes.csv",
         "shapes.svg",
