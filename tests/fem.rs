@@ -554,3 +554,31 @@ fn the_payload_state_is_the_node_interpolated_one() {
     assert!(v[0].abs() + v[1].abs() > 0.0, "the ribbon moves");
     assert_eq!(p.speed_along_ribbon_m_s, 0.0);
 }
+
+#[test]
+fn climber_outputs_and_event_roots_allocate_nothing() {
+    let s = fig42(&[
+        "finite_element.elements=12",
+        "finite_element.rupture_stress_pa=40e9",
+    ]);
+    let mut m = FemModel::from_scenario(&s).unwrap();
+    let y = m.initial_state().to_vec();
+    let mut out = [[0.0; 4]; 1];
+    let mut g = vec![0.0; m.num_event_roots()];
+    assert_eq!(g.len(), 2);
+    // Warm-up sizes the buffers.
+    m.climber_outputs(0.3, &y, &mut out).unwrap();
+    m.event_roots(0.3, &y, &mut g).unwrap();
+    let n = allocation_counter::measure(|| {
+        for _ in 0..5 {
+            m.climber_outputs(0.3, &y, &mut out).unwrap();
+            m.event_roots(0.3, &y, &mut g).unwrap();
+        }
+    })
+    .count_total;
+    assert_eq!(n, 0, "{n} allocations in 5 calls");
+    // In the design the slack root is 1 (strain ε0 everywhere), the rupture root σ0/σr − 1.
+    println!("roots {g:?}");
+    assert!((g[0] - 1.0).abs() < 1e-4, "{g:?}");
+    assert!((g[1] - (35.0 / 40.0 - 1.0)).abs() < 1e-4, "{g:?}");
+}
