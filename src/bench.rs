@@ -21,6 +21,8 @@ pub enum Variant {
     BdfDq,
     /// CVODE BDF, max order 2, stability-limit detection (for undamped oscillatory modes).
     Bdf2Sld,
+    /// IDA, max order 2 (BDF2 is A-stable; orders 3–5 are not, near the imaginary axis).
+    Ida2,
 }
 
 impl From<Variant> for String {
@@ -36,12 +38,13 @@ impl Variant {
     /// Every variant (`auto` excluded: it is one of the others).
     pub fn all() -> Vec<Variant> {
         let mut v = vec![Self::BDF, Self::BdfDq, Self::Bdf2Sld];
-        v.extend(
-            MethodName::all()
-                .into_iter()
-                .filter(|m| !matches!(m, MethodName::Auto | MethodName::Bdf))
-                .map(Variant::Method),
-        );
+        for m in MethodName::all() {
+            match m {
+                MethodName::Auto | MethodName::Bdf => {}
+                MethodName::Ida => v.extend([Variant::Method(m), Self::Ida2]),
+                _ => v.push(Variant::Method(m)),
+            }
+        }
         v
     }
 
@@ -50,6 +53,7 @@ impl Variant {
             Variant::Method(m) => m.name(),
             Variant::BdfDq => "bdf-dq",
             Variant::Bdf2Sld => "bdf2-sld",
+            Variant::Ida2 => "ida2",
         }
     }
 
@@ -57,6 +61,7 @@ impl Variant {
         match name {
             "bdf-dq" => Some(Variant::BdfDq),
             "bdf2-sld" => Some(Variant::Bdf2Sld),
+            "ida2" => Some(Variant::Ida2),
             _ => MethodName::parse(name).map(Variant::Method),
         }
     }
@@ -65,12 +70,18 @@ impl Variant {
         matches!(self, Variant::Method(m) if m.is_explicit())
     }
 
-    /// Whether the variant fits a model with (or without) a split.
-    pub fn fits(self, has_split: bool) -> bool {
+    /// The scenario method the variant runs.
+    pub fn method(self) -> MethodName {
         match self {
-            Variant::Method(m) => m.fits(has_split),
-            _ => true,
+            Variant::Method(m) => m,
+            Variant::BdfDq | Variant::Bdf2Sld => MethodName::Bdf,
+            Variant::Ida2 => MethodName::Ida,
         }
+    }
+
+    /// Whether the variant fits a model with (or without) a split and a residual form.
+    pub fn fits(self, has_split: bool, has_residual_form: bool) -> bool {
+        self.method().fits(has_split, has_residual_form)
     }
 
     /// The scenario with this integrator and tolerance; absolute tolerances scale with rtol.
@@ -100,6 +111,10 @@ impl Variant {
                 r.max_order = Some(2);
                 r.stability_limit_detection = true;
                 MethodName::Bdf
+            }
+            Variant::Ida2 => {
+                r.max_order = Some(2);
+                MethodName::Ida
             }
         };
         s
@@ -364,12 +379,16 @@ pub fn run_bench(
                 times.iter().cloned().fold(f64::INFINITY, f64::min),
                 times.iter().cloned().fold(0.0, f64::max),
             );
+            // IDA's iteration matrix needs no M⁻¹ product, so this weight overstates its
+            // Jacobians a little.
             let jac_work = if matches!(
                 v,
                 Variant::Bdf2Sld
+                    | Variant::Ida2
                     | Variant::Method(
                         MethodName::Bdf
                             | MethodName::Adams
+                            | MethodName::Ida
                             | MethodName::Dirk(_)
                             | MethodName::Imex(_)
                     )

@@ -13,8 +13,8 @@ use crate::model::{Event, Model, CLIMBER_COLUMNS};
 use crate::rigid::closed_form::residual;
 use crate::scenario::{MethodName, ReleaseSpec, ReleaseTrigger, RunParams};
 use crate::solver::{
-    solve_observed, JacobianMatrix, JacobianStructure, ModelError, OdeSystem, RootEvent,
-    SolverError, SolverOptions, SolverStats, Tolerance,
+    solve_dae_observed, solve_observed, DaeOptions, DaeSystem, JacobianMatrix, JacobianStructure,
+    ModelError, OdeSystem, RootEvent, Solution, SolverError, SolverOptions, SolverStats, Tolerance,
 };
 use serde::Serialize;
 use std::fmt;
@@ -321,6 +321,43 @@ pub struct Stop {
     pub restart: bool,
 }
 
+/// The integrator of a run's segments.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Integrator {
+    /// CVODE, ERKStep or ARKStep on the ODE form y' = f(τ, y).
+    Ode(SolverOptions),
+    /// IDA on the residual form F(τ, y, y') = 0 of the same states. Each segment starts from
+    /// y' = f(τ, y) of the ODE form (consistent: F = 0 there to roundoff).
+    Dae(DaeOptions),
+}
+
+impl Integrator {
+    /// One segment from (t0, y0) through `times` (after t0), `observer` at each.
+    fn solve<S: OdeSystem + DaeSystem>(
+        &self,
+        system: &mut S,
+        t0: f64,
+        y0: &[f64],
+        times: &[f64],
+        observer: &mut dyn FnMut(f64, &[f64]),
+    ) -> Result<Solution, SolverError> {
+        match self {
+            Self::Ode(options) => solve_observed(system, t0, y0, times, options, observer),
+            Self::Dae(options) => {
+                let mut yp0 = vec![0.0; y0.len()];
+                OdeSystem::rhs(system, t0, y0, &mut yp0).map_err(|e| {
+                    SolverError::Input(format!(
+                        "the model's right-hand side, which gives IDA's initial y', failed at \
+                         τ = {t0}: {}",
+                        e.message
+                    ))
+                })?;
+                solve_dae_observed(system, t0, y0, &yp0, times, options, observer)
+            }
+        }
+    }
+}
+
 /// Times closer than this (relative) are one instant.
 fn same_instant(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1.0)
@@ -337,13 +374,13 @@ enum Output {
 /// `schedule`, with output rows every `dt`; `on_event` sees the state at every stop and may
 /// change it at restarts.
 #[allow(clippy::too_many_arguments)]
-pub fn integrate_segmented<S: OdeSystem>(
+pub fn integrate_segmented<S: OdeSystem + DaeSystem>(
     system: &mut S,
     y0: &[f64],
     tau_end: f64,
     dt: f64,
     schedule: &[Stop],
-    options: &SolverOptions,
+    integrator: &Integrator,
     omega: f64,
     progress: &mut dyn FnMut(f64),
     on_event: &mut EventHook<'_, S>,
@@ -396,7 +433,7 @@ pub fn integrate_segmented<S: OdeSystem>(
             &y,
             chunk,
             tau_end,
-            options,
+            integrator,
             omega,
             progress,
             &mut out,
@@ -451,13 +488,13 @@ fn at_stop<S: OdeSystem>(
 /// One segment from (t0, y) to b: the state at each of `chunk`'s times (those at t0 itself are
 /// `y`).
 #[allow(clippy::too_many_arguments)]
-fn advance<S: OdeSystem>(
+fn advance<S: OdeSystem + DaeSystem>(
     system: &mut S,
     (t0, b): (f64, f64),
     y: &[f64],
     chunk: &[(f64, Output)],
     tau_end: f64,
-    options: &SolverOptions,
+    integrator: &Integrator,
     omega: f64,
     progress: &mut dyn FnMut(f64),
     out: &mut Segmented,
@@ -471,10 +508,11 @@ fn advance<S: OdeSystem>(
     let sol = if times.is_empty() || same_instant(b, t0) {
         None
     } else {
-        let sol = solve_observed(system, t0, y, &times, options, &mut |t, _| {
-            progress(t / tau_end)
-        })
-        .map_err(|source| RunError::failed(source.time_reached().unwrap_or(t0) / omega, source))?;
+        let sol = integrator
+            .solve(system, t0, y, &times, &mut |t, _| progress(t / tau_end))
+            .map_err(|source| {
+                RunError::failed(source.time_reached().unwrap_or(t0) / omega, source)
+            })?;
         add_stats(&mut out.stats, &sol.stats);
         out.events.extend(sol.events.iter().cloned());
         if sol.y.len() != times.len() {
@@ -532,11 +570,88 @@ fn release_roots(releases: &[ReleaseSpec]) -> Vec<(usize, RootSpec)> {
         .collect()
 }
 
-/// A model with the root functions of its releases: the system the integrators see.
+/// A model with the root functions of its releases: the system the integrators see, in its
+/// ODE form and (where the model has one) its residual form.
 struct WithRoots<'a> {
     model: &'a mut dyn Model,
     roots: Vec<RootSpec>,
     radius_m: f64,
+    /// Whether the model's residual form has its own Jacobian, and its structure.
+    dae_jacobian: (bool, JacobianStructure),
+}
+
+impl<'a> WithRoots<'a> {
+    fn new(model: &'a mut dyn Model, roots: Vec<RootSpec>) -> Self {
+        let dae_jacobian = model
+            .residual_form()
+            .map_or((false, JacobianStructure::Dense), |d| {
+                (d.has_jacobian(), d.jacobian_structure())
+            });
+        Self {
+            radius_m: model.earth().radius_m,
+            model,
+            roots,
+            dae_jacobian,
+        }
+    }
+
+    /// The model's residual form (IDA only runs models that have one: [`check_method_fits`]).
+    fn dae(&mut self) -> Result<&mut dyn DaeSystem, ModelError> {
+        let name = self.model.name();
+        self.model.residual_form().ok_or_else(|| {
+            ModelError::fatal(format!("the {name} model has no residual form for IDA"))
+        })
+    }
+
+    /// The release root functions at (τ, y), the same for both forms.
+    fn root_values(&mut self, tau: f64, y: &[f64], g: &mut [f64]) {
+        for (k, r) in self.roots.iter().enumerate() {
+            g[k] = match *r {
+                RootSpec::Vertical => self.model.libration(y)[0],
+                RootSpec::Altitude {
+                    climber,
+                    altitude_m,
+                } => {
+                    let p = self.model.payload_state(climber, tau, y).position_m;
+                    // km, so that the root function is of order one.
+                    ((p[0] * p[0] + p[1] * p[1]).sqrt() - self.radius_m - altitude_m) / 1e3
+                }
+            };
+        }
+    }
+}
+
+impl DaeSystem for WithRoots<'_> {
+    fn dim(&self) -> usize {
+        self.model.dim()
+    }
+    fn residual(&mut self, t: f64, y: &[f64], yp: &[f64], r: &mut [f64]) -> Result<(), ModelError> {
+        self.dae()?.residual(t, y, yp, r)
+    }
+    fn has_jacobian(&self) -> bool {
+        self.dae_jacobian.0
+    }
+    fn jacobian_structure(&self) -> JacobianStructure {
+        self.dae_jacobian.1
+    }
+    fn jacobian(
+        &mut self,
+        t: f64,
+        cj: f64,
+        y: &[f64],
+        yp: &[f64],
+        r: &[f64],
+        jac: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        self.dae()?.jacobian(t, cj, y, yp, r, jac)
+    }
+    fn num_roots(&self) -> usize {
+        self.roots.len()
+    }
+    fn roots(&mut self, tau: f64, y: &[f64], _yp: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
+        self.root_values(tau, y, g);
+        Ok(())
+    }
 }
 
 impl OdeSystem for WithRoots<'_> {
@@ -587,19 +702,7 @@ impl OdeSystem for WithRoots<'_> {
         self.roots.len()
     }
     fn roots(&mut self, tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
-        for (k, r) in self.roots.iter().enumerate() {
-            g[k] = match *r {
-                RootSpec::Vertical => self.model.libration(y)[0],
-                RootSpec::Altitude {
-                    climber,
-                    altitude_m,
-                } => {
-                    let p = self.model.payload_state(climber, tau, y).position_m;
-                    // km, so that the root function is of order one.
-                    ((p[0] * p[0] + p[1] * p[1]).sqrt() - self.radius_m - altitude_m) / 1e3
-                }
-            };
-        }
+        self.root_values(tau, y, g);
         Ok(())
     }
 }
@@ -692,24 +795,39 @@ pub fn resolved_method(model: &dyn Model, run: &RunParams) -> MethodName {
     )
 }
 
-/// Refuses a method that does not fit the model (IMEX without a split), naming `run.method`
-/// and the methods that fit.
+/// Whether `method` fits `model` (IMEX needs a split, IDA a residual form).
+pub fn method_fits(method: MethodName, model: &dyn Model) -> bool {
+    method.fits(model.has_split(), model.has_residual_form())
+}
+
+/// Refuses a method that does not fit the model (IMEX without a split, IDA without a
+/// residual form), naming `run.method` and the methods that fit.
 pub fn check_method_fits(model: &dyn Model, run: &RunParams) -> Result<(), RunError> {
-    if run.method.fits(model.has_split()) {
+    if method_fits(run.method, model) {
         return Ok(());
     }
     let fitting: Vec<&str> = MethodName::all()
         .into_iter()
-        .filter(|m| m.fits(model.has_split()))
+        .filter(|m| method_fits(*m, model))
         .map(|m| m.name())
         .collect();
     Err(RunError::refused(format!(
-        "run.method = \"{}\" is an IMEX method and needs the model's explicit/implicit split; \
-         the {} model has none. Methods that fit: {}",
+        "run.method = \"{}\" {}; the {} model has none. Methods that fit: {}",
         run.method.name(),
+        run.method.needs(),
         model.name(),
         fitting.join(", ")
     )))
+}
+
+/// The integrator of a run: IDA on the residual form for `run.method = "ida"`, otherwise the
+/// ODE method of [`solver_options`].
+pub fn integrator(model: &dyn Model, run: &RunParams) -> Integrator {
+    let options = solver_options(model, run);
+    match resolved_method(model, run) {
+        MethodName::Ida => Integrator::Dae(DaeOptions::from_ode(&options)),
+        _ => Integrator::Ode(options),
+    }
 }
 
 /// Solver options of a model for a run's settings (absolute tolerances from the model).
@@ -745,7 +863,7 @@ pub fn run(
             // The companion runs with the same settings, or `auto` where the method does
             // not fit it (IMEX on the rigid model).
             let mut own = run.clone();
-            if !own.method.fits(c.has_split()) {
+            if !method_fits(own.method, c.as_ref()) {
                 own.method = MethodName::Auto;
             }
             Some(self::run(c.as_mut(), &own, &[], false, &mut |_| {})?)
@@ -762,21 +880,17 @@ pub fn run(
     let tau_end = t_end * omega;
     let schedule = schedule(&climbers, releases, omega, tau_end);
     let roots = release_roots(releases);
-    let options = solver_options(model, run);
+    let integrator = integrator(model, run);
     let y0 = model.initial_state().to_vec();
     let seg = {
-        let mut system = WithRoots {
-            roots: roots.iter().map(|r| r.1).collect(),
-            radius_m: model.earth().radius_m,
-            model: &mut *model,
-        };
+        let mut system = WithRoots::new(&mut *model, roots.iter().map(|r| r.1).collect());
         integrate_segmented(
             &mut system,
             &y0,
             tau_end,
             run.output_interval_s * omega,
             &schedule,
-            &options,
+            &integrator,
             omega,
             progress,
             &mut |s: &mut WithRoots<'_>, e, tau, y| s.model.on_event(e, tau, y),

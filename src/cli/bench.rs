@@ -12,8 +12,9 @@ pub struct BenchArgs {
     /// Relative tolerances (absolute tolerances scale with them).
     #[arg(long, value_delimiter = ',', default_value = "1e-4,1e-6,1e-8")]
     pub rtol: Vec<f64>,
-    /// Methods: any run.method name (bdf, adams, erk-dp, erk-default, ARKODE's DIRK tables and
-    /// IMEX pairs by ARKODE's names) and bdf-dq, bdf2-sld (default: all that fit the model).
+    /// Methods: any run.method name (bdf, adams, ida, erk-dp, erk-default, ARKODE's DIRK tables
+    /// and IMEX pairs by ARKODE's names) and bdf-dq, bdf2-sld, ida2 (IDA at max order 2)
+    /// (default: all that fit the model).
     #[arg(long, value_delimiter = ',')]
     pub methods: Vec<String>,
     /// Runs per cell; the median wall time is reported with the min and max.
@@ -47,10 +48,11 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
             "--rtol takes tolerances in (0, 1)"
         )));
     }
-    let has_split = space_elevator::model::build(&scenario)?.has_split();
+    let model = space_elevator::model::build(&scenario)?;
+    let (has_split, has_residual_form) = (model.has_split(), model.has_residual_form());
     let fitting: Vec<Variant> = Variant::all()
         .into_iter()
-        .filter(|v| v.fits(has_split))
+        .filter(|v| v.fits(has_split, has_residual_form))
         .collect();
     let names = || {
         fitting
@@ -65,9 +67,10 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
         args.methods
             .iter()
             .map(|m| match Variant::parse(m) {
-                Some(v) if v.fits(has_split) => Ok(v),
-                Some(_) => Err(Failure::input(anyhow::anyhow!(
-                    "--methods: {m} is an IMEX method and needs the model's explicit/implicit split; this scenario's model has none. Methods that fit: {}",
+                Some(v) if v.fits(has_split, has_residual_form) => Ok(v),
+                Some(v) => Err(Failure::input(anyhow::anyhow!(
+                    "--methods: {m} {}; this scenario's model has none. Methods that fit: {}",
+                    v.method().needs(),
                     names()
                 ))),
                 None => Err(Failure::input(anyhow::anyhow!(

@@ -15,7 +15,8 @@ pub struct RunArgs {
     /// Folder for timeseries.csv, summary.json, manifest.json and plot.svg (created if needed).
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
-    /// Integrator, overriding run.method: auto, bdf, adams, erk-dp (Dormand–Prince, ode45's),
+    /// Integrator, overriding run.method: auto, bdf, adams, ida (IDA on the residual form;
+    /// elastic model), erk-dp (Dormand–Prince, ode45's),
     /// erk-default, an ARKODE DIRK table or IMEX pair by ARKODE's name
     /// (e.g. ARKODE_ESDIRK547L2SA2_7_4_5, ARKODE_ARK436L2SA_6_3_4).
     #[arg(long)]

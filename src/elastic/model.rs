@@ -35,6 +35,7 @@ use crate::solver::{JacobianMatrix, ModelError, OdeSystem};
 use nalgebra::{Cholesky, DMatrix, DVector};
 use num_dual::DualSVec64;
 
+mod dae;
 mod structured;
 use structured::{Modal, ModalWork, Part};
 

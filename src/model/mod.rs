@@ -12,7 +12,7 @@
 use crate::climber::Climber;
 use crate::scenario::{ModelKind, RunParams};
 use crate::scenario::{Scenario, ScenarioError};
-use crate::solver::{ModelError, OdeSystem};
+use crate::solver::{DaeSystem, ModelError, OdeSystem};
 
 /// Where a payload is at an instant: Earth-centred position and velocity (m, m/s) in the
 /// Earth-fixed (e_v, e_h) basis at the instant, the frame's rotation included, and the
@@ -132,6 +132,18 @@ pub trait Model: OdeSystem {
     /// (the finite-element model's tension.csv).
     fn extra_files(&self) -> Vec<(String, Vec<u8>)> {
         Vec::new()
+    }
+
+    /// Whether the model has a residual form `F(τ, y, y') = 0` for IDA (`run.method =
+    /// "ida"`): [`residual_form`](Self::residual_form) is `Some` then.
+    fn has_residual_form(&self) -> bool {
+        false
+    }
+
+    /// The model's residual form, the same equations as its ODE form with the same states
+    /// (so that `y' = f(τ, y)` is consistent with it), for IDA.
+    fn residual_form(&mut self) -> Option<&mut dyn DaeSystem> {
+        None
     }
 
     /// M̄e of climber `k` (Eq. 4.20), where the model defines it.

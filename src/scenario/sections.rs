@@ -120,6 +120,9 @@ pub enum MethodName {
     Bdf,
     /// CVODE Adams–Moulton.
     Adams,
+    /// SUNDIALS IDA (variable-order BDF) on the model's residual form F(τ, y, y') = 0
+    /// (needs one: the elastic model).
+    Ida,
     /// ARKODE ERK, Dormand–Prince 5(4) (MATLAB's ode45).
     ErkDp,
     /// ARKODE ERK, its default table.
@@ -137,6 +140,7 @@ impl MethodName {
             Self::Auto,
             Self::Bdf,
             Self::Adams,
+            Self::Ida,
             Self::ErkDp,
             Self::ErkDefault,
         ];
@@ -151,6 +155,7 @@ impl MethodName {
             Self::Auto => "auto",
             Self::Bdf => "bdf",
             Self::Adams => "adams",
+            Self::Ida => "ida",
             Self::ErkDp => "erk-dp",
             Self::ErkDefault => "erk-default",
             Self::Dirk(t) => t.name(),
@@ -166,7 +171,7 @@ impl MethodName {
 
     /// The accepted names, for error messages.
     pub fn list() -> String {
-        "auto, bdf, adams, erk-dp, erk-default, one of ARKODE's DIRK tables (".to_string()
+        "auto, bdf, adams, ida, erk-dp, erk-default, one of ARKODE's DIRK tables (".to_string()
             + &DirkTable::ALL
                 .iter()
                 .map(|t| t.name())
@@ -175,9 +180,23 @@ impl MethodName {
             + ") or IMEX pairs (ARKODE_ARK324L2SA_4_2_3, ARKODE_ARK436L2SA_6_3_4, ARKODE_ARK548L2SA_8_4_5)"
     }
 
-    /// Whether the method fits a model: IMEX needs an explicit/implicit split.
-    pub fn fits(self, has_split: bool) -> bool {
-        !matches!(self, Self::Imex(_)) || has_split
+    /// Whether the method fits a model: IMEX needs an explicit/implicit split, IDA a
+    /// residual form.
+    pub fn fits(self, has_split: bool, has_residual_form: bool) -> bool {
+        match self {
+            Self::Imex(_) => has_split,
+            Self::Ida => has_residual_form,
+            _ => true,
+        }
+    }
+
+    /// What a method that does not fit a model needs, for the refusal's message.
+    pub fn needs(self) -> &'static str {
+        match self {
+            Self::Imex(_) => "is an IMEX method and needs the model's explicit/implicit split",
+            Self::Ida => "is IDA and needs the model's residual form F(τ, y, y') = 0",
+            _ => "fits every model",
+        }
     }
 
     /// `auto`'s choice for a model with (or without) a split, `dim` states, the run's rtol
@@ -197,10 +216,12 @@ impl MethodName {
         }
     }
 
-    /// The solver's method (`auto` as BDF: resolve it against the model first).
+    /// The solver's method (`auto` as BDF: resolve it against the model first). IDA is no
+    /// ODE method: its run goes to `solve_dae` ([`crate::run`]), with the ODE options of
+    /// CVODE's BDF (IDA is a BDF code: the same tolerances, orders and step limits).
     pub fn method(self) -> Method {
         match self {
-            Self::Auto | Self::Bdf => Method::Bdf,
+            Self::Auto | Self::Bdf | Self::Ida => Method::Bdf,
             Self::Adams => Method::Adams,
             Self::ErkDp => Method::Erk(ErkTable::DormandPrince),
             Self::ErkDefault => Method::Erk(ErkTable::ArkodeDefault),
@@ -587,13 +608,13 @@ impl RunParams {
         }
         if let Some(q) = self.max_order {
             let limit = match self.method {
-                // `auto` keeps BDF when max_order is set.
-                MethodName::Bdf | MethodName::Auto => 5,
+                // `auto` keeps BDF when max_order is set; IDASetMaxOrd takes 1–5 too.
+                MethodName::Bdf | MethodName::Auto | MethodName::Ida => 5,
                 MethodName::Adams => 12,
                 _ => {
                     return Err((
                         key("max_order"),
-                        "applies to method = \"bdf\" (1–5) and \"adams\" (1–12) only; remove it for the explicit and ARKODE methods".into(),
+                        "applies to method = \"bdf\" and \"ida\" (1–5) and \"adams\" (1–12) only; remove it for the explicit and ARKODE methods".into(),
                     ))
                 }
             };
@@ -602,7 +623,10 @@ impl RunParams {
                     key("max_order"),
                     format!(
                         "must be in [1, {limit}] for method = \"{}\", found {q}",
-                        if limit == 5 { "bdf" } else { "adams" }
+                        match self.method {
+                            MethodName::Auto => "bdf",
+                            m => m.name(),
+                        }
                     ),
                 ));
             }

@@ -109,6 +109,22 @@ impl DaeOptions {
         }
     }
 
+    /// IDA's options for an ODE integrator's settings: the same tolerances, step limits,
+    /// maximum order and Jacobian mode (IDA is a BDF code like CVODE's); what only the ODE
+    /// integrators have (the method, stability-limit detection, ARKODE's options) is dropped.
+    pub fn from_ode(o: &SolverOptions) -> Self {
+        Self {
+            rtol: o.rtol,
+            atol: o.atol.clone(),
+            max_steps: o.max_steps,
+            max_order: o.max_order,
+            initial_step: o.initial_step,
+            max_step: o.max_step,
+            jacobian: o.jacobian,
+            consistent_initial_conditions: false,
+        }
+    }
+
     /// The same checks and messages as for CVODE's BDF (IDA is a BDF code too).
     fn validate(&self, dim: usize) -> Result<(), SolverError> {
         SolverOptions {
@@ -136,6 +152,19 @@ pub fn solve_dae(
     yp0: &[f64],
     output_times: &[f64],
     options: &DaeOptions,
+) -> Result<Solution, SolverError> {
+    solve_dae_observed(system, t0, y0, yp0, output_times, options, &mut |_, _| {})
+}
+
+/// As [`solve_dae`], calling `observer(t, y)` at each output time (progress bars, streaming).
+pub fn solve_dae_observed(
+    system: &mut dyn DaeSystem,
+    t0: f64,
+    y0: &[f64],
+    yp0: &[f64],
+    output_times: &[f64],
+    options: &DaeOptions,
+    observer: &mut dyn FnMut(f64, &[f64]),
 ) -> Result<Solution, SolverError> {
     let n = system.dim();
     validate_problem(
@@ -174,5 +203,14 @@ pub fn solve_dae(
             )));
         }
     }
-    crate::sundials::integrate_dae(system, t0, y0, yp0, id.as_deref(), output_times, options)
+    crate::sundials::integrate_dae(
+        system,
+        t0,
+        y0,
+        yp0,
+        id.as_deref(),
+        output_times,
+        options,
+        observer,
+    )
 }

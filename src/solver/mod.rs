@@ -12,7 +12,7 @@ mod nonlinear;
 mod options;
 pub mod problems;
 
-pub use dae::{solve_dae, DaeOptions, DaeSystem};
+pub use dae::{solve_dae, solve_dae_observed, DaeOptions, DaeSystem};
 pub use error::{ModelError, SolverError};
 pub use matrix::{JacobianMatrix, JacobianStructure};
 pub use nonlinear::{

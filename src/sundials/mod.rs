@@ -69,6 +69,7 @@ pub(crate) fn integrate(
 }
 
 /// Runs IDA on a DAE (see [`crate::solver::solve_dae`], which validates the arguments first).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn integrate_dae(
     system: &mut dyn DaeSystem,
     t0: f64,
@@ -77,13 +78,14 @@ pub(crate) fn integrate_dae(
     differential: Option<&[bool]>,
     output_times: &[f64],
     options: &DaeOptions,
+    observer: &mut dyn FnMut(f64, &[f64]),
 ) -> Result<Solution, SolverError> {
     let mut s = ida::IdaSession::new(system, t0, y0, yp0, differential, options)?;
     if options.consistent_initial_conditions {
         let tout1 = output_times.iter().copied().find(|t| *t > t0);
         s.consistent_initial_conditions(t0, tout1.unwrap_or(t0))?;
     }
-    drive::drive(&mut s, t0, output_times, &mut |_, _| {})
+    drive::drive(&mut s, t0, output_times, observer)
 }
 
 /// Runs KINSOL on `F(u) = 0` from the guess in `u` (see [`crate::solver::solve_nonlinear`],
