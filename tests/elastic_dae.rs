@@ -15,7 +15,6 @@ use space_elevator::run::{run_scenario, RunResult};
 use space_elevator::scenario::{Override, Scenario};
 use space_elevator::solver::{
     solve, solve_dae, DaeOptions, DaeSystem, JacobianMatrix, Method, OdeSystem, SolverOptions,
-    Tolerance,
 };
 use std::path::Path;
 
@@ -384,4 +383,41 @@ fn ida_is_refused_with_exit_2_on_models_without_a_residual_form() {
     let v: serde_json::Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
     assert_eq!(v["method"], "Ida");
     assert!(v["solver"]["steps"].as_u64().unwrap() > 0);
+}
+
+#[test]
+fn ida_failures_report_the_function_flag_time_and_sundials_message() {
+    // IDA's own failure through the run path (the model alone, no companion): the function,
+    // the flag's name, the time reached and SUNDIALS's message, as for CVODE.
+    let mut s = scenario("scenarios/thesis-fig5-5.toml", &["run.max_steps=5"]);
+    s.run.method = "ida".parse().unwrap();
+    let mut model = space_elevator::model::build(&s).unwrap();
+    let err =
+        space_elevator::run::run(model.as_mut(), &s.run, &[], false, &mut |_| {}).unwrap_err();
+    let text = err.to_string();
+    assert!(text.contains("integration failed at t = "), "{text}");
+    assert!(!err.refused && err.t_s > 0.0, "{text}");
+    match &err.source {
+        space_elevator::solver::SolverError::Sundials {
+            function,
+            flag_name,
+            t,
+            message,
+            ..
+        } => {
+            assert_eq!(
+                (*function, flag_name.as_str()),
+                ("IDASolve", "IDA_TOO_MUCH_WORK")
+            );
+            assert!(
+                message.as_deref().unwrap_or("").contains("mxstep"),
+                "{text}"
+            );
+            assert!(
+                (t / model.omega() - err.t_s).abs() <= 1e-9 * err.t_s,
+                "{text}"
+            );
+        }
+        other => panic!("expected IDA's own failure, got {other:?}"),
+    }
 }

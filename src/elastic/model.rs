@@ -816,10 +816,9 @@ impl ElasticModel {
         m
     }
 
-    /// Assembles the mass matrix at q into the reusable buffer and factorises it (Cholesky).
-    /// Give the buffer back with `self.work.mass = Some(chol.unpack())`; if the matrix is not
-    /// positive definite the buffer is lost and the next call allocates a new one.
-    fn factor_mass(&mut self, q: &[f64]) -> Result<Cholesky<f64, nalgebra::Dyn>, ModelError> {
+    /// The mass matrix M(q) at the time last set, in the reusable buffer (hand it back with
+    /// `self.work.mass = Some(m)`).
+    fn assembled_mass(&mut self, q: &[f64]) -> DMatrix<f64> {
         let n = self.n;
         let mut m = self
             .work
@@ -829,6 +828,14 @@ impl ElasticModel {
         let mut w = std::mem::take(&mut self.modal_work);
         self.mass_into(&mut w, q, &mut m);
         self.modal_work = w;
+        m
+    }
+
+    /// Assembles the mass matrix at q into the reusable buffer and factorises it (Cholesky).
+    /// Give the buffer back with `self.work.mass = Some(chol.unpack())`; if the matrix is not
+    /// positive definite the buffer is lost and the next call allocates a new one.
+    fn factor_mass(&mut self, q: &[f64]) -> Result<Cholesky<f64, nalgebra::Dyn>, ModelError> {
+        let m = self.assembled_mass(q);
         Cholesky::new(m).ok_or_else(|| {
             ModelError::recoverable("the mass matrix is not positive definite at this state")
         })

@@ -16,23 +16,6 @@ use super::ElasticModel;
 use crate::solver::{DaeSystem, JacobianMatrix, ModelError};
 use nalgebra::DMatrix;
 
-impl ElasticModel {
-    /// The mass matrix M(q) at the time last set into the reusable buffer (handed back with
-    /// `self.work.mass = Some(m)`).
-    fn assembled_mass(&mut self, q: &[f64]) -> DMatrix<f64> {
-        let n = self.n;
-        let mut m = self
-            .work
-            .mass
-            .take()
-            .unwrap_or_else(|| DMatrix::zeros(n, n));
-        let mut w = std::mem::take(&mut self.modal_work);
-        self.mass_into(&mut w, q, &mut m);
-        self.modal_work = w;
-        m
-    }
-}
-
 impl DaeSystem for ElasticModel {
     fn dim(&self) -> usize {
         2 * self.n
