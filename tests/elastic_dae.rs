@@ -74,37 +74,26 @@ fn max_abs(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |a, x| a.max(x.abs()))
 }
 
-#[test]
-fn residual_vanishes_on_the_ode_form_and_its_iteration_matrix_matches_finite_differences() {
-    // N = 5, M = 50 (+ the aerodynamic mode's coordinate), a climber mid-ribbon, a parked
-    // one, Kelvin–Voigt damping: every term of R and of its derivative is exercised.
-    let mut m = model(
-        5,
-        50,
-        true,
-        vec![climber(800.0, 0.0, 1.0), climber(300.0, -1000.0, 0.6)],
-        0.02,
-    );
-    let (tau, y, yp) = state(&mut m);
+/// Checks F = 0 at (τ, y, y') with y' from the ODE form, and the iteration matrix
+/// ∂F/∂y + c_j ∂F/∂y' against 4th-order central differences of F in y and in y'; returns
+/// the largest difference relative to the matrix's largest entry.
+fn iteration_matrix_error(m: &mut ElasticModel, tau: f64, y: &[f64], yp: &[f64]) -> f64 {
     let dim = y.len();
-    assert!((m.climber_kinematics(0, tau)[0] - 0.5).abs() < 1e-9);
     let mut r = vec![0.0; dim];
-    m.residual(tau, &y, &yp, &mut r).unwrap();
+    m.residual(tau, y, yp, &mut r).unwrap();
     // F = [q' − v; M(q) q'' + R(q, v, 0)] with q'' from the ODE form: zero to roundoff of
     // the terms M q'' (|M| ≤ 1, so their scale is that of q'').
     let scale = max_abs(&yp[dim / 2..]);
     assert!(max_abs(&r) <= 1e-11 * scale, "|F| = {:e}", max_abs(&r));
-
     let cj = 3.7;
     let mut data = vec![0.0; dim * dim];
     let mut jac = JacobianMatrix::dense(&mut data, dim);
-    DaeSystem::jacobian(&mut m, tau, cj, &y, &yp, &r, &mut jac).unwrap();
+    DaeSystem::jacobian(m, tau, cj, y, yp, &r, &mut jac).unwrap();
     let norm = (0..dim)
         .flat_map(|r| (0..dim).map(move |c| (r, c)))
         .fold(0.0f64, |a, (r, c)| a.max(jac.get(r, c).abs()));
-    // Fourth-order central differences of F in y and in y', combined as IDA combines them.
     let eval = |m: &mut ElasticModel, c: usize, d: f64, in_yp: bool| {
-        let (mut yy, mut pp) = (y.clone(), yp.clone());
+        let (mut yy, mut pp) = (y.to_vec(), yp.to_vec());
         if in_yp {
             pp[c] += d;
         } else {
@@ -125,13 +114,46 @@ fn residual_vanishes_on_the_ode_form_and_its_iteration_matrix_matches_finite_dif
     };
     let mut worst: f64 = 0.0;
     for c in 0..dim {
-        let (dy, dyp) = (fd(&mut m, c, false), fd(&mut m, c, true));
+        let (dy, dyp) = (fd(m, c, false), fd(m, c, true));
         for r in 0..dim {
             let combined = dy[r] + cj * dyp[r];
             worst = worst.max((combined - jac.get(r, c)).abs() / norm);
         }
     }
-    eprintln!("DAE iteration matrix: worst |FD − exact| / max|J| = {worst:e}");
+    worst
+}
+
+#[test]
+fn residual_vanishes_on_the_ode_form_and_its_iteration_matrix_matches_finite_differences() {
+    // N = 5, M = 50 (+ the aerodynamic mode's coordinate), a climber mid-ribbon, a parked
+    // one, Kelvin–Voigt damping: every term of R and of its derivative is exercised.
+    let mut m = model(
+        5,
+        50,
+        true,
+        vec![climber(800.0, 0.0, 1.0), climber(300.0, -1000.0, 0.6)],
+        0.02,
+    );
+    let (tau, y, yp) = state(&mut m);
+    assert!((m.climber_kinematics(0, tau)[0] - 0.5).abs() < 1e-9);
+    let worst = iteration_matrix_error(&mut m, tau, &y, &yp);
+    eprintln!("DAE iteration matrix, N = 5, M = 50: worst |FD − exact| / max|J| = {worst:e}");
+    assert!(worst < 1e-6, "{worst:e}");
+    // With wind on the aerodynamic nodes (their loads keep a dual-number derivative).
+    let s = Scenario::from_toml(
+        "model = \"elastic\"\n[elastic]\nlongitudinal_modes = 2\nlateral_modes = 3\n\
+         aerodynamic_mode = true\ndamping_ratio = 0.05\n[aerodynamics]\n\
+         effective_width_m = 0.05\nwind_eastward_m_s = -30.0\n\
+         [[climbers]]\nmass_kg = 500.0\nto_fraction = 1.0\nspeed_km_h = 200.0\ntime_ratio = 0.1\n\
+         [run]\nduration_s = 1.0e5\n",
+        "windy",
+        &[],
+    )
+    .unwrap();
+    let mut m = ElasticModel::from_scenario(&s).unwrap();
+    let (tau, y, yp) = state(&mut m);
+    let worst = iteration_matrix_error(&mut m, tau, &y, &yp);
+    eprintln!("DAE iteration matrix with wind: worst |FD − exact| / max|J| = {worst:e}");
     assert!(worst < 1e-6, "{worst:e}");
 }
 
