@@ -74,17 +74,23 @@ fn max_abs(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |a, x| a.max(x.abs()))
 }
 
-/// Checks F = 0 at (τ, y, y') with y' from the ODE form, and the iteration matrix
-/// ∂F/∂y + c_j ∂F/∂y' against 4th-order central differences of F in y and in y'; returns
-/// the largest difference relative to the matrix's largest entry.
+/// Asserts F = 0 at (τ, y, y') with y' from the ODE form: F = [q' − v; M(q) q'' + R(q, v, 0)]
+/// vanishes to roundoff of the terms M q'' (|M| ≤ 1, so their scale is that of q'').
+fn assert_consistent(m: &mut ElasticModel, tau: f64, y: &[f64], yp: &[f64]) {
+    let dim = y.len();
+    let mut r = vec![0.0; dim];
+    m.residual(tau, y, yp, &mut r).unwrap();
+    let scale = max_abs(&yp[dim / 2..]);
+    assert!(max_abs(&r) <= 1e-11 * scale, "|F| = {:e}", max_abs(&r));
+}
+
+/// The iteration matrix ∂F/∂y + c_j ∂F/∂y' at (τ, y, y') against 4th-order central
+/// differences of F in y and in y': the largest difference relative to the matrix's largest
+/// entry.
 fn iteration_matrix_error(m: &mut ElasticModel, tau: f64, y: &[f64], yp: &[f64]) -> f64 {
     let dim = y.len();
     let mut r = vec![0.0; dim];
     m.residual(tau, y, yp, &mut r).unwrap();
-    // F = [q' − v; M(q) q'' + R(q, v, 0)] with q'' from the ODE form: zero to roundoff of
-    // the terms M q'' (|M| ≤ 1, so their scale is that of q'').
-    let scale = max_abs(&yp[dim / 2..]);
-    assert!(max_abs(&r) <= 1e-11 * scale, "|F| = {:e}", max_abs(&r));
     let cj = 3.7;
     let mut data = vec![0.0; dim * dim];
     let mut jac = JacobianMatrix::dense(&mut data, dim);
@@ -136,8 +142,18 @@ fn residual_vanishes_on_the_ode_form_and_its_iteration_matrix_matches_finite_dif
     );
     let (tau, y, yp) = state(&mut m);
     assert!((m.climber_kinematics(0, tau)[0] - 0.5).abs() < 1e-9);
+    assert_consistent(&mut m, tau, &y, &yp);
     let worst = iteration_matrix_error(&mut m, tau, &y, &yp);
     eprintln!("DAE iteration matrix, N = 5, M = 50: worst |FD − exact| / max|J| = {worst:e}");
+    assert!(worst < 1e-6, "{worst:e}");
+    // Away from the ODE form (Newton's iterates are): accelerations 1000× larger, so that
+    // the mass matrix's derivative ∂(M(q) v')/∂q weighs in the matrix.
+    let n = y.len() / 2;
+    let big: Vec<f64> = (0..2 * n)
+        .map(|k| if k < n { yp[k] } else { 1e3 * yp[k] })
+        .collect();
+    let worst = iteration_matrix_error(&mut m, tau, &y, &big);
+    eprintln!("DAE iteration matrix, large v': worst |FD − exact| / max|J| = {worst:e}");
     assert!(worst < 1e-6, "{worst:e}");
     // With wind on the aerodynamic nodes (their loads keep a dual-number derivative).
     let s = Scenario::from_toml(
@@ -152,6 +168,7 @@ fn residual_vanishes_on_the_ode_form_and_its_iteration_matrix_matches_finite_dif
     .unwrap();
     let mut m = ElasticModel::from_scenario(&s).unwrap();
     let (tau, y, yp) = state(&mut m);
+    assert_consistent(&mut m, tau, &y, &yp);
     let worst = iteration_matrix_error(&mut m, tau, &y, &yp);
     eprintln!("DAE iteration matrix with wind: worst |FD − exact| / max|J| = {worst:e}");
     assert!(worst < 1e-6, "{worst:e}");
