@@ -280,58 +280,74 @@ fn after_arrival(r: &space_elevator::run::RunResult, arrival_days: f64) -> (f64,
     (res, r.table.max_abs("base_displacement_m").unwrap())
 }
 
-// Minutes of CPU (the climber's node crossings ring the lateral modes, which BDF tracks):
-// run with `cargo test --release --test fem -- --ignored`. Measured (20 elements): residual
-// 0.956 mrad against the rigid model's 0.809 mrad, max |d_b| 1.89 m against 2.06 m — the
-// string's lateral flexibility, which the rigid rod lacks, is not negligible at E × 1000, so
-// this check of issue 11 does not hold yet (see docs/finite-element.md).
+// Fig. 4.2 (mobile base, E × 1000) by element count against the rigid model: about 10 s in
+// release; run with `cargo test --release --test fem -- --ignored`. Measured (20, 50, 100,
+// 200 elements): residual 0.9549, 0.9772, 0.9827, 0.9843 mrad, max |d_b| 1.877, 1.834, 1.826,
+// 1.824 m, against the rigid model's 0.8090 mrad and 2.057 m. The issue's 1 % check against
+// the rigid model cannot hold: the string's pendulum mode (0.156 Ω) is not the rigid rod's
+// libration (0.1833 Ω) at any E (docs/finite-element.md); this test asserts the convergence
+// and the difference. The cheap variant is in tests/fem_physics.rs.
 #[test]
 #[ignore]
-fn fig_4_2_mobile_base_with_e_times_1000_matches_the_rigid_model() {
-    let fem = fig42(&[
-        "finite_element.elements=20",
-        "ribbon.modulus_pa=1e15",
-        "run.rtol=1e-8",
-    ]);
+fn fig_4_2_mobile_base_with_e_times_1000_converges_away_from_the_rigid_model() {
     let rigid = scenario(
         "scenarios/thesis-fig4-2.toml",
         &["ribbon.modulus_pa=1e15", "run.rtol=1e-10"],
     );
-    let rf = space_elevator::run::run_scenario(&fem, &mut |_| {}).unwrap();
     let rr = space_elevator::run::run_scenario(&rigid, &mut |_| {}).unwrap();
     let arrival = rr.summary.arrivals[0].t_days;
-    let (af, bf) = after_arrival(&rf, arrival);
     let (ar, br) = after_arrival(&rr, arrival);
-    println!("residual libration: fem {af:e} rad, rigid {ar:e} rad; |d_b| max: fem {bf:e} m, rigid {br:e} m");
-    assert!(((af - ar) / ar).abs() < 0.01, "libration {af} vs {ar}");
-    assert!(((bf - br) / br).abs() < 0.01, "base {bf} vs {br}");
+    let mut prev: Option<(f64, f64)> = None;
+    let mut last_change = f64::INFINITY;
+    for n in [20, 50, 100, 200] {
+        let fem = fig42(&[
+            &format!("finite_element.elements={n}"),
+            "ribbon.modulus_pa=1e15",
+        ]);
+        let rf = space_elevator::run::run_scenario(&fem, &mut |_| {}).unwrap();
+        let (af, bf) = after_arrival(&rf, arrival);
+        println!("{n} elements: residual libration {af:e} rad (rigid {ar:e}), |d_b| max {bf:e} m (rigid {br:e})");
+        if let Some((pa, _)) = prev {
+            let change = (af - pa).abs();
+            assert!(
+                change < last_change,
+                "{n}: {change:e} after {last_change:e}"
+            );
+            last_change = change;
+        }
+        prev = Some((af, bf));
+    }
+    let (af, bf) = prev.unwrap();
+    assert!(last_change < 0.005 * af, "not converged: {last_change:e}");
+    assert!(
+        af > 1.15 * ar && bf < 0.95 * br,
+        "{af:e} vs {ar:e}, {bf:e} vs {br:e}"
+    );
 }
 
-// Minutes of CPU: run with `cargo test --release --test fem -- --ignored`.
+// Tens of minutes of CPU (the elastic model at N = 10, M = 100): run with
+// `cargo test --release --test fem -- --ignored`. The cheap variant against the recorded
+// reference is in tests/fem_physics.rs.
 #[test]
 #[ignore]
 fn fig_5_5_fixed_base_matches_the_elastic_model_n10_m100() {
-    let fem = fig42(&[
-        "finite_element.elements=20",
-        "base.fixed=true",
-        "run.rtol=1e-8",
-    ]);
+    let fem = fig42(&["finite_element.elements=100", "base.fixed=true"]);
     let elastic = scenario(
         "scenarios/thesis-fig5-5.toml",
         &[
             "elastic.longitudinal_modes=10",
             "elastic.lateral_modes=100",
             "elastic.basis=legendre",
-            "run.rtol=1e-8",
+            "run.method=ARKODE_ESDIRK547L2SA2_7_4_5",
         ],
     );
     let rf = space_elevator::run::run_scenario(&fem, &mut |_| {}).unwrap();
-    let mut me = space_elevator::model::build(&elastic).unwrap();
-    let re = space_elevator::run::run(me.as_mut(), &elastic.run, &[], false, &mut |_| {}).unwrap();
-    let arrival = re.summary.arrivals[0].t_days;
-    let (af, _) = after_arrival(&rf, arrival);
-    let (ae, _) = after_arrival(&re, arrival);
-    println!("libration amplitude after arrival: fem {af:e} rad, elastic N=10 M=100 {ae:e} rad");
+    let re = space_elevator::run::run_scenario(&elastic, &mut |_| {}).unwrap();
+    let (af, ae) = (
+        rf.summary.residual_libration_rad.unwrap(),
+        re.summary.residual_libration_rad.unwrap(),
+    );
+    println!("libration amplitude after arrival (Eq. 4.23): fem {af:e} rad, elastic N=10 M=100 {ae:e} rad");
     assert!(((af - ae) / ae).abs() < 0.01, "libration {af} vs {ae}");
 }
 
@@ -466,4 +482,102 @@ fn bad_finite_element_input_exits_2_naming_the_key_and_range() {
         assert_eq!(out.status.code(), Some(2), "{set}: {err}");
         assert!(err.contains(key) && err.contains(range), "{set}: {err}");
     }
+}
+
+#[test]
+fn banded_jacobian_matches_finite_differences_with_aerodynamics() {
+    // The loads of §3.4 on the elements inside the atmosphere (a graded mesh: two elements or
+    // more), with the three force laws, in plane and in 3-D, fixed and mobile base, a wind
+    // and still air.
+    use space_elevator::aero::{AeroForceModel, AeroParams};
+    for (oop, base, wind, law) in [
+        ("false", "false", -30.0, AeroForceModel::Thesis),
+        ("true", "true", -30.0, AeroForceModel::Thesis),
+        ("false", "true", 0.0, AeroForceModel::CrossFlow),
+        ("true", "false", 12.0, AeroForceModel::DragOnly),
+    ] {
+        let mut s = fig42(&[
+            "finite_element.elements=30",
+            "finite_element.mesh=graded",
+            "finite_element.refinement_length_m=1e5",
+            "finite_element.grading_ratio=100",
+            &format!("finite_element.out_of_plane={oop}"),
+            &format!("base.fixed={base}"),
+            "base.anchor_stiffness_n_m=1e4",
+        ]);
+        s.aerodynamics = Some(AeroParams {
+            wind_eastward_m_s: Some(wind),
+            force_model: law,
+            ..AeroParams::default()
+        });
+        let mut m = FemModel::from_scenario(&s).unwrap();
+        let inside = m.xi.iter().filter(|x| **x * m.l0 < 1e5).count();
+        assert!(inside >= 2, "{inside} nodes in the atmosphere");
+        let mut y = disturbed(&m, 1e-4);
+        if wind == 0.0 {
+            // In still air the loads' derivatives scale with the nodes' speed: ~1 m/s.
+            let (d, b) = (m.d, m.block());
+            for (k, v) in y.iter_mut().enumerate() {
+                if k % b >= d {
+                    *v *= 100.0;
+                }
+            }
+        }
+        // The aerodynamic entries matter at the tolerance: without them the rows of the lowest
+        // nodes change by more than 100 × 1e-6 of their largest entry (3e-3 in the wind).
+        let mut bare = m.clone();
+        bare.aero = None;
+        let (with, without) = (
+            dense_jacobian(&mut m, 0.5, &y),
+            dense_jacobian(&mut bare, 0.5, &y),
+        );
+        let change = with
+            .iter()
+            .zip(&without)
+            .map(|(a, b)| {
+                let scale = a.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+                a.iter()
+                    .zip(b)
+                    .fold(0.0f64, |s, (x, z)| s.max((x - z).abs() / scale.max(1e-300)))
+            })
+            .fold(0.0f64, f64::max);
+        assert!(
+            change > 1e-4,
+            "aerodynamic entries {change:e} of their rows"
+        );
+        for tau in [0.5, 30.0] {
+            let err = jacobian_error(&mut m, tau, &y);
+            assert!(
+                err < 1e-6,
+                "out_of_plane {oop}, fixed {base}, wind {wind}, {law:?}, τ {tau}: {err:e}"
+            );
+        }
+    }
+}
+
+/// The band Jacobian of `m` at (τ, y) as dense rows.
+fn dense_jacobian(m: &mut FemModel, tau: f64, y: &[f64]) -> Vec<Vec<f64>> {
+    let n = m.dim();
+    let JacobianStructure::Band { upper, lower } = m.jacobian_structure() else {
+        panic!("band expected")
+    };
+    let (smu, ldim) = (upper + lower, 2 * lower + upper + 1);
+    let mut data = vec![0.0; n * ldim];
+    let mut f0 = vec![0.0; n];
+    m.rhs(tau, y, &mut f0).unwrap();
+    let mut jac = JacobianMatrix::band(&mut data, n, upper, lower, smu, ldim);
+    m.jacobian(tau, y, &f0, &mut jac).unwrap();
+    (0..n)
+        .map(|i| {
+            (0..n)
+                .map(|j| {
+                    if jac.in_structure(i, j) {
+                        jac.get(i, j)
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        })
+        .collect()
 }

@@ -57,3 +57,42 @@ fn structured_elastic_evaluations_allocate_nothing() {
         assert_eq!(c, 0, "{name} allocated {c} times in 3 calls");
     }
 }
+
+#[test]
+fn finite_element_evaluations_with_aerodynamics_allocate_nothing() {
+    // Fig. 4.6's wind on the finite-element ribbon, in plane and in 3-D: the right-hand side
+    // and the band Jacobian with the aerodynamic loads (dual numbers on the stack).
+    for oop in ["false", "true"] {
+        let o = [
+            space_elevator::scenario::Override::parse("finite_element.elements=50").unwrap(),
+            space_elevator::scenario::Override::parse(&format!(
+                "finite_element.out_of_plane={oop}"
+            ))
+            .unwrap(),
+        ];
+        let s = Scenario::load(Path::new("scenarios/fem-fig4-6.toml"), &o).unwrap();
+        let mut m = space_elevator::fem::FemModel::from_scenario(&s).unwrap();
+        let y = space_elevator::model::Model::initial_state(&m).to_vec();
+        let n = y.len();
+        let mut f = vec![0.0; n];
+        let space_elevator::solver::JacobianStructure::Band { upper, lower } =
+            m.jacobian_structure()
+        else {
+            panic!("band expected")
+        };
+        let (smu, ldim) = (upper + lower, 2 * lower + upper + 1);
+        let mut data = vec![0.0; n * ldim];
+        m.rhs(0.5, &y, &mut f).unwrap();
+        let f0 = f.clone();
+        let rhs = count(&mut || m.rhs(0.5, &y, &mut f).unwrap());
+        let jac = count(&mut || {
+            let mut j = JacobianMatrix::band(&mut data, n, upper, lower, smu, ldim);
+            m.jacobian(0.5, &y, &f0, &mut j).unwrap();
+        });
+        assert_eq!(
+            (rhs, jac),
+            (0, 0),
+            "out_of_plane {oop}: rhs, jacobian allocations"
+        );
+    }
+}

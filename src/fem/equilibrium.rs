@@ -147,6 +147,19 @@ impl FemModel {
         }
     }
 
+    /// Adds the Newton correction `dx` (`nodes × d`) to the positions of `y`: the largest |dx|.
+    pub(super) fn newton_update(&self, y: &mut [f64], dx: &[f64]) -> f64 {
+        let (d, b) = (self.d, 2 * self.d);
+        let mut step: f64 = 0.0;
+        for i in 0..self.nodes() {
+            for c in 0..d {
+                y[i * b + c] += dx[i * d + c];
+                step = step.max(dx[i * d + c].abs());
+            }
+        }
+        step
+    }
+
     /// The static equilibrium at rest with the climbers parked at their positions at τ = 0,
     /// by Newton's method on the exact stiffness from a perturbed guess (strain 0.8 ε0 and a
     /// lateral bow): the state and what the solve found.
@@ -179,13 +192,7 @@ impl FemModel {
                 format!("the stiffness matrix of the equilibrium is singular ({m})")
             })?;
             lu.solve_in_place(&mut f);
-            let mut step: f64 = 0.0;
-            for i in 0..nn {
-                for c in 0..d {
-                    y[i * b + c] += f[i * d + c];
-                    step = step.max(f[i * d + c].abs());
-                }
-            }
+            let step = self.newton_update(&mut y, &f);
             report.newton_iterations = it;
             if !step.is_finite() {
                 break;

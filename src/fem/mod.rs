@@ -39,9 +39,11 @@
 //! whose consistent mass couples their kernels) and assembled analytically element by
 //! element; every entry lies in the band.
 
+mod aero;
 mod equilibrium;
 mod model;
 pub mod modes;
+pub use aero::FemAero;
 mod run;
 
 use crate::climber::Climber;
@@ -179,6 +181,8 @@ pub struct FemModel {
     pub m_s: f64,
     /// 1/m of every position component (0 where the node cannot move), `nodes × d`.
     inv_mass: Vec<f64>,
+    /// Aerodynamic loads (`[aerodynamics]`), none without.
+    pub aero: Option<aero::FemAero>,
     work: Work,
     pub(crate) run: run::RunInputs,
 }
@@ -287,6 +291,7 @@ impl FemModel {
             l0,
             m_s,
             inv_mass,
+            aero: None,
             params,
             ribbon,
             run: Default::default(),

@@ -344,6 +344,7 @@ impl OdeSystem for FemModel {
     fn rhs(&mut self, tau: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
         self.set_time(tau);
         self.forces(y);
+        self.add_aero_forces(tau, y, false);
         let d = self.d;
         let b = 2 * d;
         for i in 0..self.nodes() {
@@ -482,6 +483,7 @@ impl OdeSystem for FemModel {
                 }
             }
         }
+        self.aero_jacobian(tau, y, jac);
         self.woodbury_jacobian(jac);
         Ok(())
     }

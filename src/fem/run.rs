@@ -66,6 +66,10 @@ impl FemModel {
             }
         };
         let mut model = FemModel::new(ribbon, fe.clone(), base, s.base.mass_kg, climbers, 0.0);
+        model.aero = s
+            .aerodynamics
+            .clone()
+            .map(|a| super::FemAero::new(a, &model.xi, l0));
         let (eq, report) = model
             .equilibrium()
             .map_err(|m| key("elements", format!("no static equilibrium: {m}")))?;

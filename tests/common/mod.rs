@@ -36,3 +36,12 @@ pub fn assert_sundials_error(
 pub fn bin() -> assert_cmd::Command {
     assert_cmd::Command::cargo_bin("space-elevator").expect("binary built")
 }
+
+/// A scenario file with `key=value` overrides.
+pub fn load_scenario(path: &str, extra: &[&str]) -> space_elevator::scenario::Scenario {
+    let o: Vec<space_elevator::scenario::Override> = extra
+        .iter()
+        .map(|s| space_elevator::scenario::Override::parse(s).unwrap())
+        .collect();
+    space_elevator::scenario::Scenario::load(std::path::Path::new(path), &o).unwrap()
+}
