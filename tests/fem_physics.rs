@@ -302,3 +302,63 @@ fn fig_4_2_at_e_times_1000_converges_to_the_string_not_to_the_rigid_rod() {
     assert!(res > 1.15 * 0.809e-3, "{res:e}");
     assert!(((w - 0.1562) / 0.1562).abs() < 0.01 && w < 0.9 * rigid.libration_frequency());
 }
+
+#[test]
+fn steady_wind_bubble_against_the_elastic_models_aerodynamic_mode() {
+    // The base region in a steady 1 m/s westward wind, resolved by a mesh graded towards the
+    // base (400 elements, the lowest ~400 m long): the departure angle at the base and the
+    // lateral displacement at s* = −H ln(H/L0) against the elastic model's one-shape
+    // bubble (V_a of Eq. 5.6, C_ss of Eq. 5.52). Linear string statics give the angle
+    // directly: tan θ(s) = (the wind's lateral load above s)/T = ½ C_D ρ0 b_eff v_w² H e^{−s/H}
+    // / (σ0 A(0)).
+    use space_elevator::elastic::basis::LongitudinalBasis;
+    use space_elevator::elastic::{ElasticModel, ModeSet};
+    let v = -1.0;
+    let s = wind(&[
+        "finite_element.elements=400",
+        "finite_element.mesh=graded",
+        "finite_element.refinement_length_m=2e4",
+        "finite_element.grading_ratio=1000",
+        &format!("aerodynamics.wind_eastward_m_s={v}"),
+    ]);
+    let a = s.aerodynamics.clone().unwrap();
+    let mut m = FemModel::from_scenario(&s).unwrap();
+    let eq = m.equilibrium_state().to_vec();
+    let (y, _) = m.wind_equilibrium(0.0, &eq).unwrap();
+    let b = m.block();
+    let theta = ((y[b + 1] - y[1]) / (y[b] - y[0])).atan();
+    let ribbon = space_elevator::design::Ribbon::new(s.earth, s.ribbon).unwrap();
+    let modes = ModeSet {
+        longitudinal: 1,
+        lateral: 0,
+        aerodynamic: true,
+        basis: LongitudinalBasis::Legendre,
+    };
+    let h = a.scale_height_m;
+    let mut el = ElasticModel::new(ribbon.clone(), modes, vec![], Some(a.clone()), 0.0, 0.0, h);
+    let bubble = el.steady_bubble(v).unwrap();
+    let xs = bubble.bubble_position_m / m.l0;
+    let disp = (m.point_at(xs, &y)[1] - m.point_at(xs, &eq)[1]) * m.l0;
+    let load =
+        0.5 * a.drag_coefficient * a.sea_level_density_kg_m3 * a.effective_width_m * v * v * h;
+    // The lowest element's slope is the string's at its middle, where the load above is
+    // e^{−h/2H} of the whole.
+    let mid = 0.5 * m.l0e[0] * m.l0 * (1.0 + ribbon.strain);
+    let string = -(load * (-mid / h).exp() / (s.ribbon.stress_pa * ribbon.base_area_m2())).atan();
+    println!(
+        "departure angle: fem {theta:e} rad, string statics {string:e}, elastic bubble {:e}; displacement at s* = {:.0} m: fem {disp:.3} m, elastic bubble {:.3} m; lowest element {:.0} m",
+        bubble.base_departure_angle_rad,
+        bubble.bubble_position_m,
+        bubble.bubble_displacement_m,
+        m.l0e[0] * m.l0
+    );
+    // 1.2e-3 apart: the estimate ignores the taper's change of T and the lateral gravity and
+    // centrifugal terms over the element.
+    assert!(
+        ((theta - string) / string).abs() < 5e-3,
+        "{theta} vs {string}"
+    );
+    // The elastic model's bubble is one assumed shape (a Ritz approximation): 1.9 % apart.
+    let (db, dbb) = (disp, bubble.bubble_displacement_m);
+    assert!(((db - dbb) / dbb).abs() < 0.05, "{db} vs {dbb}");
+}
