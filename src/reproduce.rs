@@ -11,7 +11,7 @@ use crate::bench::{run_bench, Variant};
 use crate::design::{DesignReport, Ribbon};
 use crate::elastic::basis::LongitudinalBasis;
 use crate::elastic::modes::{generalized_eigen, Modes, TensionFactor};
-use crate::elastic::{ElasticModel, ModeSet};
+use crate::elastic::ElasticModel;
 use crate::launch::{
     cheap_circular_range, circularise, libration_impulse_m_s, lowest_release_altitude_m,
     parabolic_release_altitude_m, static_release, vertical_release_with_libration,
@@ -1350,14 +1350,7 @@ fn fig5_4() -> Result<Item, ReproduceError> {
         ..crate::aero::AeroParams::default()
     };
     let ribbon = Ribbon::new(s.earth, s.ribbon).map_err(|e| fail(id)(e.to_string()))?;
-    let modes = ModeSet {
-        longitudinal: 1,
-        lateral: 0,
-        aerodynamic: true,
-        basis: LongitudinalBasis::Legendre,
-    };
-    let h = aero.scale_height_m;
-    let mut model = ElasticModel::new(ribbon, modes, vec![], Some(aero), 0.0, 0.0, h);
+    let mut model = ElasticModel::for_bubble(ribbon, aero);
     let winds: Vec<f64> = (1..=60).map(|k| k as f64).collect();
     let rows = winds
         .iter()

@@ -328,8 +328,9 @@ fn fig_4_2_mobile_base_with_e_times_1000_converges_away_from_the_rigid_model() {
 // An hour of CPU (the elastic model at N = 10, M = 100: 23,428 ESDIRK steps, 68 min wall under
 // load): run with `cargo test --release --test fem -- --ignored`. Measured: finite element
 // 0.2303 mrad (100 elements; 400: 0.2298), elastic 0.2412 mrad: 4.6 % apart, so the issue's
-// 1 % does not hold; the elastic reference is not converged in N (N = 5, M = 50: 0.3829 mrad),
-// the finite element is in elements (docs/finite-element.md). Asserted: the measured bound.
+// 1 % does not hold; the elastic reference moves by per cents with N and M (N = 10, M = 50:
+// 0.2339; N = 5, M = 50: 0.3829 mrad), the finite element converges in elements
+// (docs/finite-element.md). Asserted: the measured bound.
 // The cheap variant is in tests/fem_physics.rs.
 #[test]
 #[ignore]

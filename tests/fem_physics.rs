@@ -311,8 +311,7 @@ fn steady_wind_bubble_against_the_elastic_models_aerodynamic_mode() {
     // bubble (V_a of Eq. 5.6, C_ss of Eq. 5.52). Linear string statics give the angle
     // directly: tan θ(s) = (the wind's lateral load above s)/T = ½ C_D ρ0 b_eff v_w² H e^{−s/H}
     // / (σ0 A(0)).
-    use space_elevator::elastic::basis::LongitudinalBasis;
-    use space_elevator::elastic::{ElasticModel, ModeSet};
+    use space_elevator::elastic::ElasticModel;
     let v = -1.0;
     let s = wind(&[
         "finite_element.elements=400",
@@ -328,14 +327,8 @@ fn steady_wind_bubble_against_the_elastic_models_aerodynamic_mode() {
     let b = m.block();
     let theta = ((y[b + 1] - y[1]) / (y[b] - y[0])).atan();
     let ribbon = space_elevator::design::Ribbon::new(s.earth, s.ribbon).unwrap();
-    let modes = ModeSet {
-        longitudinal: 1,
-        lateral: 0,
-        aerodynamic: true,
-        basis: LongitudinalBasis::Legendre,
-    };
     let h = a.scale_height_m;
-    let mut el = ElasticModel::new(ribbon.clone(), modes, vec![], Some(a.clone()), 0.0, 0.0, h);
+    let mut el = ElasticModel::for_bubble(ribbon.clone(), a.clone());
     let bubble = el.steady_bubble(v).unwrap();
     let xs = bubble.bubble_position_m / m.l0;
     let disp = (m.point_at(xs, &y)[1] - m.point_at(xs, &eq)[1]) * m.l0;
@@ -373,8 +366,8 @@ fn fig_5_5_fixed_base_transit_converges_and_librates_at_the_elastic_models_frequ
     // (`space-elevator run scenarios/thesis-fig5-5.toml --set elastic.longitudinal_modes=10
     // --set elastic.lateral_modes=100 --set elastic.basis=legendre --set
     // run.method=ARKODE_ESDIRK547L2SA2_7_4_5`, 68 min under load), is 4.6 % above the string's
-    // and not converged in N (N = 5, M = 50: 0.3829 mrad), so the 1 % check against it
-    // is not asserted (docs/finite-element.md).
+    // and moves by per cents with N and M (N = 10, M = 50: 0.2339; N = 5, M = 50: 0.3829 mrad),
+    // so the 1 % check against it is not asserted (docs/finite-element.md).
     let s = load_scenario(
         "scenarios/fem-fig4-2.toml",
         &["finite_element.elements=100", "base.fixed=true"],

@@ -5,9 +5,8 @@ use plotters::prelude::*;
 use space_elevator::aero::AeroParams;
 use space_elevator::check;
 use space_elevator::design::Ribbon;
-use space_elevator::elastic::basis::LongitudinalBasis;
 use space_elevator::elastic::bubble::Bubble;
-use space_elevator::elastic::{ElasticModel, ModeSet};
+use space_elevator::elastic::ElasticModel;
 use std::path::PathBuf;
 
 /// Fastest wind accepted (m/s): about the speed of sound at sea level, beyond which the
@@ -65,14 +64,8 @@ pub fn run(args: BubbleArgs) -> Result<(), Failure> {
         "m/s, westward; the drag law of Eq. 3.28 is subsonic",
     )?;
     let ribbon = Ribbon::new(s.earth, s.ribbon).map_err(Failure::input)?;
-    let modes = ModeSet {
-        longitudinal: 1,
-        lateral: 0,
-        aerodynamic: true,
-        basis: LongitudinalBasis::Legendre,
-    };
     let h = aero.scale_height_m;
-    let mut model = ElasticModel::new(ribbon, modes, vec![], Some(aero.clone()), 0.0, 0.0, h);
+    let mut model = ElasticModel::for_bubble(ribbon, aero.clone());
     let rows: Vec<Bubble> = winds
         .iter()
         .map(|&w| {

@@ -7,7 +7,10 @@
 //! model's own (C, C) stiffness at equilibrium (exact tension ε0/(1 + ε0), where (5.48) has
 //! ε0), so that the damped time-domain run converges to the same C_ss.
 
-use super::ElasticModel;
+use super::basis::LongitudinalBasis;
+use super::{ElasticModel, ModeSet};
+use crate::aero::AeroParams;
+use crate::design::Ribbon;
 use crate::quadrature::GaussLegendre;
 use serde::Serialize;
 
@@ -27,6 +30,20 @@ pub struct Bubble {
 }
 
 impl ElasticModel {
+    /// The model of the bubble: the ribbon with one longitudinal mode and the aerodynamic
+    /// basis V_a alone (no lateral modes), undamped, no climbers; V_a's boundary layer is the
+    /// atmosphere's scale height.
+    pub fn for_bubble(ribbon: Ribbon, aero: AeroParams) -> Self {
+        let modes = ModeSet {
+            longitudinal: 1,
+            lateral: 0,
+            aerodynamic: true,
+            basis: LongitudinalBasis::Legendre,
+        };
+        let h = aero.scale_height_m;
+        ElasticModel::new(ribbon, modes, vec![], Some(aero), 0.0, 0.0, h)
+    }
+
     /// W_C², the (C, C) stiffness at equilibrium (non-dimensional).
     pub fn aero_mode_stiffness(&mut self) -> Option<f64> {
         let ic = self.ic()?;
@@ -126,20 +143,11 @@ mod tests {
     use crate::aero::AeroParams;
     use crate::design::{Ribbon, RibbonParams};
     use crate::earth::Earth;
-    use crate::elastic::basis::LongitudinalBasis;
-    use crate::elastic::{ElasticModel, ModeSet};
+    use crate::elastic::ElasticModel;
 
     fn model() -> ElasticModel {
         let ribbon = Ribbon::new(Earth::default(), RibbonParams::default()).unwrap();
-        let modes = ModeSet {
-            longitudinal: 1,
-            lateral: 0,
-            aerodynamic: true,
-            basis: LongitudinalBasis::Legendre,
-        };
-        let aero = AeroParams::default();
-        let h = aero.scale_height_m;
-        ElasticModel::new(ribbon, modes, vec![], Some(aero), 0.0, 0.0, h)
+        ElasticModel::for_bubble(ribbon, AeroParams::default())
     }
 
     #[test]
