@@ -280,8 +280,8 @@ fn after_arrival(r: &space_elevator::run::RunResult, arrival_days: f64) -> (f64,
     (res, r.table.max_abs("base_displacement_m").unwrap())
 }
 
-// Fig. 4.2 (mobile base, E × 1000) by element count against the rigid model: about 10 s in
-// release; run with `cargo test --release --test fem -- --ignored`. Measured (20, 50, 100,
+// Fig. 4.2 (mobile base, E × 1000) by element count against the rigid model: 2 s in release
+// (the cheap variant in tests/fem_physics.rs runs always); run with `cargo test --release --test fem -- --ignored`. Measured (20, 50, 100,
 // 200 elements): residual 0.9549, 0.9772, 0.9827, 0.9843 mrad, max |d_b| 1.877, 1.834, 1.826,
 // 1.824 m, against the rigid model's 0.8090 mrad and 2.057 m. The 1 % check against
 // the rigid model cannot hold: the string's pendulum mode (0.156 Ω) is not the rigid rod's
