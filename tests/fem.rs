@@ -601,6 +601,7 @@ fn climber_outputs_and_event_roots_allocate_nothing() {
     println!("roots {g:?}");
     assert!((g[0] - 1.0).abs() < 1e-4, "{g:?}");
     assert!((g[1] - (35.0 / 40.0 - 1.0)).abs() < 1e-4, "{g:?}");
+}
 
 #[test]
 fn banded_jacobian_matches_finite_differences_with_aerodynamics() {
