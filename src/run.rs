@@ -13,8 +13,8 @@ use crate::model::{Event, Model, CLIMBER_COLUMNS};
 use crate::rigid::closed_form::residual;
 use crate::scenario::{MethodName, ReleaseSpec, ReleaseTrigger, RunParams};
 use crate::solver::{
-    solve_observed, JacobianMatrix, JacobianStructure, ModelError, OdeSystem, RootEvent,
-    SolverError, SolverOptions, SolverStats, Tolerance,
+    solve_observed, DirkTable, ImplicitOptions, JacobianMatrix, JacobianStructure, Method,
+    ModelError, OdeSystem, RootEvent, SolverError, SolverOptions, SolverStats, Tolerance,
 };
 use serde::Serialize;
 use std::fmt;
@@ -684,12 +684,46 @@ fn check_size(duration_s: f64, run: &RunParams, width: usize) -> Result<(), RunE
 
 /// The method `run.method` names for this model (`auto` resolved: [`MethodName::resolve`]).
 pub fn resolved_method(model: &dyn Model, run: &RunParams) -> MethodName {
-    run.method.resolve(
-        model.has_split(),
-        model.dim(),
-        run.rtol,
-        run.max_order.is_some() || run.stability_limit_detection,
-    )
+    let bdf_settings = run.max_order.is_some() || run.stability_limit_detection;
+    if run.method == MethodName::Auto
+        && model.name() == "rigid"
+        && model.dim() == 4
+        && run.rtol >= RIGID_ESDIRK_RTOL
+        && !bdf_settings
+    {
+        // The free base's 84-minute mode (ω_b ≈ 17 per τ) is stiff against the 5.5-day
+        // libration; at loose tolerances an L-stable ESDIRK steps over it (Fig. 4.2 at rtol
+        // 1e-6: 347 steps against BDF's 7,212, d_b as accurate, docs/benchmarks.md).
+        return MethodName::Dirk(DirkTable::Esdirk436L2sa634);
+    }
+    run.method
+        .resolve(model.has_split(), model.dim(), run.rtol, bdf_settings)
+}
+
+/// Loosest rtol at which `auto` keeps CVODE BDF for the rigid model with a free base; from
+/// here up it takes `ARKODE_ESDIRK436L2SA_6_3_4` (the thesis figures run at 1e-9: BDF).
+pub const RIGID_ESDIRK_RTOL: f64 = 1e-6;
+
+/// ARKStep's Newton settings for a method `auto` chose, where the run sets none: the
+/// maximum-order predictor and stage derivatives deduced from the Newton solution. With
+/// ARKODE's trivial predictor the stage iterations start from the last step's solution and
+/// the Newton errors, which the embedded error estimate does not see, dominate the global
+/// error of lightly damped oscillations (a free libration at rtol 1e-6: α error 2.2e-5 rad
+/// with ESDIRK547, 2.3e-10 with predictor 1; docs/benchmarks.md).
+fn auto_implicit_options(model: &dyn Model, run: &RunParams, method: Method) -> ImplicitOptions {
+    let given = run.implicit_options();
+    if run.method == MethodName::Auto
+        && model.name() == "rigid"
+        && matches!(method, Method::Dirk(_))
+        && given == ImplicitOptions::default()
+    {
+        return ImplicitOptions {
+            predictor: Some(1),
+            deduce_implicit_rhs: Some(true),
+            ..given
+        };
+    }
+    given.for_method(method)
 }
 
 /// Refuses a method that does not fit the model (IMEX without a split), naming `run.method`
@@ -715,8 +749,9 @@ pub fn check_method_fits(model: &dyn Model, run: &RunParams) -> Result<(), RunEr
 /// Solver options of a model for a run's settings (absolute tolerances from the model).
 pub fn solver_options(model: &dyn Model, run: &RunParams) -> SolverOptions {
     let omega = model.omega();
+    let method = resolved_method(model, run).method();
     SolverOptions {
-        method: resolved_method(model, run).method(),
+        method,
         rtol: run.rtol,
         atol: Tolerance::PerComponent(model.absolute_tolerances(run)),
         max_steps: run.max_steps,
@@ -725,6 +760,7 @@ pub fn solver_options(model: &dyn Model, run: &RunParams) -> SolverOptions {
         max_step: run.max_step_s.map(|s| s * omega),
         stability_limit_detection: run.stability_limit_detection,
         jacobian: run.jacobian,
+        implicit: auto_implicit_options(model, run, method),
         ..SolverOptions::default()
     }
 }

@@ -139,3 +139,70 @@ fn elastic_absolute_tolerances_in_metres_convert_once_to_modal_units() {
         .code(2)
         .stderr(predicate::str::contains("run.atol_elastic_m").and(predicate::str::contains("m")));
 }
+
+#[test]
+fn auto_steps_over_the_rigid_base_mode_at_loose_tolerance_and_keeps_bdf_for_the_thesis() {
+    // Fig. 4.2 at rtol 1e-6: `auto` takes the L-stable ESDIRK 4(3) with the maximum-order
+    // predictor, which damps the 84-minute base mode instead of following it (BDF: 7,212
+    // steps; docs/benchmarks.md "rigid-fig4-2"). At the scenario's rtol 1e-9 it is BDF, and the
+    // thesis's residual libration is the same.
+    let fast = run_json(&[
+        "run",
+        "scenarios/thesis-fig4-2.toml",
+        "--set",
+        "run.rtol=1e-6",
+    ]);
+    assert_eq!(fast["method"], "Dirk(Esdirk436L2sa634)");
+    let steps = fast["solver"]["steps"].as_u64().unwrap();
+    assert!(steps > 100 && steps < 1000, "{}", fast["solver"]);
+    let thesis = run_json(&["run", "scenarios/thesis-fig4-2.toml"]);
+    assert_eq!(thesis["method"], "Bdf");
+    let (a, b) = (
+        fast["residual_libration_rad"].as_f64().unwrap(),
+        thesis["residual_libration_rad"].as_f64().unwrap(),
+    );
+    assert!((b - 0.80897e-3).abs() < 5e-9, "thesis residual {b:e}");
+    assert!(((a - b) / b).abs() < 1e-4, "ESDIRK {a:e} vs BDF {b:e}");
+    let (da, db) = (
+        fast["max_abs_base_displacement_m"].as_f64().unwrap(),
+        thesis["max_abs_base_displacement_m"].as_f64().unwrap(),
+    );
+    assert!((da - db).abs() < 1e-3, "max |d_b| {da} vs {db}");
+}
+
+#[test]
+fn newton_keys_are_range_checked_and_refused_where_they_do_not_fit() {
+    for (set, words) in [
+        (
+            "run.newton_max_iters=0",
+            &["run.newton_max_iters", "[1, 100]"][..],
+        ),
+        (
+            "run.implicit_predictor=7",
+            &["run.implicit_predictor", "[0, 4]"],
+        ),
+        ("run.newton_conv_coef=2.0", &["run.newton_conv_coef"]),
+    ] {
+        let mut p = predicate::str::contains(words[0]).boxed();
+        for w in &words[1..] {
+            p = p.and(predicate::str::contains(*w)).boxed();
+        }
+        bin()
+            .args(["run", "scenarios/thesis-fig4-2.toml", "--set", set])
+            .assert()
+            .code(2)
+            .stderr(p);
+    }
+    bin()
+        .args([
+            "run",
+            "scenarios/thesis-fig4-2.toml",
+            "--set",
+            "run.method=\"bdf\"",
+            "--set",
+            "run.implicit_predictor=1",
+        ])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("run.method").and(predicate::str::contains("ARKODE")));
+}

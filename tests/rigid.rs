@@ -179,31 +179,46 @@ fn jacobian_matches_finite_differences() {
             (40.0, [-4e-2, 2e-2, -300.0, 50.0]),
             (80.0, [0.1, 0.0, 5.0, -7.0]),
         ] {
-            let mut data = vec![0.0; 16];
-            let mut jac = JacobianMatrix::dense(&mut data, 4);
-            m.jacobian(tau, &y, &[0.0; 4], &mut jac).unwrap();
-            for c in 0..4 {
-                // Steps large enough that round-off in the cancelling gravity and centrifugal
-                // terms stays below the tolerance, small enough for O(h²) truncation.
-                let h = 1e-5 * y[c].abs().max(1e-2);
-                let (mut yp, mut ym) = (y, y);
-                yp[c] += h;
-                ym[c] -= h;
-                let (mut fp, mut fm) = ([0.0; 4], [0.0; 4]);
-                m.rhs(tau, &yp, &mut fp).unwrap();
-                m.rhs(tau, &ym, &mut fm).unwrap();
-                for r in 0..4 {
-                    let fd = (fp[r] - fm[r]) / (2.0 * h);
-                    let exact = jac.get(r, c);
-                    let scale = exact.abs().max(1e-9);
-                    assert!(
-                        ((fd - exact) / scale).abs() < 1e-6,
-                        "{thrust} τ = {tau}: J[{r}][{c}] = {exact:e}, FD {fd:e}"
-                    );
-                }
-            }
+            jacobian_checked_against_fd(&mut m, tau, y, 0.0, thrust);
         }
     }
+}
+
+/// The exact Jacobian at (τ, y), checked column by column against central differences: each
+/// entry to 1e-6 of max(|J_rc|, `row_floor` × its row's largest entry, 1e-9). Steps large
+/// enough that round-off in the cancelling gravity and centrifugal terms stays below the
+/// tolerance, small enough for O(h²) truncation.
+fn jacobian_checked_against_fd(
+    m: &mut RigidModel,
+    tau: f64,
+    y: [f64; 4],
+    row_floor: f64,
+    label: &str,
+) -> nalgebra::Matrix4<f64> {
+    let mut data = vec![0.0; 16];
+    let mut jac = JacobianMatrix::dense(&mut data, 4);
+    m.jacobian(tau, &y, &[0.0; 4], &mut jac).unwrap();
+    let j = nalgebra::Matrix4::<f64>::from_fn(|r, c| jac.get(r, c));
+    for c in 0..4 {
+        let h = 1e-5 * y[c].abs().max(1e-2);
+        let (mut yp, mut ym) = (y, y);
+        yp[c] += h;
+        ym[c] -= h;
+        let (mut fp, mut fm) = ([0.0; 4], [0.0; 4]);
+        m.rhs(tau, &yp, &mut fp).unwrap();
+        m.rhs(tau, &ym, &mut fm).unwrap();
+        for r in 0..4 {
+            let fd = (fp[r] - fm[r]) / (2.0 * h);
+            let row = (0..4).map(|k| j[(r, k)].abs()).fold(0.0, f64::max);
+            let scale = j[(r, c)].abs().max(row_floor * row).max(1e-9);
+            assert!(
+                ((fd - j[(r, c)]) / scale).abs() < 1e-6,
+                "{label} τ = {tau}: J[{r}][{c}] = {:e}, FD {fd:e}",
+                j[(r, c)]
+            );
+        }
+    }
+    j
 }
 
 /// Eq. (4.13): α'' + g(τ)α' + h(τ)α = −g(τ), the linearised fixed-base equation.
@@ -392,4 +407,45 @@ fn fig_4_6_wind_response_matches_eq_4_42() {
     // And the thesis's "8e-5" does not follow from Eq. (4.42): the coefficient is 3.4e-5.
     let k = predicted / (2.0 * 0.05 * 900.0);
     assert!((k - 3.42e-5).abs() < 0.02e-5, "k = {k:e}");
+}
+
+/// Issue 10 (why Fig. 4.2 takes the steps it takes): the exact Jacobian against central
+/// differences along the whole Fig. 4.2 trajectory (acceleration ramp, cruise, deceleration,
+/// parked), not only at chosen states; and the fast mode it carries. The 4 × 4 Jacobian has
+/// two nearly imaginary pairs: the libration ±iW (W ≈ 0.18 per τ, 5.5 days) and the base
+/// mode ±iω_b, the floating base pulled back by gravity on the Earth's curvature, ω_b ≈
+/// √(μ/R³)/Ω = √λ ≈ 17 per τ (Schuler's 84-minute period), undamped without an anchor.
+#[test]
+fn jacobian_matches_finite_differences_along_fig_4_2_and_has_the_base_mode() {
+    let s = fig42(&[]);
+    let mut m = RigidModel::from_scenario(&s).unwrap();
+    let end = m.climbers[0].final_arrival() + 10.0;
+    let mut times: Vec<f64> = (1..=120).map(|k| end * k as f64 / 120.0).collect();
+    // The kinks themselves: ramp ends and arrival (the acceleration's derivative jumps).
+    times.extend(m.climbers[0].legs[0].breakpoints().iter().skip(1));
+    times.sort_by(f64::total_cmp);
+    let sol = solve(&mut m, 0.0, &[0.0; 4], &times, &tight(Method::Bdf, 4, 1e-9)).unwrap();
+    let sqrt_lambda = m.lambda.sqrt();
+    let w = m.libration_frequency();
+    for (&tau, y) in sol.t.iter().zip(&sol.y) {
+        let y: [f64; 4] = [y[0], y[1], y[2], y[3]];
+        // Entries far below their row's largest (∂D_b''/∂D_b' ~ 1e-12 against λ ~ 290) are
+        // compared at 1e-11 of the row.
+        let j = jacobian_checked_against_fd(&mut m, tau, y, 1e-5, "Fig. 4.2");
+        let mut im: Vec<(f64, f64)> = j
+            .complex_eigenvalues()
+            .iter()
+            .map(|e| (e.im.abs(), e.re))
+            .collect();
+        im.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (libration, base) = (im[0], im[3]);
+        assert!(
+            ((libration.0 - w) / w).abs() < 0.1,
+            "τ = {tau}: libration {libration:?}, W = {w}"
+        );
+        assert!(
+            ((base.0 - sqrt_lambda) / sqrt_lambda).abs() < 0.05 && base.1.abs() < 1e-6 * base.0,
+            "τ = {tau}: base mode {base:?}, √λ = {sqrt_lambda}"
+        );
+    }
 }

@@ -55,6 +55,7 @@ impl RigidModel {
         }
         let mut model = RigidModel::new(ribbon, s.base, climbers, s.aerodynamics.clone());
         model.closed_form = model.single_transit(y0[0], y0[1]);
+        model.base_mode = model.base_mode_frequency();
         model.y0 = y0;
         model.warnings = warnings;
         Ok(model)
@@ -128,8 +129,24 @@ impl Model for RigidModel {
     fn absolute_tolerances(&self, run: &RunParams) -> Vec<f64> {
         let mut atol = vec![run.atol_alpha_rad, run.atol_alpha_rate_rad_s / self.omega];
         if !self.base.fixed {
-            atol.push(run.atol_base_m / self.h);
-            atol.push(run.atol_base_velocity_m_s / (self.h * self.omega));
+            let base = run.atol_base_m / self.h;
+            let mut velocity = run.atol_base_velocity_m_s / (self.h * self.omega);
+            // For ARKODE's one-step implicit methods the base velocity is weighted like the
+            // displacement at the base mode: an oscillation of amplitude atol_base_m at ω_b
+            // has the velocity ω_b·atol_base_m (1.24e-9 m/s for 1 µm), while the default
+            // 1e-11 m/s asks for that mode to 8 nm and makes every method follow its 84-minute
+            // period for the whole run (Fig. 4.2: 3,319 ESDIRK steps instead of 347, equally
+            // accurate in d_b; docs/benchmarks.md "rigid-fig4-2"). CVODE's BDF keeps the tight
+            // weight: its orders 3–5 are unstable on the imaginary axis for |h ω_b| below
+            // 1.9, 4.7 and 9.4, and the tight velocity weight is what keeps the base mode from
+            // growing (with 1.24e-9 m/s its d_b error grows from 67 µm to 14 mm).
+            if crate::run::resolved_method(self, run).method().is_arkstep() {
+                if let Some(w) = self.base_mode {
+                    velocity = velocity.max(w * base);
+                }
+            }
+            atol.push(base);
+            atol.push(velocity);
         }
         atol
     }

@@ -53,6 +53,9 @@ pub struct RigidModel {
     pub(super) y0: Vec<f64>,
     pub(super) warnings: Vec<String>,
     pub(super) closed_form: Option<super::build::SingleTransit>,
+    /// ω_b (per τ), the base mode of the free base at rest ([`RigidModel::base_mode_frequency`]),
+    /// set by [`RigidModel::from_scenario`].
+    pub(super) base_mode: Option<f64>,
 }
 
 /// Ribbon quadrature: panels graded geometrically towards the base, where the gravity
@@ -150,7 +153,29 @@ impl RigidModel {
             y0: vec![0.0; if base.fixed { 2 } else { 4 }],
             warnings: Vec::new(),
             closed_form: None,
+            base_mode: None,
         }
+    }
+
+    /// The fastest mode of the free base at rest without climbers' motion (τ = 0, y = 0):
+    /// the largest |λ| of the Jacobian. Without an anchor it is the floating base pulled back
+    /// by gravity on the Earth's curvature, ω_b ≈ √(μ/R³)/Ω = √λ ≈ 17 per τ (Schuler's
+    /// 84-minute period), undamped (tests/rigid.rs follows it along Fig. 4.2). None with a
+    /// fixed base.
+    pub fn base_mode_frequency(&mut self) -> Option<f64> {
+        if self.base.fixed {
+            return None;
+        }
+        let mut data = vec![0.0; 16];
+        let mut jac = JacobianMatrix::dense(&mut data, 4);
+        self.set_time(0.0);
+        self.jacobian_n::<4>(0.0, &[0.0; 4], &mut jac);
+        let j = nalgebra::Matrix4::from_fn(|r, c| jac.get(r, c));
+        j.complex_eigenvalues()
+            .iter()
+            .map(|e| e.norm())
+            .reduce(f64::max)
+            .filter(|w| w.is_finite())
     }
 
     /// The aerodynamic parameters, if the model has aerodynamics.

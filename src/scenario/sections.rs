@@ -3,7 +3,8 @@
 
 use crate::check;
 use crate::climber::{Climber, Leg};
-use crate::solver::{DirkTable, ErkTable, ImexTable, JacobianMode, Method};
+use crate::solver::Method;
+use crate::solver::{DirkTable, ErkTable, ImexTable, ImplicitOptions, Interpolant, JacobianMode};
 use serde::{Deserialize, Serialize};
 
 /// Which model a run integrates.
@@ -268,6 +269,28 @@ pub struct RunParams {
     pub stability_limit_detection: bool,
     /// Run climbers heavier than m_e,max of Eq. (2.29) (with a warning naming the ratio).
     pub accept_overstress: bool,
+    /// Newton iteration of the implicit methods (CVODE BDF and Adams, ARKODE's DIRK and IMEX
+    /// tables); unset: SUNDIALS's default. The safety factor of the convergence test
+    /// (default 0.1 of the local error tolerance), in (0, 1].
+    pub newton_conv_coef: Option<f64>,
+    /// Newton iterations per stage (per step for CVODE) before a convergence failure
+    /// (default 3), in [1, 100].
+    pub newton_max_iters: Option<u32>,
+    /// Steps between Newton-matrix setups (default 20), in [1, 10^6].
+    pub newton_setup_frequency: Option<u32>,
+    /// Steps between Jacobian evaluations (default 51), in [1, 10^9].
+    pub newton_jacobian_frequency: Option<u64>,
+    /// Relative change of h·γ that triggers a Newton-matrix setup (default 0.2 ARKODE,
+    /// 0.3 CVODE), in (0, 10].
+    pub newton_delta_gamma_max: Option<f64>,
+    /// ARKODE only: the stage predictor (0 trivial, the default; 1 maximum order; 2 variable
+    /// order; 3 cutoff order; 4 bootstrap).
+    pub implicit_predictor: Option<u32>,
+    /// ARKODE only: take a stage's f_I from its Newton solution instead of a new evaluation.
+    pub implicit_deduce_rhs: Option<bool>,
+    /// ARKODE only: dense output between internal steps, `"hermite"` (ARKODE's default) or
+    /// `"lagrange"`.
+    pub implicit_interpolant: Option<Interpolant>,
 }
 
 impl Default for RunParams {
@@ -290,6 +313,113 @@ impl Default for RunParams {
             max_order: None,
             stability_limit_detection: false,
             accept_overstress: false,
+            newton_conv_coef: None,
+            newton_max_iters: None,
+            newton_setup_frequency: None,
+            newton_jacobian_frequency: None,
+            newton_delta_gamma_max: None,
+            implicit_predictor: None,
+            implicit_deduce_rhs: None,
+            implicit_interpolant: None,
+        }
+    }
+}
+
+impl RunParams {
+    /// The solver's implicit (Newton) options of these settings.
+    pub fn implicit_options(&self) -> ImplicitOptions {
+        ImplicitOptions {
+            max_nonlin_iters: self.newton_max_iters,
+            nonlin_conv_coef: self.newton_conv_coef,
+            max_err_test_fails: None,
+            predictor: self.implicit_predictor,
+            lsetup_frequency: self.newton_setup_frequency,
+            jac_eval_frequency: self.newton_jacobian_frequency,
+            delta_gamma_max: self.newton_delta_gamma_max,
+            deduce_implicit_rhs: self.implicit_deduce_rhs,
+            interpolant: self.implicit_interpolant,
+        }
+    }
+
+    /// Range checks of the Newton and ARKODE keys, and their refusal where the scenario's
+    /// method is one they do not fit (with `auto`, or a method given on the command line,
+    /// they apply to the methods they fit: `ImplicitOptions::for_method`).
+    fn validate_implicit(&self) -> Result<(), SpecError> {
+        let key = |k: &str| format!("run.{k}");
+        if let Some(c) = self.newton_conv_coef {
+            check::within(
+                &key("newton_conv_coef"),
+                c,
+                1e-12,
+                1.0,
+                "fraction of the local error tolerance",
+            )?;
+        }
+        if let Some(g) = self.newton_delta_gamma_max {
+            check::within(
+                &key("newton_delta_gamma_max"),
+                g,
+                1e-12,
+                10.0,
+                "relative change of h·γ",
+            )?;
+        }
+        for (k, v, lo, hi, unit) in [
+            (
+                "newton_max_iters",
+                self.newton_max_iters.map(u64::from),
+                1,
+                100,
+                "iterations",
+            ),
+            (
+                "newton_setup_frequency",
+                self.newton_setup_frequency.map(u64::from),
+                1,
+                1_000_000,
+                "steps",
+            ),
+            (
+                "newton_jacobian_frequency",
+                self.newton_jacobian_frequency,
+                1,
+                1_000_000_000,
+                "steps",
+            ),
+            (
+                "implicit_predictor",
+                self.implicit_predictor.map(u64::from),
+                0,
+                4,
+                "0 trivial, 1 maximum order, 2 variable order, 3 cutoff order, 4 bootstrap",
+            ),
+        ] {
+            if let Some(n) = v.filter(|n| !(lo..=hi).contains(n)) {
+                return Err((
+                    key(k),
+                    format!("must be in [{lo}, {hi}] ({unit}), found {n}"),
+                ));
+            }
+        }
+        let arkode_only = self.implicit_predictor.is_some()
+            || self.implicit_deduce_rhs.is_some()
+            || self.implicit_interpolant.is_some();
+        let newton = arkode_only
+            || self.newton_conv_coef.is_some()
+            || self.newton_max_iters.is_some()
+            || self.newton_setup_frequency.is_some()
+            || self.newton_jacobian_frequency.is_some()
+            || self.newton_delta_gamma_max.is_some();
+        match self.method {
+            MethodName::ErkDp | MethodName::ErkDefault if newton => Err((
+                key("method"),
+                "the run.newton_* and run.implicit_* keys apply to the implicit methods (bdf, adams, the ARKODE DIRK and IMEX tables), not to an explicit Runge–Kutta method".into(),
+            )),
+            MethodName::Bdf | MethodName::Adams if arkode_only => Err((
+                key("method"),
+                "run.implicit_predictor, run.implicit_deduce_rhs and run.implicit_interpolant apply to the ARKODE DIRK and IMEX tables only, not to CVODE's bdf and adams".into(),
+            )),
+            _ => Ok(()),
         }
     }
 }
@@ -607,6 +737,7 @@ impl RunParams {
                 ));
             }
         }
+        self.validate_implicit()?;
         if self.stability_limit_detection
             && !matches!(self.method, MethodName::Bdf | MethodName::Auto)
         {

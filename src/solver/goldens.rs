@@ -371,6 +371,7 @@ pub fn ark_robertson_options() -> SolverOptions {
             max_nonlin_iters: Some(8),
             nonlin_conv_coef: Some(1.0e-7),
             predictor: Some(1),
+            ..ImplicitOptions::default()
         },
         ..SolverOptions::new(Method::Dirk(DirkTable::Sdirk534), 1.0e-4, 1.0e-11)
     }

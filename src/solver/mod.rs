@@ -19,7 +19,8 @@ pub use nonlinear::{
     solve_nonlinear, Globalization, NonlinearOptions, NonlinearStats, NonlinearSystem,
 };
 pub use options::{
-    DirkTable, ErkTable, ImexTable, ImplicitOptions, JacobianMode, Method, SolverOptions, Tolerance,
+    DirkTable, ErkTable, ImexTable, ImplicitOptions, Interpolant, JacobianMode, Method,
+    SolverOptions, Tolerance,
 };
 
 use serde::Serialize;

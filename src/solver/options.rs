@@ -171,20 +171,78 @@ impl Method {
     }
 }
 
-/// Settings of ARKStep's Newton iteration and error control (`None`: ARKODE's default).
-/// They apply to [`Method::Dirk`] and [`Method::Imex`] only.
+/// Settings of the implicit methods' Newton iteration and error control (`None`: SUNDIALS's
+/// default). The Newton settings apply to CVODE's BDF and Adams and to ARKStep's
+/// [`Method::Dirk`] and [`Method::Imex`]; `predictor`, `deduce_implicit_rhs` and
+/// `interpolant` to ARKStep only.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct ImplicitOptions {
-    /// Newton iterations per stage before a convergence failure (`ARKStepSetMaxNonlinIters`,
-    /// default 3).
+    /// Newton iterations per stage (per step for CVODE) before a convergence failure
+    /// (`ARKStepSetMaxNonlinIters`, `CVodeSetMaxNonlinIters`, default 3).
     pub max_nonlin_iters: Option<u32>,
-    /// Safety factor of the Newton convergence test (`ARKStepSetNonlinConvCoef`, default 0.1).
+    /// Safety factor of the Newton convergence test (`ARKStepSetNonlinConvCoef`,
+    /// `CVodeSetNonlinConvCoef`, default 0.1): the iteration stops when the estimated
+    /// iteration error is below this fraction of the local error tolerance.
     pub nonlin_conv_coef: Option<f64>,
-    /// Error-test failures allowed in one step (`ARKStepSetMaxErrTestFails`, default 7).
+    /// Error-test failures allowed in one step (`ARKStepSetMaxErrTestFails`,
+    /// `CVodeSetMaxErrTestFails`, default 7).
     pub max_err_test_fails: Option<u32>,
     /// Stage predictor (`ARKStepSetPredictorMethod`: 0 trivial, the default; 1 maximum
     /// order; 2 variable order; 3 cutoff order; 4 bootstrap).
     pub predictor: Option<u32>,
+    /// Steps between Newton-matrix setups (`ARKStepSetLSetupFrequency`,
+    /// `CVodeSetLSetupFrequency`, default 20).
+    #[serde(default)]
+    pub lsetup_frequency: Option<u32>,
+    /// Steps between Jacobian evaluations (`ARKStepSetJacEvalFrequency`,
+    /// `CVodeSetJacEvalFrequency`, default 51).
+    #[serde(default)]
+    pub jac_eval_frequency: Option<u64>,
+    /// Relative change of γ = h·a_ii (h·β for BDF) that triggers a Newton-matrix setup
+    /// (`ARKStepSetDeltaGammaMax`, `CVodeSetDeltaGammaMaxLSetup`, default 0.2 (0.3 CVODE)).
+    #[serde(default)]
+    pub delta_gamma_max: Option<f64>,
+    /// Deduce a stage's f_I from its Newton solution instead of evaluating it
+    /// (`ARKStepSetDeduceImplicitRhs`; saves one RHS per implicit stage).
+    #[serde(default)]
+    pub deduce_implicit_rhs: Option<bool>,
+    /// ARKODE's dense output between steps (`ARKStepSetInterpolantType`).
+    #[serde(default)]
+    pub interpolant: Option<Interpolant>,
+}
+
+impl ImplicitOptions {
+    /// The options that apply to `method`: all of them for ARKStep, the Newton settings
+    /// CVODE shares for BDF and Adams, none for the explicit methods. A run's settings
+    /// apply to every method they fit (the reference and the rows of a benchmark too).
+    pub fn for_method(self, method: Method) -> Self {
+        match method {
+            Method::Dirk(_) | Method::Imex(_) => self,
+            Method::Bdf | Method::Adams => Self {
+                predictor: None,
+                deduce_implicit_rhs: None,
+                interpolant: None,
+                ..self
+            },
+            Method::Erk(_) => Self::default(),
+        }
+    }
+
+    /// Whether an option that only ARKStep has is set.
+    fn has_arkstep_only(&self) -> bool {
+        self.predictor.is_some() || self.deduce_implicit_rhs.is_some() || self.interpolant.is_some()
+    }
+}
+
+/// ARKODE's interpolation module for output between internal steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Interpolant {
+    /// Hermite polynomials (ARKODE's default), of degree up to the method's order − 1.
+    Hermite,
+    /// Lagrange polynomials through the last stored steps (for stiff problems, ARKODE's
+    /// recommendation).
+    Lagrange,
 }
 
 /// Where the Newton matrix of CVODE, ARKStep and IDA comes from.
@@ -321,14 +379,19 @@ impl SolverOptions {
             return bad("stability-limit detection applies to BDF only".into());
         }
         if self.implicit != ImplicitOptions::default() {
-            if !self.method.is_arkstep() {
+            let i = &self.implicit;
+            let cvode = matches!(self.method, Method::Bdf | Method::Adams);
+            if !self.method.is_arkstep() && !(cvode && !i.has_arkstep_only()) {
                 return bad(format!(
-                    "implicit (Newton) options apply to ARKStep's Dirk and Imex methods only, \
-                     not to {:?}",
+                    "{} apply to ARKStep's Dirk and Imex methods only, not to {:?}",
+                    if cvode {
+                        "implicit.predictor, implicit.deduce_implicit_rhs and implicit.interpolant"
+                    } else {
+                        "implicit (Newton) options"
+                    },
                     self.method
                 ));
             }
-            let i = &self.implicit;
             if i.max_nonlin_iters == Some(0) || i.max_err_test_fails == Some(0) {
                 return bad(
                     "implicit.max_nonlin_iters and implicit.max_err_test_fails must be \
@@ -336,9 +399,20 @@ impl SolverOptions {
                     .into(),
                 );
             }
+            if i.lsetup_frequency == Some(0) || i.jac_eval_frequency == Some(0) {
+                return bad(
+                    "implicit.lsetup_frequency and implicit.jac_eval_frequency must be ≥ 1 (steps)"
+                        .into(),
+                );
+            }
             if let Some(c) = i.nonlin_conv_coef {
                 if !(c > 0.0 && c.is_finite()) {
                     return bad(format!("implicit.nonlin_conv_coef must be > 0, found {c}"));
+                }
+            }
+            if let Some(g) = i.delta_gamma_max {
+                if !(g > 0.0 && g.is_finite()) {
+                    return bad(format!("implicit.delta_gamma_max must be > 0, found {g}"));
                 }
             }
             if let Some(p) = i.predictor {

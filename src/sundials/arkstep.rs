@@ -7,7 +7,8 @@ use super::owners::{AbsTolerance, ArkMemory, Context, LinearSolver, Matrix};
 use super::owners::{UserData, Vector};
 use super::raw;
 use super::trampolines::{self, CallbackData};
-use crate::solver::{DirkTable, ImexTable, JacobianMode, Method, OdeSystem, SolverError};
+use crate::solver::SolverError;
+use crate::solver::{DirkTable, ImexTable, Interpolant, JacobianMode, Method, OdeSystem};
 use crate::solver::{SolverOptions, SolverStats};
 use std::ffi::{c_int, c_long};
 use std::ptr;
@@ -106,6 +107,12 @@ impl<'a> ArkSession<'a> {
         if jac.is_some() {
             call!(d, PKG, t0, ARKStepSetJacFn(m, jac))?;
         }
+        // The linear-solver interface's settings (after ARKStepSetLinearSolver).
+        let implicit = &options.implicit;
+        if let Some(k) = implicit.jac_eval_frequency {
+            let k: c_long = c_value("implicit.jac_eval_frequency", k)?;
+            call!(d, PKG, t0, ARKStepSetJacEvalFrequency(m, k))?;
+        }
         Ok(session)
     }
 
@@ -148,6 +155,29 @@ impl<'a> ArkSession<'a> {
         if let Some(p) = implicit.predictor {
             let p: c_int = c_value("implicit.predictor", p)?;
             call!(d, PKG, t0, ARKStepSetPredictorMethod(m, p))?;
+        }
+        if let Some(k) = implicit.lsetup_frequency {
+            let k: c_int = c_value("implicit.lsetup_frequency", k)?;
+            call!(d, PKG, t0, ARKStepSetLSetupFrequency(m, k))?;
+        }
+        if let Some(g) = implicit.delta_gamma_max {
+            call!(d, PKG, t0, ARKStepSetDeltaGammaMax(m, g))?;
+        }
+        if let Some(deduce) = implicit.deduce_implicit_rhs {
+            call!(
+                d,
+                PKG,
+                t0,
+                ARKStepSetDeduceImplicitRhs(m, c_int::from(deduce))
+            )?;
+        }
+        if let Some(kind) = implicit.interpolant {
+            let itype = match kind {
+                Interpolant::Hermite => ARK_INTERP_HERMITE,
+                Interpolant::Lagrange => ARK_INTERP_LAGRANGE,
+            };
+            let itype: c_int = c_value("implicit.interpolant", itype)?;
+            call!(d, PKG, t0, ARKStepSetInterpolantType(m, itype))?;
         }
         match &self.atol {
             AbsTolerance::Scalar(a) => call!(d, PKG, t0, ARKStepSStolerances(m, options.rtol, *a)),

@@ -118,6 +118,30 @@ impl<'a> CvodeSession<'a> {
         if options.stability_limit_detection {
             call!(d, PKG, t0, CVodeSetStabLimDet(m, 1))?;
         }
+        // The Newton settings CVODE shares with ARKStep (`validate` refuses the others).
+        let implicit = &options.implicit;
+        if let Some(k) = implicit.max_nonlin_iters {
+            let k: c_int = c_value("implicit.max_nonlin_iters", k)?;
+            call!(d, PKG, t0, CVodeSetMaxNonlinIters(m, k))?;
+        }
+        if let Some(c) = implicit.nonlin_conv_coef {
+            call!(d, PKG, t0, CVodeSetNonlinConvCoef(m, c))?;
+        }
+        if let Some(k) = implicit.max_err_test_fails {
+            let k: c_int = c_value("implicit.max_err_test_fails", k)?;
+            call!(d, PKG, t0, CVodeSetMaxErrTestFails(m, k))?;
+        }
+        if let Some(k) = implicit.lsetup_frequency {
+            let k: c_long = c_value("implicit.lsetup_frequency", k)?;
+            call!(d, PKG, t0, CVodeSetLSetupFrequency(m, k))?;
+        }
+        if let Some(k) = implicit.jac_eval_frequency {
+            let k: c_long = c_value("implicit.jac_eval_frequency", k)?;
+            call!(d, PKG, t0, CVodeSetJacEvalFrequency(m, k))?;
+        }
+        if let Some(g) = implicit.delta_gamma_max {
+            call!(d, PKG, t0, CVodeSetDeltaGammaMaxLSetup(m, g))?;
+        }
         if self.nroots > 0 {
             let nroots: c_int = c_value("the number of root functions", self.nroots)?;
             call!(
