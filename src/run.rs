@@ -761,7 +761,6 @@ pub fn solver_options(model: &dyn Model, run: &RunParams) -> SolverOptions {
         stability_limit_detection: run.stability_limit_detection,
         jacobian: run.jacobian,
         implicit: auto_implicit_options(model, run, method),
-        ..SolverOptions::default()
     }
 }
 

@@ -381,7 +381,8 @@ impl SolverOptions {
         if self.implicit != ImplicitOptions::default() {
             let i = &self.implicit;
             let cvode = matches!(self.method, Method::Bdf | Method::Adams);
-            if !self.method.is_arkstep() && !(cvode && !i.has_arkstep_only()) {
+            let fits = self.method.is_arkstep() || (cvode && !i.has_arkstep_only());
+            if !fits {
                 return bad(format!(
                     "{} apply to ARKStep's Dirk and Imex methods only, not to {:?}",
                     if cvode {
