@@ -269,8 +269,8 @@ fn bad_inputs_are_refused_before_sundials_is_called() {
     };
     let e = solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &[1.0], &bad).unwrap_err();
     assert!(e.to_string().contains("max_order"), "{e}");
-    // Runge–Kutta tables have a fixed order; IMEX needs a split; Newton settings are
-    // ARKStep's.
+    // Runge–Kutta tables have a fixed order; IMEX needs a split; the stage predictor is
+    // ARKStep's (CVODE shares the Newton settings), and explicit methods have no Newton.
     let dirk = SolverOptions {
         max_order: Some(3),
         ..SolverOptions::new(Method::Dirk(DirkTable::Sdirk212), 1e-6, 1e-10)
@@ -282,15 +282,38 @@ fn bad_inputs_are_refused_before_sundials_is_called() {
     assert!(matches!(e, SolverError::Input(_)), "{e:?}");
     assert!(e.to_string().contains("Imex(Ark324)"), "{e}");
     assert!(e.to_string().contains("has_split"), "{e}");
+    let predictor = SolverOptions {
+        implicit: ImplicitOptions {
+            predictor: Some(1),
+            ..ImplicitOptions::default()
+        },
+        ..options.clone()
+    };
+    let e = solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &[1.0], &predictor).unwrap_err();
+    assert!(e.to_string().contains("ARKStep"), "{e}");
     let newton = SolverOptions {
         implicit: ImplicitOptions {
             max_nonlin_iters: Some(8),
             ..ImplicitOptions::default()
         },
-        ..options.clone()
+        ..SolverOptions::new(Method::Erk(ErkTable::DormandPrince), 1e-6, 1e-10)
     };
     let e = solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &[1.0], &newton).unwrap_err();
-    assert!(e.to_string().contains("ARKStep"), "{e}");
+    assert!(e.to_string().contains("Newton"), "{e}");
+    // CVODE takes the Newton settings it shares with ARKStep.
+    let cvode = SolverOptions {
+        implicit: ImplicitOptions {
+            max_nonlin_iters: Some(8),
+            nonlin_conv_coef: Some(0.05),
+            lsetup_frequency: Some(5),
+            jac_eval_frequency: Some(10),
+            delta_gamma_max: Some(0.1),
+            ..ImplicitOptions::default()
+        },
+        ..options.clone()
+    };
+    let sol = solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &[1.0], &cvode).unwrap();
+    assert!(sol.stats.steps > 0);
 }
 
 /// The harmonic oscillator y0' = y1, y1' = −y0 (it never decays, so the step count grows with
