@@ -277,11 +277,13 @@ fn add_stats(total: &mut SolverStats, s: &SolverStats) {
     total.steps += s.steps;
     total.step_attempts += s.step_attempts;
     total.rhs_evals += s.rhs_evals;
+    total.rhs_evals_implicit += s.rhs_evals_implicit;
     total.rhs_evals_jacobian += s.rhs_evals_jacobian;
     total.jac_evals += s.jac_evals;
     total.lin_setups += s.lin_setups;
     total.nonlin_iters += s.nonlin_iters;
     total.nonlin_conv_fails += s.nonlin_conv_fails;
+    total.nonlin_step_fails += s.nonlin_step_fails;
     total.err_test_fails += s.err_test_fails;
     total.root_evals += s.root_evals;
     total.stab_lim_order_reductions += s.stab_lim_order_reductions;

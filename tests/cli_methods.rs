@@ -93,6 +93,8 @@ fn imex_on_the_rigid_model_is_refused_naming_run_method_and_the_methods_that_fit
                 .and(predicate::str::contains("ARKODE_KVAERNO_7_4_5"))
                 .and(predicate::str::contains("ARKODE_ARK548L2SA_8_4_5, ").not()),
         );
+    // Refused before anything is written: no output folder is left behind.
+    assert!(!dir.path().join("o").exists());
 }
 
 #[test]
