@@ -6,6 +6,7 @@
 use crate::run::RunError;
 use crate::scenario::{MethodName, ModelKind};
 use crate::scenario::{Scenario, ScenarioError};
+use crate::solver::DirkTable;
 use crate::solver::{JacobianMode, SolverStats};
 use serde::Serialize;
 use std::time::Instant;
@@ -21,6 +22,9 @@ pub enum Variant {
     BdfDq,
     /// CVODE BDF, max order 2, stability-limit detection (for undamped oscillatory modes).
     Bdf2Sld,
+    /// CVODE BDF, max order 2 (A-stable: the finite-element ribbon's choice, whose undamped
+    /// element-scale modes sit on the imaginary axis where orders 3–5 are unstable).
+    Bdf2,
 }
 
 impl From<Variant> for String {
@@ -35,7 +39,7 @@ impl Variant {
 
     /// Every variant (`auto` excluded: it is one of the others).
     pub fn all() -> Vec<Variant> {
-        let mut v = vec![Self::BDF, Self::BdfDq, Self::Bdf2Sld];
+        let mut v = vec![Self::BDF, Self::BdfDq, Self::Bdf2Sld, Self::Bdf2];
         v.extend(
             MethodName::all()
                 .into_iter()
@@ -50,6 +54,7 @@ impl Variant {
             Variant::Method(m) => m.name(),
             Variant::BdfDq => "bdf-dq",
             Variant::Bdf2Sld => "bdf2-sld",
+            Variant::Bdf2 => "bdf2",
         }
     }
 
@@ -57,6 +62,7 @@ impl Variant {
         match name {
             "bdf-dq" => Some(Variant::BdfDq),
             "bdf2-sld" => Some(Variant::Bdf2Sld),
+            "bdf2" => Some(Variant::Bdf2),
             _ => MethodName::parse(name).map(Variant::Method),
         }
     }
@@ -90,6 +96,17 @@ impl Variant {
         r.max_order = None;
         r.stability_limit_detection = false;
         r.max_steps = r.max_steps.max(1_000_000);
+        if self.is_explicit() {
+            // Newton settings of the scenario do not apply to an explicit method.
+            r.lsetup_frequency = None;
+            r.jac_eval_frequency = None;
+        }
+        if !matches!(
+            self,
+            Variant::Method(MethodName::Dirk(_) | MethodName::Imex(_))
+        ) {
+            r.max_nonlin_iters = None;
+        }
         r.method = match self {
             Variant::Method(m) => m,
             Variant::BdfDq => {
@@ -101,8 +118,27 @@ impl Variant {
                 r.stability_limit_detection = true;
                 MethodName::Bdf
             }
+            Variant::Bdf2 => {
+                r.max_order = Some(2);
+                MethodName::Bdf
+            }
         };
         s
+    }
+
+    /// The reference solution's integrator and its independent check for a model. CVODE BDF
+    /// (orders up to 5) and Adams for the rigid and elastic models; for the finite-element
+    /// ribbon both are unusable at a tight tolerance (its undamped element-scale modes lie on
+    /// the imaginary axis, where BDF orders 3–5 and Adams are unstable, so they crawl), so the
+    /// L-stable ESDIRK 5(4), checked by the L-stable ESDIRK 4(3).
+    pub fn reference_pair(model: ModelKind) -> (Variant, Variant) {
+        match model {
+            ModelKind::FiniteElement => (
+                Variant::Method(MethodName::Dirk(DirkTable::Esdirk547L2sa2745)),
+                Variant::Method(MethodName::Dirk(DirkTable::Esdirk436L2sa634)),
+            ),
+            ModelKind::Rigid | ModelKind::Elastic => (Self::BDF, Self::ADAMS),
+        }
     }
 }
 
@@ -111,7 +147,9 @@ impl Variant {
 pub struct Trajectory {
     pub t_s: Vec<f64>,
     pub alpha_rad: Vec<f64>,
-    /// Modal coordinates (elastic model), one row per output time.
+    /// Modal coordinates (elastic model), one row per output time; for the finite-element
+    /// ribbon its node-position outputs in metres: base displacement, tip extension and the
+    /// largest lateral displacement.
     pub modal: Vec<Vec<f64>>,
     pub stats: SolverStats,
 }
@@ -125,13 +163,30 @@ pub enum BenchError {
     Run(#[from] RunError),
 }
 
+/// The finite-element ribbon's outputs whose differences are its `error_modal` (m).
+pub const FEM_POSITION_COLUMNS: [&str; 3] = [
+    "base_displacement_m",
+    "tip_extension_m",
+    "max_lateral_displacement_m",
+];
+
 /// Integrates a scenario (any model, without its companion) and samples it.
 pub fn trajectory(s: &Scenario) -> Result<Trajectory, BenchError> {
     let mut model = crate::model::build(s)?;
     let r = crate::run::run(model.as_mut(), &s.run, &[], false, &mut |_| {})?;
     let t = &r.table;
     let modal = match s.model {
-        ModelKind::Rigid | ModelKind::FiniteElement => Vec::new(),
+        ModelKind::Rigid => Vec::new(),
+        ModelKind::FiniteElement => {
+            let cols: Vec<usize> = FEM_POSITION_COLUMNS
+                .iter()
+                .filter_map(|c| t.index(c))
+                .collect();
+            t.rows
+                .iter()
+                .map(|r| cols.iter().map(|&i| r[i]).collect())
+                .collect()
+        }
         ModelKind::Elastic => {
             let first = t.index("alpha_rate_rad_s").map_or(0, |i| i + 1);
             let cols: Vec<usize> = (first..t.columns.len())
@@ -195,9 +250,15 @@ pub struct BenchRow {
 /// A whole benchmark.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchReport {
+    pub model: ModelKind,
+    /// The reference's integrator and its check's ([`Variant::reference_pair`]).
+    pub reference_method: &'static str,
+    pub reference_check_method: &'static str,
     pub reference_rtol: f64,
-    /// max |Δα| between the BDF and Adams references: the reference's own accuracy.
+    /// max |Δα| between the reference and its check: the reference's own accuracy.
     pub reference_check_alpha_rad: f64,
+    /// The same for the modal coordinates (the finite-element ribbon's positions, m).
+    pub reference_check_modal: f64,
     /// Cost of one exact Jacobian in right-hand sides (timed at the initial state).
     pub jacobian_cost_rhs: f64,
     pub rows: Vec<BenchRow>,
@@ -273,11 +334,20 @@ fn median(v: &mut [f64]) -> f64 {
 
 /// Cost of one Jacobian in RHS evaluations, timed at the scenario's initial state.
 pub fn jacobian_cost(s: &Scenario) -> Result<f64, BenchError> {
-    use crate::solver::{JacobianMatrix, OdeSystem};
+    use crate::solver::{JacobianMatrix, JacobianStructure, OdeSystem};
     let time = |sys: &mut dyn OdeSystem, y: &[f64]| {
         let n = sys.dim();
         let mut f = vec![0.0; n];
-        let mut data = vec![0.0; n * n];
+        // The model's own storage: a dense n × n matrix of a 10,000-element ribbon would
+        // take 13 GB.
+        let band = match sys.jacobian_structure() {
+            JacobianStructure::Band { upper, lower } => Some((upper, lower, upper + lower)),
+            JacobianStructure::Dense => None,
+        };
+        let mut data = match band {
+            Some((_, lower, smu)) => vec![0.0; n * (smu + lower + 1)],
+            None => vec![0.0; n * n],
+        };
         let reps = 20;
         let t0 = Instant::now();
         for _ in 0..reps * 10 {
@@ -286,7 +356,12 @@ pub fn jacobian_cost(s: &Scenario) -> Result<f64, BenchError> {
         let rhs = t0.elapsed().as_secs_f64() / (reps * 10) as f64;
         let t1 = Instant::now();
         for _ in 0..reps {
-            let mut j = JacobianMatrix::dense(&mut data, n);
+            let mut j = match band {
+                Some((upper, lower, smu)) => {
+                    JacobianMatrix::band(&mut data, n, upper, lower, smu, smu + lower + 1)
+                }
+                None => JacobianMatrix::dense(&mut data, n),
+            };
             let _ = sys.jacobian(0.1, y, &f, &mut j);
         }
         let jac = t1.elapsed().as_secs_f64() / reps as f64;
@@ -333,11 +408,12 @@ pub fn run_bench(
     reference_rtol: f64,
     progress: &mut dyn FnMut(&str),
 ) -> Result<BenchReport, BenchError> {
-    progress("reference (BDF)");
-    let reference = trajectory(&Variant::BDF.configure(base, reference_rtol))?;
-    progress("reference check (Adams)");
-    let check = trajectory(&Variant::ADAMS.configure(base, reference_rtol))?;
-    let (reference_check_alpha_rad, _) = errors(&check, &reference);
+    let (ref_variant, check_variant) = Variant::reference_pair(base.model);
+    progress(&format!("reference ({})", ref_variant.name()));
+    let reference = trajectory(&ref_variant.configure(base, reference_rtol))?;
+    progress(&format!("reference check ({})", check_variant.name()));
+    let check = trajectory(&check_variant.configure(base, reference_rtol))?;
+    let (reference_check_alpha_rad, reference_check_modal) = errors(&check, &reference);
     let jacobian_cost_rhs = jacobian_cost(base)?;
     let mut rows = Vec::new();
     for &v in variants {
@@ -367,6 +443,7 @@ pub fn run_bench(
             let jac_work = if matches!(
                 v,
                 Variant::Bdf2Sld
+                    | Variant::Bdf2
                     | Variant::Method(
                         MethodName::Bdf
                             | MethodName::Adams
@@ -412,7 +489,11 @@ pub fn run_bench(
     }
     let headline = best_implicit_over_explicit(&rows, rtols);
     Ok(BenchReport {
+        model: base.model,
+        reference_method: ref_variant.name(),
+        reference_check_method: check_variant.name(),
         reference_rtol,
+        reference_check_modal,
         reference_check_alpha_rad,
         jacobian_cost_rhs,
         rows,

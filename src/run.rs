@@ -13,8 +13,8 @@ use crate::model::{Event, Model, CLIMBER_COLUMNS};
 use crate::rigid::closed_form::residual;
 use crate::scenario::{MethodName, ReleaseSpec, ReleaseTrigger, RunParams};
 use crate::solver::{
-    solve_observed, JacobianMatrix, JacobianStructure, ModelError, OdeSystem, RootEvent,
-    SolverError, SolverOptions, SolverStats, Tolerance,
+    solve_observed, ImplicitOptions, JacobianMatrix, JacobianStructure, ModelError, OdeSystem,
+    RootEvent, SolverError, SolverOptions, SolverStats, Tolerance,
 };
 use serde::Serialize;
 use std::fmt;
@@ -684,6 +684,9 @@ fn check_size(duration_s: f64, run: &RunParams, width: usize) -> Result<(), RunE
 
 /// The method `run.method` names for this model (`auto` resolved: [`MethodName::resolve`]).
 pub fn resolved_method(model: &dyn Model, run: &RunParams) -> MethodName {
+    if fem_auto(model, run) {
+        return MethodName::Bdf;
+    }
     run.method.resolve(
         model.has_split(),
         model.dim(),
@@ -712,20 +715,44 @@ pub fn check_method_fits(model: &dyn Model, run: &RunParams) -> Result<(), RunEr
     )))
 }
 
+/// `auto` on the finite-element ribbon: CVODE BDF of order ≤ [`FEM_AUTO_MAX_ORDER`] with a
+/// new Jacobian every [`FEM_AUTO_JACOBIAN_STEPS`] steps (unless the run sets those keys).
+/// Orders 3–5 are not A-stable and the undamped ribbon's element-scale modes sit on the
+/// imaginary axis; the climber's mass moves from node to node, so a Jacobian reused for
+/// SUNDIALS's default 51 steps carries it on the wrong nodes and Newton fails (1,000
+/// elements, 3 days: 3,226 steps and 136 convergence failures at the defaults, 871 and 91
+/// with a Jacobian every 3 steps, in 0.6 of the time; docs/benchmarks.md, "Finite-element
+/// ribbon"). ARKODE's ESDIRKs took fewer steps but more Newton work (measured there too).
+fn fem_auto(model: &dyn Model, run: &RunParams) -> bool {
+    run.method == MethodName::Auto && model.name() == "finite-element"
+}
+
+/// BDF's maximum order of `auto` on the finite-element ribbon ([`fem_auto`]).
+pub const FEM_AUTO_MAX_ORDER: u32 = 2;
+/// Steps between Jacobians (and Newton-matrix setups) of `auto` on the finite-element ribbon.
+pub const FEM_AUTO_JACOBIAN_STEPS: u32 = 3;
+
 /// Solver options of a model for a run's settings (absolute tolerances from the model).
 pub fn solver_options(model: &dyn Model, run: &RunParams) -> SolverOptions {
     let omega = model.omega();
+    let fem = fem_auto(model, run);
+    let fem_steps = fem.then_some(FEM_AUTO_JACOBIAN_STEPS);
     SolverOptions {
         method: resolved_method(model, run).method(),
         rtol: run.rtol,
         atol: Tolerance::PerComponent(model.absolute_tolerances(run)),
         max_steps: run.max_steps,
-        max_order: run.max_order,
+        max_order: run.max_order.or(fem.then_some(FEM_AUTO_MAX_ORDER)),
         initial_step: None,
         max_step: run.max_step_s.map(|s| s * omega),
         stability_limit_detection: run.stability_limit_detection,
         jacobian: run.jacobian,
-        ..SolverOptions::default()
+        lsetup_frequency: run.lsetup_frequency.or(fem_steps),
+        jac_eval_frequency: run.jac_eval_frequency.or(fem_steps),
+        implicit: ImplicitOptions {
+            max_nonlin_iters: run.max_nonlin_iters,
+            ..ImplicitOptions::default()
+        },
     }
 }
 

@@ -57,3 +57,58 @@ fn bench_smoke_reports_errors_and_counts() {
         .unwrap()
         .contains("Work"));
 }
+
+/// `bench` on the finite-element ribbon (20 elements, the 1-day window of
+/// scenarios/bench/fem-fig4-2-1000.toml): an ESDIRK 5(4) reference (BDF of order 5 and
+/// Adams crawl on the undamped element modes), the band Jacobian's cost, and error_modal =
+/// the node-position outputs in metres.
+#[test]
+fn bench_runs_on_the_finite_element_ribbon() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("f");
+    Command::cargo_bin("space-elevator")
+        .unwrap()
+        .args([
+            "bench",
+            "scenarios/bench/fem-fig4-2-1000.toml",
+            "--set",
+            "finite_element.elements=20",
+            "--rtol",
+            "1e-5",
+            "--methods",
+            "bdf2,erk-dp",
+            "--repeat",
+            "1",
+            "--reference-rtol",
+            "1e-8",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout(predicates::str::contains("ARKODE_ESDIRK547L2SA2_7_4_5"))
+        .stdout(predicates::str::contains(
+            "error_modal: max |Δ| of base displacement",
+        ));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("bench.json")).unwrap()).unwrap();
+    assert_eq!(json["model"], "finite-element");
+    assert!(json["reference_check_alpha_rad"].as_f64().unwrap() < 1e-8);
+    assert!(json["jacobian_cost_rhs"].as_f64().unwrap().is_finite());
+    let rows = json["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    for r in rows {
+        let (ea, em) = (
+            r["error_alpha_rad"].as_f64().unwrap(),
+            r["error_modal"].as_f64().unwrap(),
+        );
+        // α ~ 0.5 mrad, positions ~ metres to kilometres: errors measured, and small.
+        assert!(ea > 0.0 && ea < 1e-6, "{}: α error {ea:e}", r["method"]);
+        assert!(
+            em > 0.0 && em < 100.0,
+            "{}: position error {em:e} m",
+            r["method"]
+        );
+        assert!(r["steps"].as_u64().unwrap() > 10);
+    }
+}

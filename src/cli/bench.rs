@@ -2,7 +2,7 @@
 use super::{emit, Failure};
 use plotters::prelude::*;
 use space_elevator::bench::{run_bench, BenchReport, Variant};
-use space_elevator::scenario::{Override, Scenario};
+use space_elevator::scenario::{ModelKind, Override, Scenario};
 use std::path::PathBuf;
 
 #[derive(Debug, Clone, Default, clap::Args)]
@@ -115,8 +115,10 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
 
 fn table(r: &BenchReport, title: &str, out: &std::path::Path) -> String {
     let mut s = format!(
-        "{title}\n  reference: BDF at rtol {:e}, checked by Adams to {:.2e} rad; one Jacobian costs {:.1} RHS\n\n",
-        r.reference_rtol, r.reference_check_alpha_rad, r.jacobian_cost_rhs
+        "{title}\n  reference: {} at rtol {:e}, checked by {} to {:.2e} rad (modal {:.2e}); one Jacobian costs {:.1} RHS\n{}\n",
+        r.reference_method, r.reference_rtol, r.reference_check_method, r.reference_check_alpha_rad,
+        r.reference_check_modal, r.jacobian_cost_rhs,
+        if r.model == ModelKind::FiniteElement { "  error_modal: max |Δ| of base displacement, tip extension and max lateral displacement (m)\n" } else { "" }
     );
     s.push_str("  best implicit over best explicit (the cheapest explicit run at least as accurate in α and the modal coordinates):\n");
     for h in &r.headline {

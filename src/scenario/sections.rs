@@ -266,6 +266,12 @@ pub struct RunParams {
     pub max_step_s: Option<f64>,
     pub max_order: Option<u32>,
     pub stability_limit_detection: bool,
+    /// Steps between Newton-matrix setups of the implicit methods (SUNDIALS's default 20).
+    pub lsetup_frequency: Option<u32>,
+    /// Steps between Jacobian evaluations of the implicit methods (SUNDIALS's default 51).
+    pub jac_eval_frequency: Option<u32>,
+    /// Newton iterations per stage of ARKODE's DIRK and IMEX methods (ARKODE's default 3).
+    pub max_nonlin_iters: Option<u32>,
     /// Run climbers heavier than m_e,max of Eq. (2.29) (with a warning naming the ratio).
     pub accept_overstress: bool,
 }
@@ -289,6 +295,9 @@ impl Default for RunParams {
             max_step_s: None,
             max_order: None,
             stability_limit_detection: false,
+            lsetup_frequency: None,
+            jac_eval_frequency: None,
+            max_nonlin_iters: None,
             accept_overstress: false,
         }
     }
@@ -604,6 +613,36 @@ impl RunParams {
                         "must be in [1, {limit}] for method = \"{}\", found {q}",
                         if limit == 5 { "bdf" } else { "adams" }
                     ),
+                ));
+            }
+        }
+        for (name, v) in [
+            ("lsetup_frequency", self.lsetup_frequency),
+            ("jac_eval_frequency", self.jac_eval_frequency),
+        ] {
+            let Some(k) = v else { continue };
+            if self.method.is_explicit() {
+                return Err((
+                    key(name),
+                    "applies to the implicit methods only (bdf, adams, auto, ARKODE's DIRK and IMEX)".into(),
+                ));
+            }
+            if !(1..=1000).contains(&k) {
+                return Err((key(name), format!("must be in [1, 1000] steps, found {k}")));
+            }
+        }
+        if let Some(k) = self.max_nonlin_iters {
+            if !matches!(self.method, MethodName::Dirk(_) | MethodName::Imex(_)) {
+                return Err((
+                    key("max_nonlin_iters"),
+                    "applies to ARKODE's DIRK and IMEX methods only (ARKStepSetMaxNonlinIters)"
+                        .into(),
+                ));
+            }
+            if !(1..=50).contains(&k) {
+                return Err((
+                    key("max_nonlin_iters"),
+                    format!("must be in [1, 50] Newton iterations per stage, found {k}"),
                 ));
             }
         }

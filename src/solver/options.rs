@@ -226,6 +226,17 @@ pub struct SolverOptions {
     /// ARKStep's Newton and error-control settings (DIRK and IMEX only).
     #[serde(default)]
     pub implicit: ImplicitOptions,
+    /// Steps between linear-solver setups (new Newton matrix, and a Jacobian when CVODE or
+    /// ARKStep judge the old one stale): `CVodeSetLSetupFrequency` / `ARKStepSetLSetupFrequency`
+    /// (SUNDIALS's default 20). For CVODE BDF/Adams and ARKStep's DIRK and IMEX methods.
+    #[serde(default)]
+    pub lsetup_frequency: Option<u32>,
+    /// Steps between Jacobian evaluations (a setup between them reuses the saved Jacobian
+    /// with the new step size): `CVodeSetJacEvalFrequency` / `ARKStepSetJacEvalFrequency`
+    /// (default 51). A model whose Jacobian changes with time (the finite-element ribbon's
+    /// moving climber mass) needs it low.
+    #[serde(default)]
+    pub jac_eval_frequency: Option<u32>,
 }
 
 impl Default for SolverOptions {
@@ -241,6 +252,8 @@ impl Default for SolverOptions {
             stability_limit_detection: false,
             jacobian: JacobianMode::Analytic,
             implicit: ImplicitOptions::default(),
+            lsetup_frequency: None,
+            jac_eval_frequency: None,
         }
     }
 }
@@ -290,6 +303,22 @@ impl SolverOptions {
                 "max_steps (steps per output interval) must be in [1, {max_steps_limit}], found {}",
                 self.max_steps
             ));
+        }
+        for (name, v) in [
+            ("lsetup_frequency", self.lsetup_frequency),
+            ("jac_eval_frequency", self.jac_eval_frequency),
+        ] {
+            let Some(k) = v else { continue };
+            if matches!(self.method, Method::Erk(_)) {
+                return bad(format!(
+                    "{name} applies to the implicit methods (CVODE, ARKStep's DIRK and IMEX), \
+                     not to {:?}",
+                    self.method
+                ));
+            }
+            if k == 0 {
+                return bad(format!("{name} must be at least 1 step, found 0"));
+            }
         }
         if let Some(q) = self.max_order {
             let limit = match self.method {

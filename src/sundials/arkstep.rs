@@ -106,6 +106,11 @@ impl<'a> ArkSession<'a> {
         if jac.is_some() {
             call!(d, PKG, t0, ARKStepSetJacFn(m, jac))?;
         }
+        if let Some(k) = options.jac_eval_frequency {
+            // An ARKLS setting: after the linear solver is attached.
+            let k: c_long = c_value("jac_eval_frequency", k)?;
+            call!(d, PKG, t0, ARKStepSetJacEvalFrequency(m, k))?;
+        }
         Ok(session)
     }
 
@@ -142,6 +147,10 @@ impl<'a> ArkSession<'a> {
         }
         if let Some(c) = implicit.nonlin_conv_coef {
             call!(d, PKG, t0, ARKStepSetNonlinConvCoef(m, c))?;
+        }
+        if let Some(k) = options.lsetup_frequency {
+            let k: c_int = c_value("lsetup_frequency", k)?;
+            call!(d, PKG, t0, ARKStepSetLSetupFrequency(m, k))?;
         }
         let max_steps: c_long = c_value("max_steps", options.max_steps)?;
         call!(d, PKG, t0, ARKStepSetMaxNumSteps(m, max_steps))?;

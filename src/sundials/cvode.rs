@@ -118,6 +118,15 @@ impl<'a> CvodeSession<'a> {
         if options.stability_limit_detection {
             call!(d, PKG, t0, CVodeSetStabLimDet(m, 1))?;
         }
+        if let Some(k) = options.lsetup_frequency {
+            let k: c_long = c_value("lsetup_frequency", k)?;
+            call!(d, PKG, t0, CVodeSetLSetupFrequency(m, k))?;
+        }
+        if let Some(k) = options.jac_eval_frequency {
+            // After the linear solver is attached (a CVLS setting).
+            let k: c_long = c_value("jac_eval_frequency", k)?;
+            call!(d, PKG, t0, CVodeSetJacEvalFrequency(m, k))?;
+        }
         if self.nroots > 0 {
             let nroots: c_int = c_value("the number of root functions", self.nroots)?;
             call!(
