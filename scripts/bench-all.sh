@@ -16,4 +16,7 @@ done
 for s in elastic-n5-m20 elastic-n5-m50 elastic-n5-m100 elastic-n5-m50-e10 elastic-n5-m50-e100 elastic-n5-m50-undamped; do
   "$bin" bench "scenarios/bench/$s.toml" --repeat 1 --set run.duration_s=2.6e5 --out "bench-out/$s" | tee "bench-out/$s.txt"
 done
+# Finite-element ribbon, 1,000 elements, first day of the Fig. 4.2 transit (docs/benchmarks.md).
+"$bin" bench scenarios/bench/fem-fig4-2-1000.toml --rtol 1e-6 --repeat 1 --reference-rtol 1e-8 \
+  --methods bdf2,ARKODE_ESDIRK324L2SA_4_2_3,erk-dp --out bench-out/fem-fig4-2-1000 | tee bench-out/fem-fig4-2-1000.txt
 cargo bench --locked --bench models
