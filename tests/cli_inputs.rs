@@ -61,6 +61,42 @@ fn max_order_is_checked_per_method() {
 }
 
 #[test]
+fn newton_settings_are_checked_per_method() {
+    refused(
+        &["run", "--set", "run.lsetup_frequency=0"],
+        &["run.lsetup_frequency", "[1, 1000]"],
+    );
+    refused(
+        &["run", "--set", "run.jac_eval_frequency=5000"],
+        &["run.jac_eval_frequency", "[1, 1000]"],
+    );
+    refused(
+        &[
+            "run",
+            "--set",
+            "run.method=erk-dp",
+            "--set",
+            "run.jac_eval_frequency=3",
+        ],
+        &["run.jac_eval_frequency", "implicit"],
+    );
+    refused(
+        &["run", "--set", "run.max_nonlin_iters=5"],
+        &["run.max_nonlin_iters", "DIRK"],
+    );
+    refused(
+        &[
+            "run",
+            "--set",
+            "run.method=ARKODE_ESDIRK324L2SA_4_2_3",
+            "--set",
+            "run.max_nonlin_iters=0",
+        ],
+        &["run.max_nonlin_iters", "[1, 50]"],
+    );
+}
+
+#[test]
 fn speeds_and_winds_beyond_physical_limits_are_refused() {
     refused(
         &[
