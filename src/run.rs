@@ -822,6 +822,9 @@ fn check_size(duration_s: f64, run: &RunParams, width: usize) -> Result<(), RunE
 
 /// The method `run.method` names for this model (`auto` resolved: [`MethodName::resolve`]).
 pub fn resolved_method(model: &dyn Model, run: &RunParams) -> MethodName {
+    if fem_auto(model, run) {
+        return MethodName::Bdf;
+    }
     let bdf_settings = run.max_order.is_some() || run.stability_limit_detection;
     if run.method == MethodName::Auto
         && model.name() == "rigid"
@@ -861,6 +864,16 @@ fn auto_implicit_options(model: &dyn Model, run: &RunParams, method: Method) -> 
             ..given
         };
     }
+    if fem_auto(model, run) {
+        // A fresh Newton matrix and Jacobian every few steps, unless the run sets them.
+        let steps = FEM_AUTO_JACOBIAN_STEPS;
+        return ImplicitOptions {
+            lsetup_frequency: given.lsetup_frequency.or(Some(steps)),
+            jac_eval_frequency: given.jac_eval_frequency.or(Some(u64::from(steps))),
+            ..given
+        }
+        .for_method(method);
+    }
     given.for_method(method)
 }
 
@@ -889,6 +902,23 @@ pub fn check_method_fits(model: &dyn Model, run: &RunParams) -> Result<(), RunEr
     )))
 }
 
+/// `auto` on the finite-element ribbon: CVODE BDF of order ≤ [`FEM_AUTO_MAX_ORDER`] with a
+/// new Jacobian every [`FEM_AUTO_JACOBIAN_STEPS`] steps (unless the run sets those keys).
+/// Orders 3–5 are not A-stable and the undamped ribbon's element-scale modes sit on the
+/// imaginary axis; the climber's mass moves from node to node, so a Jacobian reused for
+/// SUNDIALS's default 51 steps carries it on the wrong nodes and Newton fails (1,000
+/// elements, 3 days: 3,226 steps and 136 convergence failures at the defaults, 871 and 91
+/// with a Jacobian every 3 steps, in 0.6 of the time; docs/benchmarks.md, "Finite-element
+/// ribbon"). ARKODE's ESDIRKs took fewer steps but more Newton work (measured there too).
+fn fem_auto(model: &dyn Model, run: &RunParams) -> bool {
+    run.method == MethodName::Auto && model.name() == "finite-element"
+}
+
+/// BDF's maximum order of `auto` on the finite-element ribbon ([`fem_auto`]).
+pub const FEM_AUTO_MAX_ORDER: u32 = 2;
+/// Steps between Jacobians (and Newton-matrix setups) of `auto` on the finite-element ribbon.
+pub const FEM_AUTO_JACOBIAN_STEPS: u32 = 3;
+
 /// The integrator of a run: IDA on the residual form for `run.method = "ida"`, otherwise the
 /// ODE method of [`solver_options`].
 pub fn integrator(model: &dyn Model, run: &RunParams) -> Integrator {
@@ -908,7 +938,9 @@ pub fn solver_options(model: &dyn Model, run: &RunParams) -> SolverOptions {
         rtol: run.rtol,
         atol: Tolerance::PerComponent(model.absolute_tolerances(run)),
         max_steps: run.max_steps,
-        max_order: run.max_order,
+        max_order: run
+            .max_order
+            .or(fem_auto(model, run).then_some(FEM_AUTO_MAX_ORDER)),
         initial_step: None,
         max_step: run.max_step_s.map(|s| s * omega),
         stability_limit_detection: run.stability_limit_detection,
