@@ -208,3 +208,42 @@ fn newton_keys_are_range_checked_and_refused_where_they_do_not_fit() {
         .code(2)
         .stderr(predicate::str::contains("run.method").and(predicate::str::contains("ARKODE")));
 }
+
+#[test]
+fn keys_are_checked_against_the_method_given_on_the_command_line() {
+    // `--method` is applied before the scenario is validated: a clash with a run key is bad
+    // input naming that method (it was a solver failure, or named the file's method).
+    let dir = tempfile::tempdir().unwrap();
+    bin()
+        .args([
+            "run",
+            "scenarios/thesis-fig5-5.toml",
+            "--method",
+            "ida",
+            "--set",
+            "run.max_order=0",
+            "--out",
+        ])
+        .arg(dir.path().join("a"))
+        .assert()
+        .code(2)
+        .stderr(
+            predicate::str::contains("run.max_order")
+                .and(predicate::str::contains("method = \"ida\"")),
+        );
+    bin()
+        .args([
+            "run",
+            "scenarios/thesis-fig4-2.toml",
+            "--method",
+            "erk-dp",
+            "--set",
+            "run.newton_max_iters=4",
+            "--out",
+        ])
+        .arg(dir.path().join("b"))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("run.newton_"));
+    assert!(!dir.path().join("a").exists() && !dir.path().join("b").exists());
+}

@@ -202,10 +202,21 @@ impl ScenarioArgs {
     /// Loads the scenario with `flag_overrides` (from unit-converting flags) applied first and
     /// the explicit --set overrides last.
     pub fn load(&self, flag_overrides: Vec<Override>) -> Result<Scenario, Failure> {
+        self.load_with(flag_overrides, Vec::new())
+    }
+
+    /// As [`load`](Self::load), with `last` applied after the `--set` overrides (a flag that
+    /// wins over `--set`, such as `run --method`), all before the scenario is validated.
+    pub fn load_with(
+        &self,
+        flag_overrides: Vec<Override>,
+        last: Vec<Override>,
+    ) -> Result<Scenario, Failure> {
         let mut overrides = flag_overrides;
         for s in &self.set {
             overrides.push(Override::parse(s)?);
         }
+        overrides.extend(last);
         let scenario = match &self.scenario {
             Some(path) => Scenario::load(path, &overrides)?,
             None => Scenario::default_with(&overrides)?,

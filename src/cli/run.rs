@@ -117,10 +117,15 @@ fn simulate_model(
 }
 
 pub fn run(args: RunArgs) -> Result<(), Failure> {
-    let mut scenario = args.scenario.load(Vec::new())?;
-    if let Some(m) = args.method {
-        scenario.run.method = m;
-    }
+    // `--method` wins over the file and `--set`, and the run's keys are validated against it
+    // (max_order, the Newton settings): a clash is bad input, not a solver failure.
+    let method = args.method.map(|m| space_elevator::scenario::Override {
+        key: "run.method".into(),
+        value: toml::Value::String(m.name().into()),
+    });
+    let scenario = args
+        .scenario
+        .load_with(Vec::new(), method.into_iter().collect())?;
     let mut model = space_elevator::model::build(&scenario)?;
     for w in model.warnings() {
         eprintln!("warning: {w}");
