@@ -107,8 +107,8 @@ impl Variant {
         r.max_order = None;
         r.stability_limit_detection = false;
         r.max_steps = r.max_steps.max(1_000_000);
-        if self.is_explicit() {
-            // Newton settings of the scenario do not apply to an explicit method.
+        if self.is_explicit() || self.method() == MethodName::Ida {
+            // The scenario's Newton settings do not apply to an explicit method, nor to IDA.
             r.newton_conv_coef = None;
             r.newton_max_iters = None;
             r.newton_setup_frequency = None;

@@ -886,6 +886,15 @@ pub fn method_fits(method: MethodName, model: &dyn Model) -> bool {
 /// residual form), naming `run.method` and the methods that fit.
 pub fn check_method_fits(model: &dyn Model, run: &RunParams) -> Result<(), RunError> {
     if method_fits(run.method, model) {
+        if run.method == MethodName::Ida && run.implicit_options() != ImplicitOptions::default() {
+            // IDA keeps its own Newton settings: the keys would be ignored.
+            return Err(RunError::refused(
+                "the run.newton_* and run.implicit_* keys apply to CVODE (bdf, adams) and the \
+                 ARKODE DIRK and IMEX tables, not to run.method = \"ida\" (IDA keeps its own \
+                 Newton settings)"
+                    .to_string(),
+            ));
+        }
         return Ok(());
     }
     let fitting: Vec<&str> = MethodName::all()

@@ -245,5 +245,20 @@ fn keys_are_checked_against_the_method_given_on_the_command_line() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains("run.newton_"));
+    // IDA has its own Newton settings: the keys would be ignored, so they are refused.
+    bin()
+        .args([
+            "run",
+            "scenarios/thesis-fig5-5.toml",
+            "--method",
+            "ida",
+            "--set",
+            "run.newton_setup_frequency=3",
+            "--out",
+        ])
+        .arg(dir.path().join("c"))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("not to run.method = \"ida\""));
     assert!(!dir.path().join("a").exists() && !dir.path().join("b").exists());
 }
