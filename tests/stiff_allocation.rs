@@ -1,6 +1,7 @@
 //! The structured elastic evaluations allocate nothing per call (allocation-counter's counting
 //! allocator): right-hand side, Jacobian and both halves of the IMEX split with their
-//! Jacobian, at the benchmark size N = 5, M = 50 with a climber and damping.
+//! Jacobian, and IDA's residual form with its iteration matrix, at the benchmark size N = 5,
+//! M = 50 with a climber and damping.
 use space_elevator::scenario::Scenario;
 use space_elevator::solver::{JacobianMatrix, OdeSystem};
 use std::path::Path;
@@ -54,6 +55,32 @@ fn structured_elastic_evaluations_allocate_nothing() {
         ),
     ];
     for (name, c) in counts {
+        assert_eq!(c, 0, "{name} allocated {c} times in 3 calls");
+    }
+    // IDA's residual form F(τ, y, y') and its iteration matrix ∂F/∂y + c_j ∂F/∂y', at y' of the
+    // ODE form (F = 0 there).
+    let (mut r, yp) = (vec![0.0; n], f0.clone());
+    space_elevator::solver::DaeSystem::residual(&mut m, tau, &y, &yp, &mut r).unwrap();
+    let r0 = r.clone();
+    let dae = [
+        (
+            "dae residual",
+            count(&mut || {
+                space_elevator::solver::DaeSystem::residual(&mut m, tau, &y, &yp, &mut r).unwrap()
+            }),
+        ),
+        (
+            "dae jacobian",
+            count(&mut || {
+                let mut j = JacobianMatrix::dense(&mut data, n);
+                space_elevator::solver::DaeSystem::jacobian(
+                    &mut m, tau, 40.0, &y, &yp, &r0, &mut j,
+                )
+                .unwrap();
+            }),
+        ),
+    ];
+    for (name, c) in dae {
         assert_eq!(c, 0, "{name} allocated {c} times in 3 calls");
     }
 }
