@@ -212,53 +212,52 @@ fn newton_keys_are_range_checked_and_refused_where_they_do_not_fit() {
 #[test]
 fn keys_are_checked_against_the_method_given_on_the_command_line() {
     // `--method` is applied before the scenario is validated: a clash with a run key is bad
-    // input naming that method (it was a solver failure, or named the file's method).
+    // input naming that method (it was a solver failure, or named the file's method), and
+    // nothing is written.
     let dir = tempfile::tempdir().unwrap();
-    bin()
-        .args([
-            "run",
-            "scenarios/thesis-fig5-5.toml",
-            "--method",
-            "ida",
-            "--set",
-            "run.max_order=0",
-            "--out",
-        ])
-        .arg(dir.path().join("a"))
-        .assert()
-        .code(2)
-        .stderr(
-            predicate::str::contains("run.max_order")
-                .and(predicate::str::contains("method = \"ida\"")),
-        );
-    bin()
-        .args([
-            "run",
+    let refused = |out: &str, args: &[&str], needles: &[&str]| {
+        let stderr = needles
+            .iter()
+            .fold(predicate::str::contains("error").boxed(), |p, n| {
+                p.and(predicate::str::contains(*n)).boxed()
+            });
+        bin()
+            .arg("run")
+            .args(args)
+            .arg("--out")
+            .arg(dir.path().join(out))
+            .assert()
+            .code(2)
+            .stderr(stderr);
+        assert!(!dir.path().join(out).exists(), "{out}: folder left behind");
+    };
+    let fig55 = "scenarios/thesis-fig5-5.toml";
+    refused(
+        "a",
+        &[fig55, "--method", "ida", "--set", "run.max_order=0"],
+        &["run.max_order", "method = \"ida\""],
+    );
+    refused(
+        "b",
+        &[
             "scenarios/thesis-fig4-2.toml",
             "--method",
             "erk-dp",
             "--set",
             "run.newton_max_iters=4",
-            "--out",
-        ])
-        .arg(dir.path().join("b"))
-        .assert()
-        .code(2)
-        .stderr(predicate::str::contains("run.newton_"));
+        ],
+        &["run.newton_"],
+    );
     // IDA has its own Newton settings: the keys would be ignored, so they are refused.
-    bin()
-        .args([
-            "run",
-            "scenarios/thesis-fig5-5.toml",
+    refused(
+        "c",
+        &[
+            fig55,
             "--method",
             "ida",
             "--set",
             "run.newton_setup_frequency=3",
-            "--out",
-        ])
-        .arg(dir.path().join("c"))
-        .assert()
-        .code(2)
-        .stderr(predicate::str::contains("not to run.method = \"ida\""));
-    assert!(!dir.path().join("a").exists() && !dir.path().join("b").exists());
+        ],
+        &["not to run.method = \"ida\""],
+    );
 }
