@@ -14,8 +14,8 @@ use crate::rigid::closed_form::residual;
 use crate::scenario::{MethodName, ReleaseSpec, ReleaseTrigger, RunParams};
 use crate::solver::{
     solve_dae_observed, solve_observed, DaeOptions, DaeSystem, DirkTable, ImplicitOptions,
-    JacobianMatrix, JacobianStructure, Method, ModelError, OdeSystem, RootEvent, Solution,
-    SolverError, SolverOptions, SolverStats, Tolerance,
+    JacobianMatrix, JacobianStructure, ModelError, OdeSystem, RootEvent, Solution, SolverError,
+    SolverOptions, SolverStats, Tolerance,
 };
 use serde::Serialize;
 use std::fmt;
@@ -820,23 +820,13 @@ fn check_size(duration_s: f64, run: &RunParams, width: usize) -> Result<(), RunE
     Ok(())
 }
 
-/// The method `run.method` names for this model (`auto` resolved: [`MethodName::resolve`]).
+/// The method `run.method` names for this model (`auto` resolved: the model's own choice,
+/// [`auto_settings`], or else [`MethodName::resolve`]).
 pub fn resolved_method(model: &dyn Model, run: &RunParams) -> MethodName {
-    if fem_auto(model, run) {
-        return MethodName::Bdf;
+    if let Some(auto) = auto_settings(model, run) {
+        return auto.method;
     }
     let bdf_settings = run.max_order.is_some() || run.stability_limit_detection;
-    if run.method == MethodName::Auto
-        && model.name() == "rigid"
-        && model.dim() == 4
-        && run.rtol >= RIGID_ESDIRK_RTOL
-        && !bdf_settings
-    {
-        // The free base's 84-minute mode (ω_b ≈ 17 per τ) is stiff against the 5.5-day
-        // libration; at loose tolerances an L-stable ESDIRK steps over it (Fig. 4.2 at rtol
-        // 1e-6: 347 steps against BDF's 7,212, d_b as accurate, docs/benchmarks.md).
-        return MethodName::Dirk(DirkTable::Esdirk436L2sa634);
-    }
     run.method
         .resolve(model.has_split(), model.dim(), run.rtol, bdf_settings)
 }
@@ -845,36 +835,73 @@ pub fn resolved_method(model: &dyn Model, run: &RunParams) -> MethodName {
 /// here up it takes `ARKODE_ESDIRK436L2SA_6_3_4` (the thesis figures run at 1e-9: BDF).
 pub const RIGID_ESDIRK_RTOL: f64 = 1e-6;
 
-/// ARKStep's Newton settings for a method `auto` chose, where the run sets none: the
-/// maximum-order predictor and stage derivatives deduced from the Newton solution. With
-/// ARKODE's trivial predictor the stage iterations start from the last step's solution and
-/// the Newton errors, which the embedded error estimate does not see, dominate the global
-/// error of lightly damped oscillations (a free libration at rtol 1e-6: α error 2.2e-5 rad
-/// with ESDIRK547, 2.3e-10 with predictor 1; docs/benchmarks.md).
-fn auto_implicit_options(model: &dyn Model, run: &RunParams, method: Method) -> ImplicitOptions {
+/// BDF's maximum order of `auto` on the finite-element ribbon.
+pub const FEM_AUTO_MAX_ORDER: u32 = 2;
+/// Steps between Jacobians (and Newton-matrix setups) of `auto` on the finite-element ribbon.
+pub const FEM_AUTO_JACOBIAN_STEPS: u32 = 3;
+
+/// What `auto` sets beyond [`MethodName::resolve`]'s rule for one model: the method, BDF's
+/// maximum order and the Newton settings (each only where the run sets none).
+struct AutoSettings {
+    method: MethodName,
+    max_order: Option<u32>,
+    implicit: ImplicitOptions,
+}
+
+/// `auto`'s model-specific settings, in one place (None: the generic rule).
+///
+/// * Rigid model with a free base at rtol ≥ [`RIGID_ESDIRK_RTOL`], no BDF setting given: the
+///   free base's 84-minute mode (ω_b ≈ 17 per τ) is stiff against the 5.5-day libration, and
+///   an L-stable ESDIRK steps over it (Fig. 4.2 at rtol 1e-6: 342 steps against BDF's 7,212,
+///   d_b as accurate; docs/benchmarks.md). With ARKODE's maximum-order stage predictor and the
+///   stage derivatives deduced from the Newton solution where the run sets no ARKODE option:
+///   with the trivial predictor the stage iterations start from the last step's solution and
+///   the Newton errors, which the embedded error estimate does not see, dominate the global
+///   error of lightly damped oscillations (a free libration at rtol 1e-6: α error 2.2e-5 rad
+///   with ESDIRK547, 2.3e-10 with predictor 1).
+/// * Finite-element ribbon: CVODE BDF of order ≤ [`FEM_AUTO_MAX_ORDER`] with a new Jacobian
+///   every [`FEM_AUTO_JACOBIAN_STEPS`] steps. Orders 3–5 are not A-stable and the undamped
+///   ribbon's element-scale modes sit on the imaginary axis; the climber's mass moves from
+///   node to node, so a Jacobian reused for SUNDIALS's default 51 steps carries it on the
+///   wrong nodes and Newton fails (1,000 elements, 3 days: 3,226 steps and 136 convergence
+///   failures at the defaults, 871 and 91 with a Jacobian every 3 steps, in 0.6 of the time;
+///   docs/benchmarks.md, "Finite-element ribbon"). ARKODE's ESDIRKs took fewer steps but more
+///   Newton work (measured there too).
+fn auto_settings(model: &dyn Model, run: &RunParams) -> Option<AutoSettings> {
+    if run.method != MethodName::Auto {
+        return None;
+    }
     let given = run.implicit_options();
-    if run.method == MethodName::Auto
-        && model.name() == "rigid"
-        && matches!(method, Method::Dirk(_))
-        && given == ImplicitOptions::default()
-    {
-        return ImplicitOptions {
-            predictor: Some(1),
-            deduce_implicit_rhs: Some(true),
-            ..given
-        };
-    }
-    if fem_auto(model, run) {
-        // A fresh Newton matrix and Jacobian every few steps, unless the run sets them.
-        let steps = FEM_AUTO_JACOBIAN_STEPS;
-        return ImplicitOptions {
-            lsetup_frequency: given.lsetup_frequency.or(Some(steps)),
-            jac_eval_frequency: given.jac_eval_frequency.or(Some(u64::from(steps))),
-            ..given
+    let bdf_settings = run.max_order.is_some() || run.stability_limit_detection;
+    match model.name() {
+        "rigid" if model.dim() == 4 && run.rtol >= RIGID_ESDIRK_RTOL && !bdf_settings => {
+            Some(AutoSettings {
+                method: MethodName::Dirk(DirkTable::Esdirk436L2sa634),
+                max_order: None,
+                implicit: if given == ImplicitOptions::default() {
+                    ImplicitOptions {
+                        predictor: Some(1),
+                        deduce_implicit_rhs: Some(true),
+                        ..given
+                    }
+                } else {
+                    given
+                },
+            })
         }
-        .for_method(method);
+        "finite-element" => Some(AutoSettings {
+            method: MethodName::Bdf,
+            max_order: Some(FEM_AUTO_MAX_ORDER),
+            implicit: ImplicitOptions {
+                lsetup_frequency: given.lsetup_frequency.or(Some(FEM_AUTO_JACOBIAN_STEPS)),
+                jac_eval_frequency: given
+                    .jac_eval_frequency
+                    .or(Some(u64::from(FEM_AUTO_JACOBIAN_STEPS))),
+                ..given
+            },
+        }),
+        _ => None,
     }
-    given.for_method(method)
 }
 
 /// Whether `method` fits `model` (IMEX needs a split, IDA a residual form).
@@ -911,23 +938,6 @@ pub fn check_method_fits(model: &dyn Model, run: &RunParams) -> Result<(), RunEr
     )))
 }
 
-/// `auto` on the finite-element ribbon: CVODE BDF of order ≤ [`FEM_AUTO_MAX_ORDER`] with a
-/// new Jacobian every [`FEM_AUTO_JACOBIAN_STEPS`] steps (unless the run sets those keys).
-/// Orders 3–5 are not A-stable and the undamped ribbon's element-scale modes sit on the
-/// imaginary axis; the climber's mass moves from node to node, so a Jacobian reused for
-/// SUNDIALS's default 51 steps carries it on the wrong nodes and Newton fails (1,000
-/// elements, 3 days: 3,226 steps and 136 convergence failures at the defaults, 871 and 91
-/// with a Jacobian every 3 steps, in 0.6 of the time; docs/benchmarks.md, "Finite-element
-/// ribbon"). ARKODE's ESDIRKs took fewer steps but more Newton work (measured there too).
-fn fem_auto(model: &dyn Model, run: &RunParams) -> bool {
-    run.method == MethodName::Auto && model.name() == "finite-element"
-}
-
-/// BDF's maximum order of `auto` on the finite-element ribbon ([`fem_auto`]).
-pub const FEM_AUTO_MAX_ORDER: u32 = 2;
-/// Steps between Jacobians (and Newton-matrix setups) of `auto` on the finite-element ribbon.
-pub const FEM_AUTO_JACOBIAN_STEPS: u32 = 3;
-
 /// The integrator of a run: IDA on the residual form for `run.method = "ida"`, otherwise the
 /// ODE method of [`solver_options`].
 pub fn integrator(model: &dyn Model, run: &RunParams) -> Integrator {
@@ -942,19 +952,20 @@ pub fn integrator(model: &dyn Model, run: &RunParams) -> Integrator {
 pub fn solver_options(model: &dyn Model, run: &RunParams) -> SolverOptions {
     let omega = model.omega();
     let method = resolved_method(model, run).method();
+    let auto = auto_settings(model, run);
     SolverOptions {
         method,
         rtol: run.rtol,
         atol: Tolerance::PerComponent(model.absolute_tolerances(run)),
         max_steps: run.max_steps,
-        max_order: run
-            .max_order
-            .or(fem_auto(model, run).then_some(FEM_AUTO_MAX_ORDER)),
+        max_order: run.max_order.or(auto.as_ref().and_then(|a| a.max_order)),
         initial_step: None,
         max_step: run.max_step_s.map(|s| s * omega),
         stability_limit_detection: run.stability_limit_detection,
         jacobian: run.jacobian,
-        implicit: auto_implicit_options(model, run, method),
+        implicit: auto
+            .map_or_else(|| run.implicit_options(), |a| a.implicit)
+            .for_method(method),
     }
 }
 
