@@ -138,6 +138,35 @@ impl BandMatrix {
         j * (self.lower + self.upper + 1) + (i + self.upper - j)
     }
 
+    /// Overwrites the matrix with `Σ s_k A_k` of matrices of its own size and bandwidths
+    /// (entry by entry over the stored band; allocates nothing).
+    pub fn set_combination(&mut self, terms: &[(f64, &BandMatrix)]) {
+        for (_, a) in terms {
+            assert!(
+                a.n == self.n && a.lower == self.lower && a.upper == self.upper,
+                "band combination of matrices of another shape"
+            );
+        }
+        for (k, out) in self.data.iter_mut().enumerate() {
+            *out = terms.iter().map(|(s, a)| s * a.data[k]).sum();
+        }
+    }
+
+    /// Replaces row and column `i` by those of the identity.
+    pub fn set_identity_row_col(&mut self, i: usize) {
+        let lo = i.saturating_sub(self.lower.max(self.upper));
+        let hi = (i + self.lower.max(self.upper)).min(self.n - 1);
+        for j in lo..=hi {
+            if self.in_band(i, j) {
+                self.set(i, j, 0.0);
+            }
+            if self.in_band(j, i) {
+                self.set(j, i, 0.0);
+            }
+        }
+        self.set(i, i, 1.0);
+    }
+
     /// Sets every entry to zero (the matrix is refilled in place).
     pub fn fill_zero(&mut self) {
         self.data.fill(0.0);
@@ -235,18 +264,51 @@ impl BandMatrix {
     }
 
     fn lu_named(&self, what: &'static str) -> Result<BandLu, ModesError> {
+        let mut lu = self.lu_storage();
+        self.factor_into(what, &mut lu)?;
+        Ok(lu)
+    }
+
+    /// Storage for [`lu_into`](Self::lu_into) of this matrix's size and bandwidths.
+    pub fn lu_storage(&self) -> BandLu {
         let (n, kl, ku) = (self.n, self.lower, self.upper);
         let kv = kl + ku;
         let ld = kl + kv + 1;
-        let mut ab = vec![0.0; n * ld];
+        BandLu {
+            n,
+            kl,
+            kv,
+            ld,
+            ab: vec![0.0; n * ld],
+            ipiv: vec![0; n],
+        }
+    }
+
+    /// As [`lu`](Self::lu), into `lu` (from [`lu_storage`](Self::lu_storage) of a matrix of
+    /// this shape): allocates nothing, for factorisations repeated at every step.
+    pub fn lu_into(&self, lu: &mut BandLu) -> Result<(), ModesError> {
+        self.factor_into("the matrix", lu)
+    }
+
+    fn factor_into(&self, what: &'static str, lu: &mut BandLu) -> Result<(), ModesError> {
+        let (n, kl, ku) = (self.n, self.lower, self.upper);
+        let kv = kl + ku;
+        let ld = kl + kv + 1;
+        assert!(
+            lu.n == n && lu.kl == kl && lu.kv == kv,
+            "band LU storage of another shape"
+        );
+        let ab = &mut lu.ab;
+        let ipiv = &mut lu.ipiv;
+        ab.fill(0.0);
+        let lda = kl + ku + 1;
         for j in 0..n {
             for i in j.saturating_sub(ku)..=(j + kl).min(n.saturating_sub(1)) {
-                ab[j * ld + kv + i - j] = self.get(i, j);
+                ab[j * ld + kv + i - j] = self.data[j * lda + i + ku - j];
             }
         }
         let at = |i: usize, j: usize| j * ld + kv + i - j;
         let tiny = (n as f64) * f64::EPSILON * self.max_abs();
-        let mut ipiv = vec![0usize; n];
         let mut ju = 0usize;
         for j in 0..n {
             let km = kl.min(n - 1 - j);
@@ -282,14 +344,7 @@ impl BandMatrix {
                 }
             }
         }
-        Ok(BandLu {
-            n,
-            kl,
-            kv,
-            ld,
-            ab,
-            ipiv,
-        })
+        Ok(())
     }
 }
 

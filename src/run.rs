@@ -14,8 +14,8 @@ use crate::rigid::closed_form::residual;
 use crate::scenario::{MethodName, ReleaseSpec, ReleaseTrigger, RunParams};
 use crate::solver::{
     solve_dae_observed, solve_observed, DaeOptions, DaeSystem, DirkTable, ImplicitOptions,
-    JacobianMatrix, JacobianStructure, ModelError, OdeSystem, RootEvent, Solution, SolverError,
-    SolverOptions, SolverStats, Tolerance,
+    JacobianMatrix, JacobianMode, JacobianStructure, LinearSolverChoice, Method, ModelError,
+    OdeSystem, RootEvent, Solution, SolverError, SolverOptions, SolverStats, Tolerance,
 };
 use serde::Serialize;
 use std::fmt;
@@ -731,6 +731,15 @@ impl OdeSystem for WithRoots<'_> {
     ) -> Result<(), ModelError> {
         self.model.jacobian_implicit(t, y, fy, jac)
     }
+    fn has_newton_solver(&self) -> bool {
+        self.model.has_newton_solver()
+    }
+    fn newton_setup(&mut self, t: f64, y: &[f64], gamma: f64) -> Result<(), ModelError> {
+        self.model.newton_setup(t, y, gamma)
+    }
+    fn newton_solve(&mut self, b: &mut [f64]) -> Result<(), ModelError> {
+        self.model.newton_solve(b)
+    }
     fn num_roots(&self) -> usize {
         self.roots.len() + self.model.num_event_roots()
     }
@@ -889,15 +898,20 @@ fn auto_settings(model: &dyn Model, run: &RunParams) -> Option<AutoSettings> {
                 },
             })
         }
+        // With SUNDIALS's band solver only: the model's own sets up for every Newton system.
         "finite-element" => Some(AutoSettings {
             method: MethodName::Bdf,
             max_order: Some(FEM_AUTO_MAX_ORDER),
-            implicit: ImplicitOptions {
-                lsetup_frequency: given.lsetup_frequency.or(Some(FEM_AUTO_JACOBIAN_STEPS)),
-                jac_eval_frequency: given
-                    .jac_eval_frequency
-                    .or(Some(u64::from(FEM_AUTO_JACOBIAN_STEPS))),
-                ..given
+            implicit: if run.linear_solver == LinearSolverChoice::Sundials {
+                ImplicitOptions {
+                    lsetup_frequency: given.lsetup_frequency.or(Some(FEM_AUTO_JACOBIAN_STEPS)),
+                    jac_eval_frequency: given
+                        .jac_eval_frequency
+                        .or(Some(u64::from(FEM_AUTO_JACOBIAN_STEPS))),
+                    ..given
+                }
+            } else {
+                given
             },
         }),
         _ => None,
@@ -922,6 +936,19 @@ pub fn check_method_fits(model: &dyn Model, run: &RunParams) -> Result<(), RunEr
                     .to_string(),
             ));
         }
+        let setup_keys = run.newton_setup_frequency.is_some()
+            || run.newton_jacobian_frequency.is_some()
+            || run.newton_delta_gamma_max.is_some();
+        if setup_keys && uses_own_newton_solver(model, run) {
+            // The model's solver rebuilds its Jacobian and factors for every Newton system.
+            return Err(RunError::refused(format!(
+                "run.newton_setup_frequency, run.newton_jacobian_frequency and \
+                 run.newton_delta_gamma_max apply to SUNDIALS's linear solvers; the {} model \
+                 solves its Newton systems itself and sets them up for every one (set \
+                 run.linear_solver = \"sundials\" to use those keys)",
+                model.name()
+            )));
+        }
         return Ok(());
     }
     let fitting: Vec<&str> = MethodName::all()
@@ -936,6 +963,21 @@ pub fn check_method_fits(model: &dyn Model, run: &RunParams) -> Result<(), RunEr
         model.name(),
         fitting.join(", ")
     )))
+}
+
+/// Whether the run's Newton systems go to the model's own solver
+/// ([`OdeSystem::has_newton_solver`]): `run.linear_solver = "auto"`, the analytic Jacobian and
+/// a method that takes it (CVODE, ARKStep's DIRK tables).
+pub fn uses_own_newton_solver(model: &dyn Model, run: &RunParams) -> bool {
+    let method = resolved_method(model, run);
+    model.has_newton_solver()
+        && run.linear_solver == LinearSolverChoice::Auto
+        && run.jacobian == JacobianMode::Analytic
+        && matches!(
+            method.method(),
+            Method::Bdf | Method::Adams | Method::Dirk(_)
+        )
+        && method != MethodName::Ida
 }
 
 /// The integrator of a run: IDA on the residual form for `run.method = "ida"`, otherwise the
@@ -966,6 +1008,7 @@ pub fn solver_options(model: &dyn Model, run: &RunParams) -> SolverOptions {
         implicit: auto
             .map_or_else(|| run.implicit_options(), |a| a.implicit)
             .for_method(method),
+        linear_solver: run.linear_solver,
     }
 }
 

@@ -139,9 +139,11 @@ fn banded_jacobian_is_exact_with_climbers_sharing_kernel_nodes() {
 }
 
 #[test]
-fn climber_kernel_is_c1_and_reproduces_linear_fields() {
+fn climber_kernel_is_smooth_and_reproduces_linear_fields() {
     // Weights sum to 1 and reproduce ξ; weights and dw/dξ are continuous at nodes and at
-    // element midpoints (where the nearest node changes), on uniform and graded meshes.
+    // element midpoints (where the graded mesh's nearest node changes), on uniform and graded
+    // meshes; on the uniform mesh (the cubic B-spline, ghost nodes at the ends) d²w/dξ² is
+    // continuous too, and the climber sits exactly on the base and tip nodes at the ends.
     for mesh in ["uniform", "graded"] {
         let s = fig42(&[
             "finite_element.elements=20",
@@ -149,19 +151,22 @@ fn climber_kernel_is_c1_and_reproduces_linear_fields() {
         ]);
         let m = FemModel::from_scenario(&s).unwrap();
         let full = |x: f64| {
-            let (n0, w, wx, _) = m.kernel(x);
-            let mut a = vec![[0.0; 2]; m.nodes()];
-            for j in 0..3 {
-                a[n0 + j] = [w[j], wx[j]];
+            let (n0, w, wx, wxx) = m.kernel(x);
+            let mut a = vec![[0.0; 3]; m.nodes()];
+            for j in 0..w.len() {
+                a[n0 + j] = [w[j], wx[j], wxx[j]];
             }
             a
         };
         for x in (0..=4000).map(|k| k as f64 / 4000.0) {
-            let (n0, w, wx, _) = m.kernel(x);
+            let (n0, w, wx, wxx) = m.kernel(x);
             let sum: f64 = w.iter().sum();
-            let lin: f64 = (0..3).map(|j| w[j] * m.xi[n0 + j]).sum();
+            let lin: f64 = (0..w.len()).map(|j| w[j] * m.xi[n0 + j]).sum();
             let dsum: f64 = wx.iter().sum();
-            let dlin: f64 = (0..3).map(|j| wx[j] * m.xi[n0 + j]).sum();
+            let dlin: f64 = (0..w.len()).map(|j| wx[j] * m.xi[n0 + j]).sum();
+            let ddsum: f64 = wxx.iter().sum();
+            let ddlin: f64 = (0..w.len()).map(|j| wxx[j] * m.xi[n0 + j]).sum();
+            let scale = (m.elements() * m.elements()) as f64;
             assert!(
                 (sum - 1.0).abs() < 1e-12 && (lin - x).abs() < 1e-12,
                 "{mesh} ξ {x}"
@@ -170,7 +175,18 @@ fn climber_kernel_is_c1_and_reproduces_linear_fields() {
                 dsum.abs() < 1e-9 && (dlin - 1.0).abs() < 1e-9,
                 "{mesh} ξ {x}"
             );
+            assert!(
+                ddsum.abs() < 1e-9 * scale && ddlin.abs() < 1e-9 * scale,
+                "{mesh} ξ {x}"
+            );
             assert!(w.iter().all(|v| *v >= -1e-15), "{mesh} ξ {x}: {w:?}");
+        }
+        for (x, node) in [(0.0, 0), (1.0, m.elements())] {
+            let a = full(x);
+            assert!(
+                (a[node][0] - 1.0).abs() < 1e-12,
+                "{mesh}: ξ {x} on node {node}"
+            );
         }
         let mut joints: Vec<f64> = m.xi[1..m.elements()].to_vec();
         joints.extend(m.xi.windows(2).map(|p| 0.5 * (p[0] + p[1])));
@@ -186,6 +202,14 @@ fn climber_kernel_is_c1_and_reproduces_linear_fields() {
                     l[1],
                     r[1]
                 );
+                if mesh == "uniform" {
+                    assert!(
+                        (l[2] - r[2]).abs() < 1e-4 * scale * scale,
+                        "uniform: d²w/dξ² jumps at ξ {x}: {} vs {}",
+                        l[2],
+                        r[2]
+                    );
+                }
             }
         }
     }
@@ -552,7 +576,7 @@ fn the_payload_state_is_the_node_interpolated_one() {
     let (n0, w, _, _) = m.kernel(xi);
     let (d, b) = (m.d, m.block());
     let (mut r, mut v) = ([0.0; 2], [0.0; 2]);
-    for j in 0..3 {
+    for j in 0..w.len() {
         for c in 0..2 {
             r[c] += w[j] * y[(n0 + j) * b + c];
             v[c] += w[j] * y[(n0 + j) * b + d + c];
@@ -729,17 +753,127 @@ fn auto_on_the_finite_element_ribbon_takes_few_steps_and_keeps_alpha() {
     reference.run.method = MethodName::parse("ARKODE_ESDIRK547L2SA2_7_4_5").unwrap();
     reference.run.rtol = 1e-8;
     let rr = space_elevator::run::run_scenario(&reference, &mut |_| {}).unwrap();
-    let diff = |col: &str| {
-        let (a, b) = (r.table.column(col).unwrap(), rr.table.column(col).unwrap());
-        assert_eq!(a.len(), b.len());
-        a.iter()
-            .zip(&b)
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f64::max)
-    };
+    let diff = |col: &str| max_difference(&r, &rr, col);
     let (da, db) = (diff("alpha_rad"), diff("base_displacement_m"));
     println!("|Δα| {da:e} rad, |Δd_b| {db:e} m");
     assert!(r.table.max_abs("alpha_rad").unwrap() > 5e-4);
     assert!(da < 2e-7, "α differs by {da:e} rad");
     assert!(db < 2e-3, "base displacement differs by {db:e} m");
+}
+
+/// The model's own Newton solver (the half-size band system of src/fem/newton.rs) solves
+/// (I − γJ) x = b with J the exact band Jacobian: climbers sharing kernel nodes, Kelvin–Voigt
+/// damping, fixed and mobile base, in plane and 3-D, in the wind, for small and stiff γ.
+#[test]
+fn own_newton_solver_inverts_the_newton_matrix() {
+    use space_elevator::aero::AeroParams;
+    for (oop, base, climbers, wind) in [
+        ("false", "false", 1, false),
+        ("true", "true", 3, false),
+        ("false", "true", 2, true),
+        ("true", "false", 0, true),
+    ] {
+        let mut s = fig42(&[
+            "finite_element.elements=24",
+            "finite_element.mesh=graded",
+            "finite_element.refinement_length_m=1e5",
+            "finite_element.grading_ratio=100",
+            &format!("finite_element.out_of_plane={oop}"),
+            "finite_element.damping_ratio=0.05",
+            &format!("base.fixed={base}"),
+            "base.anchor_stiffness_n_m=1e4",
+            "base.anchor_damping_n_s_m=1e3",
+        ]);
+        let first = s.climbers[0].clone();
+        s.climbers.clear();
+        for k in 0..climbers {
+            let mut c = first.clone();
+            c.mass_kg = 800.0 + 300.0 * k as f64;
+            s.climbers.push(c);
+        }
+        if wind {
+            s.aerodynamics = Some(AeroParams {
+                wind_eastward_m_s: Some(-30.0),
+                ..AeroParams::default()
+            });
+        }
+        let mut m = FemModel::from_scenario(&s).unwrap();
+        assert!(m.has_newton_solver());
+        let y = disturbed(&m, 1e-4);
+        let n = m.dim();
+        for (tau, gamma) in [(0.5, 1e-3), (30.0, 0.7), (12.0, 50.0)] {
+            let j = dense_jacobian(&mut m, tau, &y);
+            let b: Vec<f64> = (0..n).map(|i| ((i as f64) * 1.37).cos()).collect();
+            let mut x = b.clone();
+            m.newton_setup(tau, &y, gamma).unwrap();
+            m.newton_solve(&mut x).unwrap();
+            let (mut worst, mut scale) = (0.0f64, 0.0f64);
+            for i in 0..n {
+                let ax: f64 = (0..n)
+                    .map(|k| (if i == k { 1.0 } else { 0.0 } - gamma * j[i][k]) * x[k])
+                    .sum();
+                let row: f64 = (0..n)
+                    .map(|k| ((if i == k { 1.0 } else { 0.0 } - gamma * j[i][k]) * x[k]).abs())
+                    .sum();
+                worst = worst.max((ax - b[i]).abs());
+                scale = scale.max(row.max(b[i].abs()));
+            }
+            assert!(
+                worst < 1e-11 * scale,
+                "out_of_plane {oop}, fixed {base}, {climbers} climbers, wind {wind}, τ {tau}, \
+                 γ {gamma}: residual {worst:e} of {scale:e}"
+            );
+        }
+    }
+}
+
+/// A run with the model's own Newton solver against the same run on SUNDIALS's band solver
+/// (`run.linear_solver = "sundials"`): the same α and base displacement at the tolerance,
+/// with one Jacobian per setup and no convergence failures (the band path's stale Jacobians
+/// carry the climber's mass on the wrong nodes: 52 failures over this day, measured).
+#[test]
+fn own_newton_solver_agrees_with_sundials_band_solver() {
+    use space_elevator::solver::LinearSolverChoice;
+    let s = fig42(&["finite_element.elements=200", "run.duration_s=86400"]);
+    let own = space_elevator::run::run_scenario(&s, &mut |_| {}).unwrap();
+    let mut band = s.clone();
+    band.run.linear_solver = LinearSolverChoice::Sundials;
+    let rb = space_elevator::run::run_scenario(&band, &mut |_| {}).unwrap();
+    let (so, sb) = (&own.summary.solver, &rb.summary.solver);
+    println!(
+        "own: {} steps, {} setups, {} failures; band: {} steps, {} setups, {} failures",
+        so.steps,
+        so.lin_setups,
+        so.nonlin_conv_fails,
+        sb.steps,
+        sb.lin_setups,
+        sb.nonlin_conv_fails
+    );
+    assert_eq!(so.jac_evals, so.lin_setups);
+    assert!(so.lin_setups >= so.steps, "a setup per Newton system");
+    assert_eq!(so.nonlin_conv_fails, 0);
+    assert_eq!(
+        sb.rhs_evals_jacobian, 0,
+        "the band path uses the exact Jacobian too"
+    );
+    let diff = |col: &str| max_difference(&own, &rb, col);
+    let (da, db) = (diff("alpha_rad"), diff("base_displacement_m"));
+    println!("|Δα| {da:e} rad, |Δd_b| {db:e} m");
+    assert!(own.table.max_abs("alpha_rad").unwrap() > 1e-4);
+    assert!(da < 1e-7, "α differs by {da:e} rad");
+    assert!(db < 1e-3, "base displacement differs by {db:e} m");
+}
+
+/// The largest difference of column `col` between two runs with the same output times.
+fn max_difference(
+    a: &space_elevator::run::RunResult,
+    b: &space_elevator::run::RunResult,
+    col: &str,
+) -> f64 {
+    let (a, b) = (a.table.column(col).unwrap(), b.table.column(col).unwrap());
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }

@@ -87,8 +87,9 @@ fn structured_elastic_evaluations_allocate_nothing() {
 
 #[test]
 fn finite_element_evaluations_with_aerodynamics_allocate_nothing() {
-    // Fig. 4.6's wind on the finite-element ribbon, in plane and in 3-D: the right-hand side
-    // and the band Jacobian with the aerodynamic loads (dual numbers on the stack).
+    // Fig. 4.6's wind on the finite-element ribbon, in plane and in 3-D: the right-hand side,
+    // the band Jacobian with the aerodynamic loads (dual numbers on the stack) and the
+    // model's own Newton setup and solve.
     for oop in ["false", "true"] {
         let o = [
             space_elevator::scenario::Override::parse("finite_element.elements=50").unwrap(),
@@ -116,10 +117,15 @@ fn finite_element_evaluations_with_aerodynamics_allocate_nothing() {
             let mut j = JacobianMatrix::band(&mut data, n, upper, lower, smu, ldim);
             m.jacobian(0.5, &y, &f0, &mut j).unwrap();
         });
+        // The model's own Newton solver: its setup (Jacobian, reduced band matrix, LU) and
+        // solve, after the first setup has made the buffers (`count` warms up once).
+        let mut b = f0.clone();
+        let setup = count(&mut || m.newton_setup(0.5, &y, 0.3).unwrap());
+        let solve = count(&mut || m.newton_solve(&mut b).unwrap());
         assert_eq!(
-            (rhs, jac),
-            (0, 0),
-            "out_of_plane {oop}: rhs, jacobian allocations"
+            (rhs, jac, setup, solve),
+            (0, 0, 0, 0),
+            "out_of_plane {oop}: rhs, jacobian, Newton setup and solve allocations"
         );
     }
 }

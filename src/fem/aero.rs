@@ -36,7 +36,6 @@ use super::FemModel;
 use crate::ad::Real;
 use crate::aero::AeroParams;
 use crate::quadrature::GaussLegendre;
-use crate::solver::JacobianMatrix;
 use num_dual::DualSVec64;
 
 /// One quadrature point of the aerodynamic loads: element, N_a there, material weight (over L0).
@@ -274,25 +273,26 @@ impl FemModel {
         true
     }
 
-    /// Adds the aerodynamic loads' D⁻¹ ∂f/∂y at (τ, y) into the velocity rows of `jac`
-    /// (every entry on the element's two nodes: inside the band).
-    pub(super) fn aero_jacobian(&self, tau: f64, y: &[f64], jac: &mut JacobianMatrix<'_>) {
-        let (d, b) = (self.d, self.block());
+    /// The aerodynamic loads' ∂f/∂r and ∂f/∂v at (τ, y), entry by entry into
+    /// `sink(row, col, vel, value)` as [`force_jacobian`](FemModel::force_jacobian) (every
+    /// entry on the element's two nodes: inside the band).
+    pub(super) fn aero_jacobian<S: FnMut(usize, usize, bool, f64)>(
+        &self,
+        tau: f64,
+        y: &[f64],
+        sink: &mut S,
+    ) {
+        let d = self.d;
         self.aero_element_jacobians(tau, y, false, |e, block| {
             for (i, row) in block.iter().enumerate().take(2 * d) {
                 let (node, r) = (e + i / d, i % d);
-                let im = self.inv_mass[node * d + r];
-                if im == 0.0 {
-                    continue;
-                }
                 for (k, v) in row.iter().enumerate().take(4 * d) {
                     if *v == 0.0 {
                         continue;
                     }
                     let (part, c) = (k / d, k % d);
                     let col_node = e + part % 2;
-                    let col = col_node * b + c + if part >= 2 { d } else { 0 };
-                    jac.add(node * b + d + r, col, im * v);
+                    sink(node * d + r, col_node * d + c, part >= 2, *v);
                 }
             }
         });
@@ -311,8 +311,8 @@ impl FemModel {
     ) -> Result<(Vec<f64>, usize), String> {
         self.set_time(tau);
         for at in &mut self.work.cl {
-            at.wp = [0.0; 3];
-            at.wpp = [0.0; 3];
+            at.wp = [0.0; super::KERNEL_NODES];
+            at.wpp = [0.0; super::KERNEL_NODES];
         }
         let (d, b, nn) = (self.d, self.block(), self.nodes());
         let mut y = start.to_vec();

@@ -43,6 +43,7 @@ mod aero;
 mod equilibrium;
 mod model;
 pub mod modes;
+mod newton;
 pub use aero::FemAero;
 mod run;
 
@@ -120,27 +121,34 @@ struct Work {
     lu: Vec<f64>,
 }
 
+/// Nodes a climber's kernel spans ([`FemModel::kernel`]): 4 (the cubic B-spline; the C¹
+/// kernel of graded meshes uses 3 of them).
+pub const KERNEL_NODES: usize = 4;
+
+/// Kernel weights (or their derivatives) on a climber's nodes.
+pub type Kernel = [f64; KERNEL_NODES];
+
 #[derive(Debug, Clone, Copy, Default)]
 struct ClimberAt {
-    /// The first of the kernel's three nodes.
+    /// The first of the kernel's [`KERNEL_NODES`] nodes.
     n0: usize,
     /// Kernel weights w_j on nodes n0 + j, r_c = Σ w_j r_j, and their rates w_j' and w_j''
     /// (per τ, per τ²).
-    w: [f64; 3],
-    wp: [f64; 3],
-    wpp: [f64; 3],
+    w: Kernel,
+    wp: Kernel,
+    wpp: Kernel,
     /// dw_j/dξ (the tangent dr_c/dξ = Σ dw_j/dξ r_j).
-    wx: [f64; 3],
+    wx: Kernel,
     /// ξ and ξ' of the climber.
     xi: f64,
     xip: f64,
 }
 
 impl ClimberAt {
-    /// (node, w, w', w'') of the kernel's three nodes.
+    /// (node, w, w', w'') of the kernel's nodes.
     #[inline]
     fn nodes(&self) -> impl Iterator<Item = (usize, f64, f64, f64)> + '_ {
-        (0..3).map(move |j| (self.n0 + j, self.w[j], self.wp[j], self.wpp[j]))
+        (0..KERNEL_NODES).map(move |j| (self.n0 + j, self.w[j], self.wp[j], self.wpp[j]))
     }
 }
 
@@ -184,6 +192,8 @@ pub struct FemModel {
     /// Aerodynamic loads (`[aerodynamics]`), none without.
     pub aero: Option<aero::FemAero>,
     work: Work,
+    /// The reduced Newton system ([`newton`]), made at the first setup.
+    newton: Option<Box<newton::NewtonWork>>,
     pub(crate) run: run::RunInputs,
 }
 
@@ -292,6 +302,7 @@ impl FemModel {
             m_s,
             inv_mass,
             aero: None,
+            newton: None,
             params,
             ribbon,
             run: Default::default(),
@@ -350,30 +361,78 @@ impl FemModel {
     }
 
     /// The climber kernel at material coordinate ξ: first node n0, weights w_j on nodes
-    /// n0 + j and their first and second derivatives in ξ.
+    /// n0 + j (j < [`KERNEL_NODES`]) and their first and second derivatives in ξ. Every
+    /// kernel keeps Σ w_j = 1 and Σ w_j ξ_j = ξ, so a climber on a straight ribbon sits
+    /// exactly at its material point.
     ///
-    /// A C¹ kernel (the quadratic B-spline's smoothing on a graded mesh): the linear hat
-    /// weights of ξ's element plus g(ξ) s around the nearest interior node i, where
-    /// s = (h₊/H, −1, h₋/H) on nodes i − 1, i, i + 1 (H = h₋ + h₊) and
-    /// g = (|ξ − ξ_i|/h± − ½)². s keeps Σ w_j = 1 and Σ w_j ξ_j = ξ; g and g' vanish at the
-    /// element midpoints, where the nearest node changes, and g' jumps at ξ_i by exactly the
-    /// opposite of the hats' kink, so w(ξ) is C¹ everywhere: the climber's loads no longer
-    /// jump in rate at node crossings. On a uniform mesh this is the quadratic B-spline
-    /// (1/8, 3/4, 1/8 at a node). Around the end nodes (base, tip) the kernel is the hats'.
-    pub fn kernel(&self, xi: f64) -> (usize, [f64; 3], [f64; 3], [f64; 3]) {
+    /// On a uniform mesh, the cubic B-spline (C²): weights (1 − t)³/6, (3t³ − 6t² + 4)/6,
+    /// (−3t³ + 3t² + 3t + 1)/6, t³/6 on nodes e − 1 … e + 2 for ξ = ξ_e + t h. Beyond the
+    /// ends the missing node is the reflected ghost r_{−1} = 2r_0 − r_1 (r_{n+1} = 2r_n −
+    /// r_{n−1}), which keeps both sums and gives w = (1, 0, …) at the base and at the tip.
+    /// C² weights make the climber's loads (which hold w'') continuous across node
+    /// crossings, so the integrator need not resolve each crossing: the steps a day no
+    /// longer grow with the crossings a day (docs/finite-element.md, performance).
+    ///
+    /// On a graded mesh, a C¹ kernel (the parametric B-spline would not keep Σ w_j ξ_j = ξ
+    /// where h changes, and would kink): the linear hat weights of ξ's element plus g(ξ) s
+    /// around the nearest interior node i, where s = (h₊/H, −1, h₋/H) on nodes i − 1, i,
+    /// i + 1 (H = h₋ + h₊) and g = (|ξ − ξ_i|/h± − ½)². s keeps both sums; g and g' vanish at
+    /// the element midpoints, where the nearest node changes, and g' jumps at ξ_i by exactly
+    /// the opposite of the hats' kink, so w(ξ) is C¹ everywhere. Around the end nodes (base,
+    /// tip) this kernel is the hats'.
+    pub fn kernel(&self, xi: f64) -> (usize, Kernel, Kernel, Kernel) {
         let ne = self.elements();
         let e = self.element_of(xi);
         let h = self.l0e[e];
+        let mut w = [0.0; KERNEL_NODES];
+        let mut wx = [0.0; KERNEL_NODES];
+        let mut wxx = [0.0; KERNEL_NODES];
+        if self.params.mesh == MeshKind::Uniform {
+            let n0 = e.saturating_sub(1).min(ne - (KERNEL_NODES - 1));
+            let t = (xi - self.xi[e]) / h;
+            let u = 1.0 - t;
+            let b = [
+                u * u * u / 6.0,
+                (3.0 * t * t * t - 6.0 * t * t + 4.0) / 6.0,
+                (-3.0 * t * t * t + 3.0 * t * t + 3.0 * t + 1.0) / 6.0,
+                t * t * t / 6.0,
+            ];
+            let bx = [
+                -u * u / 2.0,
+                (3.0 * t * t - 4.0 * t) / 2.0,
+                (-3.0 * t * t + 2.0 * t + 1.0) / 2.0,
+                t * t / 2.0,
+            ];
+            let bxx = [u, 3.0 * t - 2.0, 1.0 - 3.0 * t, t];
+            let mut add = |node: usize, s: f64, k: usize| {
+                let j = node - n0;
+                w[j] += s * b[k];
+                wx[j] += s * bx[k] / h;
+                wxx[j] += s * bxx[k] / (h * h);
+            };
+            for k in 0..KERNEL_NODES {
+                // Node e − 1 + k, or its ghost beyond an end.
+                match (e + k).checked_sub(1) {
+                    None => {
+                        add(0, 2.0, k);
+                        add(1, -1.0, k);
+                    }
+                    Some(node) if node > ne => {
+                        add(ne, 2.0, k);
+                        add(ne - 1, -1.0, k);
+                    }
+                    Some(node) => add(node, 1.0, k),
+                }
+            }
+            return (n0, w, wx, wxx);
+        }
         let na = (self.xi[e + 1] - xi) / h;
         let i = if xi - self.xi[e] <= self.xi[e + 1] - xi {
             e
         } else {
             e + 1
         };
-        let n0 = i.saturating_sub(1).min(ne - 2);
-        let mut w = [0.0; 3];
-        let mut wx = [0.0; 3];
-        let mut wxx = [0.0; 3];
+        let n0 = i.saturating_sub(1).min(ne - 2).min(ne - (KERNEL_NODES - 1));
         w[e - n0] += na;
         w[e + 1 - n0] += 1.0 - na;
         wx[e - n0] -= 1.0 / h;
@@ -386,10 +445,11 @@ impl FemModel {
             let (hs, sign) = if t >= 0.0 { (hp, 1.0) } else { (hm, -1.0) };
             let u = t.abs() / hs - 0.5;
             let (g, gx, gxx) = (u * u, 2.0 * u * sign / hs, 2.0 / (hs * hs));
-            for j in 0..3 {
-                w[j] += g * s[j];
-                wx[j] += gx * s[j];
-                wxx[j] += gxx * s[j];
+            for (j, sj) in s.iter().enumerate() {
+                let at = i - 1 + j - n0;
+                w[at] += g * sj;
+                wx[at] += gx * sj;
+                wxx[at] += gxx * sj;
             }
         }
         (n0, w, wx, wxx)
@@ -401,9 +461,9 @@ impl FemModel {
             let [xi, xip, xipp] = self.climbers[k].kinematics(tau);
             let xi_c = xi.clamp(0.0, 1.0);
             let (n0, w, wx, wxx) = self.kernel(xi_c);
-            let mut wp = [0.0; 3];
-            let mut wpp = [0.0; 3];
-            for j in 0..3 {
+            let mut wp = [0.0; KERNEL_NODES];
+            let mut wpp = [0.0; KERNEL_NODES];
+            for j in 0..KERNEL_NODES {
                 wp[j] = wx[j] * xip;
                 wpp[j] = wxx[j] * xip * xip + wx[j] * xipp;
             }
@@ -426,7 +486,7 @@ impl FemModel {
     pub fn band_nodes(&self) -> usize {
         match self.climbers.len() {
             0 => 1,
-            k => 2 * k + 1,
+            k => k * (KERNEL_NODES - 1) + 1,
         }
     }
 }

@@ -263,35 +263,6 @@ impl FemModel {
         e_kin + e_pot
     }
 
-    /// Adds D⁻¹-scaled block `m` (force of node `row_node` w.r.t. position (`vel` false) or
-    /// velocity of node `col_node`) into the velocity rows of `jac`, times `s`.
-    #[inline]
-    fn add_block(
-        &self,
-        jac: &mut JacobianMatrix<'_>,
-        row_node: usize,
-        col_node: usize,
-        vel: bool,
-        m: &Mat3,
-        s: f64,
-    ) {
-        let d = self.d;
-        let b = 2 * d;
-        for r in 0..d {
-            let im = self.inv_mass[row_node * d + r];
-            if im == 0.0 {
-                continue;
-            }
-            for c in 0..d {
-                let v = m[r][c] * s;
-                if v != 0.0 {
-                    let col = col_node * b + c + if vel { d } else { 0 };
-                    jac.add(row_node * b + d + r, col, im * v);
-                }
-            }
-        }
-    }
-
     /// ∂(T u)/∂Δr and ∂(T u)/∂Δv of element `e` at state `y` (zero when slack).
     pub(super) fn element_blocks(&self, e: usize, y: &[f64]) -> (Mat3, Mat3) {
         let d = self.d;
@@ -324,6 +295,29 @@ impl FemModel {
             }
         }
         (kk, cc)
+    }
+}
+
+/// Hands block `m · s` of ∂f/∂r (`vel` false) or ∂f/∂v (`vel` true), force of node
+/// `row_node` against node `col_node`, entry by entry to `sink(row, col, vel, value)` with
+/// rows and columns numbered `node · d + component` (zero entries skipped).
+#[inline]
+fn emit_block<S: FnMut(usize, usize, bool, f64)>(
+    sink: &mut S,
+    d: usize,
+    row_node: usize,
+    col_node: usize,
+    vel: bool,
+    m: &Mat3,
+    s: f64,
+) {
+    for (r, row) in m.iter().enumerate().take(d) {
+        for (c, v) in row.iter().enumerate().take(d) {
+            let v = v * s;
+            if v != 0.0 {
+                sink(row_node * d + r, col_node * d + c, vel, v);
+            }
+        }
     }
 }
 
@@ -369,6 +363,18 @@ impl OdeSystem for FemModel {
         true
     }
 
+    fn has_newton_solver(&self) -> bool {
+        true
+    }
+
+    fn newton_setup(&mut self, tau: f64, y: &[f64], gamma: f64) -> Result<(), ModelError> {
+        self.setup_newton(tau, y, gamma)
+    }
+
+    fn newton_solve(&mut self, b: &mut [f64]) -> Result<(), ModelError> {
+        self.solve_newton(b)
+    }
+
     fn jacobian_structure(&self) -> JacobianStructure {
         let (b, d) = (self.band_nodes(), self.d);
         let cap = self.dim().saturating_sub(1);
@@ -388,14 +394,40 @@ impl OdeSystem for FemModel {
         self.set_time(tau);
         let d = self.d;
         let b = 2 * d;
-        let ne = self.elements();
-        for i in 0..=ne {
+        for i in 0..self.nodes() {
             for c in 0..d {
                 if self.inv_mass[i * d + c] != 0.0 {
                     jac.set(i * b + c, i * b + d + c, 1.0);
                 }
             }
         }
+        let inv_mass = &self.inv_mass;
+        self.force_jacobian(tau, y, &mut |row, col, vel, v| {
+            let im = inv_mass[row];
+            if im != 0.0 {
+                let (rn, r, cn, c) = (row / d, row % d, col / d, col % d);
+                jac.add(rn * b + d + r, cn * b + c + if vel { d } else { 0 }, im * v);
+            }
+        });
+        self.woodbury_jacobian(jac);
+        Ok(())
+    }
+}
+
+impl FemModel {
+    /// ∂f/∂r and ∂f/∂v of the nodal forces at (τ, y), climbers where `work.cl` holds them
+    /// (set by `set_time`), entry by entry into `sink(row, col, vel, value)` (rows and
+    /// columns `node · d + component`; `vel`: a velocity derivative). Every entry lies within
+    /// [`stiffness_band`](Self::stiffness_band) of the diagonal.
+    pub(super) fn force_jacobian<S: FnMut(usize, usize, bool, f64)>(
+        &self,
+        tau: f64,
+        y: &[f64],
+        sink: &mut S,
+    ) {
+        let d = self.d;
+        let b = 2 * d;
+        let ne = self.elements();
         let neg = |m: &Mat3| {
             let mut o = *m;
             o.iter_mut().flatten().for_each(|v| *v = -*v);
@@ -405,15 +437,15 @@ impl OdeSystem for FemModel {
             let (a, bn) = (e, e + 1);
             let (kk, cc) = self.element_blocks(e, y);
             let (nk, nc) = (neg(&kk), neg(&cc));
-            self.add_block(jac, a, a, false, &nk, 1.0);
-            self.add_block(jac, a, bn, false, &kk, 1.0);
-            self.add_block(jac, bn, a, false, &kk, 1.0);
-            self.add_block(jac, bn, bn, false, &nk, 1.0);
+            emit_block(sink, d, a, a, false, &nk, 1.0);
+            emit_block(sink, d, a, bn, false, &kk, 1.0);
+            emit_block(sink, d, bn, a, false, &kk, 1.0);
+            emit_block(sink, d, bn, bn, false, &nk, 1.0);
             if self.eta > 0.0 {
-                self.add_block(jac, a, a, true, &nc, 1.0);
-                self.add_block(jac, a, bn, true, &cc, 1.0);
-                self.add_block(jac, bn, a, true, &cc, 1.0);
-                self.add_block(jac, bn, bn, true, &nc, 1.0);
+                emit_block(sink, d, a, a, true, &nc, 1.0);
+                emit_block(sink, d, a, bn, true, &cc, 1.0);
+                emit_block(sink, d, bn, a, true, &cc, 1.0);
+                emit_block(sink, d, bn, bn, true, &nc, 1.0);
             }
             // Consistent loads: −∫ N_i N_j H ds.
             let (ra, rb) = (vec3(y, a * b, d), vec3(y, bn * b, d));
@@ -432,25 +464,24 @@ impl OdeSystem for FemModel {
                     }
                 }
             }
-            self.add_block(jac, a, a, false, &blocks[0], 1.0);
-            self.add_block(jac, a, bn, false, &blocks[1], 1.0);
-            self.add_block(jac, bn, a, false, &blocks[1], 1.0);
-            self.add_block(jac, bn, bn, false, &blocks[2], 1.0);
+            emit_block(sink, d, a, a, false, &blocks[0], 1.0);
+            emit_block(sink, d, a, bn, false, &blocks[1], 1.0);
+            emit_block(sink, d, bn, a, false, &blocks[1], 1.0);
+            emit_block(sink, d, bn, bn, false, &blocks[2], 1.0);
         }
         let (_, h) = potential_gradient(self.mu, vec3(y, ne * b, d));
-        self.add_block(jac, ne, ne, false, &h, -self.mc);
+        emit_block(sink, d, ne, ne, false, &h, -self.mc);
         if self.mb > 0.0 {
             let (_, h) = potential_gradient(self.mu, vec3(y, 0, d));
-            self.add_block(jac, 0, 0, false, &h, -self.mb);
+            emit_block(sink, d, 0, 0, false, &h, -self.mb);
         }
         for i in 0..=ne {
             // −2 m Ω× as a matrix.
-            self.add_block(jac, i, i, true, &OMEGA_CROSS, -2.0 * self.mass[i]);
+            emit_block(sink, d, i, i, true, &OMEGA_CROSS, -2.0 * self.mass[i]);
         }
         if let BaseMotion::Mobile { kb, cb } = self.base {
-            let im = self.inv_mass[1];
-            jac.add(d + 1, 1, -kb * im);
-            jac.add(d + 1, d + 1, -cb * im);
+            sink(1, 1, false, -kb);
+            sink(1, 1, true, -cb);
         }
         let eye: Mat3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
         for k in 0..self.climbers.len() {
@@ -476,16 +507,12 @@ impl OdeSystem for FemModel {
                     }
                 }
                 for (row, w, _, _) in at.nodes() {
-                    if w != 0.0 {
-                        self.add_block(jac, row, col, false, &dr, w);
-                        self.add_block(jac, row, col, true, &dv, w);
-                    }
+                    emit_block(sink, d, row, col, false, &dr, w);
+                    emit_block(sink, d, row, col, true, &dv, w);
                 }
             }
         }
-        self.aero_jacobian(tau, y, jac);
-        self.woodbury_jacobian(jac);
-        Ok(())
+        self.aero_jacobian(tau, y, sink);
     }
 }
 
@@ -502,7 +529,13 @@ impl FemModel {
         let b = 2 * d;
         let n = self.dim();
         let lo_node = self.work.cl.iter().map(|a| a.n0).min().unwrap_or(0);
-        let hi_node = self.work.cl.iter().map(|a| a.n0 + 2).max().unwrap_or(0);
+        let hi_node = self
+            .work
+            .cl
+            .iter()
+            .map(|a| a.n0 + super::KERNEL_NODES - 1)
+            .max()
+            .unwrap_or(0);
         let col_lo = lo_node.saturating_sub(1) * b;
         let col_hi = ((hi_node + 2) * b).min(n);
         let get = |jac: &JacobianMatrix<'_>, r: usize, c: usize| {

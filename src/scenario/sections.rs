@@ -3,8 +3,8 @@
 
 use crate::check;
 use crate::climber::{Climber, Leg};
-use crate::solver::Method;
 use crate::solver::{DirkTable, ErkTable, ImexTable, ImplicitOptions, Interpolant, JacobianMode};
+use crate::solver::{LinearSolverChoice, Method};
 use serde::{Deserialize, Serialize};
 
 /// Which model a run integrates.
@@ -312,6 +312,10 @@ pub struct RunParams {
     /// ARKODE only: dense output between internal steps, `"hermite"` (ARKODE's default) or
     /// `"lagrange"`.
     pub implicit_interpolant: Option<Interpolant>,
+    /// The Newton iterations' linear solver: `"auto"` (the model's own where it has one:
+    /// the finite-element ribbon's half-size band system; SUNDIALS's dense or band solver
+    /// otherwise) or `"sundials"` (SUNDIALS's, always).
+    pub linear_solver: LinearSolverChoice,
 }
 
 impl Default for RunParams {
@@ -342,6 +346,7 @@ impl Default for RunParams {
             implicit_predictor: None,
             implicit_deduce_rhs: None,
             implicit_interpolant: None,
+            linear_solver: LinearSolverChoice::Auto,
         }
     }
 }

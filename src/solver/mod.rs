@@ -19,8 +19,8 @@ pub use nonlinear::{
     solve_nonlinear, Globalization, NonlinearOptions, NonlinearStats, NonlinearSystem,
 };
 pub use options::{
-    DirkTable, ErkTable, ImexTable, ImplicitOptions, Interpolant, JacobianMode, Method,
-    SolverOptions, Tolerance,
+    DirkTable, ErkTable, ImexTable, ImplicitOptions, Interpolant, JacobianMode, LinearSolverChoice,
+    Method, SolverOptions, Tolerance,
 };
 
 use serde::Serialize;
@@ -97,6 +97,31 @@ pub trait OdeSystem {
     ) -> Result<(), ModelError> {
         Err(ModelError::fatal(
             "this system has no analytic Jacobian of its implicit part",
+        ))
+    }
+
+    /// Whether the system solves its own Newton systems `(I − γ ∂f/∂y) x = b` through
+    /// [`newton_setup`](Self::newton_setup) and [`newton_solve`](Self::newton_solve), for
+    /// example by a reduction SUNDIALS's dense and band solvers cannot see (a second-order
+    /// system's half-size band system). CVODE and ARKStep's DIRK methods then use it as a
+    /// matrix-embedded linear solver, unless [`LinearSolverChoice::Sundials`] asks for theirs.
+    fn has_newton_solver(&self) -> bool {
+        false
+    }
+
+    /// Prepares [`newton_solve`](Self::newton_solve) for the Newton matrix `I − γ ∂f/∂y` at
+    /// `(t, y)` (the integrator's predicted state): evaluates the Jacobian and factors.
+    fn newton_setup(&mut self, _t: f64, _y: &[f64], _gamma: f64) -> Result<(), ModelError> {
+        Err(ModelError::fatal(
+            "this system has no Newton solver of its own",
+        ))
+    }
+
+    /// Overwrites `b` with `(I − γ ∂f/∂y)⁻¹ b`, with the factors of the last
+    /// [`newton_setup`](Self::newton_setup).
+    fn newton_solve(&mut self, _b: &mut [f64]) -> Result<(), ModelError> {
+        Err(ModelError::fatal(
+            "this system has no Newton solver of its own",
         ))
     }
 

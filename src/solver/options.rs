@@ -256,6 +256,19 @@ pub enum JacobianMode {
 }
 
 /// Absolute tolerance: one value or one per state component.
+/// Which linear solver the Newton iterations of CVODE and ARKStep's DIRK methods use.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LinearSolverChoice {
+    /// The system's own ([`OdeSystem::has_newton_solver`](super::OdeSystem::has_newton_solver)),
+    /// with an analytic Jacobian and a method it serves (CVODE BDF, ARKStep DIRK); SUNDIALS's
+    /// dense or band direct solver otherwise.
+    #[default]
+    Auto,
+    /// SUNDIALS's dense or band direct solver on `I − γJ`, always.
+    Sundials,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum Tolerance {
@@ -284,6 +297,9 @@ pub struct SolverOptions {
     /// ARKStep's Newton and error-control settings (DIRK and IMEX only).
     #[serde(default)]
     pub implicit: ImplicitOptions,
+    /// The Newton iterations' linear solver.
+    #[serde(default)]
+    pub linear_solver: LinearSolverChoice,
 }
 
 impl Default for SolverOptions {
@@ -299,6 +315,7 @@ impl Default for SolverOptions {
             stability_limit_detection: false,
             jacobian: JacobianMode::Analytic,
             implicit: ImplicitOptions::default(),
+            linear_solver: LinearSolverChoice::Auto,
         }
     }
 }

@@ -3,13 +3,13 @@
 
 use super::check::{attach_direct_solver, c_value, call, counter, root_info, CounterFn, Package};
 use super::drive::Stepper;
-use super::owners::{AbsTolerance, ArkMemory, Context, LinearSolver, Matrix};
+use super::owners::{AbsTolerance, ArkMemory, Context, LinearSolver, Matrix, NewtonPackage};
 use super::owners::{UserData, Vector};
 use super::raw;
 use super::trampolines::{self, CallbackData};
 use crate::solver::SolverError;
 use crate::solver::{DirkTable, ImexTable, Interpolant, JacobianMode, Method, OdeSystem};
-use crate::solver::{SolverOptions, SolverStats};
+use crate::solver::{LinearSolverChoice, SolverOptions, SolverStats};
 use std::ffi::{c_int, c_long};
 use std::ptr;
 
@@ -81,6 +81,12 @@ impl<'a> ArkSession<'a> {
                     )))
                 }
             };
+        // The model's own Newton solver serves the fully implicit tables (the Newton matrix
+        // is I − γ ∂f/∂y there; with IMEX it would be of f_I only).
+        let own_newton = matches!(options.method, Method::Dirk(_))
+            && analytic
+            && model.has_newton_solver()
+            && options.linear_solver == LinearSolverChoice::Auto;
         let nroots = model.num_roots();
         let ctx = Context::new()?;
         let y = Vector::from_slice(&ctx, y0)?;
@@ -102,9 +108,25 @@ impl<'a> ArkSession<'a> {
         };
         session.set_options(t0, options, tables)?;
         use raw::*;
-        attach_direct_solver!(session, y, structure, PKG, t0, ARKStepSetLinearSolver)?;
+        if own_newton {
+            let m = session.mem.as_ptr();
+            let ls = session.linear_solver.insert(LinearSolver::embedded(
+                &session.ctx,
+                m,
+                NewtonPackage::ArkStep,
+            )?);
+            let d = &mut session.data;
+            call!(
+                d,
+                PKG,
+                t0,
+                ARKStepSetLinearSolver(m, ls.as_ptr(), std::ptr::null_mut())
+            )?;
+        } else {
+            attach_direct_solver!(session, y, structure, PKG, t0, ARKStepSetLinearSolver)?;
+        }
         let (m, d) = (session.mem.as_ptr(), &mut session.data);
-        if jac.is_some() {
+        if jac.is_some() && !own_newton {
             call!(d, PKG, t0, ARKStepSetJacFn(m, jac))?;
         }
         // The linear-solver interface's settings (after ARKStepSetLinearSolver).
@@ -254,6 +276,9 @@ impl<'a> Stepper<'a> for ArkSession<'a> {
         };
         if self.nroots > 0 {
             s.root_evals = count(ARKStepGetNumGEvals, "ARKStepGetNumGEvals")?;
+        }
+        if let Some(ls) = &self.linear_solver {
+            ls.add_newton_counts(&mut s);
         }
         let d = &mut self.data;
         let (mut fe, mut fi): (c_long, c_long) = (0, 0);

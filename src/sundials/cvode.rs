@@ -2,10 +2,11 @@
 
 use super::check::{attach_direct_solver, c_value, call, counter, root_info, CounterFn, Package};
 use super::drive::Stepper;
-use super::owners::{AbsTolerance, Context, CvodeMemory, LinearSolver, Matrix};
+use super::owners::{AbsTolerance, Context, CvodeMemory, LinearSolver, Matrix, NewtonPackage};
 use super::owners::{UserData, Vector};
 use super::trampolines::{self, CallbackData};
-use crate::solver::{JacobianMode, JacobianStructure, Method, OdeSystem, SolverError};
+use crate::solver::SolverError;
+use crate::solver::{JacobianMode, JacobianStructure, LinearSolverChoice, Method, OdeSystem};
 use crate::solver::{SolverOptions, SolverStats};
 use std::ffi::{c_int, c_long};
 use sundials_sys as sys;
@@ -36,6 +37,9 @@ impl<'a> CvodeSession<'a> {
     ) -> Result<Self, SolverError> {
         let structure = model.jacobian_structure();
         let analytic = model.has_jacobian() && options.jacobian == JacobianMode::Analytic;
+        let own_newton = model.has_newton_solver()
+            && options.jacobian == JacobianMode::Analytic
+            && options.linear_solver == LinearSolverChoice::Auto;
         let nroots = model.num_roots();
         let lmm = match options.method {
             Method::Adams => sys::CV_ADAMS,
@@ -60,7 +64,11 @@ impl<'a> CvodeSession<'a> {
             nroots,
         };
         session.init(t0, options)?;
-        session.attach_linear_solver(t0, structure, analytic)?;
+        if own_newton {
+            session.attach_newton_solver(t0)?;
+        } else {
+            session.attach_linear_solver(t0, structure, analytic)?;
+        }
         session.set_options(t0, options)?;
         Ok(session)
     }
@@ -99,6 +107,23 @@ impl<'a> CvodeSession<'a> {
             call!(d, PKG, t0, CVodeSetJacFn(m, Some(trampolines::jacobian)))?;
         }
         Ok(())
+    }
+
+    /// The model's own Newton solver, as a matrix-embedded linear solver (no matrix).
+    fn attach_newton_solver(&mut self, t0: f64) -> Result<(), SolverError> {
+        let m = self.mem.as_ptr();
+        let ls =
+            self.linear_solver
+                .insert(LinearSolver::embedded(&self.ctx, m, NewtonPackage::Cvode)?);
+        let (d, ls) = (&mut self.data, ls.as_ptr());
+        use sys::CVodeSetLinearSolver;
+        call!(
+            d,
+            PKG,
+            t0,
+            CVodeSetLinearSolver(m, ls, std::ptr::null_mut())
+        )
+        .map(|_| ())
     }
 
     fn set_options(&mut self, t0: f64, options: &SolverOptions) -> Result<(), SolverError> {
@@ -212,6 +237,9 @@ impl<'a> Stepper<'a> for CvodeSession<'a> {
         };
         if self.nroots > 0 {
             s.root_evals = count(CVodeGetNumGEvals, "CVodeGetNumGEvals")?;
+        }
+        if let Some(ls) = &self.linear_solver {
+            ls.add_newton_counts(&mut s);
         }
         s.step_attempts = s.steps + s.err_test_fails + s.nonlin_conv_fails;
         s.nonlin_step_fails = s.nonlin_conv_fails;

@@ -12,6 +12,8 @@
 //! * `cvode`, `erkstep`, `arkstep`, `ida`, `kinsol`: one session per integrator (and KINSOL), owning everything it uses, with fields
 //!   declared in the order SUNDIALS frees them (Rust drops fields in declaration order).
 //! * `drive`: the output loop the integrators share.
+//! * `vector_ops`: compiled replacements for the serial vector's plain operations (Debian's
+//!   SUNDIALS is built without optimisation), bit for bit the same arithmetic.
 #![allow(unsafe_code)]
 #![warn(unsafe_op_in_unsafe_fn)]
 
@@ -27,6 +29,7 @@ pub mod raw;
 #[cfg(test)]
 mod tests;
 mod trampolines;
+mod vector_ops;
 
 use crate::solver::SolverOptions;
 use crate::solver::{DaeOptions, DaeSystem, Method, OdeSystem, Solution, SolverError};

@@ -91,6 +91,9 @@ impl Vector {
             return Err(SolverError::Allocation("an N_Vector"));
         }
         created();
+        // SAFETY: a live serial vector just made, its ops table ours; every clone an
+        // integrator makes of it copies the table.
+        unsafe { super::vector_ops::install(ptr) };
         let mut v = Self {
             ptr,
             len: values.len(),
@@ -186,9 +189,38 @@ impl Drop for Matrix {
     }
 }
 
-/// A dense or band direct `SUNLinearSolver`.
+/// Which integrator a matrix-embedded linear solver reads its Newton data from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum NewtonPackage {
+    Cvode,
+    ArkStep,
+}
+
+/// The `content` of the matrix-embedded linear solver that hands the Newton systems to the
+/// model ([`OdeSystem::newton_setup`](crate::solver::OdeSystem::newton_setup) and
+/// `newton_solve`).
 #[derive(Debug)]
-pub(super) struct LinearSolver(sys::SUNLinearSolver);
+pub(super) struct EmbeddedState {
+    /// The integrator memory whose `*GetNonlinearSystemData` gives t, the predicted state,
+    /// γ and the user data at each solve.
+    pub(super) mem: *mut c_void,
+    pub(super) package: NewtonPackage,
+    /// (t, γ) of the last setup: a solve at another (t, γ) sets up first. SUNDIALS never
+    /// calls a matrix-embedded solver's setup itself, so the solver decides: once per
+    /// Newton system, which is once per step attempt (CVODE) or stage (ARKStep).
+    pub(super) last: Option<(f64, f64)>,
+    /// Setups done (each one Jacobian evaluation and factorisation by the model).
+    pub(super) setups: u64,
+}
+
+/// A `SUNLinearSolver`: SUNDIALS's dense or band direct solver, or the matrix-embedded one
+/// that hands the Newton systems to the model.
+#[derive(Debug)]
+pub(super) struct LinearSolver {
+    ls: sys::SUNLinearSolver,
+    /// The matrix-embedded solver's state (its `content`), reclaimed on drop.
+    embedded: Option<NonNull<EmbeddedState>>,
+}
 
 impl LinearSolver {
     pub(super) fn new(
@@ -210,19 +242,78 @@ impl LinearSolver {
             return Err(SolverError::Allocation("a SUNLinearSolver"));
         }
         created();
-        Ok(Self(ls))
+        Ok(Self { ls, embedded: None })
+    }
+
+    /// The matrix-embedded solver for the integrator memory `mem` of `package` (attached
+    /// with a NULL matrix).
+    pub(super) fn embedded(
+        ctx: &Context,
+        mem: *mut c_void,
+        package: NewtonPackage,
+    ) -> Result<Self, SolverError> {
+        // SAFETY: SUNLinSolNewEmpty allocates an empty solver with its ops table (or NULL).
+        let ls = unsafe { sys::SUNLinSolNewEmpty(ctx.as_ptr()) };
+        if ls.is_null() {
+            return Err(SolverError::Allocation("a matrix-embedded SUNLinearSolver"));
+        }
+        created();
+        let state = NonNull::from(Box::leak(Box::new(EmbeddedState {
+            mem,
+            package,
+            last: None,
+            setups: 0,
+        })));
+        // SAFETY: `ls` and its ops table were just allocated by SUNDIALS and are ours; the
+        // content pointer stays valid until Drop, which clears it before freeing.
+        unsafe {
+            let ops = (*ls).ops;
+            (*ops).gettype = Some(super::trampolines::embedded_type);
+            (*ops).getid = Some(super::trampolines::embedded_id);
+            (*ops).solve = Some(super::trampolines::embedded_solve);
+            (*ops).setscalingvectors = Some(super::trampolines::embedded_scaling);
+            (*ls).content = state.as_ptr().cast();
+        }
+        Ok(Self {
+            ls,
+            embedded: Some(state),
+        })
     }
 
     pub(super) fn as_ptr(&self) -> sys::SUNLinearSolver {
-        self.0
+        self.ls
+    }
+
+    /// Writes the matrix-embedded solver's setups into `stats` as its Jacobian evaluations
+    /// and linear-solver setups (one of each per setup: the integrator counts none); nothing
+    /// for SUNDIALS's direct solvers.
+    pub(super) fn add_newton_counts(&self, stats: &mut crate::solver::SolverStats) {
+        // SAFETY: the state lives until Drop; no SUNDIALS call (so no solve callback) runs
+        // while the session is borrowed for this read.
+        if let Some(n) = self.embedded.map(|p| unsafe { p.as_ref().setups }) {
+            stats.jac_evals = n;
+            stats.lin_setups = n;
+        }
     }
 }
 
 impl Drop for LinearSolver {
     fn drop(&mut self) {
-        // SAFETY: made by SUNLinSol_Dense/Band; the integrator memory that used it is freed
-        // first (field order of the owning session).
-        unsafe { sys::SUNLinSolFree(self.0) };
+        match self.embedded.take() {
+            // SAFETY: SUNDIALS's solver: made by SUNLinSol_Dense/Band; the integrator
+            // memory that used it is freed first (field order of the owning session).
+            None => unsafe {
+                sys::SUNLinSolFree(self.ls);
+            },
+            // SAFETY: made by SUNLinSolNewEmpty with our content, which is not SUNDIALS's to
+            // free: cleared first, then the empty solver is freed and the state reclaimed
+            // (it came from Box::leak in `embedded`).
+            Some(state) => unsafe {
+                (*self.ls).content = ptr::null_mut();
+                sys::SUNLinSolFreeEmpty(self.ls);
+                drop(Box::from_raw(state.as_ptr()));
+            },
+        }
         freed();
     }
 }

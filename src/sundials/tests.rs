@@ -305,3 +305,127 @@ fn with_custom_matrix(ctx: &Context, f: impl FnOnce(sys::SUNMatrix) -> i32) -> i
         code
     }
 }
+
+/// Every replaced vector operation against Debian's serial one, bit for bit: all of
+/// `N_VLinearSum`'s special cases (±1, a = ±b, in place), with aliasing, signed zeros, NaN
+/// and infinities in the data.
+#[test]
+fn compiled_vector_operations_equal_debians_bit_for_bit() {
+    let ctx = Context::new().unwrap();
+    let n = 37;
+    let data = |seed: f64| -> Vec<f64> {
+        (0..n)
+            .map(|i| match i {
+                3 => 0.0,
+                4 => -0.0,
+                5 => 1e-310,
+                6 => -7.5e300,
+                _ => ((i as f64 + seed) * 0.737).sin() * 10f64.powi(i % 7 - 3),
+            })
+            .collect()
+    };
+    // Ours (installed by Vector::from_slice) and Debian's (a plain N_VNew_Serial), same data.
+    let ours = |v: &[f64]| Vector::from_slice(&ctx, v).unwrap();
+    let plain = |v: &[f64]| {
+        let o = Vector::from_slice(&ctx, v).unwrap();
+        // SAFETY: a live serial vector; restoring Debian's operations in its own table.
+        unsafe {
+            let ops = (*o.as_ptr()).ops;
+            (*ops).nvlinearsum = Some(sys::N_VLinearSum_Serial);
+            (*ops).nvconst = Some(sys::N_VConst_Serial);
+            (*ops).nvprod = Some(sys::N_VProd_Serial);
+            (*ops).nvdiv = Some(sys::N_VDiv_Serial);
+            (*ops).nvscale = Some(sys::N_VScale_Serial);
+            (*ops).nvabs = Some(sys::N_VAbs_Serial);
+            (*ops).nvinv = Some(sys::N_VInv_Serial);
+            (*ops).nvaddconst = Some(sys::N_VAddConst_Serial);
+            (*ops).nvdotprod = Some(sys::N_VDotProd_Serial);
+            (*ops).nvmaxnorm = Some(sys::N_VMaxNorm_Serial);
+            (*ops).nvwrmsnorm = Some(sys::N_VWrmsNorm_Serial);
+            (*ops).nvwrmsnormmask = Some(sys::N_VWrmsNormMask_Serial);
+            (*ops).nvmin = Some(sys::N_VMin_Serial);
+            (*ops).nvcompare = Some(sys::N_VCompare_Serial);
+            (*ops).nvinvtest = Some(sys::N_VInvTest_Serial);
+        }
+        o
+    };
+    let bits = |v: &Vector| v.as_slice().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let (x0, y0, w0) = (data(0.0), data(1.3), data(2.9));
+    let coefficients = [1.0, -1.0, 0.0, 2.5, -2.5, 0.3, 1e-300];
+    for &a in &coefficients {
+        for &b in &coefficients {
+            // z distinct, z = y, z = x, and x = y = z.
+            for alias in 0..4 {
+                let run = |make: &dyn Fn(&[f64]) -> Vector| {
+                    let (x, y, z) = (make(&x0), make(&y0), make(&w0));
+                    let (px, py, pz) = match alias {
+                        0 => (x.as_ptr(), y.as_ptr(), z.as_ptr()),
+                        1 => (x.as_ptr(), y.as_ptr(), y.as_ptr()),
+                        2 => (x.as_ptr(), y.as_ptr(), x.as_ptr()),
+                        _ => (x.as_ptr(), x.as_ptr(), x.as_ptr()),
+                    };
+                    // SAFETY: live serial vectors of one length (aliasing allowed by SUNDIALS).
+                    unsafe { sys::N_VLinearSum(a, px, b, py, pz) };
+                    [bits(&x), bits(&y), bits(&z)]
+                };
+                assert_eq!(
+                    run(&ours),
+                    run(&plain),
+                    "N_VLinearSum a {a} b {b} alias {alias}"
+                );
+            }
+        }
+        for alias in [false, true] {
+            let run = |make: &dyn Fn(&[f64]) -> Vector| {
+                let (x, z) = (make(&x0), make(&w0));
+                let pz = if alias { x.as_ptr() } else { z.as_ptr() };
+                // SAFETY: as above.
+                unsafe {
+                    sys::N_VScale(a, x.as_ptr(), pz);
+                    sys::N_VAddConst(x.as_ptr(), a, z.as_ptr());
+                }
+                [bits(&x), bits(&z)]
+            };
+            assert_eq!(
+                run(&ours),
+                run(&plain),
+                "N_VScale/N_VAddConst c {a} alias {alias}"
+            );
+        }
+    }
+    // The others, each on fresh vectors.
+    let run = |make: &dyn Fn(&[f64]) -> Vector| {
+        let (x, y, w, z) = (make(&x0), make(&y0), make(&w0), make(&w0));
+        let mask: Vec<f64> = (0..n).map(|i| if i % 3 == 0 { 0.0 } else { 1.0 }).collect();
+        let id = make(&mask);
+        let mut out = Vec::new();
+        // SAFETY: live serial vectors of one length.
+        unsafe {
+            let (px, py, pw, pz) = (x.as_ptr(), y.as_ptr(), w.as_ptr(), z.as_ptr());
+            let scalars = [
+                sys::N_VDotProd(px, py),
+                sys::N_VMaxNorm(px),
+                sys::N_VWrmsNorm(px, pw),
+                sys::N_VWrmsNormMask(px, pw, id.as_ptr()),
+                sys::N_VMin(px),
+                f64::from(sys::N_VInvTest(px, pz)),
+            ];
+            out.extend(scalars.iter().map(|s| vec![s.to_bits()]));
+            out.push(bits(&z));
+            sys::N_VProd(px, py, pz);
+            out.push(bits(&z));
+            sys::N_VDiv(px, py, pz);
+            out.push(bits(&z));
+            sys::N_VAbs(px, pz);
+            out.push(bits(&z));
+            sys::N_VInv(px, pz);
+            out.push(bits(&z));
+            sys::N_VCompare(0.01, px, pz);
+            out.push(bits(&z));
+            sys::N_VConst(-3.25, pz);
+            out.push(bits(&z));
+        }
+        out
+    };
+    assert_eq!(run(&ours), run(&plain));
+}

@@ -615,3 +615,116 @@ pub(super) unsafe extern "C" fn error_handler(
         })
     }
 }
+
+/// `gettype` of the matrix-embedded solver.
+pub(super) unsafe extern "C" fn embedded_type(
+    _ls: sys::SUNLinearSolver,
+) -> sys::SUNLinearSolver_Type {
+    sys::SUNLinearSolver_Type_SUNLINEARSOLVER_MATRIX_EMBEDDED
+}
+
+/// `getid` of the matrix-embedded solver.
+pub(super) unsafe extern "C" fn embedded_id(_ls: sys::SUNLinearSolver) -> sys::SUNLinearSolver_ID {
+    sys::SUNLinearSolver_ID_SUNLINEARSOLVER_CUSTOM
+}
+
+/// `setscalingvectors` of the matrix-embedded solver: a direct solve needs no scaling. Having
+/// it spares CVODE the weight-norm it otherwise computes at every solve to rescale an
+/// iterative solver's tolerance.
+pub(super) unsafe extern "C" fn embedded_scaling(
+    _ls: sys::SUNLinearSolver,
+    _s1: sys::N_Vector,
+    _s2: sys::N_Vector,
+) -> c_int {
+    sys::SUNLS_SUCCESS as c_int
+}
+
+/// `solve` of the matrix-embedded solver: `x = (I − γJ)⁻¹ b` by the model's
+/// [`OdeSystem::newton_solve`], after [`OdeSystem::newton_setup`] at the integrator's
+/// predicted state whenever (t, γ) changed since the last setup. t, the predicted state, γ
+/// and the user data come from the integrator's `*GetNonlinearSystemData`.
+pub(super) unsafe extern "C" fn embedded_solve(
+    ls: sys::SUNLinearSolver,
+    _a: sys::SUNMatrix,
+    x: sys::N_Vector,
+    b: sys::N_Vector,
+    _tol: sys::realtype,
+) -> c_int {
+    use super::owners::{EmbeddedState, NewtonPackage};
+    let unrecoverable = sys::SUNLS_PACKAGE_FAIL_UNREC;
+    // SAFETY: `ls` is the solver made by `LinearSolver::embedded`, whose content is its live
+    // EmbeddedState; nothing else references that state while SUNDIALS runs the solve.
+    let Some(state) = (unsafe {
+        ls.as_ref()
+            .and_then(|l| l.content.cast::<EmbeddedState>().as_mut())
+    }) else {
+        return sys::SUNLS_MEM_NULL;
+    };
+    let (mut t, mut gamma) = (0.0, 0.0);
+    let mut ypred: sys::N_Vector = std::ptr::null_mut();
+    let mut user_data: *mut c_void = std::ptr::null_mut();
+    let (mut v1, mut v2, mut v3): (sys::N_Vector, sys::N_Vector, sys::N_Vector) = (
+        std::ptr::null_mut(),
+        std::ptr::null_mut(),
+        std::ptr::null_mut(),
+    );
+    // SAFETY: `state.mem` is the live integrator memory of `state.package` the solver was
+    // attached to; each getter writes the pointers and scalars given.
+    let flag = unsafe {
+        match state.package {
+            NewtonPackage::Cvode => {
+                let mut rl1 = 0.0;
+                sys::CVodeGetNonlinearSystemData(
+                    state.mem,
+                    &mut t,
+                    &mut ypred,
+                    &mut v1,
+                    &mut v2,
+                    &mut gamma,
+                    &mut rl1,
+                    &mut v3,
+                    &mut user_data,
+                )
+            }
+            NewtonPackage::ArkStep => super::raw::ARKStepGetNonlinearSystemData(
+                state.mem,
+                &mut t,
+                &mut ypred,
+                &mut v1,
+                &mut v2,
+                &mut gamma,
+                &mut v3,
+                &mut user_data,
+            ),
+        }
+    };
+    if flag != 0 {
+        return unrecoverable;
+    }
+    // SAFETY: user_data is our CallbackData (registered with the integrator); ypred, b and x
+    // are live serial vectors of the system's length, x distinct from b and ypred (checked
+    // for b below), none written by anyone else during the callback.
+    unsafe {
+        with_data(user_data, unrecoverable, |data| {
+            let code = data.guard("Newton solve", t, |system, n, _| {
+                let system = system.ode()?;
+                if state.last != Some((t, gamma)) {
+                    state.last = None;
+                    system.newton_setup(t, vector(ypred, n, "the predicted state")?, gamma)?;
+                    state.last = Some((t, gamma));
+                    state.setups += 1;
+                }
+                let xs = vector_mut(x, n, "x")?;
+                if sys::N_VGetArrayPointer(b) != xs.as_mut_ptr() {
+                    xs.copy_from_slice(vector(b, n, "b")?);
+                }
+                system.newton_solve(xs)
+            });
+            match code {
+                0 => sys::SUNLS_SUCCESS as c_int,
+                1 => sys::SUNLS_PACKAGE_FAIL_REC as c_int,
+                _ => unrecoverable,
+            }
+        })
+    }
+}
