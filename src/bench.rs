@@ -461,24 +461,14 @@ pub fn run_bench(
                 times.iter().cloned().fold(f64::INFINITY, f64::min),
                 times.iter().cloned().fold(0.0, f64::max),
             );
-            // IDA's iteration matrix needs no M⁻¹ product, so this weight overstates its
-            // Jacobians a little.
-            let jac_work = if matches!(
-                v,
-                Variant::Bdf2Sld
-                    | Variant::Ida2
-                    | Variant::Bdf2
-                    | Variant::Method(
-                        MethodName::Bdf
-                            | MethodName::Adams
-                            | MethodName::Ida
-                            | MethodName::Dirk(_)
-                            | MethodName::Imex(_)
-                    )
-            ) {
-                st.jac_evals as f64 * jacobian_cost_rhs
-            } else {
+            // Every variant but bdf-dq evaluates the model's exact Jacobian (`configure`), and
+            // `auto` resolves to one of them; bdf-dq's difference quotients are already counted
+            // in `rhs_evals_jacobian`, and explicit methods take none. IDA's iteration matrix
+            // needs no M⁻¹ product, so this weight overstates its Jacobians a little.
+            let jac_work = if v == Variant::BdfDq {
                 0.0
+            } else {
+                st.jac_evals as f64 * jacobian_cost_rhs
             };
             rows.push(BenchRow {
                 method: v.name(),

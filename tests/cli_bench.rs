@@ -13,7 +13,7 @@ fn bench_smoke_reports_errors_and_counts() {
             "--rtol",
             "1e-5,1e-7",
             "--methods",
-            "bdf,bdf-dq,erk-dp",
+            "bdf,bdf-dq,erk-dp,auto",
             "--repeat",
             "1",
             "--reference-rtol",
@@ -29,7 +29,16 @@ fn bench_smoke_reports_errors_and_counts() {
     let headers = rdr.headers().unwrap().clone();
     let col = |name: &str| headers.iter().position(|h| h == name).unwrap();
     let rows: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();
-    assert_eq!(rows.len(), 6);
+    assert_eq!(rows.len(), 8);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("bench.json")).unwrap()).unwrap();
+    let jacobian_cost = json["jacobian_cost_rhs"].as_f64().unwrap();
+    assert!(jacobian_cost > 1.0, "{jacobian_cost}");
+    let row = |method: &str, rtol: f64| {
+        rows.iter()
+            .find(|r| &r[col("method")] == method && r[col("rtol")].parse::<f64>().unwrap() == rtol)
+            .unwrap()
+    };
     for r in &rows {
         let method = &r[col("method")];
         let rtol: f64 = r[col("rtol")].parse().unwrap();
@@ -42,16 +51,45 @@ fn bench_smoke_reports_errors_and_counts() {
             err < 300.0 * rtol * 1e-3,
             "{method} rtol {rtol}: error {err:e}"
         );
-        assert!(steps > 100);
+        // (the L-stable ESDIRK of `auto` at 1e-5 steps over the base mode: ~10² steps fewer)
+        assert!(
+            steps > if method == "auto" { 20 } else { 100 },
+            "{method}: {steps}"
+        );
         match method {
             "bdf" => assert!(jac > 0 && rhs_jac == 0),
             "bdf-dq" => assert!(jac > 0 && rhs_jac == 4 * jac),
             "erk-dp" => assert_eq!(jac, 0),
+            // `auto`: the ESDIRK 4(3) at 1e-5, BDF at 1e-7 (src/run.rs `auto_settings`).
+            "auto" => assert!(jac > 0 && rhs_jac == 0),
             other => panic!("unexpected method {other}"),
         }
+        // RHS-equivalent work: RHS (difference quotients' included) + exact Jacobians × their
+        // cost, for every method that evaluates them, `auto` included.
+        let rhs: f64 = r[col("rhs_evals")].parse().unwrap();
+        let work: f64 = r[col("rhs_equivalent_work")].parse().unwrap();
+        let exact = if method == "bdf-dq" { 0.0 } else { jac as f64 };
+        let expected = rhs + rhs_jac as f64 + exact * jacobian_cost;
+        assert!(
+            (work - expected).abs() <= 1e-9 * expected,
+            "{method} rtol {rtol}: work {work} vs {expected}"
+        );
     }
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("bench.json")).unwrap()).unwrap();
+    // `auto` at rtol 1e-7 is BDF: the same run, the same counts.
+    let (auto, bdf) = (row("auto", 1e-7), row("bdf", 1e-7));
+    for c in [
+        "steps",
+        "rhs_evals",
+        "jac_evals",
+        "rhs_equivalent_work",
+        "error_alpha_rad",
+    ] {
+        assert_eq!(auto[col(c)], bdf[col(c)], "{c}");
+    }
+    assert_ne!(
+        row("auto", 1e-5)[col("steps")],
+        row("bdf", 1e-5)[col("steps")]
+    );
     assert!(json["reference_check_alpha_rad"].as_f64().unwrap() < 1e-9);
     assert!(std::fs::read_to_string(out.join("work-precision.svg"))
         .unwrap()
