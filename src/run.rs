@@ -867,6 +867,15 @@ struct AutoSettings {
 ///   failures at the defaults, 871 and 91 with a Jacobian every 3 steps, in 0.6 of the time;
 ///   docs/benchmarks.md, "Finite-element ribbon"). ARKODE's ESDIRKs took fewer steps but more
 ///   Newton work (measured there too).
+/// * Elastic model: the generic rule (None: [`MethodName::resolve`], CVODE BDF under 40 states
+///   or below rtol 1e-5, the ESDIRK 5(4) from there up), never IDA, which runs only by name.
+///   Measured (docs/benchmarks.md, "IDA and `auto`"): over the 30-day transit at rtol 1e-6 IDA
+///   on the residual form is 1.3–2.3× faster than CVODE BDF and as accurate or up to 7× more
+///   in the modal coordinates, but 1.6–105× less accurate in α (N = 5, M = 50, ζ = 1 %: 2.3e-8 rad
+///   against 2.1e-10; its error grows at order 5 from day 3, and orders ≤ 4 take 2–4× the
+///   steps), so taking it would loosen the libration a run asks for; at rtol 1e-4 the ESDIRK
+///   was faster than IDA over the transit in three of the four cases. (IDA would also refuse
+///   the run.newton_* and run.implicit_* keys, which `auto` applies to the methods they fit.)
 fn auto_settings(model: &dyn Model, run: &RunParams) -> Option<AutoSettings> {
     if run.method != MethodName::Auto {
         return None;
@@ -900,6 +909,7 @@ fn auto_settings(model: &dyn Model, run: &RunParams) -> Option<AutoSettings> {
                 ..given
             },
         }),
+        // The elastic model (and the rigid one at tight rtol): the generic rule, not IDA (above).
         _ => None,
     }
 }

@@ -261,3 +261,85 @@ fn keys_are_checked_against_the_method_given_on_the_command_line() {
         &["not to run.method = \"ida\""],
     );
 }
+
+#[test]
+fn auto_on_the_elastic_ribbon_resolves_by_the_measured_rule_and_never_to_ida() {
+    // docs/benchmarks.md, "IDA and `auto`": IDA was faster than CVODE BDF at the same rtol
+    // (1.3–2.3× over the 30-day transit at 1e-6) but less accurate in α there (1.6–105×), and
+    // slower than the ESDIRK 5(4) at 1e-4 over the transit; so `auto` keeps BDF below rtol
+    // 1e-5 and the ESDIRK from there up (≥ 40 states), and takes IDA only by name.
+    use space_elevator::run::{integrator, resolved_method, Integrator};
+    use space_elevator::scenario::{MethodName, Override, Scenario};
+    let scenario = |sets: &[&str]| {
+        let o: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
+        Scenario::load(
+            std::path::Path::new("scenarios/bench/elastic-n5-m20.toml"),
+            &o,
+        )
+        .unwrap()
+    };
+    let resolve = |sets: &[&str]| {
+        let s = scenario(sets);
+        let model = space_elevator::model::build(&s).unwrap();
+        assert_eq!(model.dim(), 52);
+        let dae = matches!(integrator(model.as_ref(), &s.run), Integrator::Dae(_));
+        (resolved_method(model.as_ref(), &s.run).name(), dae)
+    };
+    let esdirk = "ARKODE_ESDIRK547L2SA2_7_4_5";
+    assert_eq!(resolve(&["run.rtol=1e-4"]), (esdirk, false));
+    assert_eq!(resolve(&["run.rtol=1e-6"]), ("bdf", false));
+    assert_eq!(resolve(&["run.rtol=1e-8"]), ("bdf", false));
+    // BDF-only settings and Newton keys given with `auto` keep it on CVODE.
+    assert_eq!(
+        resolve(&["run.rtol=1e-4", "run.max_order=2"]),
+        ("bdf", false)
+    );
+    assert_eq!(
+        resolve(&["run.rtol=1e-6", "run.newton_setup_frequency=3"]),
+        ("bdf", false)
+    );
+    // Every method by name, IDA on the residual form.
+    assert_eq!(resolve(&["run.method=\"ida\""]), ("ida", true));
+    for m in MethodName::all() {
+        if m != MethodName::Auto {
+            let set = format!("run.method=\"{}\"", m.name());
+            assert_eq!(resolve(&[&set]), (m.name(), m == MethodName::Ida));
+        }
+    }
+}
+
+#[test]
+fn auto_on_the_elastic_ribbon_runs_exactly_as_the_method_it_names() {
+    // `auto` goes through the same run path as the method it resolves to: the same counts
+    // (the runs are deterministic) and the same libration; the summary names the method.
+    let run = |rtol: &str, method: &str| {
+        run_json(&[
+            "run",
+            "scenarios/bench/elastic-n5-m20.toml",
+            "--set",
+            "run.duration_s=1.0e5",
+            "--set",
+            rtol,
+            "--method",
+            method,
+        ])
+    };
+    for (rtol, name, debug) in [
+        ("run.rtol=1e-6", "bdf", "Bdf"),
+        (
+            "run.rtol=1e-4",
+            "ARKODE_ESDIRK547L2SA2_7_4_5",
+            "Dirk(Esdirk547L2sa2745)",
+        ),
+    ] {
+        let (auto, named) = (run(rtol, "auto"), run(rtol, name));
+        assert_eq!(auto["run_method"], name, "{rtol}");
+        assert_eq!(auto["method"], debug, "{rtol}");
+        assert_eq!(auto["solver"], named["solver"], "{rtol}");
+        let (a, b) = (
+            auto["max_abs_libration_rad"].as_f64().unwrap(),
+            named["max_abs_libration_rad"].as_f64().unwrap(),
+        );
+        assert!(a > 0.0 && a == b, "{rtol}: auto {a:e} vs {name} {b:e}");
+    }
+}
