@@ -870,7 +870,7 @@ struct AutoSettings {
 /// * Elastic model: the generic rule (None: [`MethodName::resolve`], CVODE BDF under 40 states
 ///   or below rtol 1e-5, the ESDIRK 5(4) from there up), never IDA, which runs only by name.
 ///   Measured (docs/benchmarks.md, "IDA and `auto`"): over the 30-day transit at rtol 1e-6 IDA
-///   on the residual form is 1.3–2.3× faster than CVODE BDF and as accurate or up to 7× more
+///   on the residual form is 1.3–1.7× faster than CVODE BDF and as accurate or up to 7× more
 ///   in the modal coordinates, but 1.6–105× less accurate in α (N = 5, M = 50, ζ = 1 %: 2.3e-8 rad
 ///   against 2.1e-10; its error grows at order 5 from day 3, and orders ≤ 4 take 2–4× the
 ///   steps), so taking it would loosen the libration a run asks for; at rtol 1e-4 the ESDIRK
