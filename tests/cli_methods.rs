@@ -266,8 +266,8 @@ fn keys_are_checked_against_the_method_given_on_the_command_line() {
 fn auto_on_the_elastic_ribbon_resolves_by_the_measured_rule_and_never_to_ida() {
     // docs/benchmarks.md, "IDA and `auto`": IDA was faster than CVODE BDF at the same rtol
     // (1.3–1.7× over the 30-day transit at 1e-6) but less accurate in α there (1.6–105×), and
-    // slower than the ESDIRK 5(4) at 1e-4 over the transit; so `auto` keeps BDF below rtol
-    // 1e-5 and the ESDIRK from there up (≥ 40 states), and takes IDA only by name.
+    // slower than the ESDIRK 5(4) at 1e-4 over the transit in three of four cases; so `auto`
+    // keeps BDF below rtol 1e-5 and the ESDIRK from there up (≥ 40 states), IDA by name only.
     use space_elevator::run::{integrator, resolved_method, Integrator};
     use space_elevator::scenario::{MethodName, Override, Scenario};
     let scenario = |sets: &[&str]| {
