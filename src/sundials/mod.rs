@@ -12,6 +12,8 @@
 //! * `cvode`, `erkstep`, `arkstep`, `ida`, `kinsol`: one session per integrator (and KINSOL), owning everything it uses, with fields
 //!   declared in the order SUNDIALS frees them (Rust drops fields in declaration order).
 //! * `drive`: the output loop the integrators share.
+//! * `dense_lu`: compiled replacements for the dense direct solver's LU and solve (built
+//!   without optimisation too), the same arithmetic.
 //! * `vector_ops`: compiled replacements for the serial vector's plain operations (Debian's
 //!   SUNDIALS is built without optimisation), bit for bit the same arithmetic.
 #![allow(unsafe_code)]
@@ -20,6 +22,7 @@
 mod arkstep;
 mod check;
 mod cvode;
+mod dense_lu;
 mod drive;
 mod erkstep;
 mod ida;

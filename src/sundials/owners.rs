@@ -242,6 +242,10 @@ impl LinearSolver {
             return Err(SolverError::Allocation("a SUNLinearSolver"));
         }
         created();
+        if structure == JacobianStructure::Dense {
+            // SAFETY: a live SUNLinSol_Dense object just made, its ops table ours.
+            unsafe { super::dense_lu::install(ls) };
+        }
         Ok(Self { ls, embedded: None })
     }
 

@@ -429,3 +429,62 @@ fn compiled_vector_operations_equal_debians_bit_for_bit() {
     };
     assert_eq!(run(&ours), run(&plain));
 }
+
+/// The compiled dense LU and solve against Debian's `SUNDlsMat_denseGETRF`/`GETRS`, bit for
+/// bit: random matrices of several orders (pivoting on every column), zeros that skip column
+/// updates, and a singular matrix (the same 1-based failing column).
+#[test]
+fn compiled_dense_lu_equals_debians_bit_for_bit() {
+    use super::dense_lu::{getrf, getrs};
+    for n in [1usize, 2, 7, 31] {
+        for singular in [false, true] {
+            let mut a: Vec<f64> = (0..n * n)
+                .map(|k| {
+                    let v = ((k as f64) * 0.618 + 0.3).sin() * 3.0;
+                    if k % 5 == 3 {
+                        0.0
+                    } else {
+                        v
+                    }
+                })
+                .collect();
+            if singular && n > 1 {
+                // Column 1 zero: a zero pivot at column 2 (1-based).
+                for i in 0..n {
+                    a[n + i] = 0.0;
+                }
+            }
+            let b: Vec<f64> = (0..n).map(|i| (i as f64 * 1.7).cos()).collect();
+            let (mut a1, mut a2) = (a.clone(), a.clone());
+            let (mut p1, mut p2) = (vec![0; n], vec![0; n]);
+            let (mut b1, mut b2) = (b.clone(), b.clone());
+            let mut cols: Vec<*mut f64> = (0..n).map(|j| a2[j * n..].as_mut_ptr()).collect();
+            // SAFETY: a1/a2 hold n × n values (column pointers into a2), p n pivots, b n values.
+            let (f1, f2) = unsafe {
+                let f1 = getrf(a1.as_mut_ptr(), n, n, p1.as_mut_ptr());
+                let f2 = sys::SUNDlsMat_denseGETRF(
+                    cols.as_mut_ptr(),
+                    n as sys::sunindextype,
+                    n as sys::sunindextype,
+                    p2.as_mut_ptr(),
+                );
+                if f1 == 0 {
+                    getrs(a1.as_ptr(), n, p1.as_ptr(), b1.as_mut_ptr());
+                    sys::SUNDlsMat_denseGETRS(
+                        cols.as_mut_ptr(),
+                        n as sys::sunindextype,
+                        p2.as_mut_ptr(),
+                        b2.as_mut_ptr(),
+                    );
+                }
+                (f1, f2)
+            };
+            assert_eq!(f1 as sys::sunindextype, f2, "n {n} singular {singular}");
+            assert_eq!(if singular && n > 1 { 2 } else { 0 }, f1, "n {n}");
+            assert_eq!(p1, p2, "n {n} pivots");
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a1), bits(&a2), "n {n} factors");
+            assert_eq!(bits(&b1), bits(&b2), "n {n} solution");
+        }
+    }
+}
