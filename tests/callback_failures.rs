@@ -416,3 +416,109 @@ fn empty_systems_and_unrepresentable_options_are_refused() {
     assert!(e.to_string().contains("rtol and atol"), "{e}");
     assert_eq!(live_objects(), before);
 }
+
+/// y' = −λy with the model's own Newton solver (`OdeSystem::newton_setup`/`newton_solve`):
+/// it solves, and its errors and panics come back as `Err`s naming the callback, with every
+/// SUNDIALS object freed (CVODE BDF and an ARKStep DIRK table).
+struct OwnNewton {
+    lambda: f64,
+    gamma: f64,
+    setups: usize,
+    fault: Option<bool>,
+}
+
+impl OdeSystem for OwnNewton {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        ydot[0] = -self.lambda * y[0];
+        Ok(())
+    }
+    fn has_jacobian(&self) -> bool {
+        true
+    }
+    fn jacobian(
+        &mut self,
+        _t: f64,
+        _y: &[f64],
+        _fy: &[f64],
+        jac: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        jac.set(0, 0, -self.lambda);
+        Ok(())
+    }
+    fn has_newton_solver(&self) -> bool {
+        true
+    }
+    fn newton_setup(&mut self, t: f64, _y: &[f64], gamma: f64) -> Result<(), ModelError> {
+        self.gamma = gamma;
+        self.setups += 1;
+        match self.fault {
+            Some(true) if t > 1.0 => panic!("Newton matrix bug"),
+            Some(false) if t > 1.0 => Err(ModelError::fatal("the Newton matrix is singular")),
+            _ => Ok(()),
+        }
+    }
+    fn newton_solve(&mut self, b: &mut [f64]) -> Result<(), ModelError> {
+        b[0] /= 1.0 + self.gamma * self.lambda;
+        Ok(())
+    }
+}
+
+#[test]
+fn the_models_own_newton_solver_solves_and_its_failures_become_errors() {
+    let before = live_objects();
+    for method in [Method::Bdf, Method::Dirk(DirkTable::Esdirk436L2sa634)] {
+        let options = SolverOptions::new(method, 1e-8, 1e-12);
+        let mut m = OwnNewton {
+            lambda: 50.0,
+            gamma: 0.0,
+            setups: 0,
+            fault: None,
+        };
+        let sol = solve(&mut m, 0.0, &[1.0], &[1.0, 2.0], &options).unwrap();
+        let exact = (-100.0f64).exp();
+        assert!(
+            (sol.y[1][0] - exact).abs() < 1e-10,
+            "{method:?}: {}",
+            sol.y[1][0]
+        );
+        assert!(m.setups > 0);
+        assert_eq!(sol.stats.lin_setups as usize, m.setups, "{method:?}");
+        assert_eq!(sol.stats.jac_evals, sol.stats.lin_setups);
+        assert_eq!(sol.stats.rhs_evals_jacobian, 0);
+        for panics in [false, true] {
+            let mut m = OwnNewton {
+                lambda: 50.0,
+                gamma: 0.0,
+                setups: 0,
+                fault: Some(panics),
+            };
+            let err = solve(&mut m, 0.0, &[1.0], &[1.0, 2.0], &options).expect_err("fails");
+            match &err {
+                SolverError::Callback {
+                    callback,
+                    t,
+                    cause,
+                    panicked,
+                    ..
+                } => {
+                    assert_eq!(*callback, "Newton solve", "{err}");
+                    assert!(*t > 1.0 && *t < 2.0, "{err}");
+                    assert_eq!(*panicked, panics, "{err}");
+                    assert!(
+                        cause.contains(if panics {
+                            "Newton matrix bug"
+                        } else {
+                            "singular"
+                        }),
+                        "{err}"
+                    );
+                }
+                other => panic!("expected a callback error, got {other:?}"),
+            }
+            assert_eq!(live_objects(), before);
+        }
+    }
+}
