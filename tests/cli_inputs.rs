@@ -198,7 +198,24 @@ fn tolerances_outside_what_sundials_can_meet_are_refused() {
     refused(
         &["run", "--set", "run.atol_modal=-inf"],
         &["run.atol_modal", "not a finite number"],
-    );
+    ); // The climber kernel's knot spacing: positive, uniform meshes only, at most 16 elements.
+    for (value, extra, want) in [
+        ("-5", None, "finite_element.climber_kernel_length_m"),
+        ("nan", None, "not a finite number"),
+        ("1e300", None, "at most 16 elements"),
+        (
+            "1e5",
+            Some("finite_element.mesh=graded"),
+            "mesh = \"uniform\" only",
+        ),
+    ] {
+        let set = format!("finite_element.climber_kernel_length_m={value}");
+        let mut args = vec!["run", "scenarios/fem-fig4-2.toml", "--set", set.as_str()];
+        if let Some(e) = extra {
+            args.extend(["--set", e]);
+        }
+        refused(&args, &["finite_element.climber_kernel_length_m", want]);
+    }
 }
 
 #[test]

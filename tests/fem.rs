@@ -144,16 +144,22 @@ fn climber_kernel_is_smooth_and_reproduces_linear_fields() {
     // element midpoints (where the graded mesh's nearest node changes), on uniform and graded
     // meshes; on the uniform mesh (the cubic B-spline, ghost nodes at the ends) d²w/dξ² is
     // continuous too, and the climber sits exactly on the base and tip nodes at the ends.
-    for mesh in ["uniform", "graded"] {
-        let s = fig42(&[
+    // Knot spacings of 1 and 3 elements (`climber_kernel_length_m`) on the uniform mesh.
+    for (mesh, spacing) in [("uniform", None), ("uniform", Some(3)), ("graded", None)] {
+        let mut s = fig42(&[
             "finite_element.elements=20",
             &format!("finite_element.mesh={mesh}"),
         ]);
+        if let Some(k) = spacing {
+            s.finite_element.climber_kernel_length_m =
+                Some(k as f64 * s.ribbon.length_m / 20.0 / 1.03);
+        }
         let m = FemModel::from_scenario(&s).unwrap();
+        assert_eq!(m.kernel_spacing, spacing.unwrap_or(1), "{mesh}");
         let full = |x: f64| {
             let (n0, w, wx, wxx) = m.kernel(x);
             let mut a = vec![[0.0; 3]; m.nodes()];
-            for j in 0..w.len() {
+            for j in 0..m.kernel_nodes() {
                 a[n0 + j] = [w[j], wx[j], wxx[j]];
             }
             a
@@ -161,11 +167,12 @@ fn climber_kernel_is_smooth_and_reproduces_linear_fields() {
         for x in (0..=4000).map(|k| k as f64 / 4000.0) {
             let (n0, w, wx, wxx) = m.kernel(x);
             let sum: f64 = w.iter().sum();
-            let lin: f64 = (0..w.len()).map(|j| w[j] * m.xi[n0 + j]).sum();
+            let kn = m.kernel_nodes();
+            let lin: f64 = (0..kn).map(|j| w[j] * m.xi[n0 + j]).sum();
             let dsum: f64 = wx.iter().sum();
-            let dlin: f64 = (0..w.len()).map(|j| wx[j] * m.xi[n0 + j]).sum();
+            let dlin: f64 = (0..kn).map(|j| wx[j] * m.xi[n0 + j]).sum();
             let ddsum: f64 = wxx.iter().sum();
-            let ddlin: f64 = (0..w.len()).map(|j| wxx[j] * m.xi[n0 + j]).sum();
+            let ddlin: f64 = (0..kn).map(|j| wxx[j] * m.xi[n0 + j]).sum();
             let scale = (m.elements() * m.elements()) as f64;
             assert!(
                 (sum - 1.0).abs() < 1e-12 && (lin - x).abs() < 1e-12,
@@ -576,7 +583,7 @@ fn the_payload_state_is_the_node_interpolated_one() {
     let (n0, w, _, _) = m.kernel(xi);
     let (d, b) = (m.d, m.block());
     let (mut r, mut v) = ([0.0; 2], [0.0; 2]);
-    for j in 0..w.len() {
+    for j in 0..m.kernel_nodes() {
         for c in 0..2 {
             r[c] += w[j] * y[(n0 + j) * b + c];
             v[c] += w[j] * y[(n0 + j) * b + d + c];

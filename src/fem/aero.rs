@@ -311,8 +311,8 @@ impl FemModel {
     ) -> Result<(Vec<f64>, usize), String> {
         self.set_time(tau);
         for at in &mut self.work.cl {
-            at.wp = [0.0; super::KERNEL_NODES];
-            at.wpp = [0.0; super::KERNEL_NODES];
+            at.wp = [0.0; super::MAX_KERNEL_NODES];
+            at.wpp = [0.0; super::MAX_KERNEL_NODES];
         }
         let (d, b, nn) = (self.d, self.block(), self.nodes());
         let mut y = start.to_vec();

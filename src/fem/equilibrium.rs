@@ -34,12 +34,12 @@ pub struct EquilibriumReport {
 
 impl FemModel {
     /// Half-bandwidth of [`stiffness`](Self::stiffness): 2d − 1 (neighbours), K d − 1 with
-    /// climbers (each climber's kernel spans K = [`KERNEL_NODES`](super::KERNEL_NODES) nodes).
+    /// climbers (each climber's kernel spans K = [`kernel_nodes`](Self::kernel_nodes) nodes).
     pub fn stiffness_band(&self) -> usize {
         if self.work.cl.is_empty() {
             2 * self.d - 1
         } else {
-            super::KERNEL_NODES * self.d - 1
+            self.kernel_nodes() * self.d - 1
         }
     }
 
@@ -166,8 +166,8 @@ impl FemModel {
     pub fn equilibrium(&mut self) -> Result<(Vec<f64>, EquilibriumReport), String> {
         self.set_time(0.0);
         for at in &mut self.work.cl {
-            at.wp = [0.0; super::KERNEL_NODES];
-            at.wpp = [0.0; super::KERNEL_NODES];
+            at.wp = [0.0; super::MAX_KERNEL_NODES];
+            at.wpp = [0.0; super::MAX_KERNEL_NODES];
         }
         let d = self.d;
         let b = 2 * d;

@@ -121,17 +121,19 @@ struct Work {
     lu: Vec<f64>,
 }
 
-/// Nodes a climber's kernel spans ([`FemModel::kernel`]): 4 (the cubic B-spline; the C¹
-/// kernel of graded meshes uses 3 of them).
-pub const KERNEL_NODES: usize = 4;
+/// Most nodes a climber's kernel spans ([`FemModel::kernel_nodes`]: 4 m for the cubic
+/// B-spline of knot spacing m elements; 4 on a graded mesh, whose C¹ kernel uses 3).
+pub const MAX_KERNEL_NODES: usize = 4 * crate::scenario::MAX_KERNEL_SPACING;
 
-/// Kernel weights (or their derivatives) on a climber's nodes.
-pub type Kernel = [f64; KERNEL_NODES];
+/// Kernel weights (or their derivatives) on a climber's nodes (the first
+/// [`FemModel::kernel_nodes`] entries).
+pub type Kernel = [f64; MAX_KERNEL_NODES];
 
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 struct ClimberAt {
-    /// The first of the kernel's [`KERNEL_NODES`] nodes.
+    /// The first of the kernel's nodes, and their number.
     n0: usize,
+    len: usize,
     /// Kernel weights w_j on nodes n0 + j, r_c = Σ w_j r_j, and their rates w_j' and w_j''
     /// (per τ, per τ²).
     w: Kernel,
@@ -144,11 +146,27 @@ struct ClimberAt {
     xip: f64,
 }
 
+impl Default for ClimberAt {
+    fn default() -> Self {
+        let z = [0.0; MAX_KERNEL_NODES];
+        Self {
+            n0: 0,
+            len: 0,
+            w: z,
+            wp: z,
+            wpp: z,
+            wx: z,
+            xi: 0.0,
+            xip: 0.0,
+        }
+    }
+}
+
 impl ClimberAt {
     /// (node, w, w', w'') of the kernel's nodes.
     #[inline]
     fn nodes(&self) -> impl Iterator<Item = (usize, f64, f64, f64)> + '_ {
-        (0..KERNEL_NODES).map(move |j| (self.n0 + j, self.w[j], self.wp[j], self.wpp[j]))
+        (0..self.len).map(move |j| (self.n0 + j, self.w[j], self.wp[j], self.wpp[j]))
     }
 }
 
@@ -192,6 +210,8 @@ pub struct FemModel {
     /// Aerodynamic loads (`[aerodynamics]`), none without.
     pub aero: Option<aero::FemAero>,
     work: Work,
+    /// The climber kernel's knot spacing in elements (1 on a graded mesh).
+    pub kernel_spacing: usize,
     /// The reduced Newton system ([`newton`]), made at the first setup.
     newton: Option<Box<newton::NewtonWork>>,
     pub(crate) run: run::RunInputs,
@@ -302,6 +322,7 @@ impl FemModel {
             m_s,
             inv_mass,
             aero: None,
+            kernel_spacing: params.kernel_spacing(l0),
             newton: None,
             params,
             ribbon,
@@ -361,7 +382,7 @@ impl FemModel {
     }
 
     /// The climber kernel at material coordinate ξ: first node n0, weights w_j on nodes
-    /// n0 + j (j < [`KERNEL_NODES`]) and their first and second derivatives in ξ. Every
+    /// n0 + j (j < [`kernel_nodes`](Self::kernel_nodes)) and their first and second derivatives in ξ. Every
     /// kernel keeps Σ w_j = 1 and Σ w_j ξ_j = ξ, so a climber on a straight ribbon sits
     /// exactly at its material point.
     ///
@@ -384,44 +405,35 @@ impl FemModel {
         let ne = self.elements();
         let e = self.element_of(xi);
         let h = self.l0e[e];
-        let mut w = [0.0; KERNEL_NODES];
-        let mut wx = [0.0; KERNEL_NODES];
-        let mut wxx = [0.0; KERNEL_NODES];
+        let mut w = [0.0; MAX_KERNEL_NODES];
+        let mut wx = [0.0; MAX_KERNEL_NODES];
+        let mut wxx = [0.0; MAX_KERNEL_NODES];
         if self.params.mesh == MeshKind::Uniform {
-            let n0 = e.saturating_sub(1).min(ne - (KERNEL_NODES - 1));
-            let t = (xi - self.xi[e]) / h;
-            let u = 1.0 - t;
-            let b = [
-                u * u * u / 6.0,
-                (3.0 * t * t * t - 6.0 * t * t + 4.0) / 6.0,
-                (-3.0 * t * t * t + 3.0 * t * t + 3.0 * t + 1.0) / 6.0,
-                t * t * t / 6.0,
-            ];
-            let bx = [
-                -u * u / 2.0,
-                (3.0 * t * t - 4.0 * t) / 2.0,
-                (-3.0 * t * t + 2.0 * t + 1.0) / 2.0,
-                t * t / 2.0,
-            ];
-            let bxx = [u, 3.0 * t - 2.0, 1.0 - 3.0 * t, t];
-            let mut add = |node: usize, s: f64, k: usize| {
+            // Knot spacing m elements: nodes e − 2m + 1 … e + 2m carry the weights
+            // B((ξ − ξ_j)/(m h))/m (Σ = 1 and Σ ξ_j w_j = ξ exactly for whole m).
+            let m = self.kernel_spacing;
+            let k = 4 * m;
+            let hk = h * m as f64;
+            let jlo = e as isize - 2 * m as isize + 1;
+            let n0 = (jlo.max(0) as usize).min(ne + 1 - k);
+            let mut add = |node: usize, s: f64, b: [f64; 3]| {
                 let j = node - n0;
-                w[j] += s * b[k];
-                wx[j] += s * bx[k] / h;
-                wxx[j] += s * bxx[k] / (h * h);
+                w[j] += s * b[0] / m as f64;
+                wx[j] += s * b[1] / (m as f64 * hk);
+                wxx[j] += s * b[2] / (m as f64 * hk * hk);
             };
-            for k in 0..KERNEL_NODES {
-                // Node e − 1 + k, or its ghost beyond an end.
-                match (e + k).checked_sub(1) {
-                    None => {
-                        add(0, 2.0, k);
-                        add(1, -1.0, k);
-                    }
-                    Some(node) if node > ne => {
-                        add(ne, 2.0, k);
-                        add(ne - 1, -1.0, k);
-                    }
-                    Some(node) => add(node, 1.0, k),
+            for jj in 0..k as isize {
+                let j = jlo + jj;
+                let b = cubic_bspline((xi - j as f64 / ne as f64) / hk);
+                // Node j, or its ghost reflected at an end (r_{−j} = 2r_0 − r_j, …).
+                if j < 0 {
+                    add(0, 2.0, b);
+                    add((-j) as usize, -1.0, b);
+                } else if j as usize > ne {
+                    add(ne, 2.0, b);
+                    add(2 * ne - j as usize, -1.0, b);
+                } else {
+                    add(j as usize, 1.0, b);
                 }
             }
             return (n0, w, wx, wxx);
@@ -432,7 +444,7 @@ impl FemModel {
         } else {
             e + 1
         };
-        let n0 = i.saturating_sub(1).min(ne - 2).min(ne - (KERNEL_NODES - 1));
+        let n0 = i.saturating_sub(1).min(ne - 3);
         w[e - n0] += na;
         w[e + 1 - n0] += 1.0 - na;
         wx[e - n0] -= 1.0 / h;
@@ -461,14 +473,15 @@ impl FemModel {
             let [xi, xip, xipp] = self.climbers[k].kinematics(tau);
             let xi_c = xi.clamp(0.0, 1.0);
             let (n0, w, wx, wxx) = self.kernel(xi_c);
-            let mut wp = [0.0; KERNEL_NODES];
-            let mut wpp = [0.0; KERNEL_NODES];
-            for j in 0..KERNEL_NODES {
+            let mut wp = [0.0; MAX_KERNEL_NODES];
+            let mut wpp = [0.0; MAX_KERNEL_NODES];
+            for j in 0..self.kernel_nodes() {
                 wp[j] = wx[j] * xip;
                 wpp[j] = wxx[j] * xip * xip + wx[j] * xipp;
             }
             self.work.cl[k] = ClimberAt {
                 n0,
+                len: self.kernel_nodes(),
                 w,
                 wp,
                 wpp,
@@ -479,6 +492,12 @@ impl FemModel {
         }
     }
 
+    /// Nodes a climber's kernel spans: 4 m (knot spacing m elements) on a uniform mesh, 4 on
+    /// a graded one.
+    pub fn kernel_nodes(&self) -> usize {
+        4 * self.kernel_spacing
+    }
+
     /// Half-bandwidth in nodes of the Jacobian: the elements couple neighbours; k climbers'
     /// consistent mass (Woodbury) couples their kernels' nodes (three each, chained when
     /// kernels share nodes, as for climbers in the same or adjacent elements) and one node
@@ -486,8 +505,27 @@ impl FemModel {
     pub fn band_nodes(&self) -> usize {
         match self.climbers.len() {
             0 => 1,
-            k => k * (KERNEL_NODES - 1) + 1,
+            k => k * (self.kernel_nodes() - 1) + 1,
         }
+    }
+}
+
+/// The centred cubic B-spline B(u) (support |u| < 2, Σ_j B(u − j) = 1) and its first and
+/// second derivatives.
+#[inline]
+fn cubic_bspline(u: f64) -> [f64; 3] {
+    let (a, s) = (u.abs(), u.signum());
+    if a < 1.0 {
+        [
+            (4.0 - 6.0 * a * a + 3.0 * a * a * a) / 6.0,
+            s * (-2.0 * a + 1.5 * a * a),
+            -2.0 + 3.0 * a,
+        ]
+    } else if a < 2.0 {
+        let b = 2.0 - a;
+        [b * b * b / 6.0, -s * b * b / 2.0, b]
+    } else {
+        [0.0; 3]
     }
 }
 

@@ -402,7 +402,7 @@ impl OdeSystem for FemModel {
             }
         }
         let inv_mass = &self.inv_mass;
-        self.force_jacobian(tau, y, &mut |row, col, vel, v| {
+        self.force_jacobian(tau, y, true, &mut |row, col, vel, v| {
             let im = inv_mass[row];
             if im != 0.0 {
                 let (rn, r, cn, c) = (row / d, row % d, col / d, col % d);
@@ -416,13 +416,16 @@ impl OdeSystem for FemModel {
 
 impl FemModel {
     /// ∂f/∂r and ∂f/∂v of the nodal forces at (τ, y), climbers where `work.cl` holds them
-    /// (set by `set_time`), entry by entry into `sink(row, col, vel, value)` (rows and
-    /// columns `node · d + component`; `vel`: a velocity derivative). Every entry lies within
-    /// [`stiffness_band`](Self::stiffness_band) of the diagonal.
+    /// (set by `set_time`; their terms only with `climbers`, see
+    /// [`climber_blocks`](Self::climber_blocks)), entry by entry into `sink(row, col, vel,
+    /// value)` (rows and columns `node · d + component`; `vel`: a velocity derivative).
+    /// Every entry lies within [`stiffness_band`](Self::stiffness_band) of the diagonal
+    /// (within 2d − 1 without the climbers' terms).
     pub(super) fn force_jacobian<S: FnMut(usize, usize, bool, f64)>(
         &self,
         tau: f64,
         y: &[f64],
+        climbers: bool,
         sink: &mut S,
     ) {
         let d = self.d;
@@ -483,36 +486,56 @@ impl FemModel {
             sink(1, 1, false, -kb);
             sink(1, 1, true, -cb);
         }
-        let eye: Mat3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-        for k in 0..self.climbers.len() {
-            let at = self.work.cl[k];
-            let me = self.me[k];
-            let mut rc = [0.0; 3];
-            for (n, w, _, _) in at.nodes() {
-                let r = vec3(y, n * b, d);
-                for c in 0..3 {
-                    rc[c] += w * r[c];
-                }
-            }
-            let (_, h) = potential_gradient(self.mu, rc);
-            // ∂F_c/∂r_j = −m(w_j'' I + 2w_j' Ω× + w_j H), ∂F_c/∂v_j = −m(2w_j' I + 2w_j Ω×).
-            for (col, wc, wpc, wppc) in at.nodes() {
-                let mut dr = [[0.0; 3]; 3];
-                let mut dv = [[0.0; 3]; 3];
-                for i in 0..3 {
-                    for j in 0..3 {
-                        let (e, o) = (eye[i][j], OMEGA_CROSS[i][j]);
-                        dr[i][j] = -me * (wppc * e + 2.0 * wpc * o + wc * h[i][j]);
-                        dv[i][j] = -me * (2.0 * wpc * e + 2.0 * wc * o);
+        if climbers {
+            for k in 0..self.climbers.len() {
+                let at = self.work.cl[k];
+                self.climber_blocks(k, y, |col, _, dr, dv| {
+                    for (row, w, _, _) in at.nodes() {
+                        emit_block(sink, d, row, col, false, dr, w);
+                        emit_block(sink, d, row, col, true, dv, w);
                     }
-                }
-                for (row, w, _, _) in at.nodes() {
-                    emit_block(sink, d, row, col, false, &dr, w);
-                    emit_block(sink, d, row, col, true, &dv, w);
-                }
+                });
             }
         }
         self.aero_jacobian(tau, y, sink);
+    }
+}
+
+impl FemModel {
+    /// Climber `k`'s force F_c = −m_c (Σ 2w_j' v_j + w_j'' r_j + 2Ω×v_c + ∇φ(r_c)) (which
+    /// node i receives as w_i F_c) differentiated by each kernel node's position and velocity:
+    /// `f(node j, w_j, ∂F_c/∂r_j, ∂F_c/∂v_j)` with ∂F_c/∂r_j = −m(w_j'' I + 2w_j' Ω× + w_j H)
+    /// and ∂F_c/∂v_j = −m(2w_j' I + 2w_j Ω×), H the Hessian of φ at r_c.
+    pub(super) fn climber_blocks(
+        &self,
+        k: usize,
+        y: &[f64],
+        mut f: impl FnMut(usize, f64, &Mat3, &Mat3),
+    ) {
+        let (d, b) = (self.d, 2 * self.d);
+        let at = &self.work.cl[k];
+        let me = self.me[k];
+        let mut rc = [0.0; 3];
+        for (n, w, _, _) in at.nodes() {
+            let r = vec3(y, n * b, d);
+            for c in 0..3 {
+                rc[c] += w * r[c];
+            }
+        }
+        let (_, h) = potential_gradient(self.mu, rc);
+        let eye: Mat3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        for (col, wc, wpc, wppc) in at.nodes() {
+            let mut dr = [[0.0; 3]; 3];
+            let mut dv = [[0.0; 3]; 3];
+            for i in 0..3 {
+                for j in 0..3 {
+                    let (e, o) = (eye[i][j], OMEGA_CROSS[i][j]);
+                    dr[i][j] = -me * (wppc * e + 2.0 * wpc * o + wc * h[i][j]);
+                    dv[i][j] = -me * (2.0 * wpc * e + 2.0 * wc * o);
+                }
+            }
+            f(col, wc, &dr, &dv);
+        }
     }
 }
 
@@ -533,7 +556,7 @@ impl FemModel {
             .work
             .cl
             .iter()
-            .map(|a| a.n0 + super::KERNEL_NODES - 1)
+            .map(|a| a.n0 + a.len - 1)
             .max()
             .unwrap_or(0);
         let col_lo = lo_node.saturating_sub(1) * b;

@@ -55,6 +55,37 @@ pub struct FiniteElementParams {
     /// ring at high frequency each time a climber crosses a node (its load moves from one
     /// hat function to the next): a radial tolerance above that ringing lets BDF step over it.
     pub radial_atol: f64,
+    /// Uniform mesh only: the knot spacing ℓ (m along the unstretched ribbon) of the
+    /// climbers' cubic B-spline kernel, rounded to a whole number m of elements (at least 1,
+    /// at most [`MAX_KERNEL_SPACING`] and a quarter of the elements); unset:
+    /// [`DEFAULT_KERNEL_LENGTH_M`]. A fixed ℓ keeps the climber's load as smooth on a fine
+    /// mesh as on a coarse one, so the steps a day stop growing with the element count
+    /// (docs/finite-element.md); a length below one element gives the one-element kernel.
+    pub climber_kernel_length_m: Option<f64>,
+}
+
+/// Largest climber-kernel knot spacing, in elements.
+pub const MAX_KERNEL_SPACING: usize = 16;
+
+/// The climber kernel's knot spacing when `climber_kernel_length_m` is unset (m): about one
+/// element of the 1,000-element Fig. 4.2 ribbon (96.6 km), so meshes up to 1,000 elements
+/// keep the one-element kernel.
+pub const DEFAULT_KERNEL_LENGTH_M: f64 = 1.0e5;
+
+impl FiniteElementParams {
+    /// The climber kernel's knot spacing in elements for an unstretched length `l0_m` (m).
+    pub fn kernel_spacing(&self, l0_m: f64) -> usize {
+        if self.mesh != MeshKind::Uniform {
+            return 1;
+        }
+        let l = self
+            .climber_kernel_length_m
+            .unwrap_or(DEFAULT_KERNEL_LENGTH_M);
+        let h = l0_m / self.elements as f64;
+        ((l / h).round() as usize)
+            .clamp(1, MAX_KERNEL_SPACING)
+            .min((self.elements / 4).max(1))
+    }
 }
 
 impl Default for FiniteElementParams {
@@ -71,6 +102,7 @@ impl Default for FiniteElementParams {
             tension_stride: 1,
             snapshots: 6,
             radial_atol: 1e-6,
+            climber_kernel_length_m: None,
         }
     }
 }
@@ -166,6 +198,32 @@ impl FiniteElementParams {
                     self.elements, self.tension_stride
                 ),
             ));
+        }
+        if let Some(l) = self.climber_kernel_length_m {
+            let k = key("climber_kernel_length_m");
+            check::positive(&k, l, "m")?;
+            if self.mesh != MeshKind::Uniform {
+                return Err((
+                    k,
+                    "applies to mesh = \"uniform\" only (a graded mesh keeps its C¹ kernel)".into(),
+                ));
+            }
+            let h = length_m / self.elements as f64;
+            let m = (l / h).round();
+            let most = MAX_KERNEL_SPACING.min(self.elements / 4);
+            if m > most as f64 {
+                return Err((
+                    k,
+                    format!(
+                        "must round to at most {most} elements of {} m (at most \
+                         {MAX_KERNEL_SPACING} and a quarter of the elements), found {} m = {} \
+                         elements",
+                        check::show(h),
+                        check::show(l),
+                        check::show(m)
+                    ),
+                ));
+            }
         }
         check::tolerance(
             &key("radial_atol"),
