@@ -359,11 +359,12 @@ fn steady_wind_bubble_against_the_elastic_models_aerodynamic_mode() {
 #[test]
 fn fig_5_5_fixed_base_transit_converges_and_librates_at_the_elastic_models_frequency() {
     // Fig. 5.5's transit (E = 1 TPa, fixed base) at 200 elements (under a second): the
-    // residual libration (Eq. 4.23) within 1 % of the 2,000-element value, 0.2299 mrad
+    // residual libration (Eq. 4.23) within 1 % of the 2,000-element value, 0.2297 mrad
     // (`space-elevator run scenarios/fem-fig4-2.toml --set base.fixed=true --set
-    // finite_element.elements=2000`; the amplitude after arrival converges as 0.2329, 0.2317,
-    // 0.2308, 0.2304, 0.2303 mrad at 100, 200, 400, 1,000, 2,000 elements with the cubic
-    // climber kernel, whose smoothing over four elements is what 100 elements still feel),
+    // finite_element.elements=2000`, whose 100 km climber kernel spans two elements; 0.2299
+    // with a one-element kernel). The amplitude after arrival converges as 0.2329, 0.2317,
+    // 0.2308, 0.2304, 0.2304 mrad at 100, 200, 400, 1,000, 2,000 elements with the cubic
+    // climber kernel, whose smoothing over four elements is what 100 elements still feel,
     // and the libration frequency within 0.5 % of the
     // assumed-modes model's at N = 10, M = 100 (0.1449). That model's residual, 0.2412 mrad
     // (`space-elevator run scenarios/thesis-fig5-5.toml --set elastic.longitudinal_modes=10
@@ -379,6 +380,6 @@ fn fig_5_5_fixed_base_transit_converges_and_librates_at_the_elastic_models_frequ
     let res = r.summary.residual_libration_rad.unwrap();
     let w = r.summary.libration_frequency;
     println!("residual {res:e} rad, W = {w}");
-    assert!(((res - 0.2299e-3) / 0.2299e-3).abs() < 0.01, "{res:e}");
+    assert!(((res - 0.2297e-3) / 0.2297e-3).abs() < 0.01, "{res:e}");
     assert!(((w - 0.1449) / 0.1449).abs() < 0.005, "{w}");
 }
