@@ -520,10 +520,10 @@ impl Model for FemModel {
         })
     }
 
-    fn extra_files(&self) -> Vec<(String, Vec<u8>)> {
+    fn extra_files(&mut self) -> Vec<(String, Vec<u8>)> {
         let mut files = vec![(
             "tension.csv".into(),
-            self.run.tension_csv.clone().into_bytes(),
+            std::mem::take(&mut self.run.tension_csv).into_bytes(),
         )];
         if !self.run.envelope.is_empty() {
             files.push(("tension_envelope.csv".into(), self.envelope_csv()));
@@ -776,7 +776,9 @@ impl FemModel {
         self.run.last_row_tau = tau;
 
         let scale = self.tension_scale_n();
-        let t_s = tau / self.omega;
+        // One output time's t_s, formatted once for all its rows.
+        let mut t_s = String::new();
+        let _ = write!(&mut t_s, "{}", tau / self.omega);
         for e in (0..self.elements()).step_by(self.params.tension_stride) {
             // Mid-element: material coordinate and altitude.
             let s_m = 0.5 * (self.xi[e] + self.xi[e + 1]) * self.l0;

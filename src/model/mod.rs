@@ -148,8 +148,9 @@ pub trait Model: OdeSystem {
 
     /// Extra output files of the run (name, bytes), written by `run` in the same atomic set
     /// as timeseries.csv, from what the model gathered while the output table was written
-    /// (the finite-element model's tension.csv).
-    fn extra_files(&self) -> Vec<(String, Vec<u8>)> {
+    /// (the finite-element model's tension.csv), handed over: the model keeps no copy (the
+    /// 1,000-element 30-day tension file alone is 63 MB).
+    fn extra_files(&mut self) -> Vec<(String, Vec<u8>)> {
         Vec::new()
     }
 
