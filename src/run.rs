@@ -981,6 +981,7 @@ pub fn check_method_fits(model: &dyn Model, run: &RunParams) -> Result<(), RunEr
 pub fn uses_own_newton_solver(model: &dyn Model, run: &RunParams) -> bool {
     let method = resolved_method(model, run);
     model.has_newton_solver()
+        && model.has_jacobian()
         && run.linear_solver == LinearSolverChoice::Auto
         && run.jacobian == JacobianMode::Analytic
         && matches!(

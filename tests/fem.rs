@@ -807,28 +807,12 @@ fn own_newton_solver_inverts_the_newton_matrix() {
         let mut m = FemModel::from_scenario(&s).unwrap();
         assert!(m.has_newton_solver());
         let y = disturbed(&m, 1e-4);
-        let n = m.dim();
         for (tau, gamma) in [(0.5, 1e-3), (30.0, 0.7), (12.0, 50.0)] {
-            let j = dense_jacobian(&mut m, tau, &y);
-            let b: Vec<f64> = (0..n).map(|i| ((i as f64) * 1.37).cos()).collect();
-            let mut x = b.clone();
-            m.newton_setup(tau, &y, gamma).unwrap();
-            m.newton_solve(&mut x).unwrap();
-            let (mut worst, mut scale) = (0.0f64, 0.0f64);
-            for i in 0..n {
-                let ax: f64 = (0..n)
-                    .map(|k| (if i == k { 1.0 } else { 0.0 } - gamma * j[i][k]) * x[k])
-                    .sum();
-                let row: f64 = (0..n)
-                    .map(|k| ((if i == k { 1.0 } else { 0.0 } - gamma * j[i][k]) * x[k]).abs())
-                    .sum();
-                worst = worst.max((ax - b[i]).abs());
-                scale = scale.max(row.max(b[i].abs()));
-            }
+            let err = newton_residual(&mut m, tau, &y, gamma);
             assert!(
-                worst < 1e-11 * scale,
+                err < 1e-11,
                 "out_of_plane {oop}, fixed {base}, {climbers} climbers, wind {wind}, τ {tau}, \
-                 γ {gamma}: residual {worst:e} of {scale:e}"
+                 γ {gamma}: residual {err:e} of the row scale"
             );
         }
     }
@@ -883,4 +867,62 @@ fn max_difference(
         .zip(&b)
         .map(|(x, y)| (x - y).abs())
         .fold(0.0, f64::max)
+}
+
+/// The residual of (I − γJ) x = b after the model's own Newton solve (J the dense band
+/// Jacobian), over the largest row scale.
+fn newton_residual(m: &mut FemModel, tau: f64, y: &[f64], gamma: f64) -> f64 {
+    let n = m.dim();
+    let j = dense_jacobian(m, tau, y);
+    let b: Vec<f64> = (0..n).map(|i| ((i as f64) * 1.37).cos()).collect();
+    let mut x = b.clone();
+    m.newton_setup(tau, y, gamma).unwrap();
+    m.newton_solve(&mut x).unwrap();
+    let (mut worst, mut scale) = (0.0f64, 0.0f64);
+    for i in 0..n {
+        let a = |k: usize| (if i == k { 1.0 } else { 0.0 } - gamma * j[i][k]) * x[k];
+        let ax: f64 = (0..n).map(a).sum();
+        let row: f64 = (0..n).map(|k| a(k).abs()).sum();
+        worst = worst.max((ax - b[i]).abs());
+        scale = scale.max(row.max(b[i].abs()));
+    }
+    worst / scale
+}
+
+/// The Woodbury part of the own Newton solve with a wide kernel (knot spacing 4 elements, 16
+/// nodes) and heavy climbers sharing nodes, out of plane: a capacitance of rank 9 that
+/// pivots (a row swap after the first column once gave 4e-8, found in review).
+#[test]
+fn own_newton_solver_is_exact_with_a_wide_kernel_and_heavy_climbers() {
+    for (oop, masses, fracs) in [
+        ("true", vec![2.0e4, 6.0e4, 1.5e5], vec![0.3, 0.3, 0.31]),
+        ("false", vec![2.0e4, 6.0e4, 1.5e5], vec![0.3, 0.3, 0.31]),
+        ("true", vec![800.0, 1100.0], vec![0.0, 0.99]),
+    ] {
+        let mut s = fig42(&[
+            "finite_element.elements=40",
+            "finite_element.climber_kernel_length_m=1e7",
+            &format!("finite_element.out_of_plane={oop}"),
+            "finite_element.damping_ratio=0.05",
+        ]);
+        let first = s.climbers[0].clone();
+        s.climbers.clear();
+        for (mass, from) in masses.iter().zip(&fracs) {
+            let mut c = first.clone();
+            c.mass_kg = *mass;
+            c.from_fraction = Some(*from);
+            c.to_fraction = Some(1.0);
+            s.climbers.push(c);
+        }
+        let mut m = FemModel::from_scenario(&s).unwrap();
+        assert_eq!(m.kernel_spacing, 4);
+        let y = disturbed(&m, 1e-4);
+        for (tau, gamma) in [(0.5, 1e-3), (3.0, 0.7), (1.0, 50.0)] {
+            let err = newton_residual(&mut m, tau, &y, gamma);
+            assert!(
+                err < 1e-11,
+                "out_of_plane {oop}, {masses:?} kg, τ {tau}, γ {gamma}: residual {err:e}"
+            );
+        }
+    }
 }

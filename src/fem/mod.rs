@@ -122,7 +122,7 @@ struct Work {
 }
 
 /// Most nodes a climber's kernel spans ([`FemModel::kernel_nodes`]: 4 m for the cubic
-/// B-spline of knot spacing m elements; 4 on a graded mesh, whose C¹ kernel uses 3).
+/// B-spline of knot spacing m elements; 3 for the C¹ kernel of a graded mesh).
 pub const MAX_KERNEL_NODES: usize = 4 * crate::scenario::MAX_KERNEL_SPACING;
 
 /// Kernel weights (or their derivatives) on a climber's nodes (the first
@@ -411,9 +411,10 @@ impl FemModel {
         if self.params.mesh == MeshKind::Uniform {
             // Knot spacing m elements: nodes e − 2m + 1 … e + 2m carry the weights
             // B((ξ − ξ_j)/(m h))/m (Σ = 1 and Σ ξ_j w_j = ξ exactly for whole m).
+            // h = 1/n exactly, as the nodes ξ_j = j/n (l0e differs from it by ulps).
             let m = self.kernel_spacing;
             let k = 4 * m;
-            let hk = h * m as f64;
+            let hk = m as f64 / ne as f64;
             let jlo = e as isize - 2 * m as isize + 1;
             let n0 = (jlo.max(0) as usize).min(ne + 1 - k);
             let mut add = |node: usize, s: f64, b: [f64; 3]| {
@@ -444,7 +445,7 @@ impl FemModel {
         } else {
             e + 1
         };
-        let n0 = i.saturating_sub(1).min(ne - 3);
+        let n0 = i.saturating_sub(1).min(ne - 2);
         w[e - n0] += na;
         w[e + 1 - n0] += 1.0 - na;
         wx[e - n0] -= 1.0 / h;
@@ -492,10 +493,14 @@ impl FemModel {
         }
     }
 
-    /// Nodes a climber's kernel spans: 4 m (knot spacing m elements) on a uniform mesh, 4 on
+    /// Nodes a climber's kernel spans: 4 m (knot spacing m elements) on a uniform mesh, 3 on
     /// a graded one.
     pub fn kernel_nodes(&self) -> usize {
-        4 * self.kernel_spacing
+        if self.params.mesh == MeshKind::Uniform {
+            4 * self.kernel_spacing
+        } else {
+            3
+        }
     }
 
     /// Half-bandwidth in nodes of the Jacobian: the elements couple neighbours; k climbers'

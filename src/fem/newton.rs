@@ -341,10 +341,14 @@ fn lu_small(a: &mut [f64], piv: &mut [usize], k: usize) -> Result<(), String> {
     Ok(())
 }
 
-/// Solves with the factors of [`lu_small`] in place.
+/// Solves with the factors of [`lu_small`] in place. `lu_small` swaps whole rows, so the
+/// multipliers moved with them: every swap is applied to `x` before the forward
+/// substitution (as LAPACK's getrs does).
 fn solve_small(a: &[f64], piv: &[usize], k: usize, x: &mut [f64]) {
     for c in 0..k {
         x.swap(c, piv[c]);
+    }
+    for c in 0..k {
         for r in c + 1..k {
             x[r] -= a[r * k + c] * x[c];
         }

@@ -52,8 +52,13 @@ impl FemModel {
     /// displacement).
     pub fn from_scenario(s: &Scenario) -> Result<Self, ScenarioError> {
         let fe = &s.finite_element;
-        fe.validate(s.model, s.ribbon.length_m, s.ribbon.stress_pa)
-            .map_err(|(k, m)| ScenarioError::Key { key: k, message: m })?;
+        fe.validate(
+            s.model,
+            s.ribbon.length_m,
+            s.ribbon.stress_pa,
+            s.ribbon.modulus_pa,
+        )
+        .map_err(|(k, m)| ScenarioError::Key { key: k, message: m })?;
         s.base
             .validate()
             .map_err(|(k, m)| ScenarioError::Key { key: k, message: m })?;

@@ -109,12 +109,14 @@ impl Default for FiniteElementParams {
 
 impl FiniteElementParams {
     /// Range checks of the section for a scenario of model `model`, ribbon length `length_m`
-    /// (m) and nominal stress `stress_pa`: (key, message).
+    /// (m), nominal stress `stress_pa` and modulus `modulus_pa` (the ribbon's, already
+    /// checked): (key, message).
     pub fn validate(
         &self,
         model: ModelKind,
         length_m: f64,
         stress_pa: f64,
+        modulus_pa: f64,
     ) -> Result<(), KeyError> {
         let key = |k: &str| format!("finite_element.{k}");
         if model != ModelKind::FiniteElement {
@@ -208,7 +210,9 @@ impl FiniteElementParams {
                     "applies to mesh = \"uniform\" only (a graded mesh keeps its C¹ kernel)".into(),
                 ));
             }
-            let h = length_m / self.elements as f64;
+            // The element length of the model's mesh: the unstretched length over the
+            // element count (the same rounding as `kernel_spacing`).
+            let h = length_m / (1.0 + stress_pa / modulus_pa) / self.elements as f64;
             let m = (l / h).round();
             let most = MAX_KERNEL_SPACING.min(self.elements / 4);
             if m > most as f64 {

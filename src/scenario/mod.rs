@@ -300,7 +300,12 @@ impl Scenario {
         self.base.validate().map_err(key)?;
         self.run.validate().map_err(key)?;
         self.finite_element
-            .validate(self.model, self.ribbon.length_m, self.ribbon.stress_pa)
+            .validate(
+                self.model,
+                self.ribbon.length_m,
+                self.ribbon.stress_pa,
+                self.ribbon.modulus_pa,
+            )
             .map_err(key)?;
         let i = &self.initial;
         for (k, v, unit) in [

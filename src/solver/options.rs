@@ -255,7 +255,6 @@ pub enum JacobianMode {
     DifferenceQuotient,
 }
 
-/// Absolute tolerance: one value or one per state component.
 /// Which linear solver the Newton iterations of CVODE and ARKStep's DIRK methods use.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -269,6 +268,7 @@ pub enum LinearSolverChoice {
     Sundials,
 }
 
+/// Absolute tolerance: one value or one per state component.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum Tolerance {

@@ -38,7 +38,7 @@ impl<'a> CvodeSession<'a> {
         let structure = model.jacobian_structure();
         let analytic = model.has_jacobian() && options.jacobian == JacobianMode::Analytic;
         let own_newton = model.has_newton_solver()
-            && options.jacobian == JacobianMode::Analytic
+            && analytic
             && options.linear_solver == LinearSolverChoice::Auto;
         let nroots = model.num_roots();
         let lmm = match options.method {

@@ -135,9 +135,9 @@ unsafe extern "C" fn setup(ls: sys::SUNLinearSolver, a: sys::SUNMatrix) -> c_int
         }
         let c = content(ls);
         let (data, m, n) = matrix(a);
-        if data.is_null() || (*c).pivots.is_null() || m != n {
-            (*c).last_flag = sys::SUNLS_ILL_INPUT as sys::sunindextype;
-            return sys::SUNLS_ILL_INPUT;
+        if data.is_null() || (*c).pivots.is_null() {
+            (*c).last_flag = sys::SUNLS_MEM_FAIL as sys::sunindextype;
+            return sys::SUNLS_MEM_FAIL;
         }
         let flag = getrf(data, m, n, (*c).pivots);
         (*c).last_flag = flag as sys::sunindextype;
@@ -164,12 +164,13 @@ unsafe extern "C" fn solve(
             return sys::SUNLS_MEM_NULL;
         }
         let c = content(ls);
-        let (data, _, n) = matrix(a);
+        // sunlinsol_dense.c solves with the matrix's row count.
+        let (data, n, _) = matrix(a);
         sys::N_VScale(1.0, b, x);
         let xd = sys::N_VGetArrayPointer(x);
-        if xd.is_null() || data.is_null() {
-            (*c).last_flag = sys::SUNLS_MEM_NULL as sys::sunindextype;
-            return sys::SUNLS_MEM_NULL;
+        if xd.is_null() || data.is_null() || (*c).pivots.is_null() {
+            (*c).last_flag = sys::SUNLS_MEM_FAIL as sys::sunindextype;
+            return sys::SUNLS_MEM_FAIL;
         }
         getrs(data, n, (*c).pivots, xd);
         (*c).last_flag = sys::SUNLS_SUCCESS as sys::sunindextype;

@@ -206,8 +206,11 @@ pub(super) struct EmbeddedState {
     pub(super) mem: *mut c_void,
     pub(super) package: NewtonPackage,
     /// (t, γ) of the last setup: a solve at another (t, γ) sets up first. SUNDIALS never
-    /// calls a matrix-embedded solver's setup itself, so the solver decides: once per
-    /// Newton system, which is once per step attempt (CVODE) or stage (ARKStep).
+    /// calls a matrix-embedded solver's setup itself, so the solver decides: once per step
+    /// attempt (CVODE; a failed attempt always changes h) and once per stage (ARKStep),
+    /// except that consecutive DIRK stages with the same abscissa and diagonal (five of
+    /// ARKODE's tables, e.g. the last two stages of `ARKODE_KVAERNO_7_4_5`) keep the first
+    /// one's factors: still a modified Newton iteration, as SUNDIALS's own solvers do.
     pub(super) last: Option<(f64, f64)>,
     /// Setups done (each one Jacobian evaluation and factorisation by the model).
     pub(super) setups: u64,
