@@ -63,6 +63,10 @@ struct ClimberTerms {
     w: f64,
     dr: [[f64; 3]; 3],
     dv: [[f64; 3]; 3],
+    /// G's block on this node: C_j[a][b] = m w_j δ_ab − γ dv_j[a][b] − γ² dr_j[a][b], zero
+    /// in the columns b of held components (set once per setup, used by the capacitance and
+    /// by every solve).
+    g: [[f64; 3]; 3],
 }
 
 impl NewtonWork {
@@ -125,19 +129,29 @@ impl FemModel {
             w.mass[i] = if free(i) { self.mass[i / d] } else { 0.0 };
         }
         w.cl.clear();
+        let g2 = gamma * gamma;
         for p in 0..ncl {
-            let cl = &mut w.cl;
+            let (cl, me) = (&mut w.cl, self.me[p]);
             self.climber_blocks(p, y, |node, wj, dr, dv| {
+                let mut g = [[0.0; 3]; 3];
+                for (a, row) in g.iter_mut().enumerate().take(d) {
+                    for (b, gab) in row.iter_mut().enumerate().take(d) {
+                        if free(node * d + b) {
+                            let mass = if a == b { me * wj } else { 0.0 };
+                            *gab = mass - gamma * dv[a][b] - g2 * dr[a][b];
+                        }
+                    }
+                }
                 cl.push(ClimberTerms {
                     climber: p,
                     node,
                     w: wj,
                     dr: *dr,
                     dv: *dv,
+                    g,
                 })
             });
         }
-        let g2 = gamma * gamma;
         w.k.set_combination(&[(-gamma, &w.fv), (-g2, &w.fr)]);
         for i in 0..n {
             if free(i) {
@@ -172,23 +186,17 @@ impl FemModel {
         for col in 0..rank {
             w.lu.solve_in_place(&mut w.z[col * n..(col + 1) * n]);
         }
-        // S = I + Gᵀ Z, G's column (p, a) holding C_j[a][b] = m w_j δ_ab − γ dv_j[a][b] −
-        // γ² dr_j[a][b] on the free rows (j, b).
+        // S = I + Gᵀ Z, G's column (p, a) holding C_j[a][b] (`ClimberTerms::g`) on the rows
+        // (j, b).
         w.cap.fill(0.0);
         for r in 0..rank {
             w.cap[r * rank + r] = 1.0;
         }
         for t in &w.cl {
-            let me = self.me[t.climber];
             for a in 0..d {
                 let r = t.climber * d + a;
                 for b in 0..d {
-                    let col = t.node * d + b;
-                    if !free(col) {
-                        continue;
-                    }
-                    let c =
-                        if a == b { me * t.w } else { 0.0 } - gamma * t.dv[a][b] - g2 * t.dr[a][b];
+                    let (col, c) = (t.node * d + b, t.g[a][b]);
                     for q in 0..rank {
                         w.cap[r * rank + q] += c * w.z[q * n + col];
                     }
@@ -277,16 +285,9 @@ impl FemModel {
         if rank > 0 {
             w.small.fill(0.0);
             for t in &w.cl {
-                let m = me[t.climber];
                 for a in 0..d {
                     for c in 0..d {
-                        let col = t.node * d + c;
-                        if free(col) {
-                            let g = if a == c { m * t.w } else { 0.0 }
-                                - gamma * t.dv[a][c]
-                                - gamma * gamma * t.dr[a][c];
-                            w.small[t.climber * d + a] += g * w.t1[col];
-                        }
+                        w.small[t.climber * d + a] += t.g[a][c] * w.t1[t.node * d + c];
                     }
                 }
             }
