@@ -369,23 +369,39 @@ pub fn jacobian_cost(s: &Scenario) -> Result<f64, BenchError> {
             Some((_, lower, smu)) => vec![0.0; n * (smu + lower + 1)],
             None => vec![0.0; n * n],
         };
-        let reps = 20;
-        let t0 = Instant::now();
-        for _ in 0..reps * 10 {
-            let _ = sys.rhs(0.1, y, &mut f);
+        // Interleaved batches of at least 5 ms each, six rounds, the fastest batch of each
+        // kind: the minimum is what the code costs, the rest is the machine (on a shared VM a
+        // single 20-Jacobian timing moved by ±20 %). The first round's single calls size the
+        // batches.
+        let mut f_jac = vec![0.0; n];
+        let _ = sys.rhs(0.1, y, &mut f_jac);
+        let (mut rhs, mut jac) = (f64::INFINITY, f64::INFINITY);
+        let (mut batch_rhs, mut batch_jac) = (1, 1);
+        for round in 0..7 {
+            let t = Instant::now();
+            for _ in 0..batch_rhs {
+                let _ = sys.rhs(0.1, y, &mut f);
+            }
+            let per_rhs = t.elapsed().as_secs_f64() / batch_rhs as f64;
+            let t = Instant::now();
+            for _ in 0..batch_jac {
+                let mut j = match band {
+                    Some((upper, lower, smu)) => {
+                        JacobianMatrix::band(&mut data, n, upper, lower, smu, smu + lower + 1)
+                    }
+                    None => JacobianMatrix::dense(&mut data, n),
+                };
+                let _ = sys.jacobian(0.1, y, &f_jac, &mut j);
+            }
+            let per_jac = t.elapsed().as_secs_f64() / batch_jac as f64;
+            if round == 0 {
+                let size = |single: f64| ((5e-3 / single.max(1e-9)).ceil() as usize).min(100_000);
+                (batch_rhs, batch_jac) = (size(per_rhs), size(per_jac));
+            } else {
+                rhs = rhs.min(per_rhs);
+                jac = jac.min(per_jac);
+            }
         }
-        let rhs = t0.elapsed().as_secs_f64() / (reps * 10) as f64;
-        let t1 = Instant::now();
-        for _ in 0..reps {
-            let mut j = match band {
-                Some((upper, lower, smu)) => {
-                    JacobianMatrix::band(&mut data, n, upper, lower, smu, smu + lower + 1)
-                }
-                None => JacobianMatrix::dense(&mut data, n),
-            };
-            let _ = sys.jacobian(0.1, y, &f, &mut j);
-        }
-        let jac = t1.elapsed().as_secs_f64() / reps as f64;
         jac / rhs
     };
     let mut model = crate::model::build(s)?;

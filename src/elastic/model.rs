@@ -138,6 +138,8 @@ struct Work {
     dq: Vec<Dual8>,
     dres: Vec<Dual8>,
     cols: DMatrix<f64>,
+    /// Lᵀ of the mass matrix's Cholesky factor (scratch of the Jacobian's solve).
+    chol_t: DMatrix<f64>,
     /// The aerodynamic loads' ∂R/∂y (allocated with aerodynamics only).
     aero_cols: DMatrix<f64>,
 }
@@ -254,6 +256,7 @@ impl Work {
             dq: vec![Dual8::from(0.0); 2 * n],
             dres: vec![Dual8::from(0.0); n],
             cols: DMatrix::zeros(n, 2 * n),
+            chol_t: DMatrix::zeros(n, n),
             aero_cols: DMatrix::zeros(0, 0),
         }
     }
@@ -1072,7 +1075,7 @@ impl ElasticModel {
                 return Err(e);
             }
         };
-        chol.solve_mut(&mut cols);
+        structured::cholesky_solve_columns(chol.l_dirty(), &mut self.work.chol_t, &mut cols);
         self.work.mass = Some(chol.unpack());
         if part != Part::Stiff {
             for i in 0..n {

@@ -14,6 +14,8 @@
 //! * `drive`: the output loop the integrators share.
 //! * `dense_lu`: compiled replacements for the dense direct solver's LU and solve (built
 //!   without optimisation too), the same arithmetic.
+//! * [`simd`]: four dot products at once with AVX when the processor has it (the elastic
+//!   Jacobian's kernel), bit for bit the portable arithmetic.
 //! * `vector_ops`: compiled replacements for the serial vector's plain operations (Debian's
 //!   SUNDIALS is built without optimisation), bit for bit the same arithmetic.
 #![allow(unsafe_code)]
@@ -29,6 +31,7 @@ mod ida;
 mod kinsol;
 mod owners;
 pub mod raw;
+pub(crate) mod simd;
 #[cfg(test)]
 mod tests;
 mod trampolines;

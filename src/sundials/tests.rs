@@ -488,3 +488,38 @@ fn compiled_dense_lu_equals_debians_bit_for_bit() {
         }
     }
 }
+
+#[test]
+fn avx_dot_kernel_is_bit_for_bit_the_portable_one() {
+    use super::simd::{dots4_lanes, dots4_lanes_portable};
+    // Values spread over many magnitudes, so any change of order or a fused multiply–add
+    // would change some rounding.
+    let v = |seed: f64, n: usize| -> Vec<f64> {
+        (0..n)
+            .map(|i| (i as f64 * 0.618 + seed).sin() * 10f64.powi((i % 13) as i32 - 6))
+            .collect()
+    };
+    for n in [0, 3, 4, 5, 8, 61, 900] {
+        let a = v(0.1, n);
+        let bs: Vec<Vec<f64>> = (0..4).map(|k| v(1.0 + k as f64, n + 2)).collect();
+        let b = [&bs[0][..], &bs[1][..], &bs[2][..], &bs[3][..]];
+        let whole = n - n % 4;
+        let fast = dots4_lanes(&a, b);
+        let plain = dots4_lanes_portable(&a[..whole], b.map(|y| &y[..whole]));
+        for k in 0..4 {
+            for l in 0..4 {
+                assert_eq!(
+                    fast[k][l].to_bits(),
+                    plain[k][l].to_bits(),
+                    "n {n}, {k}, {l}"
+                );
+            }
+            let want: f64 = (0..whole).map(|i| a[i] * b[k][i]).sum();
+            let got: f64 = fast[k].iter().sum();
+            assert!(
+                (got - want).abs() <= 1e-12 * want.abs().max(1e-300) + 1e-300,
+                "n {n}"
+            );
+        }
+    }
+}

@@ -78,12 +78,12 @@ pub(super) struct ModalWork {
     /// Per-point local derivatives for the Jacobian.
     d_xx: DVector<f64>,
     d_xy: DVector<f64>,
-    gi_a: DVector<f64>,
-    gj_a: DVector<f64>,
-    gi_w: DVector<f64>,
-    gj_w: DVector<f64>,
-    mo_x: DVector<f64>,
-    mo_y: DVector<f64>,
+    /// Per-point loads projected on Φ (columns: ∂/∂α of the x load, its ∂/∂α', the x part
+    /// of the α row) and on Ψ (the same for y), and their projections (N × 3, lateral × 3).
+    loads_x: DMatrix<f64>,
+    loads_y: DMatrix<f64>,
+    proj_x: DMatrix<f64>,
+    proj_y: DMatrix<f64>,
     s11: DVector<f64>,
     /// Weighted Φ, Φ' columns (points × 7N) and their products with Ψ or Ψ' (lateral × 4N).
     scaled: DMatrix<f64>,
@@ -205,8 +205,32 @@ fn dot2(a: &[f64], b: &[f64], c: &[f64]) -> (f64, f64) {
     (tb + sum(sb), tc + sum(sc))
 }
 
+/// Four dot products a·b_k in one pass over a (16 independent accumulators in registers, a
+/// loaded once for the four). Lanes (0, 1) and (2, 3) of every chunk of four are summed
+/// apart and each product is (s₀ + s₂) + (s₁ + s₃) plus the tail: no fused multiply–add, the
+/// same result on every target.
+#[inline(always)]
+fn dots4(a: &[f64], b: [&[f64]; 4]) -> [f64; 4] {
+    let n = a.len();
+    let whole = n - n % 4;
+    let [b0, b1, b2, b3] = b;
+    let (b0, b1, b2, b3) = (&b0[..n], &b1[..n], &b2[..n], &b3[..n]);
+    let [l0, l1, l2, l3] = crate::sundials::simd::dots4_lanes(
+        &a[..whole],
+        [&b0[..whole], &b1[..whole], &b2[..whole], &b3[..whole]],
+    );
+    let total = |s: [f64; 4], y: &[f64]| {
+        let mut t = (s[0] + s[2]) + (s[1] + s[3]);
+        for i in whole..n {
+            t += a[i] * y[i];
+        }
+        t
+    };
+    [total(l0, b0), total(l1, b1), total(l2, b2), total(l3, b3)]
+}
+
 /// out[:, c0 + j] = aᵀ b[:, b0 + j] for j < ncols: column dot products (a, b column-major
-/// with the same number of rows).
+/// with the same number of rows), four columns of b per pass over a.
 fn tn(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
@@ -215,12 +239,86 @@ fn tn(
     out: &mut DMatrix<f64>,
     c0: usize,
 ) {
-    let np = a.nrows();
-    for j in 0..ncols {
-        let bj = &b.as_slice()[(b0 + j) * np..(b0 + j + 1) * np];
-        for i in 0..a.ncols() {
-            out[(i, c0 + j)] = dot(&a.as_slice()[i * np..(i + 1) * np], bj);
+    fn col(m: &DMatrix<f64>, j: usize) -> &[f64] {
+        let np = m.nrows();
+        &m.as_slice()[j * np..(j + 1) * np]
+    }
+    // a's column outer: it is read once (Ψ' has 51 columns of ~900 points, more than the L2
+    // cache), the few columns of b stay in cache.
+    for i in 0..a.ncols() {
+        let ai = col(a, i);
+        // A last group of fewer than four repeats its last column (one pass either way).
+        for j in (0..ncols).step_by(4) {
+            let bj = |k: usize| col(b, b0 + (j + k).min(ncols - 1));
+            let r = dots4(ai, [bj(0), bj(1), bj(2), bj(3)]);
+            for (k, v) in r.into_iter().enumerate().take(ncols - j) {
+                out[(i, c0 + j + k)] = v;
+            }
         }
+    }
+}
+
+/// Solves L Lᵀ X = B in place for every column of `b` (n × m); L is lower-triangular (its
+/// strictly upper part is ignored; `lt` receives Lᵀ). Four right-hand sides at a time in
+/// dot-product form, both substitutions reading contiguous memory: the forward one rows of
+/// L (columns of Lᵀ), the backward one columns of L. The multi-column solve of the elastic
+/// Jacobian, −M⁻¹ ∂R/∂y (n × 2n).
+pub(super) fn cholesky_solve_columns(
+    l: &DMatrix<f64>,
+    lt: &mut DMatrix<f64>,
+    b: &mut DMatrix<f64>,
+) {
+    // Four columns: x_i = (b_i − L[i, ..i]·x[..i]) / L_ii, then y_i = (x_i − L[i+1.., i]·y[i+1..]) / L_ii.
+    fn four(l: &[f64], lt: &[f64], n: usize, cols: &mut [f64]) {
+        let (x0, rest) = cols.split_at_mut(n);
+        let (x1, rest) = rest.split_at_mut(n);
+        let (x2, x3) = rest.split_at_mut(n);
+        for i in 0..n {
+            let s = dots4(
+                &lt[i * n..i * n + i],
+                [&x0[..i], &x1[..i], &x2[..i], &x3[..i]],
+            );
+            let d = lt[i * n + i];
+            x0[i] = (x0[i] - s[0]) / d;
+            x1[i] = (x1[i] - s[1]) / d;
+            x2[i] = (x2[i] - s[2]) / d;
+            x3[i] = (x3[i] - s[3]) / d;
+        }
+        for i in (0..n).rev() {
+            let (li, r) = (&l[i * n + i + 1..(i + 1) * n], i + 1..n);
+            let s = dots4(li, [&x0[r.clone()], &x1[r.clone()], &x2[r.clone()], &x3[r]]);
+            let d = l[i * n + i];
+            x0[i] = (x0[i] - s[0]) / d;
+            x1[i] = (x1[i] - s[1]) / d;
+            x2[i] = (x2[i] - s[2]) / d;
+            x3[i] = (x3[i] - s[3]) / d;
+        }
+    }
+    // The last one to three columns one at a time.
+    fn one(l: &[f64], lt: &[f64], n: usize, x: &mut [f64]) {
+        for i in 0..n {
+            x[i] = (x[i] - dot(&lt[i * n..i * n + i], &x[..i])) / lt[i * n + i];
+        }
+        for i in (0..n).rev() {
+            x[i] = (x[i] - dot(&l[i * n + i + 1..(i + 1) * n], &x[i + 1..])) / l[i * n + i];
+        }
+    }
+    let n = l.nrows();
+    debug_assert!(l.ncols() == n && lt.shape() == (n, n) && b.nrows() == n);
+    for j in 0..n {
+        for i in j..n {
+            lt[(j, i)] = l[(i, j)];
+        }
+    }
+    let m = b.ncols();
+    let (ls, lts) = (l.as_slice(), lt.as_slice());
+    let bs = b.as_mut_slice();
+    let whole = m - m % 4;
+    for cols in bs[..whole * n].chunks_exact_mut(4 * n) {
+        four(ls, lts, n, cols);
+    }
+    for x in bs[whole * n..].chunks_exact_mut(n) {
+        one(ls, lts, n, x);
     }
 }
 
@@ -286,12 +384,10 @@ impl ModalWork {
             fj: v(),
             d_xx: v(),
             d_xy: v(),
-            gi_a: v(),
-            gj_a: v(),
-            gi_w: v(),
-            gj_w: v(),
-            mo_x: v(),
-            mo_y: v(),
+            loads_x: DMatrix::zeros(points, 3),
+            loads_y: DMatrix::zeros(points, 3),
+            proj_x: DMatrix::zeros(na, 3),
+            proj_y: DMatrix::zeros(nl, 3),
             s11: v(),
             scaled: DMatrix::zeros(points, 7 * na),
             mixed: DMatrix::zeros(nl, 4 * na),
@@ -586,14 +682,14 @@ impl ElasticModel {
                 w.d_xx[p] = m * (-w1 * w1 + gr.gxx);
                 w.d_xy[p] = m * gr.gxy;
                 w.weights[(p, 0)] = m * (-w1 * w1 + gr.gyy);
-                w.gi_a[p] = m * (sa * rl + gr.gxx * drx + gr.gxy * dry);
-                w.gj_a[p] = m * (ca * rl + gr.gxy * drx + gr.gyy * dry);
-                w.gi_w[p] = -2.0 * w1 * m * x;
-                w.gj_w[p] = -2.0 * w1 * m * y;
+                w.loads_x[(p, 0)] = m * (sa * rl + gr.gxx * drx + gr.gxy * dry);
+                w.loads_y[(p, 0)] = m * (ca * rl + gr.gxy * drx + gr.gyy * dry);
+                w.loads_x[(p, 1)] = -2.0 * w1 * m * x;
+                w.loads_y[(p, 1)] = -2.0 * w1 * m * y;
                 let proj = sa * x + ca * y;
                 let g_a = gr.h * (gr.rx * drx + gr.ry * dry);
-                w.mo_x[p] = m * rl * (-gr.h * gr.rx * proj + (1.0 - gr.g) * sa);
-                w.mo_y[p] = m * rl * (-gr.h * gr.ry * proj + (1.0 - gr.g) * ca);
+                w.loads_x[(p, 2)] = m * rl * (-gr.h * gr.rx * proj + (1.0 - gr.g) * sa);
+                w.loads_y[(p, 2)] = m * rl * (-gr.h * gr.ry * proj + (1.0 - gr.g) * ca);
                 mo_a += m * rl * (-g_a * proj + (1.0 - gr.g) * (ca * x - sa * y));
             }
             // Strain: f = c (e1, vs), c = k (ε + η ε̇)/ℓ.
@@ -729,18 +825,19 @@ impl ElasticModel {
         let b = DVectorView::from_slice(&q[1 + na..1 + na + nl], nl);
         let ap = DVectorView::from_slice(&qp[1..1 + na], na);
         let bp = DVectorView::from_slice(&qp[1 + na..1 + na + nl], nl);
+        // The three load projections on Φ and on Ψ, one pass each.
+        tn(&md.phi, &w.loads_x, 0, 3, &mut w.proj_x, 0);
+        tn(&md.psi, &w.loads_y, 0, 3, &mut w.proj_y, 0);
         // α columns of rows A and B (gravity), α' columns (centrifugal and Coriolis).
-        w.t_na.gemv_tr(1.0, &md.phi, &w.gi_a, 0.0);
-        w.t_nl.gemv_tr(1.0, &md.psi, &w.gj_a, 0.0);
         for i in 0..na {
-            d[(1 + i, 0)] += w.t_na[i];
+            d[(1 + i, 0)] += w.proj_x[(i, 0)];
         }
         for j in 0..nl {
-            d[(1 + na + j, 0)] += w.t_nl[j];
+            d[(1 + na + j, 0)] += w.proj_y[(j, 0)];
         }
-        w.t_na.gemv_tr(1.0, &md.phi, &w.gi_w, 0.0);
+        w.t_na.copy_from(&w.proj_x.column(1));
         w.t_na.gemv(-2.0, &md.m_ps, &bp, 1.0);
-        w.t_nl.gemv_tr(1.0, &md.psi, &w.gj_w, 0.0);
+        w.t_nl.copy_from(&w.proj_y.column(1));
         w.t_nl.gemv(2.0, &md.m_sp, &ap, 1.0);
         for i in 0..na {
             d[(1 + i, n)] += w.t_na[i];
@@ -756,12 +853,12 @@ impl ElasticModel {
             }
         }
         // Row α: gravity moments, 2w1 Σ m (x ẋ + y ẏ) and K_t.
-        w.t_na.gemv_tr(1.0, &md.phi, &w.mo_x, 0.0);
+        w.t_na.copy_from(&w.proj_x.column(2));
         w.t_na.gemv(2.0 * w1, &md.m_pp, &ap, 1.0);
         for i in 0..na {
             d[(0, 1 + i)] += w.t_na[i];
         }
-        w.t_nl.gemv_tr(1.0, &md.psi, &w.mo_y, 0.0);
+        w.t_nl.copy_from(&w.proj_y.column(2));
         w.t_nl.gemv(2.0 * w1, &md.m_ss, &bp, 1.0);
         for j in 0..nl {
             d[(0, 1 + na + j)] += w.t_nl[j];
@@ -841,6 +938,60 @@ impl ElasticModel {
                     d[(1 + na + j, col)] += me * lateral(cb, j).0 * rj[col];
                 }
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic, well-spread test matrix (no random crate needed).
+    fn filled(rows: usize, cols: usize, seed: f64) -> DMatrix<f64> {
+        DMatrix::from_fn(rows, cols, |i, j| {
+            ((i * 7 + j * 13) as f64 * 0.37 + seed).sin() + 0.1 * (i as f64 - j as f64)
+        })
+    }
+
+    #[test]
+    fn blocked_column_products_match_the_plain_product() {
+        // Every remainder of the four-column blocking and of the four-lane dot products.
+        for (np, na, nb) in [(1, 1, 1), (3, 2, 5), (9, 4, 7), (37, 11, 13), (64, 6, 4)] {
+            let a = filled(np, na, 0.3);
+            let b = filled(np, nb + 2, 1.1);
+            for ncols in 1..=nb {
+                let mut out = DMatrix::from_element(na, ncols + 3, f64::NAN);
+                tn(&a, &b, 2, ncols, &mut out, 1);
+                let want = a.transpose() * b.columns(2, ncols);
+                let got = out.columns(1, ncols);
+                let err = (got - &want).amax();
+                assert!(
+                    err <= 1e-13 * want.amax().max(1.0),
+                    "{np}×{na}, {ncols}: {err:e}"
+                );
+                assert!(
+                    out.column(0).iter().all(|v| v.is_nan()),
+                    "wrote outside its columns"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn cholesky_column_solve_matches_nalgebra() {
+        for (n, m) in [(1, 1), (2, 3), (5, 4), (9, 7), (56, 112)] {
+            let g = filled(n, n, 0.7);
+            let spd = &g * g.transpose() + DMatrix::identity(n, n) * n as f64;
+            let chol = nalgebra::Cholesky::new(spd.clone()).unwrap();
+            let b = filled(n, m, 2.3);
+            let mut x = b.clone();
+            let mut lt = DMatrix::from_element(n, n, f64::NAN);
+            cholesky_solve_columns(chol.l_dirty(), &mut lt, &mut x);
+            let want = chol.solve(&b);
+            let err = (&x - &want).amax() / want.amax();
+            assert!(err < 1e-13, "n = {n}, m = {m}: {err:e}");
+            let residual = (&spd * &x - &b).amax() / b.amax();
+            assert!(residual < 1e-12, "n = {n}, m = {m}: residual {residual:e}");
         }
     }
 }
