@@ -264,3 +264,17 @@ fn inputs_that_would_exhaust_memory_are_refused_up_front() {
         );
     }
 }
+
+#[test]
+fn a_name_key_given_a_number_lists_the_names_it_takes() {
+    // toml's own words for this are "invalid type: unit variant, expected string only".
+    for (set, names) in [
+        ("run.linear_solver=1e300", "`auto` or `sundials`"),
+        ("run.jacobian=true", "`analytic` or `difference-quotient`"),
+        ("elastic.basis=5", "`monomial` or `legendre`"),
+    ] {
+        let key = set.split('=').next().unwrap();
+        let err = refused(&["run", "--set", set], &[key, "quoted name", names]);
+        assert!(!err.contains("unit variant"), "{set}: {err}");
+    }
+}

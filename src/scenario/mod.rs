@@ -123,6 +123,26 @@ fn readable_floats(message: &str) -> String {
     out
 }
 
+/// For a name key given something else than a string (toml says "invalid type: unit variant,
+/// expected string only"), the names it takes: the same table with a name no key has at
+/// `key` makes serde list them.
+fn expected_names(table: &toml::Table, key: &str, message: &str) -> Option<String> {
+    if !message.contains("unit variant, expected string only") {
+        return None;
+    }
+    let mut probe = table.clone();
+    let name = Override {
+        key: key.into(),
+        value: toml::Value::String("\u{1}".into()),
+    };
+    name.apply(&mut probe).ok()?;
+    let e = serde_path_to_error::deserialize::<_, Scenario>(toml::Value::Table(probe)).err()?;
+    let listed = e.inner().message();
+    let names = listed.split_once(", expected ")?.1;
+    (e.path().to_string() == key && listed.starts_with("unknown variant"))
+        .then(|| format!("must be a quoted name, {names}"))
+}
+
 /// One `key.path=value` override.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Override {
@@ -282,10 +302,13 @@ impl Scenario {
         for o in overrides {
             o.apply(&mut table)?;
         }
+        let probe = table.clone();
         let scenario: Scenario = serde_path_to_error::deserialize(toml::Value::Table(table))
-            .map_err(|e| ScenarioError::Key {
-                key: e.path().to_string(),
-                message: readable_floats(e.inner().message()),
+            .map_err(|e| {
+                let key = e.path().to_string();
+                let message = readable_floats(e.inner().message());
+                let message = expected_names(&probe, &key, &message).unwrap_or(message);
+                ScenarioError::Key { key, message }
             })?;
         scenario.validate()?;
         Ok(scenario)
