@@ -224,7 +224,7 @@ pub struct ClimberSummary {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunSummary {
     pub model: &'static str,
-    /// The integrator as resolved, in Rust's notation (`Bdf`, `Imex(Ark436)`).
+    /// The SUNDIALS integrator that ran it (`CVODE BDF`, `ARKODE ARKStep, IMEX`, `IDA`).
     pub method: String,
     /// The same by its `run.method` name (`bdf`, `ARKODE_ARK436L2SA_6_3_4`).
     pub run_method: String,
@@ -1330,7 +1330,7 @@ fn finish(
         |t_s: f64| last.is_some_and(|la| t_s * omega >= first_departure && t_s * omega <= la);
     let summary = RunSummary {
         model: model.name(),
-        method: format!("{:?}", resolved_method(model, run)),
+        method: resolved_method(model, run).integrator().to_string(),
         run_method: resolved_method(model, run).name().to_string(),
         rtol: run.rtol,
         libration_frequency: w,

@@ -34,8 +34,9 @@ fn imex_runs_the_elastic_model_through_the_run_path_and_agrees_with_bdf() {
     let mut bdf = common.to_vec();
     bdf.extend(["--method", "bdf"]);
     let (vi, vb) = (run_json(&imex), run_json(&bdf));
-    assert_eq!(vi["method"], "Imex(Ark436)");
-    assert_eq!(vb["method"], "Bdf");
+    assert_eq!(vi["run_method"], "ARKODE_ARK436L2SA_6_3_4");
+    assert_eq!(vi["method"], "ARKODE ARKStep, IMEX");
+    assert_eq!(vb["method"], "CVODE BDF");
     // ARKStep counted its steps and the implicit part's Jacobians.
     assert!(
         vi["solver"]["steps"].as_u64().unwrap() > 0,
@@ -59,7 +60,8 @@ fn dirk_tables_are_selected_by_arkode_names_in_scenarios() {
         "--set",
         "run.method=\"ARKODE_ESDIRK547L2SA2_7_4_5\"",
     ]);
-    assert_eq!(v["method"], "Dirk(Esdirk547L2sa2745)");
+    assert_eq!(v["run_method"], "ARKODE_ESDIRK547L2SA2_7_4_5");
+    assert_eq!(v["method"], "ARKODE ARKStep, implicit");
 }
 
 #[test]
@@ -70,7 +72,8 @@ fn auto_is_the_default_and_keeps_bdf_for_the_thesis_figures() {
         "--set",
         "run.duration_s=2.0e5",
     ]);
-    assert_eq!(v["method"], "Bdf");
+    assert_eq!(v["run_method"], "bdf");
+    assert_eq!(v["method"], "CVODE BDF");
 }
 
 #[test]
@@ -154,11 +157,11 @@ fn auto_steps_over_the_rigid_base_mode_at_loose_tolerance_and_keeps_bdf_for_the_
         "--set",
         "run.rtol=1e-6",
     ]);
-    assert_eq!(fast["method"], "Dirk(Esdirk436L2sa634)");
+    assert_eq!(fast["run_method"], "ARKODE_ESDIRK436L2SA_6_3_4");
     let steps = fast["solver"]["steps"].as_u64().unwrap();
     assert!(steps > 100 && steps < 1000, "{}", fast["solver"]);
     let thesis = run_json(&["run", "scenarios/thesis-fig4-2.toml"]);
-    assert_eq!(thesis["method"], "Bdf");
+    assert_eq!(thesis["run_method"], "bdf");
     let (a, b) = (
         fast["residual_libration_rad"].as_f64().unwrap(),
         thesis["residual_libration_rad"].as_f64().unwrap(),
@@ -324,17 +327,17 @@ fn auto_on_the_elastic_ribbon_runs_exactly_as_the_method_it_names() {
             method,
         ])
     };
-    for (rtol, name, debug) in [
-        ("run.rtol=1e-6", "bdf", "Bdf"),
+    for (rtol, name, integrator) in [
+        ("run.rtol=1e-6", "bdf", "CVODE BDF"),
         (
             "run.rtol=1e-4",
             "ARKODE_ESDIRK547L2SA2_7_4_5",
-            "Dirk(Esdirk547L2sa2745)",
+            "ARKODE ARKStep, implicit",
         ),
     ] {
         let (auto, named) = (run(rtol, "auto"), run(rtol, name));
         assert_eq!(auto["run_method"], name, "{rtol}");
-        assert_eq!(auto["method"], debug, "{rtol}");
+        assert_eq!(auto["method"], integrator, "{rtol}");
         assert_eq!(auto["solver"], named["solver"], "{rtol}");
         let (a, b) = (
             auto["max_abs_libration_rad"].as_f64().unwrap(),

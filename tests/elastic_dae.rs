@@ -265,7 +265,7 @@ fn an_elastic_run_with_ida_agrees_with_bdf_and_counts_its_work() {
     let (ida, bdf) = (with_method(&s, "ida"), with_method(&s, "bdf"));
     assert_eq!(
         (ida.summary.method.as_str(), bdf.summary.method.as_str()),
-        ("Ida", "Bdf")
+        ("IDA", "CVODE BDF")
     );
     assert_eq!(ida.table.columns, bdf.table.columns);
     assert_eq!(ida.table.rows.len(), bdf.table.rows.len());
@@ -420,7 +420,8 @@ fn ida_is_refused_with_exit_2_on_models_without_a_residual_form() {
         .assert()
         .success();
     let v: serde_json::Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
-    assert_eq!(v["method"], "Ida");
+    assert_eq!(v["method"], "IDA");
+    assert_eq!(v["run_method"], "ida");
     assert!(v["solver"]["steps"].as_u64().unwrap() > 0);
 }
 

@@ -166,6 +166,19 @@ impl MethodName {
         }
     }
 
+    /// The SUNDIALS integrator (and its mode) that runs the method, for summaries.
+    pub fn integrator(self) -> &'static str {
+        match self {
+            Self::Auto => "chosen per run",
+            Self::Bdf => "CVODE BDF",
+            Self::Adams => "CVODE Adams",
+            Self::Ida => "IDA",
+            Self::ErkDp | Self::ErkDefault => "ARKODE ERKStep",
+            Self::Dirk(_) => "ARKODE ARKStep, implicit",
+            Self::Imex(_) => "ARKODE ARKStep, IMEX",
+        }
+    }
+
     pub fn parse(name: &str) -> Option<Self> {
         Self::all().into_iter().find(|m| m.name() == name)
     }
