@@ -1,6 +1,8 @@
 //! Output files: written whole or not at all (temporary file in the same folder, then rename),
 //! SI units in every column and key name.
 
+mod svg;
+
 use crate::model::PanelSpec;
 use crate::run::Table;
 use plotters::prelude::*;
@@ -23,39 +25,96 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 /// flushed and synced, and only when every one is written whole are they renamed into place.
 /// A failure (a full disk, a target that is not a regular file, as [`write_atomic`] refuses)
 /// leaves every previous file untouched and no temporary file behind.
+///
+/// The files are written and synced concurrently, one thread each (the last on the calling
+/// thread): each temporary file still gets its own `fsync` (data and inode) before any rename,
+/// as when they were synced one after the other, so a crash after a rename finds that file
+/// whole; only the device's waits overlap (4 syncs of a run's set cost about one and a half
+/// on this VM's disk: docs/benchmarks.md, "The run's fixed cost"). The renames start only
+/// after every write and sync has returned, and none if any failed. Where a thread cannot be
+/// started the file is written on the calling thread instead.
 pub fn write_set_atomic(files: &[(&Path, &[u8])]) -> std::io::Result<()> {
-    let mut written: Vec<(std::path::PathBuf, std::path::PathBuf)> = Vec::new();
-    let result = (|| {
-        let targets = files
+    let targets = files
+        .iter()
+        .map(|(p, _)| regular_target(p))
+        .collect::<std::io::Result<Vec<_>>>()?;
+    let temps: Vec<std::path::PathBuf> = targets
+        .iter()
+        .enumerate()
+        .map(|(k, target)| temporary_path(target, k))
+        .collect();
+    let jobs: Vec<(&Path, &[u8])> = temps
+        .iter()
+        .zip(files)
+        .map(|(tmp, (_, bytes))| (tmp.as_path(), *bytes))
+        .collect();
+    let result = write_synced_concurrently(&jobs).and_then(|()| {
+        targets
             .iter()
-            .map(|(p, _)| regular_target(p))
-            .collect::<std::io::Result<Vec<_>>>()?;
-        for (target, (_, bytes)) in targets.into_iter().zip(files) {
-            let dir = target
-                .parent()
-                .filter(|p| !p.as_os_str().is_empty())
-                .unwrap_or(Path::new("."));
-            let name = target
-                .file_name()
-                .and_then(|n| n.to_str())
-                .unwrap_or("output");
-            let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-            written.push((tmp.clone(), target.clone()));
-            let mut f = std::fs::File::create(&tmp)?;
-            f.write_all(bytes)?;
-            f.sync_all()?;
-        }
-        for (tmp, target) in &written {
-            std::fs::rename(tmp, target)?;
-        }
-        Ok(())
-    })();
+            .zip(&temps)
+            .try_for_each(|(target, tmp)| std::fs::rename(tmp, target))
+    });
     if result.is_err() {
-        for (tmp, _) in &written {
+        for tmp in &temps {
             let _ = std::fs::remove_file(tmp);
         }
     }
     result
+}
+
+/// The temporary file beside `target` for the `k`-th file of a set: hidden, named after the
+/// target, the process and `k` (so two targets of one set never share one).
+fn temporary_path(target: &Path, k: usize) -> std::path::PathBuf {
+    let dir = target
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = target
+        .file_name()
+        .and_then(|n| n.to_str())
+        .unwrap_or("output");
+    dir.join(format!(".{name}.tmp-{}-{k}", std::process::id()))
+}
+
+/// Creates `path`, writes `bytes` and syncs the file (data and metadata) to the device.
+fn write_synced(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let mut f = std::fs::File::create(path)?;
+    f.write_all(bytes)?;
+    f.sync_all()
+}
+
+/// [`write_synced`] for every job, concurrently; the first error (in the jobs' order) once
+/// all have returned.
+fn write_synced_concurrently(jobs: &[(&Path, &[u8])]) -> std::io::Result<()> {
+    let Some(((last_path, last_bytes), others)) = jobs.split_last() else {
+        return Ok(());
+    };
+    std::thread::scope(|scope| {
+        let started: Vec<_> = others
+            .iter()
+            .map(|&(path, bytes)| {
+                std::thread::Builder::new()
+                    .name("write-output".into())
+                    .spawn_scoped(scope, move || write_synced(path, bytes))
+                    .map_err(|_| (path, bytes))
+            })
+            .collect();
+        let last = write_synced(last_path, last_bytes);
+        let mut results: Vec<std::io::Result<()>> = started
+            .into_iter()
+            .map(|job| match job {
+                Ok(handle) => handle.join().unwrap_or_else(|_| {
+                    Err(std::io::Error::other(
+                        "the thread writing an output file panicked",
+                    ))
+                }),
+                // No thread: written here, after the others.
+                Err((path, bytes)) => write_synced(path, bytes),
+            })
+            .collect();
+        results.push(last);
+        results.into_iter().collect()
+    })
 }
 
 /// Whether `write_atomic(path, …)` would accept `path` (the same refusal, kind
@@ -205,11 +264,12 @@ impl Figure {
         }
     }
 
-    /// The figure as SVG.
+    /// The figure as SVG (the document plotters' `SVGBackend` writes, faster: svg.rs).
     pub fn to_svg(&self) -> Result<String, String> {
-        let mut svg = String::new();
+        // Room for a three-panel figure of a few thousand points without regrowing.
+        let mut svg = String::with_capacity(128 * 1024);
         {
-            let root = SVGBackend::with_string(&mut svg, self.size).into_drawing_area();
+            let root = svg::SvgWriter::new(&mut svg, self.size).into_drawing_area();
             draw_figure(root, self)?;
         }
         Ok(svg)
@@ -468,6 +528,175 @@ mod tests {
             u32::from_be_bytes(png[20..24].try_into().unwrap()),
             fig.size.1
         );
+    }
+
+    /// Draws every primitive the backend has (rotated, bold and italic text, markup in text,
+    /// filled and open shapes, transparent colours, pixels), for the SVG comparison.
+    fn primitives<DB: DrawingBackend>(root: DrawingArea<DB, plotters::coord::Shift>) {
+        use plotters::style::FontTransform;
+        root.fill(&WHITE).unwrap();
+        let style = |t: FontTransform| {
+            ("sans-serif", 14)
+                .into_font()
+                .transform(t)
+                .color(&RED.mix(0.5))
+        };
+        for (k, t) in [
+            FontTransform::None,
+            FontTransform::Rotate90,
+            FontTransform::Rotate180,
+            FontTransform::Rotate270,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let y = 20 + 30 * k as i32;
+            root.draw(&Text::new("a < b & \"c\" 'd' > e", (10, y), style(t)))
+                .unwrap();
+        }
+        let bold = ("serif", 12).into_font().style(FontStyle::Bold);
+        let italic = ("monospace", 11.5).into_font().style(FontStyle::Italic);
+        root.draw(&Text::new("bold", (200, 20), bold)).unwrap();
+        root.draw(&Text::new("italic", (200, 40), italic)).unwrap();
+        let anchored = ("sans-serif", 10).into_font().color(&BLUE).pos(
+            plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Right,
+                plotters::style::text_anchor::VPos::Bottom,
+            ),
+        );
+        root.draw(&Text::new("right", (300, 60), anchored)).unwrap();
+        root.draw(&Rectangle::new([(5, 5), (50, 40)], GREEN.filled()))
+            .unwrap();
+        root.draw(&Rectangle::new([(5, 5), (50, 40)], BLACK.stroke_width(2)))
+            .unwrap();
+        root.draw(&Circle::new((100, 100), 7, MAGENTA.filled()))
+            .unwrap();
+        root.draw(&Circle::new((120, 100), 4, CYAN.stroke_width(3)))
+            .unwrap();
+        root.draw(&Polygon::new(
+            vec![(1, 1), (30, 2), (15, 40)],
+            BLUE.mix(0.25),
+        ))
+        .unwrap();
+        root.draw(&PathElement::new(vec![(0, 0), (9, 9), (-3, 4)], RED))
+            .unwrap();
+        root.draw(&Pixel::new((3, 4), BLACK)).unwrap();
+        root.draw(&Pixel::new((5, 4), TRANSPARENT)).unwrap();
+        root.draw(&PathElement::new(vec![(0, 0), (1, 1)], TRANSPARENT))
+            .unwrap();
+        root.present().unwrap();
+    }
+
+    /// The SVG writer (svg.rs) writes the document plotters' own `SVGBackend` writes, byte
+    /// for byte: the run's figures with lines, markers, log axes and markup in the labels,
+    /// and every other primitive.
+    #[test]
+    fn svg_matches_plotters_svg() {
+        let reference = |fig: &Figure| {
+            let mut svg = String::new();
+            {
+                let root = SVGBackend::with_string(&mut svg, fig.size).into_drawing_area();
+                draw_figure(root, fig).unwrap();
+            }
+            svg
+        };
+        let pts: Vec<(f64, f64)> = (0..700)
+            .map(|k| (k as f64 / 24.0, (k as f64 * 0.05).sin() * 3e-4))
+            .collect();
+        let figures = [
+            Figure::new(
+                "Fig. <4.2> & \"friends\"",
+                vec![
+                    Chart::new(
+                        "(a) speed",
+                        "t (days)",
+                        "v (km/h)",
+                        vec![Series::line("v's", pts.clone())],
+                    ),
+                    Chart::new(
+                        "(b)",
+                        "t",
+                        "α (mrad)",
+                        vec![
+                            Series::line("one", pts.clone()),
+                            Series::marked("two", pts[..40].to_vec()),
+                        ],
+                    ),
+                    Chart::new("(c) empty", "x", "y", vec![]),
+                ],
+            ),
+            Figure::new(
+                "log",
+                vec![Chart::new(
+                    "log–log",
+                    "rtol",
+                    "error",
+                    vec![Series::marked(
+                        "bdf",
+                        vec![(1e-4, 3e-3), (1e-6, 2e-5), (1e-8, 0.0), (1e-10, 1e-9)],
+                    )],
+                )
+                .log(true, true)],
+            ),
+        ];
+        for fig in &figures {
+            let ours = fig.to_svg().unwrap();
+            assert_eq!(ours, reference(fig), "figure {}", fig.title);
+        }
+        let mut theirs = String::new();
+        primitives(SVGBackend::with_string(&mut theirs, (400, 300)).into_drawing_area());
+        let mut ours = String::new();
+        primitives(svg::SvgWriter::new(&mut ours, (400, 300)).into_drawing_area());
+        assert!(ours.contains("rotate(270, ") && ours.contains("font-style=\"italic\""));
+        assert_eq!(ours, theirs);
+        // A document not presented is closed when the backend is dropped, as plotters' is.
+        let mut theirs = String::new();
+        drop(SVGBackend::with_string(&mut theirs, (10, 10)));
+        let mut ours = String::new();
+        drop(svg::SvgWriter::new(&mut ours, (10, 10)));
+        assert_eq!(ours, theirs);
+    }
+
+    /// A set with one file that cannot be written (its folder is missing) replaces nothing
+    /// and leaves no temporary file behind, whichever thread the failure was on; a set that
+    /// can be written is written whole, temporaries gone.
+    #[test]
+    fn write_set_is_all_or_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let names: Vec<std::path::PathBuf> = (0..6)
+            .map(|k| dir.path().join(format!("f{k}.txt")))
+            .collect();
+        for p in &names {
+            std::fs::write(p, b"old").unwrap();
+        }
+        let missing = dir.path().join("missing").join("x.txt");
+        let bytes = vec![7u8; 200_000];
+        for bad in [0, 3, 6] {
+            let mut set: Vec<(&Path, &[u8])> =
+                names.iter().map(|p| (p.as_path(), &bytes[..])).collect();
+            set.insert(bad, (missing.as_path(), b"x"));
+            let e = write_set_atomic(&set).unwrap_err();
+            assert_eq!(e.kind(), ErrorKind::NotFound, "{e}");
+            for p in &names {
+                assert_eq!(std::fs::read(p).unwrap(), b"old", "{}", p.display());
+            }
+            assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 6);
+        }
+        // A target that is a folder is refused before anything is written.
+        let sub = dir.path().join("sub");
+        std::fs::create_dir(&sub).unwrap();
+        let set = [(names[0].as_path(), &b"new"[..]), (sub.as_path(), b"new")];
+        let e = write_set_atomic(&set).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::InvalidInput, "{e}");
+        assert_eq!(std::fs::read(&names[0]).unwrap(), b"old");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 7);
+        let set: Vec<(&Path, &[u8])> = names.iter().map(|p| (p.as_path(), &bytes[..])).collect();
+        write_set_atomic(&set).unwrap();
+        for p in &names {
+            assert_eq!(std::fs::read(p).unwrap(), bytes);
+        }
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 7);
+        write_set_atomic(&[]).unwrap();
     }
 
     #[test]

@@ -123,20 +123,36 @@ impl Table {
     }
 
     /// The table as CSV: times as written, every other value in exponent form.
+    ///
+    /// The header goes through the csv writer (a column name could need quoting); the
+    /// values are formatted straight into one buffer, since a formatted `f64` (digits, `.`,
+    /// `-`, `e`, `inf`, `NaN`) never needs quoting: the same bytes as writing every value as
+    /// a csv field, without an allocation per value and the writer's per-field scan (3 ms
+    /// of the 721-row Fig. 4.2 run, now 1; docs/benchmarks.md, "The run's fixed cost").
     pub fn to_csv(&self) -> Vec<u8> {
+        use std::fmt::Write as _;
         let mut w = csv::Writer::from_writer(Vec::new());
         w.write_record(&self.columns).expect("in-memory CSV");
+        let header = w.into_inner().expect("in-memory CSV");
+        // About 20 bytes a value (17 significant digits, sign and exponent).
+        let mut text = String::with_capacity(self.rows.len() * (self.columns.len() * 22 + 1));
         for r in &self.rows {
-            let rec = r.iter().enumerate().map(|(i, v)| {
-                if i < 2 {
-                    format!("{v}")
-                } else {
-                    format!("{v:e}")
+            for (i, v) in r.iter().enumerate() {
+                if i > 0 {
+                    text.push(',');
                 }
-            });
-            w.write_record(rec).expect("in-memory CSV");
+                // Writing to a String cannot fail.
+                let _ = if i < 2 {
+                    write!(text, "{v}")
+                } else {
+                    write!(text, "{v:e}")
+                };
+            }
+            text.push('\n');
         }
-        w.into_inner().expect("in-memory CSV")
+        let mut out = header;
+        out.extend_from_slice(text.as_bytes());
+        out
     }
 }
 
@@ -1381,4 +1397,71 @@ pub fn run_scenario(
         true,
         progress,
     )?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Table;
+
+    /// `Table::to_csv` writes what writing every value as a csv field writes (the code it
+    /// replaced), for any f64: random bit patterns (subnormal, huge, NaN payloads), ±0, ±inf,
+    /// and a header that needs quoting.
+    #[test]
+    fn csv_is_the_csv_writers_bytes_for_every_value() {
+        let reference = |t: &Table| {
+            let mut w = csv::Writer::from_writer(Vec::new());
+            w.write_record(&t.columns).unwrap();
+            for r in &t.rows {
+                w.write_record(r.iter().enumerate().map(|(i, v)| {
+                    if i < 2 {
+                        format!("{v}")
+                    } else {
+                        format!("{v:e}")
+                    }
+                }))
+                .unwrap();
+            }
+            w.into_inner().unwrap()
+        };
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            f64::from_bits(state)
+        };
+        let special = [
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            1e-310,
+            5e-324,
+        ];
+        let mut rows: Vec<Vec<f64>> = (0..2_000)
+            .map(|_| (0..5).map(|_| next()).collect())
+            .collect();
+        rows.push(special[..5].to_vec());
+        rows.push(special[2..].to_vec());
+        rows.push(vec![
+            3600.0,
+            1.0 / 24.0,
+            7.811643777294478e3,
+            -2.3876630423901206e-4,
+            1e22,
+        ]);
+        let table = Table {
+            columns: ["t_s", "t_days", "a, \"quoted\"", "b", "c"]
+                .map(String::from)
+                .to_vec(),
+            rows,
+        };
+        assert_eq!(table.to_csv(), reference(&table));
+        let empty = Table {
+            columns: table.columns.clone(),
+            rows: Vec::new(),
+        };
+        assert_eq!(empty.to_csv(), reference(&empty));
+    }
 }
