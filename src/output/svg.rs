@@ -47,6 +47,18 @@ impl<'a> SvgWriter<'a> {
         let _ = write!(self.out, r##" {name}="#{r:02X}{g:02X}{b:02X}""##);
     }
 
+    /// ` fill="#RRGGBB" stroke="none"` for a filled shape, ` fill="none" stroke="#RRGGBB"`
+    /// for an outline.
+    fn fill_or_stroke(&mut self, color: BackendColor, fill: bool) {
+        if fill {
+            self.color("fill", color);
+            self.out.push_str(r#" stroke="none""#);
+        } else {
+            self.out.push_str(r#" fill="none""#);
+            self.color("stroke", color);
+        }
+    }
+
     /// ` name="value"` for a number or keyword that needs no escaping.
     fn attr(&mut self, name: &str, value: impl std::fmt::Display) {
         let _ = write!(self.out, r#" {name}="{value}""#);
@@ -161,13 +173,7 @@ impl DrawingBackend for SvgWriter<'_> {
         self.attr("width", bottom_right.0 - upper_left.0);
         self.attr("height", bottom_right.1 - upper_left.1);
         self.opacity(color);
-        if fill {
-            self.color("fill", color);
-            self.out.push_str(r#" stroke="none""#);
-        } else {
-            self.out.push_str(r#" fill="none""#);
-            self.color("stroke", color);
-        }
+        self.fill_or_stroke(color, fill);
         self.out.push_str("/>\n");
         Ok(())
     }
@@ -223,13 +229,7 @@ impl DrawingBackend for SvgWriter<'_> {
         self.attr("cy", center.1);
         self.attr("r", radius);
         self.opacity(color);
-        if fill {
-            self.color("fill", color);
-            self.out.push_str(r#" stroke="none""#);
-        } else {
-            self.out.push_str(r#" fill="none""#);
-            self.color("stroke", color);
-        }
+        self.fill_or_stroke(color, fill);
         self.attr("stroke-width", style.stroke_width());
         self.out.push_str("/>\n");
         Ok(())
