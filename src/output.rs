@@ -27,12 +27,12 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 /// leaves every previous file untouched and no temporary file behind.
 ///
 /// The files are written and synced concurrently, one thread each (the last on the calling
-/// thread): each temporary file still gets its own `fsync` (data and inode) before any rename,
-/// as when they were synced one after the other, so a crash after a rename finds that file
-/// whole; only the device's waits overlap (4 syncs of a run's set cost about one and a half
-/// on this VM's disk: docs/benchmarks.md, "The run's fixed cost"). The renames start only
-/// after every write and sync has returned, and none if any failed. Where a thread cannot be
-/// started the file is written on the calling thread instead.
+/// thread; a set of more than [`CONCURRENT_SYNCS`] files in that many groups): each temporary
+/// file still gets its own `fsync` (data and inode) before any rename, as when they were
+/// synced one after the other, so a crash after a rename finds that file whole; only the
+/// device's waits overlap (what that gains and costs: docs/benchmarks.md, "The run's fixed
+/// cost"). The renames start only after every write and sync has returned, and none if any
+/// failed. Where a thread cannot be started its files are written on the calling thread.
 pub fn write_set_atomic(files: &[(&Path, &[u8])]) -> std::io::Result<()> {
     let targets = files
         .iter()
@@ -83,33 +83,44 @@ fn write_synced(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     f.sync_all()
 }
 
-/// [`write_synced`] for every job, concurrently; the first error (in the jobs' order) once
-/// all have returned.
+/// At most this many files of a set are synced at once (a run's set has 4 or 9; `reproduce`
+/// writes dozens, which then go in this many groups, each synced one after the other).
+const CONCURRENT_SYNCS: usize = 8;
+
+/// [`write_synced`] for every job, concurrently (in at most [`CONCURRENT_SYNCS`] groups of
+/// consecutive jobs); the first error (in the jobs' order) once all have returned.
 fn write_synced_concurrently(jobs: &[(&Path, &[u8])]) -> std::io::Result<()> {
-    let Some(((last_path, last_bytes), others)) = jobs.split_last() else {
+    let in_turn = |group: &[(&Path, &[u8])]| -> std::io::Result<()> {
+        group
+            .iter()
+            .try_for_each(|&(path, bytes)| write_synced(path, bytes))
+    };
+    let per_group = jobs.len().div_ceil(CONCURRENT_SYNCS).max(1);
+    let groups: Vec<&[(&Path, &[u8])]> = jobs.chunks(per_group).collect();
+    let Some((last, others)) = groups.split_last() else {
         return Ok(());
     };
     std::thread::scope(|scope| {
         let started: Vec<_> = others
             .iter()
-            .map(|&(path, bytes)| {
+            .map(|&group| {
                 std::thread::Builder::new()
                     .name("write-output".into())
-                    .spawn_scoped(scope, move || write_synced(path, bytes))
-                    .map_err(|_| (path, bytes))
+                    .spawn_scoped(scope, move || in_turn(group))
+                    .map_err(|_| group)
             })
             .collect();
-        let last = write_synced(last_path, last_bytes);
+        let last = in_turn(last);
         let mut results: Vec<std::io::Result<()>> = started
             .into_iter()
-            .map(|job| match job {
+            .map(|group| match group {
                 Ok(handle) => handle.join().unwrap_or_else(|_| {
                     Err(std::io::Error::other(
                         "the thread writing an output file panicked",
                     ))
                 }),
                 // No thread: written here, after the others.
-                Err((path, bytes)) => write_synced(path, bytes),
+                Err(group) => in_turn(group),
             })
             .collect();
         results.push(last);
@@ -663,7 +674,8 @@ mod tests {
     #[test]
     fn write_set_is_all_or_nothing() {
         let dir = tempfile::tempdir().unwrap();
-        let names: Vec<std::path::PathBuf> = (0..6)
+        // More files than CONCURRENT_SYNCS: the threads then sync groups of two.
+        let names: Vec<std::path::PathBuf> = (0..10)
             .map(|k| dir.path().join(format!("f{k}.txt")))
             .collect();
         for p in &names {
@@ -671,7 +683,7 @@ mod tests {
         }
         let missing = dir.path().join("missing").join("x.txt");
         let bytes = vec![7u8; 200_000];
-        for bad in [0, 3, 6] {
+        for bad in [0, 3, 7, 10] {
             let mut set: Vec<(&Path, &[u8])> =
                 names.iter().map(|p| (p.as_path(), &bytes[..])).collect();
             set.insert(bad, (missing.as_path(), b"x"));
@@ -680,7 +692,7 @@ mod tests {
             for p in &names {
                 assert_eq!(std::fs::read(p).unwrap(), b"old", "{}", p.display());
             }
-            assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 6);
+            assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 10);
         }
         // A target that is a folder is refused before anything is written.
         let sub = dir.path().join("sub");
@@ -689,13 +701,13 @@ mod tests {
         let e = write_set_atomic(&set).unwrap_err();
         assert_eq!(e.kind(), ErrorKind::InvalidInput, "{e}");
         assert_eq!(std::fs::read(&names[0]).unwrap(), b"old");
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 7);
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 11);
         let set: Vec<(&Path, &[u8])> = names.iter().map(|p| (p.as_path(), &bytes[..])).collect();
         write_set_atomic(&set).unwrap();
         for p in &names {
             assert_eq!(std::fs::read(p).unwrap(), bytes);
         }
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 7);
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 11);
         write_set_atomic(&[]).unwrap();
     }
 
