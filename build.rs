@@ -143,18 +143,4 @@ fn main() {
         .unwrap_or("unknown")
         .to_string();
     println!("cargo:rustc-env=SPACE_ELEVATOR_SUNDIALS_VERSION={version}");
-
-    // The `space-elevator` executable is linked at a fixed address (not position-independent):
-    // a PIE of this size carries ~11,000 relative relocations that the dynamic loader applies at
-    // every start, copying on write the ~50 pages of `.data.rel.ro` and the GOT they touch.
-    // Without PIE the linker resolves them once: 39 fewer page faults and ≈ 0.2 ms less of
-    // every run's start-up (docs/benchmarks.md, "The run's fixed cost"). The price is that
-    // the executable's own image is not randomised (ASLR still places the shared libraries,
-    // stack and heap). Only this binary: the library, the Python package's shared object and
-    // the test executables stay position-independent.
-    let target_os = env::var("CARGO_CFG_TARGET_OS").unwrap_or_default();
-    let target_env = env::var("CARGO_CFG_TARGET_ENV").unwrap_or_default();
-    if target_os == "linux" && target_env == "gnu" {
-        println!("cargo:rustc-link-arg-bin=space-elevator=-no-pie");
-    }
 }
