@@ -182,6 +182,9 @@ pub enum BenchError {
     Scenario(#[from] ScenarioError),
     #[error("{0}")]
     Run(#[from] RunError),
+    /// The model failed at its initial state while its Jacobian's cost was timed.
+    #[error("timing the Jacobian's cost at the initial state: {0}")]
+    JacobianCost(String),
 }
 
 /// The finite-element ribbon's outputs whose differences are its `error_modal` (m).
@@ -356,7 +359,7 @@ fn median(v: &mut [f64]) -> f64 {
 /// Cost of one Jacobian in RHS evaluations, timed at the scenario's initial state.
 pub fn jacobian_cost(s: &Scenario) -> Result<f64, BenchError> {
     use crate::solver::{JacobianMatrix, JacobianStructure, OdeSystem};
-    let time = |sys: &mut dyn OdeSystem, y: &[f64]| {
+    let time = |sys: &mut dyn OdeSystem, y: &[f64]| -> Result<f64, String> {
         let n = sys.dim();
         let mut f = vec![0.0; n];
         // The model's own storage: a dense n × n matrix of a 10,000-element ribbon would
@@ -369,12 +372,23 @@ pub fn jacobian_cost(s: &Scenario) -> Result<f64, BenchError> {
             Some((_, lower, smu)) => vec![0.0; n * (smu + lower + 1)],
             None => vec![0.0; n * n],
         };
-        // Interleaved batches of at least 5 ms each, six rounds, the fastest batch of each
+        // Interleaved batches of about 5 ms each (sized by a first, single call), six rounds, the fastest batch of each
         // kind: the minimum is what the code costs, the rest is the machine (on a shared VM a
         // single 20-Jacobian timing moved by ±20 %). The first round's single calls size the
         // batches.
         let mut f_jac = vec![0.0; n];
-        let _ = sys.rhs(0.1, y, &mut f_jac);
+        // A model that cannot evaluate at its initial state would time its error returns.
+        sys.rhs(0.1, y, &mut f_jac).map_err(|e| e.to_string())?;
+        {
+            let mut j = match band {
+                Some((upper, lower, smu)) => {
+                    JacobianMatrix::band(&mut data, n, upper, lower, smu, smu + lower + 1)
+                }
+                None => JacobianMatrix::dense(&mut data, n),
+            };
+            sys.jacobian(0.1, y, &f_jac, &mut j)
+                .map_err(|e| e.to_string())?;
+        }
         let (mut rhs, mut jac) = (f64::INFINITY, f64::INFINITY);
         let (mut batch_rhs, mut batch_jac) = (1, 1);
         for round in 0..7 {
@@ -385,6 +399,8 @@ pub fn jacobian_cost(s: &Scenario) -> Result<f64, BenchError> {
             let per_rhs = t.elapsed().as_secs_f64() / batch_rhs as f64;
             let t = Instant::now();
             for _ in 0..batch_jac {
+                // Entries start at zero, as SUNDIALS hands them over.
+                data.fill(0.0);
                 let mut j = match band {
                     Some((upper, lower, smu)) => {
                         JacobianMatrix::band(&mut data, n, upper, lower, smu, smu + lower + 1)
@@ -402,11 +418,11 @@ pub fn jacobian_cost(s: &Scenario) -> Result<f64, BenchError> {
                 jac = jac.min(per_jac);
             }
         }
-        jac / rhs
+        Ok(jac / rhs)
     };
     let mut model = crate::model::build(s)?;
     let y = model.initial_state().to_vec();
-    Ok(time(model.as_mut(), &y))
+    time(model.as_mut(), &y).map_err(BenchError::JacobianCost)
 }
 
 /// log-log interpolation of wall time at `error` on a curve of (error, time) points.

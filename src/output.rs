@@ -27,7 +27,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 /// leaves every previous file untouched and no temporary file behind.
 ///
 /// The files are written and synced concurrently, one thread each (the last on the calling
-/// thread; a set of more than [`CONCURRENT_SYNCS`] files in that many groups): each temporary
+/// thread; a set of more than [`CONCURRENT_SYNCS`] files in at most that many groups): each temporary
 /// file still gets its own `fsync` (data and inode) before any rename, as when they were
 /// synced one after the other, so a crash after a rename finds that file whole; only the
 /// device's waits overlap (what that gains and costs: docs/benchmarks.md, "The run's fixed
@@ -48,17 +48,31 @@ pub fn write_set_atomic(files: &[(&Path, &[u8])]) -> std::io::Result<()> {
         .zip(files)
         .map(|(tmp, (_, bytes))| (tmp.as_path(), *bytes))
         .collect();
+    // Removes the temporary files on an error and on a panic (unwinding) alike.
+    struct Cleanup<'a> {
+        temps: &'a [std::path::PathBuf],
+        armed: bool,
+    }
+    impl Drop for Cleanup<'_> {
+        fn drop(&mut self) {
+            if self.armed {
+                for tmp in self.temps {
+                    let _ = std::fs::remove_file(tmp);
+                }
+            }
+        }
+    }
+    let mut cleanup = Cleanup {
+        temps: &temps,
+        armed: true,
+    };
     let result = write_synced_concurrently(&jobs).and_then(|()| {
         targets
             .iter()
             .zip(&temps)
             .try_for_each(|(target, tmp)| std::fs::rename(tmp, target))
     });
-    if result.is_err() {
-        for tmp in &temps {
-            let _ = std::fs::remove_file(tmp);
-        }
-    }
+    cleanup.armed = result.is_err();
     result
 }
 

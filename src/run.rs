@@ -137,6 +137,7 @@ impl Table {
         // About 20 bytes a value (17 significant digits, sign and exponent).
         let mut text = String::with_capacity(self.rows.len() * (self.columns.len() * 22 + 1));
         for r in &self.rows {
+            debug_assert_eq!(r.len(), self.columns.len(), "a row of the table is ragged");
             for (i, v) in r.iter().enumerate() {
                 if i > 0 {
                     text.push(',');

@@ -272,9 +272,14 @@ fn a_name_key_given_a_number_lists_the_names_it_takes() {
         ("run.linear_solver=1e300", "`auto` or `sundials`"),
         ("run.jacobian=true", "`analytic` or `difference-quotient`"),
         ("elastic.basis=5", "`monomial` or `legendre`"),
+        ("run.jacobian={}", "`analytic` or `difference-quotient`"),
+        ("run.linear_solver={a = 1, b = 2}", "`auto` or `sundials`"),
     ] {
         let key = set.split('=').next().unwrap();
         let err = refused(&["run", "--set", set], &[key, "quoted name", names]);
-        assert!(!err.contains("unit variant"), "{set}: {err}");
+        assert!(
+            !err.contains("unit variant") && !err.contains("element"),
+            "{set}: {err}"
+        );
     }
 }

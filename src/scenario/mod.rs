@@ -124,10 +124,13 @@ fn readable_floats(message: &str) -> String {
 }
 
 /// For a name key given something else than a string (toml says "invalid type: unit variant,
-/// expected string only"), the names it takes: the same table with a name no key has at
+/// expected string only", for a table "wanted exactly 1 element, found …"), the names it takes: the same table with a name no key has at
 /// `key` makes serde list them.
 fn expected_names(table: &toml::Table, key: &str, message: &str) -> Option<String> {
-    if !message.contains("unit variant, expected string only") {
+    // toml's words for a scalar or an array, and for a table.
+    let not_a_name = message.contains("unit variant, expected string only")
+        || message.starts_with("wanted exactly 1 element");
+    if !not_a_name {
         return None;
     }
     let mut probe = table.clone();

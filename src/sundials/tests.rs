@@ -492,6 +492,10 @@ fn compiled_dense_lu_equals_debians_bit_for_bit() {
 #[test]
 fn avx_dot_kernel_is_bit_for_bit_the_portable_one() {
     use super::simd::{dots4_lanes, dots4_lanes_portable};
+    #[cfg(target_arch = "x86_64")]
+    if !std::arch::is_x86_feature_detected!("avx") {
+        eprintln!("no AVX here: the fast kernel is the portable one, compared with itself");
+    }
     // Values spread over many magnitudes, so any change of order or a fused multiply–add
     // would change some rounding.
     let v = |seed: f64, n: usize| -> Vec<f64> {

@@ -969,10 +969,9 @@ mod tests {
                     err <= 1e-13 * want.amax().max(1.0),
                     "{np}×{na}, {ncols}: {err:e}"
                 );
-                assert!(
-                    out.column(0).iter().all(|v| v.is_nan()),
-                    "wrote outside its columns"
-                );
+                let (first, after) = (out.column(0), out.columns(ncols + 1, 2));
+                let untouched = first.iter().chain(after.iter()).all(|v| v.is_nan());
+                assert!(untouched, "wrote outside its columns");
             }
         }
     }
