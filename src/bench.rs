@@ -372,29 +372,18 @@ pub fn jacobian_cost(s: &Scenario) -> Result<f64, BenchError> {
             Some((_, lower, smu)) => vec![0.0; n * (smu + lower + 1)],
             None => vec![0.0; n * n],
         };
-        // Interleaved batches of about 5 ms each (sized by a first, single call), six rounds, the fastest batch of each
-        // kind: the minimum is what the code costs, the rest is the machine (on a shared VM a
-        // single 20-Jacobian timing moved by ±20 %). The first round's single calls size the
-        // batches.
+        // Interleaved batches of about 5 ms of each kind, six rounds, the fastest batch of
+        // each: the minimum is what the code costs, the rest is the machine (on a shared VM a
+        // single 20-Jacobian timing moved by ±20 %). Round 0's single calls size the batches.
+        // Every call's error is returned: a model that fails here would time its error returns.
         let mut f_jac = vec![0.0; n];
-        // A model that cannot evaluate at its initial state would time its error returns.
         sys.rhs(0.1, y, &mut f_jac).map_err(|e| e.to_string())?;
-        {
-            let mut j = match band {
-                Some((upper, lower, smu)) => {
-                    JacobianMatrix::band(&mut data, n, upper, lower, smu, smu + lower + 1)
-                }
-                None => JacobianMatrix::dense(&mut data, n),
-            };
-            sys.jacobian(0.1, y, &f_jac, &mut j)
-                .map_err(|e| e.to_string())?;
-        }
         let (mut rhs, mut jac) = (f64::INFINITY, f64::INFINITY);
         let (mut batch_rhs, mut batch_jac) = (1, 1);
         for round in 0..7 {
             let t = Instant::now();
             for _ in 0..batch_rhs {
-                let _ = sys.rhs(0.1, y, &mut f);
+                sys.rhs(0.1, y, &mut f).map_err(|e| e.to_string())?;
             }
             let per_rhs = t.elapsed().as_secs_f64() / batch_rhs as f64;
             let t = Instant::now();
@@ -407,7 +396,8 @@ pub fn jacobian_cost(s: &Scenario) -> Result<f64, BenchError> {
                     }
                     None => JacobianMatrix::dense(&mut data, n),
                 };
-                let _ = sys.jacobian(0.1, y, &f_jac, &mut j);
+                sys.jacobian(0.1, y, &f_jac, &mut j)
+                    .map_err(|e| e.to_string())?;
             }
             let per_jac = t.elapsed().as_secs_f64() / batch_jac as f64;
             if round == 0 {

@@ -76,9 +76,9 @@ pub fn write_set_atomic(files: &[(&Path, &[u8])]) -> std::io::Result<()> {
     result
 }
 
-/// The temporary file beside `target` for the `k`-th file of a set: hidden, named after the
-/// target, the process and `k` (so two targets of one set never share one).
-fn temporary_path(target: &Path, k: usize) -> std::path::PathBuf {
+/// The folder `target` is in (`.` for a bare name) and its file name (`fallback` when it has
+/// none in UTF-8): where and under what name a hidden temporary beside it goes.
+pub(crate) fn folder_and_name<'a>(target: &'a Path, fallback: &'a str) -> (&'a Path, &'a str) {
     let dir = target
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
@@ -86,7 +86,14 @@ fn temporary_path(target: &Path, k: usize) -> std::path::PathBuf {
     let name = target
         .file_name()
         .and_then(|n| n.to_str())
-        .unwrap_or("output");
+        .unwrap_or(fallback);
+    (dir, name)
+}
+
+/// The temporary file beside `target` for the `k`-th file of a set: hidden, named after the
+/// target, the process and `k` (so two targets of one set never share one).
+fn temporary_path(target: &Path, k: usize) -> std::path::PathBuf {
+    let (dir, name) = folder_and_name(target, "output");
     dir.join(format!(".{name}.tmp-{}-{k}", std::process::id()))
 }
 

@@ -2195,14 +2195,7 @@ pub fn write_report(
         message: m,
     };
     let files = report_files(report, png).map_err(|e| failed(format!("plot: {e}")))?;
-    let parent = dir
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = dir
-        .file_name()
-        .and_then(|n| n.to_str())
-        .unwrap_or("reproduce");
+    let (parent, name) = crate::output::folder_and_name(dir, "reproduce");
     let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
     let old = parent.join(format!(".{name}.old-{}", std::process::id()));
     let write_all = || -> std::io::Result<()> {

@@ -123,17 +123,9 @@ fn readable_floats(message: &str) -> String {
     out
 }
 
-/// For a name key given something else than a string (toml says "invalid type: unit variant,
-/// expected string only", for a table "wanted exactly 1 element, found …"), the names it takes: the same table with a name no key has at
-/// `key` makes serde list them.
-fn expected_names(table: &toml::Table, key: &str, message: &str) -> Option<String> {
-    // toml's words for a scalar or an array, and for a table.
-    let not_a_name = message.contains("unit variant, expected string only")
-        || message.starts_with("wanted exactly 1 element");
-    if !not_a_name {
-        return None;
-    }
-    let mut probe = table.clone();
+/// For a name key given something else than a string ([`not_a_name`]), the names it takes:
+/// the scenario's table with a name no key has at `key` makes serde list them.
+fn expected_names(mut probe: toml::Table, key: &str) -> Option<String> {
     let name = Override {
         key: key.into(),
         value: toml::Value::String("\u{1}".into()),
@@ -144,6 +136,13 @@ fn expected_names(table: &toml::Table, key: &str, message: &str) -> Option<Strin
     let names = listed.split_once(", expected ")?.1;
     (e.path().to_string() == key && listed.starts_with("unknown variant"))
         .then(|| format!("must be a quoted name, {names}"))
+}
+
+/// Whether toml's message says a name key got something else than a string: its words for a
+/// scalar or an array, and for a table.
+fn not_a_name(message: &str) -> bool {
+    message.contains("unit variant, expected string only")
+        || message.starts_with("wanted exactly 1 element")
 }
 
 /// One `key.path=value` override.
@@ -291,27 +290,36 @@ impl Scenario {
         origin: &str,
         overrides: &[Override],
     ) -> Result<Self, ScenarioError> {
-        let mut table: toml::Table = toml::from_str(text).map_err(|e| {
-            let at = e.span().map_or(String::new(), |span| {
-                let before = &text.as_bytes()[..span.start.min(text.len())];
-                let line = 1 + before.iter().filter(|&&b| b == b'\n').count();
-                format!(" (line {line})")
-            });
-            ScenarioError::Syntax {
-                origin: origin.into(),
-                message: format!("{}{at}", e.message().trim_end()),
+        let table = || -> Result<toml::Table, ScenarioError> {
+            let mut table: toml::Table = toml::from_str(text).map_err(|e| {
+                let at = e.span().map_or(String::new(), |span| {
+                    let before = &text.as_bytes()[..span.start.min(text.len())];
+                    let line = 1 + before.iter().filter(|&&b| b == b'\n').count();
+                    format!(" (line {line})")
+                });
+                ScenarioError::Syntax {
+                    origin: origin.into(),
+                    message: format!("{}{at}", e.message().trim_end()),
+                }
+            })?;
+            for o in overrides {
+                o.apply(&mut table)?;
             }
-        })?;
-        for o in overrides {
-            o.apply(&mut table)?;
-        }
-        let probe = table.clone();
-        let scenario: Scenario = serde_path_to_error::deserialize(toml::Value::Table(table))
+            Ok(table)
+        };
+        let scenario: Scenario = serde_path_to_error::deserialize(toml::Value::Table(table()?))
             .map_err(|e| {
                 let key = e.path().to_string();
                 let message = readable_floats(e.inner().message());
-                let message = expected_names(&probe, &key, &message).unwrap_or(message);
-                ScenarioError::Key { key, message }
+                // The probe reads the table again (the error path only: no copy per load).
+                let names = not_a_name(&message)
+                    .then(table)
+                    .and_then(Result::ok)
+                    .and_then(|t| expected_names(t, &key));
+                ScenarioError::Key {
+                    key,
+                    message: names.unwrap_or(message),
+                }
             })?;
         scenario.validate()?;
         Ok(scenario)
