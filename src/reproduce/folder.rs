@@ -1,0 +1,162 @@
+//! The output folder: its check before anything is computed, the report's files and their
+//! writing as one set.
+
+use super::Report;
+use crate::output::Figure;
+use std::path::Path;
+
+/// How [`write_report`] treats an existing output folder.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Existing {
+    /// Refuse a non-empty folder.
+    Refuse,
+    /// Replace it whole.
+    Replace,
+}
+
+/// Why the output folder was not written: the user's path (`usage`) or a failure.
+#[derive(Debug, thiserror::Error)]
+#[error("{message}")]
+pub struct WriteError {
+    pub usage: bool,
+    pub message: String,
+}
+
+/// Checks that `dir` may be written (absent, an empty folder, or any folder with
+/// [`Existing::Replace`]) before anything is computed.
+pub fn check_out_dir(dir: &Path, existing: Existing) -> Result<(), WriteError> {
+    let usage = |m: String| WriteError {
+        usage: true,
+        message: m,
+    };
+    match std::fs::symlink_metadata(dir) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(usage(format!("--out {}: {e}", dir.display()))),
+        Ok(m) if !m.is_dir() => Err(usage(format!(
+            "--out {} exists and is not a folder (the outputs are a set of files in a folder)",
+            dir.display()
+        ))),
+        Ok(_) => {
+            let empty = std::fs::read_dir(dir)
+                .map_err(|e| usage(format!("--out {}: {e}", dir.display())))?
+                .next()
+                .is_none();
+            if empty || existing == Existing::Replace {
+                Ok(())
+            } else {
+                Err(usage(format!(
+                    "--out {} is a folder that is not empty; choose a new folder or pass --force to replace it whole",
+                    dir.display()
+                )))
+            }
+        }
+    }
+}
+
+/// The files of a report: each figure as SVG (and PNG when `png`), report.md and report.json.
+/// The figures are drawn on the available cores (rasterising is the slow part).
+pub fn report_files(report: &Report, png: bool) -> Result<Vec<(String, Vec<u8>)>, String> {
+    let plots: Vec<&(String, Figure)> = report.items.iter().flat_map(|i| &i.plots).collect();
+    let draw = |(stem, fig): &(String, Figure)| -> Result<Vec<(String, Vec<u8>)>, String> {
+        let svg = fig.to_svg()?;
+        let mut out = Vec::new();
+        if png {
+            out.push((format!("{stem}.png"), crate::output::svg_to_png(&svg)?));
+        }
+        out.insert(0, (format!("{stem}.svg"), svg.into_bytes()));
+        Ok(out)
+    };
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let chunk = plots.len().div_ceil(threads).max(1);
+    let drawn: Vec<Result<Vec<_>, String>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = plots
+            .chunks(chunk)
+            .map(|part| scope.spawn(move || part.iter().map(|p| draw(p)).collect::<Vec<_>>()))
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| vec![Err("a plot panicked".into())])
+            })
+            .collect()
+    });
+    let mut files = Vec::new();
+    for d in drawn {
+        files.extend(d?);
+    }
+    files.push(("report.md".into(), report.to_markdown().into_bytes()));
+    let json = serde_json::to_vec_pretty(report).map_err(|e| e.to_string())?;
+    files.push(("report.json".into(), json));
+    Ok(files)
+}
+
+/// Writes the report's files into `dir` as one set: all are written into a temporary folder
+/// beside `dir`, which is then renamed into place (an existing `dir`, when allowed, is moved
+/// aside first and removed after). A failure leaves any previous `dir` as it was.
+pub fn write_report(
+    dir: &Path,
+    report: &Report,
+    existing: Existing,
+    png: bool,
+) -> Result<Vec<String>, WriteError> {
+    check_out_dir(dir, existing)?;
+    let failed = |m: String| WriteError {
+        usage: false,
+        message: m,
+    };
+    let files = report_files(report, png).map_err(|e| failed(format!("plot: {e}")))?;
+    let (parent, name) = crate::output::folder_and_name(dir, "reproduce");
+    let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
+    let old = parent.join(format!(".{name}.old-{}", std::process::id()));
+    let write_all = || -> std::io::Result<()> {
+        let _ = std::fs::remove_dir_all(&tmp);
+        std::fs::create_dir_all(&tmp)?;
+        let paths: Vec<std::path::PathBuf> = files.iter().map(|(n, _)| tmp.join(n)).collect();
+        let set: Vec<(&Path, &[u8])> = paths
+            .iter()
+            .zip(&files)
+            .map(|(p, (_, b))| (p.as_path(), b.as_slice()))
+            .collect();
+        crate::output::write_set_atomic(&set)?;
+        if dir.exists() {
+            std::fs::rename(dir, &old)?;
+            if let Err(e) = std::fs::rename(&tmp, dir) {
+                let _ = std::fs::rename(&old, dir);
+                return Err(e);
+            }
+            std::fs::remove_dir_all(&old)?;
+        } else {
+            std::fs::rename(&tmp, dir)?;
+        }
+        Ok(())
+    };
+    write_all().map_err(|e| {
+        let _ = std::fs::remove_dir_all(&tmp);
+        failed(format!(
+            "cannot write {} (nothing was replaced): {e}",
+            dir.display()
+        ))
+    })?;
+    Ok(files.into_iter().map(|(n, _)| n).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_non_empty_folder_is_refused_unless_replaced() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("o");
+        assert!(check_out_dir(&out, Existing::Refuse).is_ok());
+        std::fs::create_dir(&out).unwrap();
+        assert!(check_out_dir(&out, Existing::Refuse).is_ok());
+        std::fs::write(out.join("a"), "x").unwrap();
+        let e = check_out_dir(&out, Existing::Refuse).unwrap_err();
+        assert!(e.usage && e.message.contains("--force"), "{e}");
+        assert!(check_out_dir(&out, Existing::Replace).is_ok());
+        let e = check_out_dir(&out.join("a"), Existing::Replace).unwrap_err();
+        assert!(e.usage && e.message.contains("not a folder"), "{e}");
+    }
+}
