@@ -661,13 +661,24 @@ impl ElasticModel {
         part: Part,
         d: &mut DMatrix<f64>,
     ) {
-        let (na, nl, ns) = (self.modes.longitudinal, self.nl(), self.modes.lateral);
-        let n = self.n;
-        let md = &self.modal;
         let all = part == Part::All;
+        self.fields(w, q, qp, all);
+        let mo_a = self.ribbon_point_weights(w, q, qp, all);
+        self.weighted_basis_products(w, all);
+        self.add_axial_and_mixed_blocks(w, d);
+        self.add_lateral_blocks(w, all, d);
+        if !all {
+            return;
+        }
+        self.add_rotation_terms(w, q, qp, mo_a, d);
+    }
+
+    /// The per-point weights of the Jacobian (gravity and rotation terms when `all`, the strain
+    /// force's derivatives always) into `w`; returns the points' part of ∂R_α/∂α (gravity).
+    fn ribbon_point_weights(&self, w: &mut ModalWork, q: &[f64], qp: &[f64], all: bool) -> f64 {
+        let md = &self.modal;
         let damped = self.eta != 0.0;
         let eta = self.eta;
-        self.fields(w, q, qp, all);
         let (sa, ca) = q[0].sin_cos();
         let w1 = qp[0] + 1.0;
         let rl = self.r_l;
@@ -720,6 +731,14 @@ impl ElasticModel {
             w.weights[(p, 1)] = c + vs * c_v;
             w.weights[(p, 2)] = kd * vs * vs;
         }
+        mo_a
+    }
+
+    /// The basis columns weighted by the point weights, and their column dot products with the
+    /// bases (`w.mixed`, `w.long`).
+    fn weighted_basis_products(&self, w: &mut ModalWork, all: bool) {
+        let na = self.modes.longitudinal;
+        let md = &self.modal;
         // Weighted basis columns (column-major, contiguous): [∂f2/∂us Φ', ∂f1/∂vs Φ',
         // ∂f/∂rate Φ', d_xy Φ, ∂f1/∂us Φ', ∂f1/∂u̇s Φ', d_xx Φ], then their products over the points.
         let np = md.xi.len();
@@ -756,6 +775,14 @@ impl ElasticModel {
         tn(&md.psi, &w.scaled, 3 * na, na, &mut w.mixed, 3 * na);
         tn(&md.dphi, &w.scaled, 4 * na, 2 * na, &mut w.long, 0);
         tn(&md.phi, &w.scaled, 6 * na, na, &mut w.long, 2 * na);
+    }
+
+    /// Adds the longitudinal–longitudinal and longitudinal–lateral blocks from `w.long` and
+    /// `w.mixed`.
+    fn add_axial_and_mixed_blocks(&self, w: &ModalWork, d: &mut DMatrix<f64>) {
+        let (na, nl) = (self.modes.longitudinal, self.nl());
+        let n = self.n;
+        let damped = self.eta != 0.0;
         for i in 0..na {
             for j in 0..na {
                 d[(1 + i, 1 + j)] += w.long[(i, j)] + w.long[(i, 2 * na + j)];
@@ -777,6 +804,14 @@ impl ElasticModel {
                 }
             }
         }
+    }
+
+    /// Adds the lateral–lateral blocks (and the aerodynamic mode's row and column).
+    fn add_lateral_blocks(&self, w: &mut ModalWork, all: bool, d: &mut DMatrix<f64>) {
+        let (na, nl, ns) = (self.modes.longitudinal, self.nl(), self.modes.lateral);
+        let n = self.n;
+        let md = &self.modal;
+        let damped = self.eta != 0.0;
         // Lateral–lateral blocks: sines by C(m) = Σ d cos mπξ; V_a's row and column directly.
         if !all {
             w.weights.column_mut(0).fill(0.0);
@@ -818,9 +853,22 @@ impl ElasticModel {
                 }
             }
         }
-        if !all {
-            return;
-        }
+    }
+
+    /// Adds the rotation's terms (`Part::All` only): the α and α' columns of rows A and B,
+    /// Coriolis, and row α.
+    fn add_rotation_terms(
+        &self,
+        w: &mut ModalWork,
+        q: &[f64],
+        qp: &[f64],
+        mo_a: f64,
+        d: &mut DMatrix<f64>,
+    ) {
+        let (na, nl) = (self.modes.longitudinal, self.nl());
+        let n = self.n;
+        let md = &self.modal;
+        let w1 = qp[0] + 1.0;
         let a = DVectorView::from_slice(&q[1..1 + na], na);
         let b = DVectorView::from_slice(&q[1 + na..1 + na + nl], nl);
         let ap = DVectorView::from_slice(&qp[1..1 + na], na);
