@@ -3,10 +3,10 @@
 //!
 //! Times are measured here and only here (tests assert on counts and errors).
 
+use crate::model::registry;
 use crate::run::RunError;
 use crate::scenario::{MethodName, ModelKind};
 use crate::scenario::{Scenario, ScenarioError};
-use crate::solver::DirkTable;
 use crate::solver::{JacobianMode, SolverStats};
 use serde::Serialize;
 use std::time::Instant;
@@ -147,19 +147,10 @@ impl Variant {
         s
     }
 
-    /// The reference solution's integrator and its independent check for a model. CVODE BDF
-    /// (orders up to 5) and Adams for the rigid and elastic models; for the finite-element
-    /// ribbon both are unusable at a tight tolerance (its undamped element-scale modes lie on
-    /// the imaginary axis, where BDF orders 3–5 and Adams are unstable, so they crawl), so the
-    /// L-stable ESDIRK 5(4), checked by the L-stable ESDIRK 4(3).
+    /// The reference solution's integrator and its independent check for a model: the
+    /// model's own pair ([`registry::ModelPolicy::bench_reference_pair`]).
     pub fn reference_pair(model: ModelKind) -> (Variant, Variant) {
-        match model {
-            ModelKind::FiniteElement => (
-                Variant::Method(MethodName::Dirk(DirkTable::Esdirk547L2sa2745)),
-                Variant::Method(MethodName::Dirk(DirkTable::Esdirk436L2sa634)),
-            ),
-            ModelKind::Rigid | ModelKind::Elastic => (Self::BDF, Self::ADAMS),
-        }
+        registry::entry(model).bench_reference_pair()
     }
 }
 
@@ -168,9 +159,8 @@ impl Variant {
 pub struct Trajectory {
     pub t_s: Vec<f64>,
     pub alpha_rad: Vec<f64>,
-    /// Modal coordinates (elastic model), one row per output time; for the finite-element
-    /// ribbon its node-position outputs in metres: base displacement, tip extension and the
-    /// largest lateral displacement.
+    /// The model's own outputs compared by `error_modal`
+    /// ([`registry::ModelPolicy::bench_outputs`]), one row per output time.
     pub modal: Vec<Vec<f64>>,
     pub stats: SolverStats,
 }
@@ -187,44 +177,12 @@ pub enum BenchError {
     JacobianCost(String),
 }
 
-/// The finite-element ribbon's outputs whose differences are its `error_modal` (m).
-pub const FEM_POSITION_COLUMNS: [&str; 3] = [
-    "base_displacement_m",
-    "tip_extension_m",
-    "max_lateral_displacement_m",
-];
-
 /// Integrates a scenario (any model, without its companion) and samples it.
 pub fn trajectory(s: &Scenario) -> Result<Trajectory, BenchError> {
     let mut model = crate::model::build(s)?;
     let r = crate::run::run(model.as_mut(), &s.run, &[], false, &mut |_| {})?;
     let t = &r.table;
-    let modal = match s.model {
-        ModelKind::Rigid => Vec::new(),
-        ModelKind::FiniteElement => {
-            let cols: Vec<usize> = FEM_POSITION_COLUMNS
-                .iter()
-                .filter_map(|c| t.index(c))
-                .collect();
-            t.rows
-                .iter()
-                .map(|r| cols.iter().map(|&i| r[i]).collect())
-                .collect()
-        }
-        ModelKind::Elastic => {
-            let first = t.index("alpha_rate_rad_s").map_or(0, |i| i + 1);
-            let cols: Vec<usize> = (first..t.columns.len())
-                .filter(|&i| {
-                    let c = &t.columns[i];
-                    (c.starts_with('A') && !c.ends_with("_bar")) || c.starts_with('B') || c == "C"
-                })
-                .collect();
-            t.rows
-                .iter()
-                .map(|r| cols.iter().map(|&i| r[i]).collect())
-                .collect()
-        }
-    };
+    let modal = registry::entry(s.model).bench_outputs(t);
     Ok(Trajectory {
         t_s: t.column("t_s").unwrap_or_default(),
         alpha_rad: t.column("alpha_rad").unwrap_or_default(),

@@ -9,13 +9,14 @@
 
 use crate::check::show;
 use crate::launch::{orbit_from_state, static_release, Orbit};
+use crate::model::registry::AutoSettings;
 use crate::model::{Event, Model, CLIMBER_COLUMNS};
 use crate::rigid::closed_form::residual;
 use crate::scenario::{MethodName, ReleaseSpec, ReleaseTrigger, RunParams};
 use crate::solver::{
-    solve_dae_observed, solve_observed, DaeOptions, DaeSystem, DirkTable, ImplicitOptions,
-    JacobianMatrix, JacobianMode, JacobianStructure, LinearSolverChoice, Method, ModelError,
-    OdeSystem, RootEvent, Solution, SolverError, SolverOptions, SolverStats, Tolerance,
+    solve_dae_observed, solve_observed, DaeOptions, DaeSystem, ImplicitOptions, JacobianMatrix,
+    JacobianMode, JacobianStructure, LinearSolverChoice, Method, ModelError, OdeSystem, RootEvent,
+    Solution, SolverError, SolverOptions, SolverStats, Tolerance,
 };
 use serde::Serialize;
 use std::fmt;
@@ -857,92 +858,14 @@ pub fn resolved_method(model: &dyn Model, run: &RunParams) -> MethodName {
         .resolve(model.has_split(), model.dim(), run.rtol, bdf_settings)
 }
 
-/// Loosest rtol at which `auto` keeps CVODE BDF for the rigid model with a free base; from
-/// here up it takes `ARKODE_ESDIRK436L2SA_6_3_4` (the thesis figures run at 1e-9: BDF).
-pub const RIGID_ESDIRK_RTOL: f64 = 1e-6;
-
-/// BDF's maximum order of `auto` on the finite-element ribbon.
-pub const FEM_AUTO_MAX_ORDER: u32 = 2;
-/// Steps between Jacobians (and Newton-matrix setups) of `auto` on the finite-element ribbon.
-pub const FEM_AUTO_JACOBIAN_STEPS: u32 = 3;
-
-/// What `auto` sets beyond [`MethodName::resolve`]'s rule for one model: the method, BDF's
-/// maximum order and the Newton settings (each only where the run sets none).
-struct AutoSettings {
-    method: MethodName,
-    max_order: Option<u32>,
-    implicit: ImplicitOptions,
-}
-
-/// `auto`'s model-specific settings, in one place (None: the generic rule).
-///
-/// * Rigid model with a free base at rtol ≥ [`RIGID_ESDIRK_RTOL`], no BDF setting given: the
-///   free base's 84-minute mode (ω_b ≈ 17 per τ) is stiff against the 5.5-day libration, and
-///   an L-stable ESDIRK steps over it (Fig. 4.2 at rtol 1e-6: 342 steps against BDF's 7,212,
-///   d_b as accurate; docs/benchmarks.md). With ARKODE's maximum-order stage predictor and the
-///   stage derivatives deduced from the Newton solution where the run sets no ARKODE option:
-///   with the trivial predictor the stage iterations start from the last step's solution and
-///   the Newton errors, which the embedded error estimate does not see, dominate the global
-///   error of lightly damped oscillations (a free libration at rtol 1e-6: α error 2.2e-5 rad
-///   with ESDIRK547, 2.3e-10 with predictor 1).
-/// * Finite-element ribbon: CVODE BDF of order ≤ [`FEM_AUTO_MAX_ORDER`] with a new Jacobian
-///   every [`FEM_AUTO_JACOBIAN_STEPS`] steps. Orders 3–5 are not A-stable and the undamped
-///   ribbon's element-scale modes sit on the imaginary axis; the climber's mass moves from
-///   node to node, so a Jacobian reused for SUNDIALS's default 51 steps carries it on the
-///   wrong nodes and Newton fails (1,000 elements, 3 days: 3,226 steps and 136 convergence
-///   failures at the defaults, 871 and 91 with a Jacobian every 3 steps, in 0.6 of the time;
-///   docs/benchmarks.md, "Finite-element ribbon"). ARKODE's ESDIRKs took fewer steps but more
-///   Newton work (measured there too).
-/// * Elastic model: the generic rule (None: [`MethodName::resolve`], CVODE BDF under 40 states
-///   or below rtol 1e-5, the ESDIRK 5(4) from there up), never IDA, which runs only by name.
-///   Measured (docs/benchmarks.md, "IDA and `auto`"): over the 30-day transit at rtol 1e-6 IDA
-///   on the residual form is 1.3–1.7× faster than CVODE BDF and as accurate or up to 7× more
-///   in the modal coordinates, but 1.6–105× less accurate in α (N = 5, M = 50, ζ = 1 %: 2.3e-8 rad
-///   against 2.1e-10; its error grows at order 5 from day 3, and orders ≤ 4 take 2–4× the
-///   steps), so taking it would loosen the libration a run asks for; at rtol 1e-4 the ESDIRK
-///   was faster than IDA over the transit in three of the four cases. (IDA would also refuse
-///   the run.newton_* and run.implicit_* keys, which `auto` applies to the methods they fit.)
+/// `auto`'s model-specific settings: the model's own rule in the registry
+/// ([`ModelPolicy::auto_settings`](crate::model::registry::ModelPolicy::auto_settings); None:
+/// the generic rule, or a method other than `auto`).
 fn auto_settings(model: &dyn Model, run: &RunParams) -> Option<AutoSettings> {
     if run.method != MethodName::Auto {
         return None;
     }
-    let given = run.implicit_options();
-    let bdf_settings = run.max_order.is_some() || run.stability_limit_detection;
-    match model.name() {
-        "rigid" if model.dim() == 4 && run.rtol >= RIGID_ESDIRK_RTOL && !bdf_settings => {
-            Some(AutoSettings {
-                method: MethodName::Dirk(DirkTable::Esdirk436L2sa634),
-                max_order: None,
-                implicit: if given == ImplicitOptions::default() {
-                    ImplicitOptions {
-                        predictor: Some(1),
-                        deduce_implicit_rhs: Some(true),
-                        ..given
-                    }
-                } else {
-                    given
-                },
-            })
-        }
-        // With SUNDIALS's band solver only: the model's own sets up for every Newton system.
-        "finite-element" => Some(AutoSettings {
-            method: MethodName::Bdf,
-            max_order: Some(FEM_AUTO_MAX_ORDER),
-            implicit: if run.linear_solver == LinearSolverChoice::Sundials {
-                ImplicitOptions {
-                    lsetup_frequency: given.lsetup_frequency.or(Some(FEM_AUTO_JACOBIAN_STEPS)),
-                    jac_eval_frequency: given
-                        .jac_eval_frequency
-                        .or(Some(u64::from(FEM_AUTO_JACOBIAN_STEPS))),
-                    ..given
-                }
-            } else {
-                given
-            },
-        }),
-        // The elastic model (and the rigid one at tight rtol): the generic rule, not IDA (above).
-        _ => None,
-    }
+    crate::model::registry::by_name(model.name())?.auto_settings(model, run)
 }
 
 /// Whether `method` fits `model` (IMEX needs a split, IDA a residual form).

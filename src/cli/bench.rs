@@ -2,7 +2,8 @@
 use super::{emit, Failure};
 use plotters::prelude::*;
 use space_elevator::bench::{run_bench, BenchReport, Variant};
-use space_elevator::scenario::{ModelKind, Override, Scenario};
+use space_elevator::model::registry;
+use space_elevator::scenario::{Override, Scenario};
 use std::path::PathBuf;
 
 #[derive(Debug, Clone, Default, clap::Args)]
@@ -121,7 +122,7 @@ fn table(r: &BenchReport, title: &str, out: &std::path::Path) -> String {
         "{title}\n  reference: {} at rtol {:e}, checked by {} to {:.2e} rad (modal {:.2e}); one Jacobian costs {:.1} RHS\n{}\n",
         r.reference_method, r.reference_rtol, r.reference_check_method, r.reference_check_alpha_rad,
         r.reference_check_modal, r.jacobian_cost_rhs,
-        if r.model == ModelKind::FiniteElement { "  error_modal: max |Δ| of base displacement, tip extension and max lateral displacement (m)\n" } else { "" }
+        registry::entry(r.model).bench_modal_legend().map_or(String::new(), |l| format!("  error_modal: {l}\n"))
     );
     s.push_str("  best implicit over best explicit (the cheapest explicit run at least as accurate in α and the modal coordinates):\n");
     for h in &r.headline {

@@ -225,78 +225,11 @@ fn mrad(v: Option<f64>) -> String {
     v.map_or("-".to_string(), |v| format!("{:.4} mrad", v * 1e3))
 }
 
-/// The model's own lines of the digest.
+/// The model's own lines of the digest (its registry entry's) and where the run stopped.
 fn model_lines(s: &RunSummary) -> String {
-    let f = |k: &str| s.detail_f64(k).unwrap_or(f64::NAN);
-    let mut out = String::new();
-    match s.model {
-        "rigid" => {
-            if let Some(p) = s.detail_f64("wind_closed_form_peak_rad") {
-                out.push_str(&format!(
-                    "  wind closed form (Eq. 4.42): peak {:.4} mrad, numerical peak {:.4} mrad\n",
-                    p * 1e3,
-                    s.max_abs_libration_rad * 1e3
-                ));
-            }
-            if let Some(cf) = s.details.get("closed_form").filter(|v| !v.is_null()) {
-                let g = |k: &str| cf.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
-                out.push_str(&format!(
-                    "  closed form (Eq. 4.24, constant speed): residual {:.4} mrad, transit {:.2} days\n",
-                    g("residual_libration_rad") * 1e3,
-                    g("transit_days")
-                ));
-            }
-            out.push_str(&format!(
-                "  max |base displacement| {:.3} m\n",
-                f("max_abs_base_displacement_m")
-            ));
-        }
-        "elastic" => {
-            out.push_str(&format!(
-                "  N = {}, M = {}{}, {} basis, ζ = {}: Ω̄a = {:.3}, pendulum mode of (5.43) {:.4}\n",
-                f("longitudinal_modes"),
-                f("lateral_modes"),
-                if s.details.get("aerodynamic_mode") == Some(&true.into()) {
-                    " + V_a"
-                } else {
-                    ""
-                },
-                s.details
-                    .get("basis")
-                    .and_then(|v| v.as_str())
-                    .unwrap_or("?"),
-                f("damping_ratio"),
-                f("axial_frequency_ratio"),
-                f("pendulum_frequency"),
-            ));
-            out.push_str(&format!(
-                "  rigid model, W = {:.4}: residual {}\n",
-                f("rigid_libration_frequency"),
-                mrad(s.detail_f64("rigid_residual_libration_rad"))
-            ));
-            out.push_str(&format!(
-                "  base tension {:.1}–{:.1} N, max |tip extension| {:.3} m\n",
-                f("min_tension_base_n"),
-                f("max_tension_base_n"),
-                f("max_abs_tip_extension_m")
-            ));
-        }
-        "finite-element" => {
-            out.push_str(&format!(
-                "  {} elements, {} base: stress {:.4}–{:.4} GPa, rupture margin {}, at most {} slack elements, max |base displacement| {:.3} m, max |tip extension| {:.3} m\n",
-                f("elements"),
-                s.details.get("base").and_then(|v| v.as_str()).unwrap_or("?"),
-                f("min_stress_pa") * 1e-9,
-                f("max_stress_pa") * 1e-9,
-                s.detail_f64("rupture_margin")
-                    .map_or("-".into(), |m| format!("{:.2} %", 100.0 * m)),
-                f("max_slack_elements"),
-                f("max_abs_base_displacement_m"),
-                f("max_abs_tip_extension_m"),
-            ));
-        }
-        _ => {}
-    }
+    let mut out = space_elevator::model::registry::by_name(s.model)
+        .map(|m| m.digest_lines(s))
+        .unwrap_or_default();
     if let Some(t) = s.stopped_at_s {
         out.push_str(&format!(
             "  the run STOPPED at t = {t:.1} s ({:.4} days), before its end at {:.4} days\n",

@@ -3,5 +3,7 @@ pub mod basis;
 pub mod bubble;
 mod model;
 pub mod modes;
+mod modes_report;
+pub mod policy;
 pub mod run;
 pub use model::{ElasticModel, ModeSet};

@@ -43,14 +43,17 @@ mod aero;
 mod equilibrium;
 mod model;
 pub mod modes;
+mod modes_report;
 mod newton;
 pub use aero::FemAero;
+pub mod policy;
 mod run;
+pub mod scenario;
 
 use crate::climber::Climber;
 use crate::design::Ribbon;
 use crate::quadrature::GaussLegendre;
-use crate::scenario::{FiniteElementParams, MeshKind};
+use scenario::{FiniteElementParams, MeshKind};
 
 /// Gauss points per element of the potential's quadrature.
 pub const GAUSS_POINTS: usize = 4;
@@ -123,7 +126,7 @@ struct Work {
 
 /// Most nodes a climber's kernel spans ([`FemModel::kernel_nodes`]: 4 m for the cubic
 /// B-spline of knot spacing m elements; 3 for the C¹ kernel of a graded mesh).
-pub const MAX_KERNEL_NODES: usize = 4 * crate::scenario::MAX_KERNEL_SPACING;
+pub const MAX_KERNEL_NODES: usize = 4 * scenario::MAX_KERNEL_SPACING;
 
 /// Kernel weights (or their derivatives) on a climber's nodes (the first
 /// [`FemModel::kernel_nodes`] entries).

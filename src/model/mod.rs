@@ -7,10 +7,13 @@
 //! a hook for scheduled events that may reset the state. [`crate::run::run`] does everything
 //! else — durations, schedules, releases and orbits, summaries, progress — once for every model.
 //!
-//! Adding a model is one folder that implements [`Model`] and one line in [`build`].
+//! Adding a model is one folder that implements [`Model`] and its policy, and one row of
+//! [`registry::MODELS`].
+
+pub mod registry;
 
 use crate::climber::Climber;
-use crate::scenario::{ModelKind, RunParams};
+use crate::scenario::RunParams;
 use crate::scenario::{Scenario, ScenarioError};
 use crate::solver::{DaeSystem, ModelError, OdeSystem};
 
@@ -201,11 +204,7 @@ pub trait Model: OdeSystem {
     }
 }
 
-/// Builds the model a scenario names: the one dispatch over [`ModelKind`].
+/// Builds the model a scenario names ([`registry::build`]).
 pub fn build(scenario: &Scenario) -> Result<Box<dyn Model>, ScenarioError> {
-    Ok(match scenario.model {
-        ModelKind::Rigid => Box::new(crate::rigid::RigidModel::from_scenario(scenario)?),
-        ModelKind::Elastic => Box::new(crate::elastic::ElasticModel::from_scenario(scenario)?),
-        ModelKind::FiniteElement => Box::new(crate::fem::FemModel::from_scenario(scenario)?),
-    })
+    registry::build(scenario)
 }

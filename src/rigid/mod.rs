@@ -33,6 +33,7 @@ mod build;
 pub mod closed_form;
 mod model;
 mod params;
+pub mod policy;
 
 pub use model::{RigidModel, RIGID_STATE_NAMES};
 pub use params::{BaseParams, ThrustReaction};

@@ -12,9 +12,9 @@ use crate::design::{DesignError, OperationsParams, Ribbon, RibbonParams};
 use crate::earth::Earth;
 use crate::rigid::BaseParams;
 
-mod finite_element;
 mod sections;
-pub use finite_element::*;
+/// The finite-element ribbon's section, its own (src/fem/scenario.rs).
+pub use crate::fem::scenario::*;
 pub use sections::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;

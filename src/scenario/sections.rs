@@ -7,18 +7,8 @@ use crate::solver::{DirkTable, ErkTable, ImexTable, ImplicitOptions, Interpolant
 use crate::solver::{LinearSolverChoice, Method};
 use serde::{Deserialize, Serialize};
 
-/// Which model a run integrates.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
-pub enum ModelKind {
-    /// Rigid ribbon, mobile base (Chs. 3–4).
-    #[default]
-    Rigid,
-    /// Elastic ribbon by assumed modes, fixed base (Ch. 5).
-    Elastic,
-    /// Elastic ribbon by finite elements, node by node (`[finite_element]`).
-    FiniteElement,
-}
+/// Which model a run integrates: the registry's list.
+pub use crate::model::registry::ModelKind;
 
 /// The elastic model's modes and damping (scenario table `[elastic]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

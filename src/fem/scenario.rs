@@ -1,8 +1,8 @@
 //! The `[finite_element]` section: mesh, out-of-plane motion and damping of the
 //! finite-element ribbon (`model = "finite-element"`), and its range checks.
 
-use super::ModelKind;
 use crate::check::{self, KeyError};
+use crate::scenario::ModelKind;
 use serde::{Deserialize, Serialize};
 
 /// Fewest and most elements of a mesh.
@@ -125,11 +125,7 @@ impl FiniteElementParams {
                     key("out_of_plane"),
                     format!(
                         "= true needs model = \"finite-element\": the {} model has no third coordinate",
-                        match model {
-                            ModelKind::Rigid => "rigid",
-                            ModelKind::Elastic => "elastic",
-                            ModelKind::FiniteElement => "finite-element",
-                        }
+                        model.name()
                     ),
                 ));
             }
