@@ -3,10 +3,10 @@
 //! Orbit elements come from the inertial state at release (Eqs. 6.1–6.2, checked against the
 //! energy and angular momentum in the tests). A static ribbon releases at r0 = R + d0 with
 //! v0 = Ω r0 and flight-path angle 0 (§6.1); a moving ribbon adds its libration and base
-//! motion (§6.2), taken from the rigid model's state (Eq. 3.2).
+//! motion (§6.2), taken from the model's state ([`LibratingRibbon`]; the rigid ribbon's
+//! Eq. 3.2).
 
 use crate::earth::Earth;
-use crate::rigid::RigidModel;
 use serde::Serialize;
 
 /// Largest libration amplitude |α_res| (rad) the tools accept: the rigid model's closed forms
@@ -281,63 +281,43 @@ pub fn cheap_circular_range(earth: &Earth, dv_max: f64, ribbon_length_m: f64) ->
     (low, high)
 }
 
-/// Inertial position and velocity of a point at ribbon fraction ξ moving along the ribbon at
-/// ξ' (per τ), for the rigid model's state y at τ, in the rotating basis (e_v, e_h) at the
-/// instant (the frame's own rotation included): Eqs. (3.1)–(3.2).
-pub fn rigid_point_state(
-    model: &RigidModel,
-    y: &[f64],
-    xi: f64,
-    xi_rate: f64,
-) -> ([f64; 2], [f64; 2]) {
-    let om = model.omega;
-    let r = model.ribbon.earth.radius_m;
-    let (alpha, ap) = (y[0], y[1]);
-    let (db, dbp) = if model.base.fixed {
-        (0.0, 0.0)
-    } else {
-        (y[2] * model.h, y[3] * model.h * om)
-    };
-    let (sa, ca) = alpha.sin_cos();
-    let s = xi * model.l0;
-    let sdot = xi_rate * model.l0 * om;
-    let adot = ap * om;
-    // Position r = R e_v + d_b e_h + s i.
-    let pos = [r + s * ca, db + s * sa];
-    // Rotating-frame velocity ḋ_b e_h + ṡ i + s α̇ j, plus Ω × r (e_v → e_h, e_h → −e_v).
-    let vel = [
-        sdot * ca - s * adot * sa - om * pos[1],
-        dbp + sdot * sa + s * adot * ca + om * pos[0],
-    ];
-    (pos, vel)
+/// A ribbon whose free libration the release tables of §6.2 read (Eq. 6.3, Fig. 6.5): a
+/// model's own ([`crate::model::registry::ModelPolicy::release_ribbon`]).
+pub trait LibratingRibbon {
+    /// The planet.
+    fn earth(&self) -> Earth;
+    /// Ω (rad/s).
+    fn rotation_rate_rad_s(&self) -> f64;
+    /// W, the free-libration frequency per Ω.
+    fn libration_frequency(&self) -> f64;
+    /// Inertial position and velocity (m, m/s, in the Earth-fixed (e_v, e_h) basis at the
+    /// instant, the frame's own rotation included) of the point at `altitude_m` along the
+    /// ribbon, the ribbon vertical and swinging with amplitude `alpha_res` (rate
+    /// +Ω W α_res, eastward).
+    fn vertical_swing_state(&self, alpha_res: f64, altitude_m: f64) -> ([f64; 2], [f64; 2]);
 }
 
 /// Δv = Ω W α_res d0 (Eq. 6.3): the transverse impulse that cancels the libration rate at a
 /// vertical release from altitude d0.
-pub fn libration_impulse_m_s(model: &RigidModel, alpha_res: f64, altitude_m: f64) -> f64 {
-    model.omega * model.libration_frequency() * alpha_res * altitude_m
+pub fn libration_impulse_m_s(ribbon: &dyn LibratingRibbon, alpha_res: f64, altitude_m: f64) -> f64 {
+    ribbon.rotation_rate_rad_s() * ribbon.libration_frequency() * alpha_res * altitude_m
 }
 
-/// The orbit of a payload released at altitude d0 from a fixed-base rigid ribbon that is
-/// vertical and swinging with amplitude α_res (rate +Ω W α_res, eastward), uncorrected (Fig. 6.5).
+/// The orbit of a payload released at altitude d0 from a ribbon that is vertical and swinging
+/// with amplitude α_res (rate +Ω W α_res, eastward), uncorrected (Fig. 6.5).
 pub fn vertical_release_with_libration(
-    model: &RigidModel,
+    ribbon: &dyn LibratingRibbon,
     alpha_res: f64,
     altitude_m: f64,
 ) -> Orbit {
-    let w = model.libration_frequency();
-    let mut y = vec![0.0; model.state_dim()];
-    y[1] = w * alpha_res;
-    let (pos, vel) = rigid_point_state(model, &y, altitude_m / model.l0, 0.0);
-    orbit_from_state(&model.ribbon.earth, pos, vel)
+    let (pos, vel) = ribbon.vertical_swing_state(alpha_res, altitude_m);
+    orbit_from_state(&ribbon.earth(), pos, vel)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::design::{Ribbon, RibbonParams};
     use crate::earth::SOLAR_DAY_RATE_RAD_S;
-    use crate::rigid::BaseParams;
 
     fn earth() -> Earth {
         Earth {
@@ -421,41 +401,5 @@ mod tests {
             );
             assert!(c.delta_v_at_release_m_s >= c.delta_v_opposite_apsis_m_s);
         }
-    }
-
-    #[test]
-    fn moving_release_tends_to_the_static_one() {
-        let ribbon = Ribbon::rigid(earth(), RibbonParams::default()).unwrap();
-        let model = RigidModel::new(
-            ribbon,
-            BaseParams {
-                fixed: true,
-                ..Default::default()
-            },
-            vec![],
-            None,
-        );
-        let e = earth();
-        let geo = e.geosynchronous_radius_m() - e.radius_m;
-        let still = static_release(&e, geo);
-        // Δa is linear in α_res (Δa/a ≈ 2Δv/v = 2 W α_res d0/r0), so it vanishes with it.
-        let slope = |a: f64| {
-            let o = vertical_release_with_libration(&model, a, geo);
-            (o.semi_major_axis_m - still.semi_major_axis_m) / a
-        };
-        let expected = 2.0 * model.libration_frequency() * geo / e.geosynchronous_radius_m()
-            * still.semi_major_axis_m;
-        for a in [1e-3, 1e-4, 1e-5, 1e-6] {
-            let o = vertical_release_with_libration(&model, a, geo);
-            assert!(
-                ((slope(a) - expected) / expected).abs() < 5e-3 * (a / 1e-3).max(1e-3),
-                "α = {a}"
-            );
-            // The extra transverse speed is Eq. (6.3)'s Δv.
-            let dv = o.release_speed_m_s - still.release_speed_m_s;
-            assert!(((dv - libration_impulse_m_s(&model, a, geo)) / dv).abs() < 1e-9);
-        }
-        let o = vertical_release_with_libration(&model, 0.0, geo);
-        assert!((o.semi_major_axis_m - still.semi_major_axis_m).abs() < 1e-6);
     }
 }

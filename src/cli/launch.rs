@@ -2,13 +2,13 @@
 use super::{emit, Failure, ScenarioArgs};
 use plotters::prelude::*;
 use space_elevator::check;
-use space_elevator::design::Ribbon;
+use space_elevator::launch::LibratingRibbon;
 use space_elevator::launch::{
     cheap_circular_range, circularise, libration_impulse_m_s, lowest_release_altitude_m,
     parabolic_release_altitude_m, static_release, vertical_release_with_libration, Circularisation,
     Orbit, MAX_LIBRATION_AMPLITUDE_RAD,
 };
-use space_elevator::rigid::{BaseParams, RigidModel};
+use space_elevator::model::registry;
 use std::path::PathBuf;
 
 #[derive(Debug, Clone, Default, clap::Args)]
@@ -136,24 +136,17 @@ pub fn run(args: LaunchArgs) -> Result<(), Failure> {
     let (low, high) = cheap_circular_range(&earth, 100.0, length);
     let parabolic = parabolic_release_altitude_m(&earth);
     let lowest = lowest_release_altitude_m(&earth, 100e3);
-    let ribbon = Ribbon::rigid(earth, scenario.ribbon).map_err(Failure::input)?;
-    let model = RigidModel::new(
-        ribbon,
-        BaseParams {
-            fixed: true,
-            ..scenario.base
-        },
-        vec![],
-        None,
-    );
+    let model = registry::entry(scenario.model)
+        .release_ribbon(&scenario)
+        .map_err(Failure::input)?;
     let still = static_release(&earth, geo);
     let libration: Vec<serde_json::Value> = alphas
         .iter()
         .map(|&a| {
-            let o = vertical_release_with_libration(&model, a, geo);
+            let o = vertical_release_with_libration(model.as_ref(), a, geo);
             serde_json::json!({
                 "alpha_res_rad": a,
-                "delta_v_eq_6_3_m_s": libration_impulse_m_s(&model, a, geo),
+                "delta_v_eq_6_3_m_s": libration_impulse_m_s(model.as_ref(), a, geo),
                 "delta_semi_major_axis_m": o.semi_major_axis_m - still.semi_major_axis_m,
                 "eccentricity": o.eccentricity,
             })
@@ -168,14 +161,14 @@ pub fn run(args: LaunchArgs) -> Result<(), Failure> {
         "cheap_circular_radius_range_m": [low, high],
         "cheap_circular_altitude_range_m": [low - earth.radius_m, high - earth.radius_m],
         "libration_frequency_w": model.libration_frequency(),
-        "omega_w_rad_s": model.omega * model.libration_frequency(),
+        "omega_w_rad_s": model.rotation_rate_rad_s() * model.libration_frequency(),
         "releases": altitudes.iter().zip(&orbits).map(|(d, o)| serde_json::json!({"altitude_m": d, "orbit": o})).collect::<Vec<_>>(),
         "circularisation": circ,
         "libration_at_geo": libration,
     });
     if let Some(path) = &args.plot {
-        let svg =
-            plot(&earth, length, &model).map_err(|e| Failure::run(anyhow::anyhow!("plot: {e}")))?;
+        let svg = plot(&earth, length, model.as_ref())
+            .map_err(|e| Failure::run(anyhow::anyhow!("plot: {e}")))?;
         super::write_output(path, svg.as_bytes())?;
     }
     if args.json {
@@ -237,7 +230,7 @@ pub fn run(args: LaunchArgs) -> Result<(), Failure> {
     out.push_str(&format!(
         "\n  vertical release at GEO from a swinging ribbon (W = {:.4}, ΩW = {:.3e} rad/s):\n  alpha_res_rad  dv_eq_6_3_m_s  delta_a_km  eccentricity\n",
         model.libration_frequency(),
-        model.omega * model.libration_frequency()
+        model.rotation_rate_rad_s() * model.libration_frequency()
     ));
     for l in &libration {
         out.push_str(&format!(
@@ -254,7 +247,7 @@ pub fn run(args: LaunchArgs) -> Result<(), Failure> {
 fn plot(
     earth: &space_elevator::earth::Earth,
     length: f64,
-    model: &RigidModel,
+    model: &dyn LibratingRibbon,
 ) -> Result<String, String> {
     let mut svg = String::new();
     {

@@ -1,6 +1,8 @@
 //! The elastic ribbon's entry in the model registry ([`crate::model::registry`]): its digest
 //! lines, its benchmark outputs and its `modes` report. `auto` takes the generic rule.
 
+use crate::design::DesignError;
+use crate::launch::LibratingRibbon;
 use crate::model::registry::{ModelPolicy, ModesReport, ModesRequest, ReportError};
 use crate::model::Model;
 use crate::run::{RunSummary, Table};
@@ -81,6 +83,12 @@ impl ModelPolicy for ElasticPolicy {
             .iter()
             .map(|r| cols.iter().map(|&i| r[i]).collect())
             .collect()
+    }
+
+    /// The elastic ribbon has no closed form of a swinging release: the rigid ribbon of the same
+    /// design (§6.2's Eq. 6.3 with W of Eq. 4.16).
+    fn release_ribbon(&self, scenario: &Scenario) -> Result<Box<dyn LibratingRibbon>, DesignError> {
+        crate::rigid::policy::RigidPolicy.release_ribbon(scenario)
     }
 
     fn modes_report(

@@ -2,6 +2,8 @@
 //! `auto` rule, its digest lines, its benchmark reference and outputs and its `modes` report.
 
 use crate::bench::Variant;
+use crate::design::DesignError;
+use crate::launch::LibratingRibbon;
 use crate::model::registry::{AutoSettings, ModelPolicy, ModesReport, ModesRequest, ReportError};
 use crate::model::Model;
 use crate::run::{RunSummary, Table};
@@ -101,6 +103,12 @@ impl ModelPolicy for FiniteElementPolicy {
 
     fn bench_modal_legend(&self) -> Option<&'static str> {
         Some("max |Δ| of base displacement, tip extension and max lateral displacement (m)")
+    }
+
+    /// The finite-element ribbon has no closed form of a swinging release: the rigid ribbon of the same
+    /// design (§6.2's Eq. 6.3 with W of Eq. 4.16).
+    fn release_ribbon(&self, scenario: &Scenario) -> Result<Box<dyn LibratingRibbon>, DesignError> {
+        crate::rigid::policy::RigidPolicy.release_ribbon(scenario)
     }
 
     fn modes_report(

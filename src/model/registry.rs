@@ -1,6 +1,6 @@
 //! The one list of models: each model's name, how it is built from a scenario and the
-//! policies it owns (its `auto` method rule, its digest lines, its benchmark outputs and its
-//! `modes` report), behind [`ModelPolicy`].
+//! policies it owns (its `auto` method rule, its digest lines, its benchmark outputs, its
+//! `modes` report and the ribbon `launch` releases from), behind [`ModelPolicy`].
 //!
 //! Generic code (run, bench, the commands) asks [`entry`] or [`by_name`] and never names a
 //! model. Adding a model is one folder with its [`crate::model::Model`] and its policy, one
@@ -8,6 +8,8 @@
 
 use super::Model;
 use crate::bench::Variant;
+use crate::design::DesignError;
+use crate::launch::LibratingRibbon;
 use crate::run::{RunSummary, Table};
 use crate::scenario::{MethodName, RunParams, Scenario, ScenarioError};
 use crate::solver::ImplicitOptions;
@@ -173,6 +175,10 @@ pub trait ModelPolicy: Sync {
     fn bench_modal_legend(&self) -> Option<&'static str> {
         None
     }
+
+    /// The ribbon of a scenario whose free libration the release tables of `launch` read
+    /// (§6.2: Eq. 6.3 and Fig. 6.5), with a fixed base and no climbers.
+    fn release_ribbon(&self, scenario: &Scenario) -> Result<Box<dyn LibratingRibbon>, DesignError>;
 
     /// The `modes` report of a scenario of this model; `warn` receives its warnings as they
     /// are found.

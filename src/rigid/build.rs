@@ -164,7 +164,7 @@ impl Model for RigidModel {
 
     fn payload_state(&mut self, k: usize, tau: f64, y: &[f64]) -> PayloadState {
         let [xi, xip, _] = self.climber_kinematics(k, tau);
-        let (position_m, velocity_m_s) = crate::launch::rigid_point_state(self, y, xi, xip);
+        let (position_m, velocity_m_s) = super::rigid_point_state(self, y, xi, xip);
         PayloadState {
             position_m,
             velocity_m_s,

@@ -34,6 +34,8 @@ pub mod closed_form;
 mod model;
 mod params;
 pub mod policy;
+mod release;
+pub use release::rigid_point_state;
 
 pub use model::{RigidModel, RIGID_STATE_NAMES};
 pub use params::{BaseParams, ThrustReaction};

@@ -1,6 +1,8 @@
 //! The rigid ribbon's entry in the model registry ([`crate::model::registry`]): its `auto`
-//! rule, its digest lines and its `modes` report.
+//! rule, its digest lines, its `modes` report and the ribbon `launch` releases from.
 
+use crate::design::{DesignError, Ribbon};
+use crate::launch::LibratingRibbon;
 use crate::model::registry::{AutoSettings, ModelPolicy, ModesReport, ModesRequest, ReportError};
 use crate::model::Model;
 use crate::run::RunSummary;
@@ -75,6 +77,20 @@ impl ModelPolicy for RigidPolicy {
             f("max_abs_base_displacement_m")
         ));
         out
+    }
+
+    /// The bare rigid ribbon of the design with its base fixed: W of Eq. (4.16).
+    fn release_ribbon(&self, scenario: &Scenario) -> Result<Box<dyn LibratingRibbon>, DesignError> {
+        let ribbon = Ribbon::rigid(scenario.earth, scenario.ribbon)?;
+        Ok(Box::new(super::RigidModel::new(
+            ribbon,
+            super::BaseParams {
+                fixed: true,
+                ..scenario.base
+            },
+            vec![],
+            None,
+        )))
     }
 
     /// The rigid ribbon has no elastic modes of its own: `modes` reports the elastic ribbon
