@@ -60,7 +60,8 @@ fn bench_smoke_reports_errors_and_counts() {
             "bdf" => assert!(jac > 0 && rhs_jac == 0),
             "bdf-dq" => assert!(jac > 0 && rhs_jac == 4 * jac),
             "erk-dp" => assert_eq!(jac, 0),
-            // `auto`: the ESDIRK 4(3) at 1e-5, BDF at 1e-7 (src/run.rs `auto_settings`).
+            // `auto`: the ESDIRK 4(3) at 1e-5, BDF at 1e-7 (the rigid ribbon's `auto` rule,
+            // src/rigid/policy.rs).
             "auto" => assert!(jac > 0 && rhs_jac == 0),
             other => panic!("unexpected method {other}"),
         }

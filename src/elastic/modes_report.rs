@@ -86,12 +86,16 @@ fn mode_counts(
     Ok((na, nb, basis))
 }
 
+/// A row of Table 5.2: the lowest frequencies and whether an eigenvalue is negative (None:
+/// the mass matrix is not numerically positive definite).
+type MonomialRow = Option<(Vec<f64>, bool)>;
+
 /// The convergence tables of `--convergence`: longitudinal (Legendre, N = 5…40), lateral
 /// (M = 10…160) and the thesis's Table 5.2 (monomials).
 struct Convergence {
     lon: Vec<(usize, Option<Vec<f64>>)>,
     lat: Vec<(usize, Vec<f64>)>,
-    table52: Vec<(usize, Option<(Vec<f64>, bool)>)>,
+    table52: Vec<(usize, MonomialRow)>,
 }
 
 fn convergence(s: &Scenario) -> Result<Convergence, ReportError> {

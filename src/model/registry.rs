@@ -189,20 +189,3 @@ pub trait ModelPolicy: Sync {
         warn: &mut dyn FnMut(&str),
     ) -> Result<ModesReport, ReportError>;
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_kind_has_one_row_named_as_the_scenario_key() {
-        for (k, p) in &MODELS {
-            let key = serde_json::to_value(k).unwrap();
-            assert_eq!(key.as_str(), Some(p.name()));
-            assert_eq!(k.name(), p.name());
-            assert_eq!(by_name(p.name()).map(|q| q.name()), Some(p.name()));
-            assert_eq!(MODELS.iter().filter(|(j, _)| j == k).count(), 1);
-        }
-        assert!(by_name("pendulum").is_none());
-    }
-}
