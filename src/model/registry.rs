@@ -181,11 +181,16 @@ pub trait ModelPolicy: Sync {
     fn release_ribbon(&self, scenario: &Scenario) -> Result<Box<dyn LibratingRibbon>, DesignError>;
 
     /// The `modes` report of a scenario of this model; `warn` receives its warnings as they
-    /// are found.
+    /// are found. By default none: an input error naming the model.
     fn modes_report(
         &self,
-        scenario: &Scenario,
-        request: &ModesRequest,
-        warn: &mut dyn FnMut(&str),
-    ) -> Result<ModesReport, ReportError>;
+        _scenario: &Scenario,
+        _request: &ModesRequest,
+        _warn: &mut dyn FnMut(&str),
+    ) -> Result<ModesReport, ReportError> {
+        Err(ReportError::input(format!(
+            "`modes` has no report for model = \"{}\"",
+            self.name()
+        )))
+    }
 }
