@@ -19,7 +19,7 @@ const ALLOWED: [(&str, &str); 9] = [
         "the schema composes the models' own sections (their types, by `use`)",
     ),
     (
-        "src/reproduce.rs",
+        "src/reproduce/",
         "the thesis's figures by chapter: Ch. 4 on the rigid ribbon, Ch. 5 on the elastic one",
     ),
     (
