@@ -88,7 +88,7 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
         &args.rtol,
         args.repeat,
         reference,
-        &mut |m| eprintln!("  running {m}"),
+        &mut |m| super::note(format_args!("  running {m}")),
     )
     .map_err(Failure::run)?;
     super::create_output_dir(&args.out)?;

@@ -94,7 +94,7 @@ pub fn main() -> std::process::ExitCode {
     match run(args) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(failure) => {
-            eprintln!("error: {}", describe(&failure.error));
+            note(format_args!("error: {}", describe(&failure.error)));
             std::process::ExitCode::from(failure.exit_code())
         }
     }
@@ -237,6 +237,15 @@ pub fn capture<T>(f: impl FnOnce() -> T) -> (T, String) {
     let value = f();
     let text = CAPTURED.with(|c| c.replace(previous)).unwrap_or_default();
     (value, text)
+}
+
+/// Writes a line on stderr: every warning, progress line and error of every command goes
+/// through here. A stderr that cannot be written (closed, full: `2>/dev/full`) is ignored,
+/// so it never changes what a command does, writes or exits with (`eprintln!` panics there).
+pub fn note(line: impl std::fmt::Display) {
+    use std::io::Write;
+    let mut err = std::io::stderr().lock();
+    let _ = writeln!(err, "{line}").and_then(|()| err.flush());
 }
 
 /// Writes results to stdout. A closed pipe (`space-elevator … | head`) ends the program quietly

@@ -148,7 +148,7 @@ pub fn run(args: ModesArgs) -> Result<(), Failure> {
         .chain(unstable_warning("lateral", &lat))
         .collect();
     for w in &warnings {
-        eprintln!("{w}");
+        super::note(w);
     }
     let lon_periods = lon.as_ref().map(|l| periods_h(&l.frequencies, omega));
     let lat_periods = periods_h(&lat.frequencies, omega);

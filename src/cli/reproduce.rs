@@ -49,11 +49,14 @@ pub fn run(args: ReproduceArgs) -> Result<(), Failure> {
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let started = std::time::Instant::now();
-    eprintln!(
+    super::note(format_args!(
         "reproduce: parts {} on {threads} thread(s)",
         parts.join(", ")
-    );
-    let report = run_parts(&parts, threads, &|line| eprintln!("  {line}")).map_err(Failure::run)?;
+    ));
+    let report = run_parts(&parts, threads, &|line| {
+        super::note(format_args!("  {line}"))
+    })
+    .map_err(Failure::run)?;
     let files = write_report(&args.out, &report, existing, args.png).map_err(write_failure)?;
     let (agree, differ) =
         report
@@ -65,11 +68,11 @@ pub fn run(args: ReproduceArgs) -> Result<(), Failure> {
                 Some(false) => (a, d + 1),
                 None => (a, d),
             });
-    eprintln!(
+    super::note(format_args!(
         "reproduce: {} items, {agree} quantities agree with the thesis, {differ} do not (see the notes), in {:.1} s",
         report.items.len(),
         started.elapsed().as_secs_f64()
-    );
+    ));
     super::emit(&format!(
         "wrote {} files to {}: {}\n",
         files.len(),

@@ -60,11 +60,11 @@ impl Progress {
         self.bar.set_position((fraction * 1000.0) as u64);
         if !self.quiet && self.last_line.elapsed().as_secs_f64() >= 10.0 {
             self.last_line = std::time::Instant::now();
-            eprintln!(
+            super::note(format_args!(
                 "progress: {:.1} % simulated after {:.0} s",
                 100.0 * fraction,
                 self.started.elapsed().as_secs_f64()
-            );
+            ));
         }
     }
 
@@ -128,7 +128,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         .load_with(Vec::new(), method.into_iter().collect())?;
     let mut model = space_elevator::model::build(&scenario)?;
     for w in model.warnings() {
-        eprintln!("warning: {w}");
+        super::note(format_args!("warning: {w}"));
     }
     // A method that does not fit the model is refused before the output folder is made (a
     // refused run leaves nothing behind); the folder is checked before anything is integrated.
@@ -142,7 +142,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         .iter()
         .filter(|w| !model.warnings().contains(w))
     {
-        eprintln!("warning: {w}");
+        super::note(format_args!("warning: {w}"));
     }
     let panels = model.plot_panels();
     let extra = model.extra_files();
