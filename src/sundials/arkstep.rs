@@ -106,6 +106,9 @@ impl<'a> ArkSession<'a> {
             ctx,
             nroots,
         };
+        // ARKStepCreate initialised the stepper under SUNDIALS's default error handler: ours
+        // is installed first and the initialisation run again under it.
+        session.init_with_error_handler(fe, fi, t0)?;
         session.set_options(t0, options, tables)?;
         use raw::*;
         if own_newton {
@@ -138,6 +141,28 @@ impl<'a> ArkSession<'a> {
         Ok(session)
     }
 
+    /// Installs the error handler (which keeps SUNDIALS's messages for the error), then
+    /// initialises the stepper again (`ARKStepReInit`, before any option is set): what
+    /// `ARKStepCreate`'s own initialisation reported went to SUNDIALS's default handler.
+    pub(super) fn init_with_error_handler(
+        &mut self,
+        fe: raw::ARKRhsFn,
+        fi: raw::ARKRhsFn,
+        t0: f64,
+    ) -> Result<(), SolverError> {
+        use raw::*;
+        let (m, ud, y) = (self.mem.as_ptr(), self.data.as_ptr(), self.y.as_ptr());
+        let d = &mut self.data;
+        call!(
+            d,
+            PKG,
+            t0,
+            ARKStepSetErrHandlerFn(m, Some(trampolines::error_handler), ud)
+        )?;
+        call!(d, PKG, t0, ARKStepReInit(m, fe, fi, t0, y))?;
+        Ok(())
+    }
+
     fn set_options(
         &mut self,
         t0: f64,
@@ -146,12 +171,6 @@ impl<'a> ArkSession<'a> {
     ) -> Result<(), SolverError> {
         use raw::*;
         let (m, ud, d) = (self.mem.as_ptr(), self.data.as_ptr(), &mut self.data);
-        call!(
-            d,
-            PKG,
-            t0,
-            ARKStepSetErrHandlerFn(m, Some(trampolines::error_handler), ud)
-        )?;
         call!(d, PKG, t0, ARKStepSetUserData(m, ud))?;
         call!(d, PKG, t0, ARKStepSetTableNum(m, itable, etable))?;
         if let Some(h) = options.initial_step {

@@ -134,6 +134,12 @@ unsafe extern "C" fn setup(ls: sys::SUNLinearSolver, a: sys::SUNMatrix) -> c_int
             return sys::SUNLS_MEM_NULL;
         }
         let c = content(ls);
+        // sunlinsol_dense.c's check: only a dense matrix is factored (SUNDenseMatrix_Data
+        // reads any other kind's content as a dense one's).
+        if sys::SUNMatGetID(a) != sys::SUNMatrix_ID_SUNMATRIX_DENSE {
+            (*c).last_flag = sys::SUNLS_ILL_INPUT as sys::sunindextype;
+            return sys::SUNLS_ILL_INPUT;
+        }
         let (data, m, n) = matrix(a);
         if data.is_null() || (*c).pivots.is_null() {
             (*c).last_flag = sys::SUNLS_MEM_FAIL as sys::sunindextype;

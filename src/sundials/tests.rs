@@ -527,3 +527,71 @@ fn avx_dot_kernel_is_bit_for_bit_the_portable_one() {
         }
     }
 }
+
+/// The compiled dense setup makes sunlinsol_dense.c's check: a matrix that is not dense is
+/// refused with `SUNLS_ILL_INPUT` (also its last flag), before anything reads its content;
+/// a dense one is still factored.
+#[test]
+fn dense_setup_refuses_a_matrix_that_is_not_dense() {
+    use super::owners::LinearSolver;
+    let before = live_objects();
+    let ctx = Context::new().unwrap();
+    let y = Vector::from_slice(&ctx, &Y0).unwrap();
+    let a = Matrix::new(&ctx, 3, JacobianStructure::Dense).unwrap();
+    let ls = LinearSolver::new(&ctx, &y, &a, JacobianStructure::Dense).unwrap();
+    // SAFETY: `ls` is a live dense solver with the compiled setup installed; the custom
+    // matrix is live during the call.
+    let code = with_custom_matrix(&ctx, |m| unsafe { sys::SUNLinSolSetup(ls.as_ptr(), m) });
+    assert_eq!(code, sys::SUNLS_ILL_INPUT);
+    // SAFETY: a live solver.
+    let last = unsafe { sys::SUNLinSolLastFlag(ls.as_ptr()) };
+    assert_eq!(last, sys::SUNLS_ILL_INPUT as sys::sunindextype);
+    // SAFETY: `a` is the live 3 × 3 dense matrix the solver was made for; its data holds 9
+    // values.
+    let code = unsafe {
+        let data = sys::SUNDenseMatrix_Data(a.as_ptr());
+        for j in 0..3 {
+            *data.add(4 * j) = 2.0;
+        }
+        sys::SUNLinSolSetup(ls.as_ptr(), a.as_ptr())
+    };
+    assert_eq!(code, sys::SUNLS_SUCCESS as c_int);
+    drop((ls, a, y, ctx));
+    assert_eq!(live_objects(), before);
+}
+
+/// The compiled `N_VMin` of a vector of no components reads nothing (its data pointer is
+/// NULL) and returns `f64::MAX`, SUNDIALS's `BIG_REAL`; with components, their minimum.
+#[test]
+fn min_of_an_empty_vector_reads_nothing() {
+    let ctx = Context::new().unwrap();
+    // SAFETY: N_VNew_Serial makes a serial vector of length 0 (no data array) or NULL; the
+    // compiled operations are installed on its own table, it is destroyed once.
+    unsafe {
+        let v = sys::N_VNew_Serial(0, ctx.as_ptr());
+        assert!(!v.is_null());
+        super::vector_ops::install(v);
+        assert!(sys::N_VGetArrayPointer(v).is_null());
+        assert_eq!(sys::N_VMin(v), f64::MAX);
+        sys::N_VDestroy(v);
+    }
+    let v = Vector::from_slice(&ctx, &[3.0, -2.0, 5.0]).unwrap();
+    // SAFETY: a live vector of 3 components.
+    assert_eq!(unsafe { sys::N_VMin(v.as_ptr()) }, -2.0);
+}
+
+/// ARKStep's initialisation runs under the error handler: a message it reports (here no
+/// right-hand side at all) is kept in the error, as for every later call.
+#[test]
+fn arkstep_initialisation_messages_are_kept() {
+    let before = live_objects();
+    let dirk = Method::Dirk(DirkTable::Kvaerno745);
+    let mut model = Robertson;
+    let mut session = ArkSession::new(&mut model, 0.0, &Y0, &options(dirk)).unwrap();
+    let err = session
+        .init_with_error_handler(None, None, 0.0)
+        .unwrap_err();
+    assert_rejected(err, "ARKStepReInit", "ARK_ILL_INPUT");
+    drop(session);
+    assert_eq!(live_objects(), before);
+}

@@ -283,10 +283,15 @@ unsafe extern "C" fn wrms_norm_mask(x: sys::N_Vector, w: sys::N_Vector, id: sys:
     unsafe { wrms(x, w, Some(id)) }
 }
 
+/// The smallest component; `f64::MAX` (SUNDIALS's `BIG_REAL`, as its parallel vector's
+/// local minimum) for a vector of no components, whose data pointer may be NULL.
 unsafe extern "C" fn min(x: sys::N_Vector) -> f64 {
-    // SAFETY: see above.
+    // SAFETY: see above; element 0 is read only when there is one.
     unsafe {
         let (xd, n) = raw(x);
+        if n == 0 || xd.is_null() {
+            return f64::MAX;
+        }
         let mut m = *xd;
         for i in 1..n {
             let v = *xd.add(i);
