@@ -9,6 +9,352 @@ use plotters::prelude::*;
 use std::io::Write;
 use std::path::Path;
 
+/// The signals a write phase defers: SIGINT (Ctrl-C) and SIGTERM.
+const DEFERRED_SIGNALS: [i32; 2] = [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM];
+
+/// The process's signal state once [`catch_signals`] has run: the last signal caught, whether
+/// one now ends the process at once (no write phase open), and the open write phases.
+struct Signals {
+    caught: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+    exit_at_once: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    writers: std::sync::Mutex<usize>,
+}
+
+static SIGNALS: std::sync::OnceLock<Signals> = std::sync::OnceLock::new();
+
+/// Catches SIGINT and SIGTERM for the rest of the process (the command line calls this; a
+/// library caller such as the Python package keeps its own handling). Outside a write phase
+/// the signal ends the process at once with exit code 128 + its number (130, 143): nothing
+/// temporary exists then. During one (writing an output set or folder) it is only recorded:
+/// the writer removes its temporaries, leaves the previous set as it was (or, when the
+/// renames had begun, finishes the new one) and returns an error of kind
+/// [`std::io::ErrorKind::Interrupted`]; the caller then exits with [`interrupted`]'s code.
+pub fn catch_signals() -> std::io::Result<()> {
+    use std::sync::atomic::{AtomicBool, AtomicUsize};
+    use std::sync::Arc;
+    let mut first = false;
+    let signals = SIGNALS.get_or_init(|| {
+        first = true;
+        Signals {
+            caught: Arc::new(AtomicUsize::new(0)),
+            exit_at_once: Arc::new(AtomicBool::new(true)),
+            writers: std::sync::Mutex::new(0),
+        }
+    });
+    if first {
+        for sig in DEFERRED_SIGNALS {
+            signal_hook::flag::register_usize(sig, signals.caught.clone(), sig as usize)?;
+            signal_hook::flag::register_conditional_shutdown(
+                sig,
+                128 + sig,
+                signals.exit_at_once.clone(),
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// The exit code (128 + the signal's number: 130 for SIGINT, 143 for SIGTERM) and name of a
+/// signal caught during a write phase, if one was.
+pub fn interrupted() -> Option<(u8, &'static str)> {
+    let sig = SIGNALS
+        .get()?
+        .caught
+        .load(std::sync::atomic::Ordering::SeqCst);
+    match i32::try_from(sig).ok()? {
+        signal_hook::consts::SIGINT => Some((130, "SIGINT")),
+        signal_hook::consts::SIGTERM => Some((143, "SIGTERM")),
+        _ => None,
+    }
+}
+
+/// An `Interrupted` error when a signal was caught ([`catch_signals`]).
+fn check_interrupted() -> std::io::Result<()> {
+    match interrupted() {
+        Some((_, name)) => Err(std::io::Error::new(
+            std::io::ErrorKind::Interrupted,
+            format!("interrupted by {name}"),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// A write phase: while one is open, SIGINT and SIGTERM are recorded instead of ending the
+/// process ([`catch_signals`]); phases nest (a folder's set within the folder's write).
+struct WritePhase(());
+
+impl WritePhase {
+    fn enter() -> Self {
+        if let Some(s) = SIGNALS.get() {
+            let mut n = s.writers.lock().unwrap_or_else(|e| e.into_inner());
+            *n += 1;
+            s.exit_at_once
+                .store(false, std::sync::atomic::Ordering::SeqCst);
+        }
+        Self(())
+    }
+}
+
+impl Drop for WritePhase {
+    fn drop(&mut self) {
+        if let Some(s) = SIGNALS.get() {
+            let mut n = s.writers.lock().unwrap_or_else(|e| e.into_inner());
+            *n = n.saturating_sub(1);
+            if *n == 0 {
+                s.exit_at_once
+                    .store(true, std::sync::atomic::Ordering::SeqCst);
+            }
+        }
+    }
+}
+
+/// How long a writer waits for another process's lock on the same output folder before it
+/// gives up naming the holder (a write phase takes seconds at most).
+const LOCK_WAIT: std::time::Duration = std::time::Duration::from_secs(10);
+
+/// An advisory lock (`flock`) on the lock file beside an output folder, `.NAME.lock`, held
+/// for one write: two processes writing into one folder write one after the other. The file
+/// holds the holder's process id and command line; it is removed on release (a lock taken
+/// on a file that was removed meanwhile is taken again on the new one).
+#[derive(Debug)]
+struct FolderLock {
+    path: std::path::PathBuf,
+    _file: std::fs::File,
+}
+
+impl FolderLock {
+    /// Locks the folder `dir` (which need not exist; its parent does), waiting up to
+    /// [`LOCK_WAIT`]; then an error of kind `WouldBlock` naming the holder.
+    fn acquire(dir: &Path) -> std::io::Result<Self> {
+        use std::os::unix::fs::MetadataExt;
+        let path = lock_path(dir)?;
+        let started = std::time::Instant::now();
+        loop {
+            if std::fs::symlink_metadata(&path).is_ok_and(|m| !m.file_type().is_file()) {
+                return Err(std::io::Error::new(
+                    std::io::ErrorKind::InvalidInput,
+                    format!(
+                        "{} (the lock file of --out {}) is not a regular file; remove it",
+                        path.display(),
+                        dir.display()
+                    ),
+                ));
+            }
+            let mut file = std::fs::OpenOptions::new()
+                .read(true)
+                .write(true)
+                .create(true)
+                .truncate(false)
+                .open(&path)?;
+            match file.try_lock() {
+                Ok(()) => {
+                    let same = match (file.metadata(), std::fs::symlink_metadata(&path)) {
+                        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+                        _ => false,
+                    };
+                    if !same {
+                        continue;
+                    }
+                    let holder = format!(
+                        "process {} ({})\n",
+                        std::process::id(),
+                        std::env::args().collect::<Vec<_>>().join(" ")
+                    );
+                    file.set_len(0)?;
+                    file.write_all(holder.as_bytes())?;
+                    return Ok(Self { path, _file: file });
+                }
+                Err(std::fs::TryLockError::WouldBlock) => {
+                    check_interrupted()?;
+                    if started.elapsed() >= LOCK_WAIT {
+                        let holder = std::fs::read_to_string(&path).unwrap_or_default();
+                        let holder = holder.trim();
+                        return Err(std::io::Error::new(
+                            std::io::ErrorKind::WouldBlock,
+                            format!(
+                                "--out {} is being written by {} (lock {}); waited {} s: \
+                                 write into another folder or wait until it has finished",
+                                dir.display(),
+                                if holder.is_empty() {
+                                    "another process"
+                                } else {
+                                    holder
+                                },
+                                path.display(),
+                                LOCK_WAIT.as_secs()
+                            ),
+                        ));
+                    }
+                    std::thread::sleep(std::time::Duration::from_millis(10));
+                }
+                Err(std::fs::TryLockError::Error(e)) => return Err(e),
+            }
+        }
+    }
+}
+
+impl Drop for FolderLock {
+    fn drop(&mut self) {
+        // Removed while still locked: whoever opened it meanwhile finds it gone once locked.
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
+/// The lock file of the folder `dir`: `.NAME.lock` beside it, after the folder's real path
+/// (or its parent's, when it does not exist yet), so that two paths to one folder share it.
+fn lock_path(dir: &Path) -> std::io::Result<std::path::PathBuf> {
+    let real = match std::fs::canonicalize(dir) {
+        Ok(p) => p,
+        Err(_) => {
+            let (parent, name) = folder_and_name(dir, "output");
+            std::fs::canonicalize(parent)?.join(name)
+        }
+    };
+    match (real.parent(), real.file_name().and_then(|n| n.to_str())) {
+        (Some(parent), Some(name)) => Ok(parent.join(format!(".{name}.lock"))),
+        _ => Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!(
+                "--out {} has no parent folder for its lock file (choose a folder below /)",
+                dir.display()
+            ),
+        )),
+    }
+}
+
+/// Whether an error of [`write_folder_set`] or [`write_folder`] is the caller's path or a
+/// busy folder (exit 2) rather than a failure to write.
+pub fn is_usage_error(e: &std::io::Error) -> bool {
+    use std::io::ErrorKind::*;
+    matches!(
+        e.kind(),
+        InvalidInput | DirectoryNotEmpty | NotADirectory | WouldBlock
+    )
+}
+
+/// Writes the set `files` (name, bytes) into the existing folder `dir` as one commit, under
+/// the folder's lock: every file whole beside its target first ([`write_set_atomic`]), then
+/// renamed into place, and the files the folder's previous manifest listed that this set
+/// does not write removed. `manifest` names the set's file (one of `files`, JSON) whose
+/// `"files"` array lists the set's names; the previous one is read before it is replaced
+/// (without a manifest nothing is removed).
+/// Only plain names of regular files are ever removed. Returns the names removed.
+///
+/// A signal ([`catch_signals`]) before the renames leaves the previous set as it was and
+/// nothing temporary; from the first rename on, the commit is finished.
+pub fn write_folder_set(
+    dir: &Path,
+    files: &[(&str, &[u8])],
+    manifest: Option<&str>,
+) -> std::io::Result<Vec<String>> {
+    let _phase = WritePhase::enter();
+    let _lock = FolderLock::acquire(dir)?;
+    let listed = |bytes: &[u8]| -> Vec<String> {
+        serde_json::from_slice::<serde_json::Value>(bytes)
+            .ok()
+            .and_then(|v| {
+                v.get("files")?
+                    .as_array()?
+                    .iter()
+                    .map(|n| n.as_str().map(String::from))
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    let previous = manifest
+        .and_then(|m| std::fs::read(dir.join(m)).ok())
+        .map(|b| listed(&b))
+        .unwrap_or_default();
+    let paths: Vec<std::path::PathBuf> = files.iter().map(|(n, _)| dir.join(n)).collect();
+    let set: Vec<(&Path, &[u8])> = paths
+        .iter()
+        .zip(files)
+        .map(|(p, (_, b))| (p.as_path(), *b))
+        .collect();
+    write_set_atomic(&set)?;
+    let plain =
+        |n: &str| !n.is_empty() && !n.starts_with('.') && !n.contains('/') && !n.contains('\0');
+    let mut removed = Vec::new();
+    for stale in previous
+        .iter()
+        .filter(|n| plain(n) && !files.iter().any(|(f, _)| f == n))
+    {
+        let path = dir.join(stale);
+        if std::fs::symlink_metadata(&path).is_ok_and(|m| m.file_type().is_file())
+            && std::fs::remove_file(&path).is_ok()
+        {
+            removed.push(stale.clone());
+        }
+    }
+    Ok(removed)
+}
+
+/// Writes `files` (name, bytes) as the whole content of the folder `dir`, under the folder's
+/// lock: into a hidden temporary folder beside it, which then takes `dir`'s place. Without
+/// `replace`, `dir` must be absent or empty, checked by the rename itself (a folder that is
+/// not empty by then is refused, kind `DirectoryNotEmpty`, and left as it was); with it, an
+/// existing `dir` is moved aside, the new one renamed into place and the old one removed.
+/// A failure or a signal ([`catch_signals`]) before the renames leaves `dir` as it was and
+/// nothing temporary; from the first rename on, the replacement is finished.
+pub fn write_folder(dir: &Path, files: &[(&str, &[u8])], replace: bool) -> std::io::Result<()> {
+    let _phase = WritePhase::enter();
+    let (parent, name) = folder_and_name(dir, "output");
+    std::fs::create_dir_all(parent)?;
+    let _lock = FolderLock::acquire(dir)?;
+    let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
+    let old = parent.join(format!(".{name}.old-{}", std::process::id()));
+    // Removes the temporary folder on an error and on a panic alike.
+    struct Cleanup<'a>(&'a Path);
+    impl Drop for Cleanup<'_> {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_dir_all(self.0);
+        }
+    }
+    let _cleanup = Cleanup(&tmp);
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir(&tmp)?;
+    let paths: Vec<std::path::PathBuf> = files.iter().map(|(n, _)| tmp.join(n)).collect();
+    let set: Vec<(&Path, &[u8])> = paths
+        .iter()
+        .zip(files)
+        .map(|(p, (_, b))| (p.as_path(), *b))
+        .collect();
+    write_set_atomic(&set)?;
+    check_interrupted()?;
+    let not_empty = |e: std::io::Error| {
+        if matches!(
+            e.kind(),
+            std::io::ErrorKind::DirectoryNotEmpty | std::io::ErrorKind::AlreadyExists
+        ) {
+            std::io::Error::new(
+                std::io::ErrorKind::DirectoryNotEmpty,
+                format!(
+                    "--out {} is a folder that is not empty; choose a new folder or pass --force to replace it whole",
+                    dir.display()
+                ),
+            )
+        } else {
+            e
+        }
+    };
+    let is_dir = std::fs::symlink_metadata(dir).is_ok_and(|m| m.is_dir());
+    if replace && is_dir {
+        std::fs::rename(dir, &old)?;
+        if let Err(e) = std::fs::rename(&tmp, dir) {
+            let _ = std::fs::rename(&old, dir);
+            return Err(e);
+        }
+        // The new folder is in place; the old one goes (a failure here leaves it hidden
+        // beside, never in the way).
+        let _ = std::fs::remove_dir_all(&old);
+        Ok(())
+    } else {
+        // rename(2) replaces an empty folder and refuses one that is not: the emptiness
+        // check and the rename are one step.
+        std::fs::rename(&tmp, dir).map_err(not_empty)
+    }
+}
+
 /// Writes `bytes` to `path` atomically: a temporary file next to it, flushed and synced, then
 /// renamed over `path`. A failure leaves any previous file untouched.
 ///
@@ -34,6 +380,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 /// cost"). The renames start only after every write and sync has returned, and none if any
 /// failed. Where a thread cannot be started its files are written on the calling thread.
 pub fn write_set_atomic(files: &[(&Path, &[u8])]) -> std::io::Result<()> {
+    let _phase = WritePhase::enter();
+    check_interrupted()?;
     let targets = files
         .iter()
         .map(|(p, _)| regular_target(p))
@@ -66,12 +414,15 @@ pub fn write_set_atomic(files: &[(&Path, &[u8])]) -> std::io::Result<()> {
         temps: &temps,
         armed: true,
     };
-    let result = write_synced_concurrently(&jobs).and_then(|()| {
-        targets
-            .iter()
-            .zip(&temps)
-            .try_for_each(|(target, tmp)| std::fs::rename(tmp, target))
-    });
+    // A signal caught while the files were written stops the set before its first rename.
+    let result = write_synced_concurrently(&jobs)
+        .and_then(|()| check_interrupted())
+        .and_then(|()| {
+            targets
+                .iter()
+                .zip(&temps)
+                .try_for_each(|(target, tmp)| std::fs::rename(tmp, target))
+        });
     cleanup.armed = result.is_err();
     result
 }
@@ -98,9 +449,15 @@ fn temporary_path(target: &Path, k: usize) -> std::path::PathBuf {
 }
 
 /// Creates `path`, writes `bytes` and syncs the file (data and metadata) to the device.
+/// A signal caught meanwhile ([`catch_signals`]) stops it between its steps.
 fn write_synced(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    check_interrupted()?;
     let mut f = std::fs::File::create(path)?;
-    f.write_all(bytes)?;
+    // In pieces, so that a signal stops a large file soon.
+    for piece in bytes.chunks(8 << 20) {
+        f.write_all(piece)?;
+        check_interrupted()?;
+    }
     f.sync_all()
 }
 

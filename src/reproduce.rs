@@ -2180,9 +2180,11 @@ pub fn report_files(report: &Report, png: bool) -> Result<Vec<(String, Vec<u8>)>
     Ok(files)
 }
 
-/// Writes the report's files into `dir` as one set: all are written into a temporary folder
-/// beside `dir`, which is then renamed into place (an existing `dir`, when allowed, is moved
-/// aside first and removed after). A failure leaves any previous `dir` as it was.
+/// Writes the report's files into `dir` as one set ([`crate::output::write_folder`]: under the
+/// folder's lock, into a temporary folder beside `dir` that is then renamed into place; an
+/// existing `dir`, when allowed, is moved aside first and removed after; without
+/// [`Existing::Replace`] the rename itself refuses a folder that is not empty). A failure or
+/// a signal leaves any previous `dir` as it was.
 pub fn write_report(
     dir: &Path,
     report: &Report,
@@ -2195,37 +2197,15 @@ pub fn write_report(
         message: m,
     };
     let files = report_files(report, png).map_err(|e| failed(format!("plot: {e}")))?;
-    let (parent, name) = crate::output::folder_and_name(dir, "reproduce");
-    let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
-    let old = parent.join(format!(".{name}.old-{}", std::process::id()));
-    let write_all = || -> std::io::Result<()> {
-        let _ = std::fs::remove_dir_all(&tmp);
-        std::fs::create_dir_all(&tmp)?;
-        let paths: Vec<std::path::PathBuf> = files.iter().map(|(n, _)| tmp.join(n)).collect();
-        let set: Vec<(&Path, &[u8])> = paths
-            .iter()
-            .zip(&files)
-            .map(|(p, (_, b))| (p.as_path(), b.as_slice()))
-            .collect();
-        crate::output::write_set_atomic(&set)?;
-        if dir.exists() {
-            std::fs::rename(dir, &old)?;
-            if let Err(e) = std::fs::rename(&tmp, dir) {
-                let _ = std::fs::rename(&old, dir);
-                return Err(e);
-            }
-            std::fs::remove_dir_all(&old)?;
-        } else {
-            std::fs::rename(&tmp, dir)?;
+    let set: Vec<(&str, &[u8])> = files
+        .iter()
+        .map(|(n, b)| (n.as_str(), b.as_slice()))
+        .collect();
+    crate::output::write_folder(dir, &set, existing == Existing::Replace).map_err(|e| {
+        WriteError {
+            usage: crate::output::is_usage_error(&e),
+            message: format!("cannot write {} (nothing was replaced): {e}", dir.display()),
         }
-        Ok(())
-    };
-    write_all().map_err(|e| {
-        let _ = std::fs::remove_dir_all(&tmp);
-        failed(format!(
-            "cannot write {} (nothing was replaced): {e}",
-            dir.display()
-        ))
     })?;
     Ok(files.into_iter().map(|(n, _)| n).collect())
 }

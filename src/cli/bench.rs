@@ -105,14 +105,24 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
         .clone()
         .unwrap_or_else(|| args.scenario.display().to_string());
     let svg = plot(&report, &title).map_err(|e| Failure::run(anyhow::anyhow!("plot: {e}")))?;
-    for (name, bytes) in [
-        ("bench.csv", csv),
-        ("bench.json", json),
-        ("work-precision.svg", svg.into_bytes()),
-    ] {
-        let path = args.out.join(name);
-        super::write_output(&path, &bytes)?;
-    }
+    // One set under the folder's lock (as `run`'s).
+    let files: [(&str, &[u8]); 3] = [
+        ("bench.csv", &csv),
+        ("bench.json", &json),
+        ("work-precision.svg", svg.as_bytes()),
+    ];
+    space_elevator::output::write_folder_set(&args.out, &files, None).map_err(|e| {
+        let usage = space_elevator::output::is_usage_error(&e);
+        let e = anyhow::Error::new(e).context(format!(
+            "cannot write the outputs to {} (nothing was replaced)",
+            args.out.display()
+        ));
+        if usage {
+            Failure::input(e)
+        } else {
+            Failure::run(e)
+        }
+    })?;
     emit(&table(&report, &title, &args.out))
 }
 

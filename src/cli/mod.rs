@@ -88,15 +88,31 @@ enum Command {
 }
 
 /// The `space-elevator` binary: parse, call, map errors to an exit code (0 ok, 1 run failed,
-/// 2 bad input or usage) and print them once on stderr.
+/// 2 bad input or usage, 130/143 interrupted by SIGINT/SIGTERM) and print them once on stderr.
 pub fn main() -> std::process::ExitCode {
+    // SIGINT/SIGTERM end the process at once (exit 130/143), except in a write phase, which
+    // then stops before its renames, removes its temporaries and returns here.
+    if let Err(e) = space_elevator::output::catch_signals() {
+        note(format_args!(
+            "warning: SIGINT and SIGTERM are not caught: {e}"
+        ));
+    }
     let args = Cli::parse();
-    match run(args) {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(failure) => {
-            note(format_args!("error: {}", describe(&failure.error)));
-            std::process::ExitCode::from(failure.exit_code())
+    let result = run(args);
+    if let Err(failure) = &result {
+        note(format_args!("error: {}", describe(&failure.error)));
+    }
+    if let Some((code, name)) = space_elevator::output::interrupted() {
+        if result.is_ok() {
+            note(format_args!(
+                "interrupted by {name} after the outputs were written whole"
+            ));
         }
+        return std::process::ExitCode::from(code);
+    }
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(failure) => std::process::ExitCode::from(failure.exit_code()),
     }
 }
 

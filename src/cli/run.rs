@@ -160,8 +160,8 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     }
 }
 
-/// Writes timeseries.csv, summary.json, manifest.json and plot.svg as one set; returns the
-/// summary's JSON.
+/// Writes timeseries.csv, summary.json, manifest.json (which lists the set's files) and
+/// plot.svg, and the model's extra files, as one set; returns the summary's JSON.
 fn write_outputs(
     dir: &Path,
     scenario: &Scenario,
@@ -175,7 +175,17 @@ fn write_outputs(
         .unwrap_or_else(|| format!("{} ribbon", result.summary.model));
     let svg = run_plot_svg(&result.table, panels, &title)
         .map_err(|e| Failure::run(anyhow::anyhow!("plot: {e}")))?;
+    let names: Vec<&str> = [
+        "timeseries.csv",
+        "summary.json",
+        "manifest.json",
+        "plot.svg",
+    ]
+    .into_iter()
+    .chain(extra.iter().map(|(n, _)| n.as_str()))
+    .collect();
     let manifest = serde_json::json!({
+        "files": names,
         "space_elevator_version": env!("CARGO_PKG_VERSION"),
         "sundials_version": space_elevator::sundials::SUNDIALS_VERSION,
         "command_line": std::env::args().collect::<Vec<_>>(),
@@ -184,40 +194,33 @@ fn write_outputs(
     let summary = serde_json::to_vec_pretty(&result.summary).map_err(Failure::run)?;
     let manifest = serde_json::to_vec_pretty(&manifest).map_err(Failure::run)?;
     let csv = result.table.to_csv();
-    let paths = [
-        "timeseries.csv",
-        "summary.json",
-        "manifest.json",
-        "plot.svg",
-    ]
-    .map(|n| dir.join(n));
-    let extra_paths: Vec<PathBuf> = extra.iter().map(|(n, _)| dir.join(n)).collect();
-    let mut files: Vec<(&Path, &[u8])> = vec![
-        (&paths[0], &csv),
-        (&paths[1], &summary),
-        (&paths[2], &manifest),
-        (&paths[3], svg.as_bytes()),
-    ];
-    files.extend(
-        extra_paths
-            .iter()
-            .zip(extra)
-            .map(|(p, (_, b))| (p.as_path(), b.as_slice())),
-    );
-    // A target the user named badly (a folder or device where a file goes) is bad input;
-    // anything else (a full disk) is a run that failed.
-    space_elevator::output::write_set_atomic(&files).map_err(|e| {
-        let usage = e.kind() == std::io::ErrorKind::InvalidInput;
-        let e = anyhow::Error::new(e).context(format!(
-            "cannot write the outputs to {} (nothing was replaced)",
+    let mut bytes: Vec<&[u8]> = vec![&csv, &summary, &manifest, svg.as_bytes()];
+    bytes.extend(extra.iter().map(|(_, b)| b.as_slice()));
+    let files: Vec<(&str, &[u8])> = names.iter().copied().zip(bytes).collect();
+    // One commit under the folder's lock: the files of an earlier set that this one does not
+    // write (its manifest lists them) go with it. A target the user named badly (a folder or
+    // device where a file goes) or a folder another process holds is bad input; anything
+    // else (a full disk) is a run that failed.
+    let removed = space_elevator::output::write_folder_set(dir, &files, Some("manifest.json"))
+        .map_err(|e| {
+            let usage = space_elevator::output::is_usage_error(&e);
+            let e = anyhow::Error::new(e).context(format!(
+                "cannot write the outputs to {} (nothing was replaced)",
+                dir.display()
+            ));
+            if usage {
+                Failure::input(e)
+            } else {
+                Failure::run(e)
+            }
+        })?;
+    if !removed.is_empty() {
+        super::note(format_args!(
+            "removed {} of an earlier run from {} (not in this set)",
+            removed.join(", "),
             dir.display()
         ));
-        if usage {
-            Failure::input(e)
-        } else {
-            Failure::run(e)
-        }
-    })?;
+    }
     Ok(summary)
 }
 
