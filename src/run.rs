@@ -660,7 +660,18 @@ impl<'a> WithRoots<'a> {
                 } => {
                     let p = self.model.payload_state(climber, tau, y).position_m;
                     // km, so that the root function is of order one.
-                    ((p[0] * p[0] + p[1] * p[1]).sqrt() - self.radius_m - altitude_m) / 1e3
+                    let g = ((p[0] * p[0] + p[1] * p[1]).sqrt() - self.radius_m - altitude_m) / 1e3;
+                    // The distance from Earth's centre is rounded to about 1 nm (an ulp of
+                    // 6,400 km): a slow climber (low in its first ramp) stays at exactly the
+                    // root's altitude for longer than SUNDIALS's root tolerance, whose check
+                    // after the root then fails ("Root found at and very near t"). An exact
+                    // zero counts as just above: the root is where the altitude is first
+                    // reached (within that rounding) and no value is ever exactly zero.
+                    if g == 0.0 {
+                        f64::MIN_POSITIVE
+                    } else {
+                        g
+                    }
                 }
             };
         }
