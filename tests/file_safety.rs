@@ -140,13 +140,13 @@ impl Rng {
     }
 }
 
-/// The finite-element run whose write phase the signals hit: 200 elements, 2 days, an output
-/// row every 60 s (tension.csv is 2,881 rows of 201 values), with snapshots (9 files).
+/// The finite-element run whose write phase the signals hit: 200 elements, 1 day, an output
+/// row every 60 s (tension.csv is 1,441 rows of 201 values), with snapshots (9 files).
 fn fem_args(mass_kg: u32, out: &Path) -> Vec<String> {
     let mut a = vec!["run".to_string(), "scenarios/fem-fig4-2.toml".into()];
     a.extend(sets(&[
         "finite_element.elements=200",
-        "run.duration_s=172800",
+        "run.duration_s=86400",
         "run.output_interval_s=60",
         &format!("climbers[0].mass_kg={mass_kg}"),
     ]));
@@ -179,6 +179,7 @@ fn signals_in_the_write_phase_leave_the_previous_set_or_the_new_one_whole() {
         let s = bin()
             .args(fem_args(*m, r))
             .stdout(Stdio::null())
+            .stderr(Stdio::null())
             .status()
             .unwrap();
         assert!(s.success());
@@ -188,6 +189,7 @@ fn signals_in_the_write_phase_leave_the_previous_set_or_the_new_one_whole() {
     assert!(bin()
         .args(fem_args(masses[0], &out))
         .stdout(Stdio::null())
+        .stderr(Stdio::null())
         .status()
         .unwrap()
         .success());
@@ -212,7 +214,7 @@ fn signals_in_the_write_phase_leave_the_previous_set_or_the_new_one_whole() {
         {
             std::thread::sleep(Duration::from_micros(200));
         }
-        std::thread::sleep(Duration::from_micros(rng.below(60_000)));
+        std::thread::sleep(Duration::from_micros(rng.below(150_000)));
         let (signal, code) = if k % 2 == 0 {
             ("-INT", 130)
         } else {
@@ -274,6 +276,7 @@ fn two_runs_into_one_folder_never_mix_and_a_held_folder_names_its_holder() {
             assert!(bin()
                 .args(rigid_args(*m, &r))
                 .stdout(Stdio::null())
+                .stderr(Stdio::null())
                 .status()
                 .unwrap()
                 .success());
