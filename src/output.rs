@@ -125,9 +125,12 @@ struct FolderLock {
 impl FolderLock {
     /// Locks the folder `dir` (which need not exist; its parent does), waiting up to
     /// [`LOCK_WAIT`]; then an error of kind `WouldBlock` naming the holder.
-    fn acquire(dir: &Path) -> std::io::Result<Self> {
+    ///
+    /// With `inside`, a parent folder where the lock file cannot be made (not writable: `--out
+    /// .` in a home folder) puts it in the folder itself, as `.space-elevator.lock`.
+    fn acquire(dir: &Path, inside: bool) -> std::io::Result<Self> {
         use std::os::unix::fs::MetadataExt;
-        let path = lock_path(dir)?;
+        let mut path = lock_path(dir)?;
         let started = std::time::Instant::now();
         loop {
             if std::fs::symlink_metadata(&path).is_ok_and(|m| !m.file_type().is_file()) {
@@ -140,12 +143,29 @@ impl FolderLock {
                     ),
                 ));
             }
-            let mut file = std::fs::OpenOptions::new()
+            let opened = std::fs::OpenOptions::new()
                 .read(true)
                 .write(true)
                 .create(true)
                 .truncate(false)
-                .open(&path)?;
+                .open(&path);
+            let mut file = match opened {
+                Ok(f) => f,
+                Err(e)
+                    if inside
+                        && matches!(
+                            e.kind(),
+                            std::io::ErrorKind::PermissionDenied
+                                | std::io::ErrorKind::ReadOnlyFilesystem
+                        )
+                        && dir.is_dir()
+                        && path.parent() != Some(dir) =>
+                {
+                    path = dir.join(".space-elevator.lock");
+                    continue;
+                }
+                Err(e) => return Err(e),
+            };
             match file.try_lock() {
                 Ok(()) => {
                     let same = match (file.metadata(), std::fs::symlink_metadata(&path)) {
@@ -248,7 +268,7 @@ pub fn write_folder_set(
     manifest: Option<&str>,
 ) -> std::io::Result<Vec<String>> {
     let _phase = WritePhase::enter();
-    let _lock = FolderLock::acquire(dir)?;
+    let _lock = FolderLock::acquire(dir, true)?;
     let listed = |bytes: &[u8]| -> Vec<String> {
         serde_json::from_slice::<serde_json::Value>(bytes)
             .ok()
@@ -261,8 +281,12 @@ pub fn write_folder_set(
             })
             .unwrap_or_default()
     };
+    // A manifest is a few kB: anything else there (not a regular file, over 16 MB) lists
+    // nothing.
     let previous = manifest
-        .and_then(|m| std::fs::read(dir.join(m)).ok())
+        .map(|m| dir.join(m))
+        .filter(|p| std::fs::symlink_metadata(p).is_ok_and(|m| m.is_file() && m.len() <= 16 << 20))
+        .and_then(|p| std::fs::read(p).ok())
         .map(|b| listed(&b))
         .unwrap_or_default();
     let paths: Vec<std::path::PathBuf> = files.iter().map(|(n, _)| dir.join(n)).collect();
@@ -300,7 +324,7 @@ pub fn write_folder(dir: &Path, files: &[(&str, &[u8])], replace: bool) -> std::
     let _phase = WritePhase::enter();
     let (parent, name) = folder_and_name(dir, "output");
     std::fs::create_dir_all(parent)?;
-    let _lock = FolderLock::acquire(dir)?;
+    let _lock = FolderLock::acquire(dir, false)?;
     let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
     let old = parent.join(format!(".{name}.old-{}", std::process::id()));
     // Removes the temporary folder on an error and on a panic alike.
@@ -1087,6 +1111,66 @@ mod tests {
         }
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 11);
         write_set_atomic(&[]).unwrap();
+    }
+
+    /// A folder's set: the files the previous manifest lists and the new set does not write
+    /// are removed with the commit (plain names of regular files only); the lock file is
+    /// gone afterwards.
+    #[test]
+    fn a_folder_set_removes_what_the_previous_manifest_listed_only() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path().join("d");
+        std::fs::create_dir(&d).unwrap();
+        let manifest =
+            |names: &[&str]| serde_json::to_vec(&serde_json::json!({ "files": names })).unwrap();
+        let first = manifest(&["a.csv", "b.csv", "m.json", "../x", ".hidden"]);
+        let set: [(&str, &[u8]); 3] = [("a.csv", b"1"), ("b.csv", b"2"), ("m.json", &first)];
+        assert!(write_folder_set(&d, &set, Some("m.json"))
+            .unwrap()
+            .is_empty());
+        std::fs::write(d.join(".hidden"), "h").unwrap();
+        std::fs::write(dir.path().join("x"), "outside").unwrap();
+        std::fs::write(d.join("mine.txt"), "user").unwrap();
+        let second = manifest(&["a.csv", "m.json"]);
+        let set: [(&str, &[u8]); 2] = [("a.csv", b"3"), ("m.json", &second)];
+        let removed = write_folder_set(&d, &set, Some("m.json")).unwrap();
+        assert_eq!(removed, ["b.csv"]);
+        let mut left: Vec<String> = std::fs::read_dir(&d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(left, [".hidden", "a.csv", "m.json", "mine.txt"]);
+        assert!(dir.path().join("x").exists());
+        let mut beside: Vec<String> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        beside.sort();
+        assert_eq!(beside, ["d", "x"], "no lock file left");
+    }
+
+    /// A whole folder: written into an absent or empty one; one that is not empty is refused
+    /// (kind DirectoryNotEmpty, a usage error) and kept unless replaced; nothing beside it.
+    #[test]
+    fn a_whole_folder_refuses_a_folder_that_is_not_empty_unless_replaced() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path().join("o");
+        write_folder(&d, &[("a", b"1")], false).unwrap();
+        let e = write_folder(&d, &[("b", b"2")], false).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::DirectoryNotEmpty, "{e}");
+        assert!(
+            is_usage_error(&e) && e.to_string().contains("--force"),
+            "{e}"
+        );
+        assert_eq!(std::fs::read(d.join("a")).unwrap(), b"1");
+        write_folder(&d, &[("b", b"2")], true).unwrap();
+        assert!(!d.join("a").exists() && d.join("b").exists());
+        let empty = dir.path().join("e");
+        std::fs::create_dir(&empty).unwrap();
+        write_folder(&empty, &[("c", b"3")], false).unwrap();
+        assert_eq!(std::fs::read(empty.join("c")).unwrap(), b"3");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
     }
 
     #[test]

@@ -485,3 +485,54 @@ fn releases_at_low_altitude_happen_on_every_model() {
         }
     }
 }
+
+/// Item 2 for `reproduce --png --force`: SIGINT/SIGTERM at random points leave no temporary
+/// or old folder beside --out, and --out holds the previous report or the new one whole.
+#[test]
+fn signals_during_reproduce_leave_no_temporary_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let run = |force: bool| {
+        let mut c = bin();
+        c.args([
+            "reproduce",
+            "--only",
+            "ch2",
+            "--png",
+            "--jobs",
+            "1",
+            "--out",
+        ])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null());
+        if force {
+            c.arg("--force");
+        }
+        c
+    };
+    let t0 = Instant::now();
+    assert!(run(false).status().unwrap().success());
+    let whole = names(&out);
+    let full = t0.elapsed();
+    assert!(whole.contains(&"fig2-1.png".to_string()), "{whole:?}");
+    let mut rng = Rng(0x0dd_ba11_cafe_f00d);
+    for k in 0..12 {
+        let mut child = run(true).spawn().unwrap();
+        let delay = rng.below(full.as_micros() as u64 * 6 / 5);
+        std::thread::sleep(Duration::from_micros(delay));
+        let (signal, code) = if k % 2 == 0 {
+            ("-INT", 130)
+        } else {
+            ("-TERM", 143)
+        };
+        send(signal, child.id());
+        let status = child.wait().unwrap();
+        assert!(
+            matches!(status.code(), Some(0)) || status.code() == Some(code),
+            "try {k}: {status:?}"
+        );
+        assert_eq!(names(dir.path()), ["o"], "try {k}: nothing beside --out");
+        assert_eq!(names(&out), whole, "try {k}: the report whole");
+    }
+}
