@@ -88,15 +88,31 @@ enum Command {
 }
 
 /// The `space-elevator` binary: parse, call, map errors to an exit code (0 ok, 1 run failed,
-/// 2 bad input or usage) and print them once on stderr.
+/// 2 bad input or usage, 130/143 interrupted by SIGINT/SIGTERM) and print them once on stderr.
 pub fn main() -> std::process::ExitCode {
+    // SIGINT/SIGTERM end the process at once (exit 130/143), except in a write phase, which
+    // then stops before its renames, removes its temporaries and returns here.
+    if let Err(e) = space_elevator::output::catch_signals() {
+        note(format_args!(
+            "warning: SIGINT and SIGTERM are not caught: {e}"
+        ));
+    }
     let args = Cli::parse();
-    match run(args) {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(failure) => {
-            eprintln!("error: {}", describe(&failure.error));
-            std::process::ExitCode::from(failure.exit_code())
+    let result = run(args);
+    if let Err(failure) = &result {
+        note(format_args!("error: {}", describe(&failure.error)));
+    }
+    if let Some((code, name)) = space_elevator::output::interrupted() {
+        if result.is_ok() {
+            note(format_args!(
+                "interrupted by {name} after the outputs were written whole"
+            ));
         }
+        return std::process::ExitCode::from(code);
+    }
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(failure) => std::process::ExitCode::from(failure.exit_code()),
     }
 }
 
@@ -237,6 +253,15 @@ pub fn capture<T>(f: impl FnOnce() -> T) -> (T, String) {
     let value = f();
     let text = CAPTURED.with(|c| c.replace(previous)).unwrap_or_default();
     (value, text)
+}
+
+/// Writes a line on stderr: every warning, progress line and error of every command goes
+/// through here. A stderr that cannot be written (closed, full: `2>/dev/full`) is ignored,
+/// so it never changes what a command does, writes or exits with (`eprintln!` panics there).
+pub fn note(line: impl std::fmt::Display) {
+    use std::io::Write;
+    let mut err = std::io::stderr().lock();
+    let _ = writeln!(err, "{line}").and_then(|()| err.flush());
 }
 
 /// Writes results to stdout. A closed pipe (`space-elevator … | head`) ends the program quietly

@@ -64,7 +64,7 @@ pub fn run(args: ModesArgs) -> Result<(), Failure> {
         json: args.json,
     };
     let report = registry::entry(s.model)
-        .modes_report(&s, &request, &mut |w| eprintln!("{w}"))
+        .modes_report(&s, &request, &mut |w| super::note(w))
         .map_err(|e| match e {
             ReportError::Input(e) => Failure::input(anyhow::Error::from_boxed(e)),
             ReportError::Run(e) => Failure::run(anyhow::Error::from_boxed(e)),
