@@ -20,10 +20,11 @@ fn per_call(c: &mut Criterion, label: &str, sys: &mut dyn OdeSystem, y: &[f64], 
     });
     sys.rhs(tau, y, &mut f).unwrap();
     let mut data = vec![0.0; n * n];
+    let jac = sys.analytic_jacobian().expect("an analytic Jacobian");
     c.bench_function(&format!("{label}/jacobian"), |b| {
         b.iter(|| {
             let mut j = JacobianMatrix::dense(&mut data, n);
-            sys.jacobian(black_box(tau), black_box(y), &f, &mut j)
+            jac.jacobian(black_box(tau), black_box(y), &f, &mut j)
                 .unwrap()
         })
     });

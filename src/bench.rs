@@ -396,7 +396,9 @@ pub fn jacobian_cost(s: &Scenario) -> Result<f64, BenchError> {
                     }
                     None => JacobianMatrix::dense(&mut data, n),
                 };
-                sys.jacobian(0.1, y, &f_jac, &mut j)
+                sys.analytic_jacobian()
+                    .ok_or("the model has no analytic Jacobian")?
+                    .jacobian(0.1, y, &f_jac, &mut j)
                     .map_err(|e| e.to_string())?;
             }
             let per_jac = t.elapsed().as_secs_f64() / batch_jac as f64;

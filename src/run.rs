@@ -13,9 +13,10 @@ use crate::model::{Event, Model, CLIMBER_COLUMNS};
 use crate::rigid::closed_form::residual;
 use crate::scenario::{MethodName, ReleaseSpec, ReleaseTrigger, RunParams};
 use crate::solver::{
-    solve_dae_observed, solve_observed, DaeOptions, DaeSystem, DirkTable, ImplicitOptions,
-    JacobianMatrix, JacobianMode, JacobianStructure, LinearSolverChoice, Method, ModelError,
-    OdeSystem, RootEvent, Solution, SolverError, SolverOptions, SolverStats, Tolerance,
+    solve_dae_observed, solve_observed, DaeJacobian, DaeOptions, DaeRoots, DaeSystem, DirkTable,
+    ImplicitOptions, Jacobian, JacobianMode, JacobianStructure, LinearSolverChoice, Method,
+    ModelError, NewtonSolver, OdeSystem, RootEvent, Roots, Solution, SolverError, SolverOptions,
+    SolverStats, SplitRhs, Tolerance,
 };
 use serde::Serialize;
 use std::fmt;
@@ -613,29 +614,35 @@ fn release_roots(releases: &[ReleaseSpec]) -> Vec<(usize, RootSpec)> {
         .collect()
 }
 
-/// A model with the root functions of its releases, then the model's own (state events):
-/// the system the integrators see, in its ODE form and (where the model has one) its
-/// residual form.
+/// A model with the root functions of its releases, then the model's own (state events),
+/// then the libration rate α' (its roots are the extrema of α, found on the integrator's
+/// solution: [`Extrema`]): the system the integrators see, in its ODE form and (where the
+/// model has one) its residual form. The model's root count is read once, here.
 struct WithRoots<'a> {
     model: &'a mut dyn Model,
     roots: Vec<RootSpec>,
+    /// Number of the model's own root functions, read when the run started.
+    events: usize,
     radius_m: f64,
-    /// Whether the model's residual form has its own Jacobian, and its structure.
-    dae_jacobian: (bool, JacobianStructure),
+    /// The structure of the model's residual form's iteration matrix.
+    dae_structure: JacobianStructure,
 }
+
+/// Number of root functions a run adds after the model's own: α', whose roots are the
+/// extrema of α.
+const EXTREMUM_ROOTS: usize = 1;
 
 impl<'a> WithRoots<'a> {
     fn new(model: &'a mut dyn Model, roots: Vec<RootSpec>) -> Self {
-        let dae_jacobian = model
+        let dae_structure = model
             .residual_form()
-            .map_or((false, JacobianStructure::Dense), |d| {
-                (d.has_jacobian(), d.jacobian_structure())
-            });
+            .map_or(JacobianStructure::Dense, |d| d.jacobian_structure());
         Self {
             radius_m: model.earth().radius_m,
+            events: model.event_roots().map_or(0, |e| e.event_root_count()),
             model,
             roots,
-            dae_jacobian,
+            dae_structure,
         }
     }
 
@@ -647,10 +654,13 @@ impl<'a> WithRoots<'a> {
         })
     }
 
-    /// The release root functions at (τ, y), the same for both forms.
+    fn count(&self) -> usize {
+        self.roots.len() + self.events + EXTREMUM_ROOTS
+    }
+
     /// The release roots, then the model's own (state events; they never stop an IDA run:
-    /// [`OdeSystem::root_stops`] is the ODE form's).
-    fn root_values(&mut self, tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
+    /// [`Roots::root_stops`] is the ODE form's), then α'; the same for both forms.
+    fn values(&mut self, tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
         for (k, r) in self.roots.iter().enumerate() {
             g[k] = match *r {
                 RootSpec::Vertical => self.model.libration(y)[0],
@@ -664,10 +674,25 @@ impl<'a> WithRoots<'a> {
                 }
             };
         }
-        let nr = self.roots.len();
-        if g.len() > nr {
-            self.model.event_roots(tau, y, &mut g[nr..])?;
+        let (nr, ne) = (self.roots.len(), self.events);
+        if ne > 0 {
+            let name = self.model.name();
+            let events = self.model.event_roots().ok_or_else(|| {
+                ModelError::fatal(format!(
+                    "the {name} model no longer has the {ne} state-event root functions it had \
+                     when the run started"
+                ))
+            })?;
+            let now = events.event_root_count();
+            if now != ne {
+                return Err(ModelError::fatal(format!(
+                    "the {name} model's event_root_count() is {now}, but it was {ne} when the \
+                     run started (sizes must not change during a run)"
+                )));
+            }
+            events.event_root_values(tau, y, &mut g[nr..nr + ne])?;
         }
+        g[nr + ne] = self.model.libration(y)[1];
         Ok(())
     }
 }
@@ -679,31 +704,35 @@ impl DaeSystem for WithRoots<'_> {
     fn residual(&mut self, t: f64, y: &[f64], yp: &[f64], r: &mut [f64]) -> Result<(), ModelError> {
         self.dae()?.residual(t, y, yp, r)
     }
-    fn has_jacobian(&self) -> bool {
-        self.dae_jacobian.0
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn DaeJacobian> {
+        self.model
+            .residual_form()
+            .and_then(|d| d.analytic_jacobian())
     }
     fn jacobian_structure(&self) -> JacobianStructure {
-        self.dae_jacobian.1
+        self.dae_structure
     }
-    fn jacobian(
-        &mut self,
-        t: f64,
-        cj: f64,
-        y: &[f64],
-        yp: &[f64],
-        r: &[f64],
-        jac: &mut JacobianMatrix<'_>,
-    ) -> Result<(), ModelError> {
-        self.dae()?.jacobian(t, cj, y, yp, r, jac)
-    }
-    fn num_roots(&self) -> usize {
-        self.roots.len() + self.model.num_event_roots()
-    }
-    fn roots(&mut self, tau: f64, y: &[f64], _yp: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
-        self.root_values(tau, y, g)
+    fn roots(&mut self) -> Option<&mut dyn DaeRoots> {
+        Some(self)
     }
 }
 
+impl DaeRoots for WithRoots<'_> {
+    fn dae_root_count(&self) -> usize {
+        self.count()
+    }
+    fn dae_root_values(
+        &mut self,
+        tau: f64,
+        y: &[f64],
+        _yp: &[f64],
+        g: &mut [f64],
+    ) -> Result<(), ModelError> {
+        self.values(tau, y, g)
+    }
+}
+
+// Every capability of the model passes through: the wrapper only adds root functions.
 impl OdeSystem for WithRoots<'_> {
     fn dim(&self) -> usize {
         self.model.dim()
@@ -711,60 +740,37 @@ impl OdeSystem for WithRoots<'_> {
     fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
         self.model.rhs(t, y, ydot)
     }
-    fn has_jacobian(&self) -> bool {
-        self.model.has_jacobian()
-    }
     fn jacobian_structure(&self) -> JacobianStructure {
         self.model.jacobian_structure()
     }
-    fn jacobian(
-        &mut self,
-        t: f64,
-        y: &[f64],
-        fy: &[f64],
-        jac: &mut JacobianMatrix<'_>,
-    ) -> Result<(), ModelError> {
-        self.model.jacobian(t, y, fy, jac)
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn Jacobian> {
+        self.model.analytic_jacobian()
     }
-    // Every capability of the model passes through: the wrapper only adds root functions.
-    fn has_split(&self) -> bool {
-        self.model.has_split()
+    fn split(&mut self) -> Option<&mut dyn SplitRhs> {
+        self.model.split()
     }
-    fn rhs_explicit(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
-        self.model.rhs_explicit(t, y, ydot)
+    fn newton_solver(&mut self) -> Option<&mut dyn NewtonSolver> {
+        self.model.newton_solver()
     }
-    fn rhs_implicit(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
-        self.model.rhs_implicit(t, y, ydot)
+    fn roots(&mut self) -> Option<&mut dyn Roots> {
+        Some(self)
     }
-    fn has_jacobian_implicit(&self) -> bool {
-        self.model.has_jacobian_implicit()
+}
+
+impl Roots for WithRoots<'_> {
+    fn root_count(&self) -> usize {
+        self.count()
     }
-    fn jacobian_implicit(
-        &mut self,
-        t: f64,
-        y: &[f64],
-        fy: &[f64],
-        jac: &mut JacobianMatrix<'_>,
-    ) -> Result<(), ModelError> {
-        self.model.jacobian_implicit(t, y, fy, jac)
+    fn root_stops(&mut self, k: usize) -> bool {
+        let (nr, ne) = (self.roots.len(), self.events);
+        (nr..nr + ne).contains(&k)
+            && self
+                .model
+                .event_roots()
+                .is_some_and(|e| e.event_root_stops(k - nr))
     }
-    fn has_newton_solver(&self) -> bool {
-        self.model.has_newton_solver()
-    }
-    fn newton_setup(&mut self, t: f64, y: &[f64], gamma: f64) -> Result<(), ModelError> {
-        self.model.newton_setup(t, y, gamma)
-    }
-    fn newton_solve(&mut self, b: &mut [f64]) -> Result<(), ModelError> {
-        self.model.newton_solve(b)
-    }
-    fn num_roots(&self) -> usize {
-        self.roots.len() + self.model.num_event_roots()
-    }
-    fn root_stops(&self, k: usize) -> bool {
-        k >= self.roots.len() && self.model.event_root_stops(k - self.roots.len())
-    }
-    fn roots(&mut self, tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
-        self.root_values(tau, y, g)
+    fn root_values(&mut self, tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
+        self.values(tau, y, g)
     }
 }
 
@@ -848,13 +854,20 @@ fn check_size(duration_s: f64, run: &RunParams, width: usize) -> Result<(), RunE
 
 /// The method `run.method` names for this model (`auto` resolved: the model's own choice,
 /// [`auto_settings`], or else [`MethodName::resolve`]).
-pub fn resolved_method(model: &dyn Model, run: &RunParams) -> MethodName {
+pub fn resolved_method(model: &mut dyn Model, run: &RunParams) -> MethodName {
+    let split = model.split().is_some();
+    resolved_method_for(model, split, run)
+}
+
+/// [`resolved_method`] for a model that has (`split`) or has not an explicit/implicit split,
+/// for a model that knows it without asking itself (its own tolerances).
+pub fn resolved_method_for(model: &dyn Model, split: bool, run: &RunParams) -> MethodName {
     if let Some(auto) = auto_settings(model, run) {
         return auto.method;
     }
     let bdf_settings = run.max_order.is_some() || run.stability_limit_detection;
     run.method
-        .resolve(model.has_split(), model.dim(), run.rtol, bdf_settings)
+        .resolve(split, model.dim(), run.rtol, bdf_settings)
 }
 
 /// Loosest rtol at which `auto` keeps CVODE BDF for the rigid model with a free base; from
@@ -946,13 +959,14 @@ fn auto_settings(model: &dyn Model, run: &RunParams) -> Option<AutoSettings> {
 }
 
 /// Whether `method` fits `model` (IMEX needs a split, IDA a residual form).
-pub fn method_fits(method: MethodName, model: &dyn Model) -> bool {
-    method.fits(model.has_split(), model.has_residual_form())
+pub fn method_fits(method: MethodName, model: &mut dyn Model) -> bool {
+    let split = model.split().is_some();
+    method.fits(split, model.residual_form().is_some())
 }
 
 /// Refuses a method that does not fit the model (IMEX without a split, IDA without a
 /// residual form), naming `run.method` and the methods that fit.
-pub fn check_method_fits(model: &dyn Model, run: &RunParams) -> Result<(), RunError> {
+pub fn check_method_fits(model: &mut dyn Model, run: &RunParams) -> Result<(), RunError> {
     if method_fits(run.method, model) {
         if run.method == MethodName::Ida && run.implicit_options() != ImplicitOptions::default() {
             // IDA keeps its own Newton settings: the keys would be ignored.
@@ -993,12 +1007,12 @@ pub fn check_method_fits(model: &dyn Model, run: &RunParams) -> Result<(), RunEr
 }
 
 /// Whether the run's Newton systems go to the model's own solver
-/// ([`OdeSystem::has_newton_solver`]): `run.linear_solver = "auto"`, the analytic Jacobian and
+/// ([`OdeSystem::newton_solver`]): `run.linear_solver = "auto"`, the analytic Jacobian and
 /// a method that takes it (CVODE, ARKStep's DIRK tables).
-pub fn uses_own_newton_solver(model: &dyn Model, run: &RunParams) -> bool {
+pub fn uses_own_newton_solver(model: &mut dyn Model, run: &RunParams) -> bool {
     let method = resolved_method(model, run);
-    model.has_newton_solver()
-        && model.has_jacobian()
+    model.newton_solver().is_some()
+        && model.analytic_jacobian().is_some()
         && run.linear_solver == LinearSolverChoice::Auto
         && run.jacobian == JacobianMode::Analytic
         && matches!(
@@ -1010,7 +1024,7 @@ pub fn uses_own_newton_solver(model: &dyn Model, run: &RunParams) -> bool {
 
 /// The integrator of a run: IDA on the residual form for `run.method = "ida"`, otherwise the
 /// ODE method of [`solver_options`].
-pub fn integrator(model: &dyn Model, run: &RunParams) -> Integrator {
+pub fn integrator(model: &mut dyn Model, run: &RunParams) -> Integrator {
     let options = solver_options(model, run);
     match resolved_method(model, run) {
         MethodName::Ida => Integrator::Dae(DaeOptions::from_ode(&options)),
@@ -1019,7 +1033,7 @@ pub fn integrator(model: &dyn Model, run: &RunParams) -> Integrator {
 }
 
 /// Solver options of a model for a run's settings (absolute tolerances from the model).
-pub fn solver_options(model: &dyn Model, run: &RunParams) -> SolverOptions {
+pub fn solver_options(model: &mut dyn Model, run: &RunParams) -> SolverOptions {
     let omega = model.omega();
     let method = resolved_method(model, run).method();
     let auto = auto_settings(model, run);
@@ -1056,7 +1070,7 @@ pub fn run(
             // The companion runs with the same settings, or `auto` where the method does
             // not fit it (IMEX on the rigid model).
             let mut own = run.clone();
-            if !method_fits(own.method, c.as_ref()) {
+            if !method_fits(own.method, c.as_mut()) {
                 own.method = MethodName::Auto;
             }
             Some(self::run(c.as_mut(), &own, &[], false, &mut |_| {})?)
@@ -1247,17 +1261,22 @@ fn model_events(
 ) -> Vec<crate::model::ModelEvent> {
     let mut out = Vec::new();
     let mut left_out = 0usize;
+    let Some(roots) = model.event_roots() else {
+        return out;
+    };
+    let count = roots.event_root_count();
     for ev in &seg.events {
-        for (k, &f) in ev.fired.iter().enumerate().skip(release_roots) {
+        let fired = ev.fired.iter().enumerate().skip(release_roots).take(count);
+        for (k, &f) in fired {
             if f == 0 {
                 continue;
             }
-            let stops = model.event_root_stops(k - release_roots);
+            let stops = roots.event_root_stops(k - release_roots);
             if out.len() >= MAX_MODEL_EVENTS && !stops {
                 left_out += 1;
                 continue;
             }
-            out.extend(model.event_record(k - release_roots, f, ev.t, &ev.y));
+            out.extend(roots.event_record(k - release_roots, f, ev.t, &ev.y));
         }
     }
     if left_out > 0 {

@@ -25,7 +25,8 @@ fn check(label: &str, sys: &mut dyn OdeSystem, y: &[f64]) {
     let fy = f.clone();
     let jac = count(&mut || {
         let mut j = JacobianMatrix::dense(&mut data, n);
-        sys.jacobian(30.0, y, &fy, &mut j).unwrap();
+        let jacobian = sys.analytic_jacobian().expect("an analytic Jacobian");
+        jacobian.jacobian(30.0, y, &fy, &mut j).unwrap();
     });
     assert_eq!(
         jac, 0,

@@ -8,8 +8,9 @@ mod common;
 use common::assert_sundials_error;
 use space_elevator::solver::problems::Robertson;
 use space_elevator::solver::{
-    solve, DirkTable, ErkTable, ImexTable, ImplicitOptions, JacobianMatrix, Method, ModelError,
-    OdeSystem, SolverError, SolverOptions,
+    solve, DirkTable, ErkTable, ImexTable, ImplicitJacobian, ImplicitOptions, Jacobian,
+    JacobianMatrix, Method, ModelError, NewtonSolver, OdeSystem, Roots, SolverError, SolverOptions,
+    SplitRhs,
 };
 use space_elevator::sundials::live_objects;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -73,9 +74,18 @@ impl OdeSystem for Faulty {
         ydot[1] = -2.0 * y[1];
         Ok(())
     }
-    fn has_jacobian(&self) -> bool {
-        true
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn Jacobian> {
+        Some(self)
     }
+    fn split(&mut self) -> Option<&mut dyn SplitRhs> {
+        Some(self)
+    }
+    fn roots(&mut self) -> Option<&mut dyn Roots> {
+        Some(self)
+    }
+}
+
+impl Jacobian for Faulty {
     fn jacobian(
         &mut self,
         t: f64,
@@ -88,9 +98,9 @@ impl OdeSystem for Faulty {
         j.set(1, 1, -2.0);
         Ok(())
     }
-    fn has_split(&self) -> bool {
-        true
-    }
+}
+
+impl SplitRhs for Faulty {
     fn rhs_explicit(&mut self, _t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
         ydot[0] = -y[0];
         ydot[1] = 0.0;
@@ -102,9 +112,12 @@ impl OdeSystem for Faulty {
         ydot[1] = -2.0 * y[1];
         Ok(())
     }
-    fn has_jacobian_implicit(&self) -> bool {
-        true
+    fn implicit_jacobian(&mut self) -> Option<&mut dyn ImplicitJacobian> {
+        Some(self)
     }
+}
+
+impl ImplicitJacobian for Faulty {
     fn jacobian_implicit(
         &mut self,
         t: f64,
@@ -116,10 +129,13 @@ impl OdeSystem for Faulty {
         j.set(1, 1, -2.0);
         Ok(())
     }
-    fn num_roots(&self) -> usize {
+}
+
+impl Roots for Faulty {
+    fn root_count(&self) -> usize {
         1
     }
-    fn roots(&mut self, t: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
+    fn root_values(&mut self, t: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
         if self.fault == Fault::RootPanic && t > 1.0 {
             panic!("root bug");
         }
@@ -281,7 +297,7 @@ fn bad_inputs_are_refused_before_sundials_is_called() {
     let e = solve(&mut Robertson, 0.0, &[1.0, 0.0, 0.0], &[1.0], &imex).unwrap_err();
     assert!(matches!(e, SolverError::Input(_)), "{e:?}");
     assert!(e.to_string().contains("Imex(Ark324)"), "{e}");
-    assert!(e.to_string().contains("has_split"), "{e}");
+    assert!(e.to_string().contains("OdeSystem::split"), "{e}");
     let predictor = SolverOptions {
         implicit: ImplicitOptions {
             predictor: Some(1),
@@ -417,7 +433,7 @@ fn empty_systems_and_unrepresentable_options_are_refused() {
     assert_eq!(live_objects(), before);
 }
 
-/// y' = −λy with the model's own Newton solver (`OdeSystem::newton_setup`/`newton_solve`):
+/// y' = −λy with the model's own Newton solver (`OdeSystem::newton_solver`):
 /// it solves, and its errors and panics come back as `Err`s naming the callback, with every
 /// SUNDIALS object freed (CVODE BDF and an ARKStep DIRK table).
 struct OwnNewton {
@@ -435,9 +451,15 @@ impl OdeSystem for OwnNewton {
         ydot[0] = -self.lambda * y[0];
         Ok(())
     }
-    fn has_jacobian(&self) -> bool {
-        true
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn Jacobian> {
+        Some(self)
     }
+    fn newton_solver(&mut self) -> Option<&mut dyn NewtonSolver> {
+        Some(self)
+    }
+}
+
+impl Jacobian for OwnNewton {
     fn jacobian(
         &mut self,
         _t: f64,
@@ -448,9 +470,9 @@ impl OdeSystem for OwnNewton {
         jac.set(0, 0, -self.lambda);
         Ok(())
     }
-    fn has_newton_solver(&self) -> bool {
-        true
-    }
+}
+
+impl NewtonSolver for OwnNewton {
     fn newton_setup(&mut self, t: f64, _y: &[f64], gamma: f64) -> Result<(), ModelError> {
         self.gamma = gamma;
         self.setups += 1;
@@ -520,5 +542,64 @@ fn the_models_own_newton_solver_solves_and_its_failures_become_errors() {
             }
             assert_eq!(live_objects(), before);
         }
+    }
+}
+
+/// A safe system whose root count reads 1 when an integration starts and 4,096 afterwards
+/// (the size SUNDIALS's root buffer was made for is the first answer). Its root function
+/// fills every slot it is given.
+struct ShiftingRoots {
+    counts: std::cell::Cell<usize>,
+}
+
+impl OdeSystem for ShiftingRoots {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        ydot[0] = -y[0];
+        Ok(())
+    }
+    fn roots(&mut self) -> Option<&mut dyn Roots> {
+        Some(self)
+    }
+}
+
+impl Roots for ShiftingRoots {
+    fn root_count(&self) -> usize {
+        let calls = self.counts.get();
+        self.counts.set(calls + 1);
+        if calls == 0 {
+            1
+        } else {
+            4096
+        }
+    }
+    fn root_values(&mut self, _t: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
+        g.fill(y[0] - 0.5);
+        Ok(())
+    }
+}
+
+#[test]
+fn a_root_count_that_changes_after_the_start_is_an_error_not_a_buffer_overrun() {
+    let before = live_objects();
+    for method in [
+        Method::Bdf,
+        Method::Erk(ErkTable::DormandPrince),
+        Method::Dirk(DirkTable::Sdirk212),
+    ] {
+        let mut system = ShiftingRoots {
+            counts: std::cell::Cell::new(0),
+        };
+        let options = SolverOptions::new(method, 1e-6, 1e-10);
+        let e = solve(&mut system, 0.0, &[1.0], &[1.0, 2.0], &options).unwrap_err();
+        let text = e.to_string();
+        assert!(text.contains("root functions"), "{method:?}: {text}");
+        assert!(
+            text.contains("4096") && text.contains("was 1 when the integration started"),
+            "{method:?}: {text}"
+        );
+        assert_eq!(live_objects(), before, "{method:?}");
     }
 }

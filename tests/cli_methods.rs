@@ -283,10 +283,10 @@ fn auto_on_the_elastic_ribbon_resolves_by_the_measured_rule_and_never_to_ida() {
     };
     let resolve = |sets: &[&str]| {
         let s = scenario(sets);
-        let model = space_elevator::model::build(&s).unwrap();
+        let mut model = space_elevator::model::build(&s).unwrap();
         assert_eq!(model.dim(), 52);
-        let dae = matches!(integrator(model.as_ref(), &s.run), Integrator::Dae(_));
-        (resolved_method(model.as_ref(), &s.run).name(), dae)
+        let dae = matches!(integrator(model.as_mut(), &s.run), Integrator::Dae(_));
+        (resolved_method(model.as_mut(), &s.run).name(), dae)
     };
     let esdirk = "ARKODE_ESDIRK547L2SA2_7_4_5";
     assert_eq!(resolve(&["run.rtol=1e-4"]), (esdirk, false));

@@ -4,7 +4,8 @@
 
 use space_elevator::solver::goldens::*;
 use space_elevator::solver::{
-    solve_dae, DaeOptions, DaeSystem, JacobianMatrix, JacobianMode, ModelError, SolverError,
+    solve_dae, DaeJacobian, DaeOptions, DaeRoots, DaeSystem, JacobianMatrix, JacobianMode,
+    ModelError, SolverError,
 };
 use space_elevator::sundials::live_objects;
 
@@ -74,10 +75,19 @@ impl DaeSystem for Decay {
         r[1] = y[1] - y[0] * y[0];
         Ok(())
     }
-    fn has_jacobian(&self) -> bool {
-        true
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn DaeJacobian> {
+        Some(self)
     }
-    fn jacobian(
+    fn roots(&mut self) -> Option<&mut dyn DaeRoots> {
+        Some(self)
+    }
+    fn differential_components(&self) -> Option<Vec<bool>> {
+        Some(vec![true, false])
+    }
+}
+
+impl DaeJacobian for Decay {
+    fn iteration_matrix(
         &mut self,
         t: f64,
         cj: f64,
@@ -94,15 +104,21 @@ impl DaeSystem for Decay {
         j.set(1, 1, 1.0);
         Ok(())
     }
-    fn num_roots(&self) -> usize {
+}
+
+impl DaeRoots for Decay {
+    fn dae_root_count(&self) -> usize {
         1
     }
-    fn roots(&mut self, _t: f64, y: &[f64], _yp: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
+    fn dae_root_values(
+        &mut self,
+        _t: f64,
+        y: &[f64],
+        _yp: &[f64],
+        g: &mut [f64],
+    ) -> Result<(), ModelError> {
         g[0] = y[1] - 0.25; // y2 = 1/4 at t = ln 2
         Ok(())
-    }
-    fn differential_components(&self) -> Option<Vec<bool>> {
-        Some(vec![true, false])
     }
 }
 

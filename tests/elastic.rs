@@ -4,7 +4,10 @@ use space_elevator::design::{Ribbon, RibbonParams};
 use space_elevator::earth::{Earth, SOLAR_DAY_RATE_RAD_S};
 use space_elevator::elastic::basis::LongitudinalBasis;
 use space_elevator::elastic::{ElasticModel, ModeSet};
-use space_elevator::solver::{solve, JacobianMatrix, Method, OdeSystem, SolverOptions, Tolerance};
+use space_elevator::solver::{
+    solve, ImplicitJacobian, Jacobian, JacobianMatrix, Method, OdeSystem,
+};
+use space_elevator::solver::{SolverOptions, SplitRhs, Tolerance};
 
 fn earth() -> Earth {
     Earth {
@@ -235,7 +238,7 @@ fn elastic_split_sums_to_the_rhs_and_its_jacobian_is_exact() {
     // Issue 10 item 3: f = f_E + f_I with f_I the stiff elastic terms; ∂f_I/∂y exact.
     let (mut m, tau, y) = stiff_case();
     let dim = y.len();
-    assert!(m.has_split() && m.has_jacobian_implicit());
+    assert!(m.split().is_some_and(|s| s.implicit_jacobian().is_some()));
     let (mut f, mut fe, mut fi) = (vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]);
     m.rhs(tau, &y, &mut f).unwrap();
     m.rhs_explicit(tau, &y, &mut fe).unwrap();

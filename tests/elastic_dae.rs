@@ -94,7 +94,7 @@ fn iteration_matrix_error(m: &mut ElasticModel, tau: f64, y: &[f64], yp: &[f64])
     let cj = 3.7;
     let mut data = vec![0.0; dim * dim];
     let mut jac = JacobianMatrix::dense(&mut data, dim);
-    DaeSystem::jacobian(m, tau, cj, y, yp, &r, &mut jac).unwrap();
+    space_elevator::solver::DaeJacobian::iteration_matrix(m, tau, cj, y, yp, &r, &mut jac).unwrap();
     let norm = (0..dim)
         .flat_map(|r| (0..dim).map(move |c| (r, c)))
         .fold(0.0f64, |a, (r, c)| a.max(jac.get(r, c).abs()));

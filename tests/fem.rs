@@ -3,9 +3,11 @@
 //! the rigid and elastic models.
 
 use space_elevator::fem::FemModel;
-use space_elevator::model::Model;
+use space_elevator::model::{EventRoots, Model};
 use space_elevator::scenario::{Override, Scenario};
-use space_elevator::solver::{JacobianMatrix, JacobianStructure, OdeSystem};
+use space_elevator::solver::{
+    Jacobian, JacobianMatrix, JacobianStructure, NewtonSolver, OdeSystem,
+};
 
 fn scenario(path: &str, extra: &[&str]) -> Scenario {
     let o: Vec<Override> = extra.iter().map(|s| Override::parse(s).unwrap()).collect();
@@ -277,7 +279,7 @@ fn jacobi_integral_is_conserved_undamped_with_a_parked_climber() {
     let times: Vec<f64> = (0..=30)
         .map(|k| k as f64 * days / 30.0 * 86_400.0 * omega)
         .collect();
-    let opts = space_elevator::run::solver_options(&m, &s.run);
+    let opts = space_elevator::run::solver_options(&mut m, &s.run);
     let y0 = m.initial_state().to_vec();
     let sol = space_elevator::solver::solve(&mut m, 0.0, &y0, &times, &opts).unwrap();
     let e0 = m.jacobi_integral(0.0, &y0);
@@ -615,15 +617,15 @@ fn climber_outputs_and_event_roots_allocate_nothing() {
     let mut m = FemModel::from_scenario(&s).unwrap();
     let y = m.initial_state().to_vec();
     let mut out = [[0.0; 4]; 1];
-    let mut g = vec![0.0; m.num_event_roots()];
+    let mut g = vec![0.0; m.event_root_count()];
     assert_eq!(g.len(), 2);
     // Warm-up sizes the buffers.
     m.climber_outputs(0.3, &y, &mut out).unwrap();
-    m.event_roots(0.3, &y, &mut g).unwrap();
+    m.event_root_values(0.3, &y, &mut g).unwrap();
     let n = allocation_counter::measure(|| {
         for _ in 0..5 {
             m.climber_outputs(0.3, &y, &mut out).unwrap();
-            m.event_roots(0.3, &y, &mut g).unwrap();
+            m.event_root_values(0.3, &y, &mut g).unwrap();
         }
     })
     .count_total;
@@ -805,7 +807,7 @@ fn own_newton_solver_inverts_the_newton_matrix() {
             });
         }
         let mut m = FemModel::from_scenario(&s).unwrap();
-        assert!(m.has_newton_solver());
+        assert!(m.newton_solver().is_some());
         let y = disturbed(&m, 1e-4);
         for (tau, gamma) in [(0.5, 1e-3), (30.0, 0.7), (12.0, 50.0)] {
             let err = newton_residual(&mut m, tau, &y, gamma);

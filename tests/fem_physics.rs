@@ -127,7 +127,7 @@ fn jacobi_integral_decreases_monotonically_with_drag_in_still_air() {
         let times: Vec<f64> = (0..=10)
             .map(|k| k as f64 * 0.1 * 2.0 * std::f64::consts::PI)
             .collect();
-        let opts = space_elevator::run::solver_options(&m, &s.run);
+        let opts = space_elevator::run::solver_options(&mut m, &s.run);
         let y0 = m.initial_state().to_vec();
         let sol = space_elevator::solver::solve(&mut m, 0.0, &y0, &times, &opts).unwrap();
         let e: Vec<f64> = sol

@@ -9,7 +9,7 @@ use predicates::prelude::*;
 use serde_json::{Map, Value};
 use space_elevator::climber::{Climber, Leg};
 use space_elevator::earth::Earth;
-use space_elevator::model::{Event, Model, PanelSpec, PayloadState};
+use space_elevator::model::{Event, EventRoots, Model, PanelSpec, PayloadState};
 use space_elevator::run::{run, Table};
 use space_elevator::scenario::{ReleaseSpec, ReleaseTrigger, RunParams};
 use space_elevator::solver::{ModelError, OdeSystem};
@@ -22,6 +22,26 @@ struct Pendulum {
     climbers: Vec<Climber>,
     y0: Vec<f64>,
     kicks: usize,
+    /// State-event roots whose count reads 1 at the start and 4,096 afterwards, or none.
+    shifting_events: Option<std::cell::Cell<usize>>,
+}
+
+impl EventRoots for Pendulum {
+    fn event_root_count(&self) -> usize {
+        let Some(calls) = &self.shifting_events else {
+            return 0;
+        };
+        calls.set(calls.get() + 1);
+        if calls.get() == 1 {
+            1
+        } else {
+            4096
+        }
+    }
+    fn event_root_values(&mut self, _tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
+        g.fill(y[0]);
+        Ok(())
+    }
 }
 
 impl OdeSystem for Pendulum {
@@ -110,6 +130,13 @@ impl Model for Pendulum {
     fn warnings(&self) -> &[String] {
         &[]
     }
+    fn event_roots(&mut self) -> Option<&mut dyn EventRoots> {
+        if self.shifting_events.is_some() {
+            Some(self)
+        } else {
+            None
+        }
+    }
 }
 
 fn pendulum() -> Pendulum {
@@ -130,6 +157,7 @@ fn pendulum() -> Pendulum {
         }],
         y0: vec![0.001, 0.0],
         kicks: 0,
+        shifting_events: None,
     }
 }
 
@@ -328,4 +356,21 @@ fn a_run_too_large_for_memory_exits_2_naming_the_keys() {
         .code(2)
         .stderr(predicate::str::contains("run.output_interval_s"))
         .stderr(predicate::str::contains("1000000 rows"));
+}
+
+#[test]
+fn a_model_whose_event_root_count_changes_during_a_run_fails_with_an_error() {
+    let mut m = pendulum();
+    m.shifting_events = Some(std::cell::Cell::new(0));
+    let params = RunParams {
+        duration_s: Some(20.0 / m.omega()),
+        output_interval_s: 1.0 / m.omega(),
+        ..RunParams::default()
+    };
+    let e = run(&mut m, &params, &[], false, &mut |_| {}).unwrap_err();
+    let text = e.to_string();
+    assert!(
+        text.contains("event_root_count() is 4096, but it was 1 when the run started"),
+        "{text}"
+    );
 }

@@ -11,7 +11,7 @@ use space_elevator::rigid::{BaseParams, RigidModel};
 use space_elevator::run::run_scenario;
 use space_elevator::scenario::{Override, Scenario};
 use space_elevator::solver::{
-    solve, JacobianMatrix, Method, ModelError, OdeSystem, SolverOptions, Tolerance,
+    solve, Jacobian, JacobianMatrix, Method, ModelError, OdeSystem, SolverOptions, Tolerance,
 };
 
 fn earth() -> Earth {

@@ -3,7 +3,8 @@
 //! Jacobian, and IDA's residual form with its iteration matrix, at the benchmark size N = 5,
 //! M = 50 with a climber and damping.
 use space_elevator::scenario::Scenario;
-use space_elevator::solver::{JacobianMatrix, OdeSystem};
+use space_elevator::solver::SplitRhs;
+use space_elevator::solver::{ImplicitJacobian, Jacobian, JacobianMatrix, NewtonSolver, OdeSystem};
 use std::path::Path;
 
 fn count(f: &mut dyn FnMut()) -> u64 {
@@ -73,7 +74,7 @@ fn structured_elastic_evaluations_allocate_nothing() {
             "dae jacobian",
             count(&mut || {
                 let mut j = JacobianMatrix::dense(&mut data, n);
-                space_elevator::solver::DaeSystem::jacobian(
+                space_elevator::solver::DaeJacobian::iteration_matrix(
                     &mut m, tau, 40.0, &y, &yp, &r0, &mut j,
                 )
                 .unwrap();

@@ -48,8 +48,8 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
             "--rtol takes tolerances in (0, 1)"
         )));
     }
-    let model = space_elevator::model::build(&scenario)?;
-    let (has_split, has_residual_form) = (model.has_split(), model.has_residual_form());
+    let mut model = space_elevator::model::build(&scenario)?;
+    let (has_split, has_residual_form) = (model.split().is_some(), model.residual_form().is_some());
     let fitting: Vec<Variant> = Variant::all()
         .into_iter()
         .filter(|v| v.fits(has_split, has_residual_form))

@@ -132,7 +132,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     }
     // A method that does not fit the model is refused before the output folder is made (a
     // refused run leaves nothing behind); the folder is checked before anything is integrated.
-    space_elevator::run::check_method_fits(model.as_ref(), &scenario.run)
+    space_elevator::run::check_method_fits(model.as_mut(), &scenario.run)
         .map_err(Failure::input)?;
     super::create_output_dir(&args.out)?;
     let result = simulate_model(model.as_mut(), &scenario, true)?;

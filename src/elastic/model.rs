@@ -31,7 +31,7 @@ use crate::aero::AeroParams;
 use crate::climber::Climber;
 use crate::design::Ribbon;
 use crate::quadrature::GaussLegendre;
-use crate::solver::{JacobianMatrix, ModelError, OdeSystem};
+use crate::solver::{ImplicitJacobian, Jacobian, JacobianMatrix, ModelError, OdeSystem, SplitRhs};
 use nalgebra::{Cholesky, DMatrix, DVector};
 use num_dual::DualSVec64;
 
@@ -952,10 +952,16 @@ impl OdeSystem for ElasticModel {
         Ok(())
     }
 
-    fn has_jacobian(&self) -> bool {
-        true
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn Jacobian> {
+        Some(self)
     }
 
+    fn split(&mut self) -> Option<&mut dyn SplitRhs> {
+        Some(self)
+    }
+}
+
+impl Jacobian for ElasticModel {
     fn jacobian(
         &mut self,
         tau: f64,
@@ -965,11 +971,9 @@ impl OdeSystem for ElasticModel {
     ) -> Result<(), ModelError> {
         self.first_order_jacobian(tau, y, &fy[self.n..], Part::All, jac)
     }
+}
 
-    fn has_split(&self) -> bool {
-        true
-    }
-
+impl SplitRhs for ElasticModel {
     fn rhs_explicit(&mut self, tau: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
         let n = self.n;
         ydot[..n].copy_from_slice(&y[n..]);
@@ -982,10 +986,12 @@ impl OdeSystem for ElasticModel {
         self.part_accelerations(tau, y, Part::Stiff, &mut ydot[n..])
     }
 
-    fn has_jacobian_implicit(&self) -> bool {
-        true
+    fn implicit_jacobian(&mut self) -> Option<&mut dyn ImplicitJacobian> {
+        Some(self)
     }
+}
 
+impl ImplicitJacobian for ElasticModel {
     fn jacobian_implicit(
         &mut self,
         tau: f64,

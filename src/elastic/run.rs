@@ -231,10 +231,6 @@ impl Model for ElasticModel {
         "elastic"
     }
 
-    fn has_residual_form(&self) -> bool {
-        true
-    }
-
     fn residual_form(&mut self) -> Option<&mut dyn crate::solver::DaeSystem> {
         Some(self)
     }

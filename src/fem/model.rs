@@ -2,7 +2,8 @@
 //! (equations in the module doc of [`super`]).
 
 use super::{potential, potential_gradient, BaseMotion, FemModel, GAUSS_POINTS};
-use crate::solver::{JacobianMatrix, JacobianStructure, ModelError, OdeSystem};
+use crate::solver::{Jacobian, JacobianMatrix, JacobianStructure, ModelError};
+use crate::solver::{NewtonSolver, OdeSystem};
 
 /// Ω× in the rotating frame: Ω×v = (−v_y, v_x, 0).
 const OMEGA_CROSS: [[f64; 3]; 3] = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]];
@@ -359,20 +360,12 @@ impl OdeSystem for FemModel {
         Ok(())
     }
 
-    fn has_jacobian(&self) -> bool {
-        true
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn Jacobian> {
+        Some(self)
     }
 
-    fn has_newton_solver(&self) -> bool {
-        true
-    }
-
-    fn newton_setup(&mut self, tau: f64, y: &[f64], gamma: f64) -> Result<(), ModelError> {
-        self.setup_newton(tau, y, gamma)
-    }
-
-    fn newton_solve(&mut self, b: &mut [f64]) -> Result<(), ModelError> {
-        self.solve_newton(b)
+    fn newton_solver(&mut self) -> Option<&mut dyn NewtonSolver> {
+        Some(self)
     }
 
     fn jacobian_structure(&self) -> JacobianStructure {
@@ -383,7 +376,19 @@ impl OdeSystem for FemModel {
             lower: ((2 * b + 2) * d - 1).min(cap),
         }
     }
+}
 
+impl NewtonSolver for FemModel {
+    fn newton_setup(&mut self, tau: f64, y: &[f64], gamma: f64) -> Result<(), ModelError> {
+        self.setup_newton(tau, y, gamma)
+    }
+
+    fn newton_solve(&mut self, b: &mut [f64]) -> Result<(), ModelError> {
+        self.solve_newton(b)
+    }
+}
+
+impl Jacobian for FemModel {
     fn jacobian(
         &mut self,
         tau: f64,

@@ -4,7 +4,7 @@ use super::equilibrium::EquilibriumReport;
 use super::{BaseMotion, FemModel};
 use crate::climber::Climber;
 use crate::design::Ribbon;
-use crate::model::{Model, ModelEvent, PanelSpec, PayloadState};
+use crate::model::{EventRoots, Model, ModelEvent, PanelSpec, PayloadState};
 use crate::run::Table;
 use crate::scenario::{RunParams, Scenario, ScenarioError};
 use crate::solver::{ModelError, OdeSystem};
@@ -456,12 +456,42 @@ impl Model for FemModel {
         &self.run.warnings
     }
 
-    fn num_event_roots(&self) -> usize {
+    fn event_roots(&mut self) -> Option<&mut dyn EventRoots> {
+        Some(self)
+    }
+
+    fn extra_files(&mut self) -> Vec<(String, Vec<u8>)> {
+        let mut files = vec![(
+            "tension.csv".into(),
+            std::mem::take(&mut self.run.tension_csv).into_bytes(),
+        )];
+        if !self.run.envelope.is_empty() {
+            files.push(("tension_envelope.csv".into(), self.envelope_csv()));
+            // A figure that cannot be drawn (no finite point) is left out, not a failure.
+            if let Ok(svg) = self.envelope_figure().to_svg() {
+                files.push(("tension_envelope.svg".into(), svg.into_bytes()));
+            }
+        }
+        if !self.run.snapshot_taus.is_empty() && !self.run.shapes_csv.is_empty() {
+            files.push((
+                "shapes.csv".into(),
+                self.run.shapes_csv.clone().into_bytes(),
+            ));
+            if let Ok(svg) = self.shapes_figure().to_svg() {
+                files.push(("shapes.svg".into(), svg.into_bytes()));
+            }
+        }
+        files
+    }
+}
+
+impl EventRoots for FemModel {
+    fn event_root_count(&self) -> usize {
         // Slack always; rupture with a rupture stress.
         1 + usize::from(self.params.rupture_stress_pa.is_some())
     }
 
-    fn event_roots(&mut self, _tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
+    fn event_root_values(&mut self, _tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
         let (slack, _) = self.least_tension(y);
         g[0] = slack;
         if let Some(sr) = self.params.rupture_stress_pa {
@@ -523,30 +553,6 @@ impl Model for FemModel {
             message,
             stopped_run: stopped,
         })
-    }
-
-    fn extra_files(&mut self) -> Vec<(String, Vec<u8>)> {
-        let mut files = vec![(
-            "tension.csv".into(),
-            std::mem::take(&mut self.run.tension_csv).into_bytes(),
-        )];
-        if !self.run.envelope.is_empty() {
-            files.push(("tension_envelope.csv".into(), self.envelope_csv()));
-            // A figure that cannot be drawn (no finite point) is left out, not a failure.
-            if let Ok(svg) = self.envelope_figure().to_svg() {
-                files.push(("tension_envelope.svg".into(), svg.into_bytes()));
-            }
-        }
-        if !self.run.snapshot_taus.is_empty() && !self.run.shapes_csv.is_empty() {
-            files.push((
-                "shapes.csv".into(),
-                self.run.shapes_csv.clone().into_bytes(),
-            ));
-            if let Ok(svg) = self.shapes_figure().to_svg() {
-                files.push(("shapes.svg".into(), svg.into_bytes()));
-            }
-        }
-        files
     }
 }
 

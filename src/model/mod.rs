@@ -154,29 +154,34 @@ pub trait Model: OdeSystem {
         Vec::new()
     }
 
-    /// Whether the model has a residual form `F(τ, y, y') = 0` for IDA (`run.method =
-    /// "ida"`): [`residual_form`](Self::residual_form) is `Some` then.
-    fn has_residual_form(&self) -> bool {
-        false
-    }
-
-    /// The model's residual form, the same equations as its ODE form with the same states
-    /// (so that `y' = f(τ, y)` is consistent with it), for IDA.
+    /// The model's residual form `F(τ, y, y') = 0` for IDA (`run.method = "ida"`), the same
+    /// equations as its ODE form with the same states (so that `y' = f(τ, y)` is consistent
+    /// with it).
     fn residual_form(&mut self) -> Option<&mut dyn DaeSystem> {
         None
     }
 
-    /// Number of the model's own root functions (state events: rupture, slack), found by
-    /// rootfinding beside the releases'.
-    fn num_event_roots(&self) -> usize {
-        0
+    /// The model's own root functions (state events: rupture, slack), found by rootfinding
+    /// beside the releases'. Their number is read once, when a run starts.
+    fn event_roots(&mut self) -> Option<&mut dyn EventRoots> {
+        None
     }
 
-    /// Writes the model's root functions at (τ, y) into `g` (length `num_event_roots()`); an
-    /// event fires where one changes sign.
-    fn event_roots(&mut self, _tau: f64, _y: &[f64], _g: &mut [f64]) -> Result<(), ModelError> {
-        Ok(())
+    /// M̄e of climber `k` (Eq. 4.20), where the model defines it.
+    fn climber_mass_ratio(&self, _k: usize) -> Option<f64> {
+        None
     }
+}
+
+/// A model's own state events, found by rootfinding ([`Model::event_roots`]).
+pub trait EventRoots {
+    /// Number of root functions (read once when a run starts; a later answer that differs
+    /// fails the run).
+    fn event_root_count(&self) -> usize;
+
+    /// Writes the root functions at (τ, y) into `g` (length
+    /// [`event_root_count`](Self::event_root_count)); an event fires where one changes sign.
+    fn event_root_values(&mut self, tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError>;
 
     /// Whether root `k` ends the run where it fires (a rupture the scenario does not accept).
     fn event_root_stops(&self, _k: usize) -> bool {
@@ -192,11 +197,6 @@ pub trait Model: OdeSystem {
         _tau: f64,
         _y: &[f64],
     ) -> Option<ModelEvent> {
-        None
-    }
-
-    /// M̄e of climber `k` (Eq. 4.20), where the model defines it.
-    fn climber_mass_ratio(&self, _k: usize) -> Option<f64> {
         None
     }
 }

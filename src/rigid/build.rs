@@ -140,7 +140,10 @@ impl Model for RigidModel {
             // weight: its orders 3–5 are unstable on the imaginary axis for |h ω_b| below
             // 1.9, 4.7 and 9.4, and the tight velocity weight is what keeps the base mode from
             // growing (with 1.24e-9 m/s its d_b error grows from 67 µm to 14 mm).
-            if crate::run::resolved_method(self, run).method().is_arkstep() {
+            if crate::run::resolved_method_for(self, false, run)
+                .method()
+                .is_arkstep()
+            {
                 if let Some(w) = self.base_mode {
                     velocity = velocity.max(w * base);
                 }

@@ -4,7 +4,7 @@ use crate::aero::{AeroFrame, AeroParams, AeroTable};
 use crate::climber::Climber;
 use crate::design::Ribbon;
 use crate::quadrature::GaussLegendre;
-use crate::solver::{JacobianMatrix, ModelError, OdeSystem};
+use crate::solver::{Jacobian, JacobianMatrix, ModelError, OdeSystem};
 use num_dual::DualSVec64;
 
 /// States of the mobile-base model: [α, α', D_b, D_b'] (τ-derivatives, D_b = d_b/h).
@@ -443,10 +443,12 @@ impl OdeSystem for RigidModel {
         Ok(())
     }
 
-    fn has_jacobian(&self) -> bool {
-        true
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn Jacobian> {
+        Some(self)
     }
+}
 
+impl Jacobian for RigidModel {
     fn jacobian(
         &mut self,
         tau: f64,

@@ -2,12 +2,14 @@
 //! order BDF, Newton with a dense or band direct solver).
 
 use super::{
-    validate_problem, JacobianMatrix, JacobianMode, JacobianStructure, Method, ModelError,
+    validate_problem, JacobianMatrix, JacobianMode, JacobianStructure, Method, ModelError, Shape,
     Solution, SolverError, SolverOptions, Tolerance,
 };
 use serde::{Deserialize, Serialize};
 
 /// A DAE `F(t, y, y') = 0` (implicit ODEs and index-1 DAEs), the seam between models and IDA.
+/// Optional capabilities are accessors returning `Option`, read once when an integration
+/// starts, as for [`OdeSystem`](super::OdeSystem).
 pub trait DaeSystem {
     /// Number of unknowns (at least 1).
     fn dim(&self) -> usize;
@@ -15,10 +17,10 @@ pub trait DaeSystem {
     /// Writes the residual `F(t, y, y')` into `r` (all of length [`dim`](Self::dim)).
     fn residual(&mut self, t: f64, y: &[f64], yp: &[f64], r: &mut [f64]) -> Result<(), ModelError>;
 
-    /// Whether [`jacobian`](Self::jacobian) is implemented (otherwise IDA uses difference
-    /// quotients, whatever [`JacobianMode`] asks).
-    fn has_jacobian(&self) -> bool {
-        false
+    /// The analytic iteration matrix (otherwise IDA uses difference quotients, whatever
+    /// [`JacobianMode`] asks).
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn DaeJacobian> {
+        None
     }
 
     /// Storage of the iteration matrix and so of the direct solver.
@@ -26,34 +28,9 @@ pub trait DaeSystem {
         JacobianStructure::Dense
     }
 
-    /// Writes `∂F/∂y + c_j ∂F/∂y'` at `(t, y, y')` into `jac` (entries start at zero); `r` is
-    /// `F(t, y, y')`.
-    fn jacobian(
-        &mut self,
-        _t: f64,
-        _cj: f64,
-        _y: &[f64],
-        _yp: &[f64],
-        _r: &[f64],
-        _jac: &mut JacobianMatrix<'_>,
-    ) -> Result<(), ModelError> {
-        Err(ModelError::fatal("this system has no analytic Jacobian"))
-    }
-
-    /// Number of root (event) functions (at most `i32::MAX`).
-    fn num_roots(&self) -> usize {
-        0
-    }
-
-    /// Writes the root functions `g_i(t, y, y')` into `g`.
-    fn roots(
-        &mut self,
-        _t: f64,
-        _y: &[f64],
-        _yp: &[f64],
-        _g: &mut [f64],
-    ) -> Result<(), ModelError> {
-        Ok(())
+    /// Root (event) functions.
+    fn roots(&mut self) -> Option<&mut dyn DaeRoots> {
+        None
     }
 
     /// Per component, whether it is differential (`true`: y' appears in F) or algebraic
@@ -61,6 +38,38 @@ pub trait DaeSystem {
     fn differential_components(&self) -> Option<Vec<bool>> {
         None
     }
+}
+
+/// The analytic iteration matrix of a [`DaeSystem`] ([`DaeSystem::analytic_jacobian`]).
+pub trait DaeJacobian {
+    /// Writes `∂F/∂y + c_j ∂F/∂y'` at `(t, y, y')` into `jac` (entries start at zero); `r` is
+    /// `F(t, y, y')`.
+    #[allow(clippy::too_many_arguments)]
+    fn iteration_matrix(
+        &mut self,
+        t: f64,
+        cj: f64,
+        y: &[f64],
+        yp: &[f64],
+        r: &[f64],
+        jac: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError>;
+}
+
+/// Root functions of a [`DaeSystem`] ([`DaeSystem::roots`]).
+pub trait DaeRoots {
+    /// Number of root functions (at most `i32::MAX`), read once when an integration starts.
+    fn dae_root_count(&self) -> usize;
+
+    /// Writes the root functions `g_i(t, y, y')` into `g` (length
+    /// [`dae_root_count`](Self::dae_root_count)).
+    fn dae_root_values(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        yp: &[f64],
+        g: &mut [f64],
+    ) -> Result<(), ModelError>;
 }
 
 /// IDA's settings (SUNDIALS's defaults where an option is `None`).
@@ -166,15 +175,9 @@ pub fn solve_dae_observed(
     options: &DaeOptions,
     observer: &mut dyn FnMut(f64, &[f64]),
 ) -> Result<Solution, SolverError> {
-    let n = system.dim();
-    validate_problem(
-        n,
-        system.num_roots(),
-        system.jacobian_structure(),
-        t0,
-        y0,
-        output_times,
-    )?;
+    let shape = Shape::of_dae(system);
+    let n = shape.dim;
+    validate_problem(&shape, t0, y0, output_times)?;
     options.validate(n)?;
     if yp0.len() != n || yp0.iter().any(|v| !v.is_finite()) {
         return Err(SolverError::Input(format!(
@@ -205,6 +208,7 @@ pub fn solve_dae_observed(
     }
     crate::sundials::integrate_dae(
         system,
+        shape,
         t0,
         y0,
         yp0,

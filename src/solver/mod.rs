@@ -12,7 +12,7 @@ mod nonlinear;
 mod options;
 pub mod problems;
 
-pub use dae::{solve_dae, solve_dae_observed, DaeOptions, DaeSystem};
+pub use dae::{solve_dae, solve_dae_observed, DaeJacobian, DaeOptions, DaeRoots, DaeSystem};
 pub use error::{ModelError, SolverError};
 pub use matrix::{JacobianMatrix, JacobianStructure};
 pub use nonlinear::{
@@ -28,7 +28,10 @@ use serde::Serialize;
 /// An ODE system `y' = f(t, y)`, the seam between models and integrators.
 ///
 /// Callbacks take `&mut self` so that a model can keep its workspaces and reuse them: a
-/// right-hand side should allocate nothing.
+/// right-hand side should allocate nothing. Each optional capability is one accessor that
+/// returns the part implementing it (usually `Some(self)`), or `None`. An integration reads
+/// the sizes and capabilities once, when it starts ([`Shape`]); a callback that later finds
+/// another dimension, root count or a capability gone fails with an error naming it.
 pub trait OdeSystem {
     /// Number of states (at least 1; [`solve`] refuses 0).
     fn dim(&self) -> usize;
@@ -36,110 +39,161 @@ pub trait OdeSystem {
     /// Writes `f(t, y)` into `ydot` (both of length [`dim`](Self::dim)).
     fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError>;
 
-    /// Whether [`jacobian`](Self::jacobian) is implemented. Without it CVODE uses its
-    /// difference quotients, whatever [`JacobianMode`] asks.
-    fn has_jacobian(&self) -> bool {
-        false
-    }
-
     /// Storage of the Jacobian and so of the direct linear solver: dense, or banded with
     /// the given bandwidths (the band solver is used even with difference quotients).
     fn jacobian_structure(&self) -> JacobianStructure {
         JacobianStructure::Dense
     }
 
+    /// The analytic Jacobian `∂f/∂y`. Without it CVODE and ARKStep use difference quotients,
+    /// whatever [`JacobianMode`] asks.
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn Jacobian> {
+        None
+    }
+
+    /// A split `f = f_E + f_I` for [`Method::Imex`].
+    fn split(&mut self) -> Option<&mut dyn SplitRhs> {
+        None
+    }
+
+    /// The system's own solver of its Newton systems `(I − γ ∂f/∂y) x = b`, for example by a
+    /// reduction SUNDIALS's dense and band solvers cannot see (a second-order system's
+    /// half-size band system). CVODE and ARKStep's DIRK methods then use it as a
+    /// matrix-embedded linear solver, with the analytic Jacobian, unless
+    /// [`LinearSolverChoice::Sundials`] asks for theirs.
+    fn newton_solver(&mut self) -> Option<&mut dyn NewtonSolver> {
+        None
+    }
+
+    /// Root (event) functions.
+    fn roots(&mut self) -> Option<&mut dyn Roots> {
+        None
+    }
+}
+
+/// The analytic Jacobian of an [`OdeSystem`] ([`OdeSystem::analytic_jacobian`]).
+pub trait Jacobian {
     /// Writes `∂f/∂y` at `(t, y)` into `jac`, whose entries start at zero; `fy` is `f(t, y)`.
     fn jacobian(
         &mut self,
-        _t: f64,
-        _y: &[f64],
-        _fy: &[f64],
-        _jac: &mut JacobianMatrix<'_>,
-    ) -> Result<(), ModelError> {
-        Err(ModelError::fatal("this system has no analytic Jacobian"))
-    }
+        t: f64,
+        y: &[f64],
+        fy: &[f64],
+        jac: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError>;
+}
 
-    /// Whether the system supplies a split `f = f_E + f_I` for [`Method::Imex`]:
-    /// [`rhs_explicit`](Self::rhs_explicit) (non-stiff, treated explicitly) and
-    /// [`rhs_implicit`](Self::rhs_implicit) (stiff, treated implicitly).
-    fn has_split(&self) -> bool {
-        false
-    }
+/// An explicit/implicit split `f = f_E + f_I` ([`OdeSystem::split`]).
+pub trait SplitRhs {
+    /// Writes the explicit (non-stiff) part `f_E(t, y)` into `ydot`.
+    fn rhs_explicit(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError>;
 
-    /// Writes the explicit part `f_E(t, y)` into `ydot` (with a split only).
-    fn rhs_explicit(&mut self, _t: f64, _y: &[f64], _ydot: &mut [f64]) -> Result<(), ModelError> {
-        Err(ModelError::fatal(
-            "this system has no explicit/implicit split",
-        ))
-    }
+    /// Writes the implicit (stiff) part `f_I(t, y)` into `ydot`.
+    fn rhs_implicit(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError>;
 
-    /// Writes the implicit part `f_I(t, y)` into `ydot` (with a split only).
-    fn rhs_implicit(&mut self, _t: f64, _y: &[f64], _ydot: &mut [f64]) -> Result<(), ModelError> {
-        Err(ModelError::fatal(
-            "this system has no explicit/implicit split",
-        ))
+    /// The analytic Jacobian of the implicit part. Without it ARKStep uses difference
+    /// quotients of `f_I`, whatever [`JacobianMode`] asks.
+    fn implicit_jacobian(&mut self) -> Option<&mut dyn ImplicitJacobian> {
+        None
     }
+}
 
-    /// Whether [`jacobian_implicit`](Self::jacobian_implicit) is implemented. Without it
-    /// ARKStep uses difference quotients of `f_I`, whatever [`JacobianMode`] asks.
-    fn has_jacobian_implicit(&self) -> bool {
-        false
-    }
-
+/// The analytic Jacobian of a split's implicit part ([`SplitRhs::implicit_jacobian`]).
+pub trait ImplicitJacobian {
     /// Writes `∂f_I/∂y` at `(t, y)` into `jac` (entries start at zero, structure
-    /// [`jacobian_structure`](Self::jacobian_structure)); `fy` is `f_I(t, y)`.
+    /// [`OdeSystem::jacobian_structure`]); `fy` is `f_I(t, y)`.
     fn jacobian_implicit(
         &mut self,
-        _t: f64,
-        _y: &[f64],
-        _fy: &[f64],
-        _jac: &mut JacobianMatrix<'_>,
-    ) -> Result<(), ModelError> {
-        Err(ModelError::fatal(
-            "this system has no analytic Jacobian of its implicit part",
-        ))
-    }
+        t: f64,
+        y: &[f64],
+        fy: &[f64],
+        jac: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError>;
+}
 
-    /// Whether the system solves its own Newton systems `(I − γ ∂f/∂y) x = b` through
-    /// [`newton_setup`](Self::newton_setup) and [`newton_solve`](Self::newton_solve), for
-    /// example by a reduction SUNDIALS's dense and band solvers cannot see (a second-order
-    /// system's half-size band system). CVODE and ARKStep's DIRK methods then use it as a
-    /// matrix-embedded linear solver, unless [`LinearSolverChoice::Sundials`] asks for theirs.
-    fn has_newton_solver(&self) -> bool {
-        false
-    }
-
+/// A system's own Newton solver ([`OdeSystem::newton_solver`]).
+pub trait NewtonSolver {
     /// Prepares [`newton_solve`](Self::newton_solve) for the Newton matrix `I − γ ∂f/∂y` at
     /// `(t, y)` (the integrator's predicted state): evaluates the Jacobian and factors.
-    fn newton_setup(&mut self, _t: f64, _y: &[f64], _gamma: f64) -> Result<(), ModelError> {
-        Err(ModelError::fatal(
-            "this system has no Newton solver of its own",
-        ))
-    }
+    fn newton_setup(&mut self, t: f64, y: &[f64], gamma: f64) -> Result<(), ModelError>;
 
     /// Overwrites `b` with `(I − γ ∂f/∂y)⁻¹ b`, with the factors of the last
     /// [`newton_setup`](Self::newton_setup).
-    fn newton_solve(&mut self, _b: &mut [f64]) -> Result<(), ModelError> {
-        Err(ModelError::fatal(
-            "this system has no Newton solver of its own",
-        ))
-    }
+    fn newton_solve(&mut self, b: &mut [f64]) -> Result<(), ModelError>;
+}
 
-    /// Number of root (event) functions (at most `i32::MAX`, SUNDIALS's C `int`).
-    fn num_roots(&self) -> usize {
-        0
-    }
+/// Root (event) functions of an [`OdeSystem`] ([`OdeSystem::roots`]).
+pub trait Roots {
+    /// Number of root functions (at most `i32::MAX`, SUNDIALS's C `int`), read once when an
+    /// integration starts; a later call that answers otherwise fails the integration.
+    fn root_count(&self) -> usize;
 
-    /// Writes the root functions `g_i(t, y)` into `g` (length [`num_roots`](Self::num_roots));
+    /// Writes the root functions `g_i(t, y)` into `g` (length [`root_count`](Self::root_count));
     /// an event fires where one changes sign.
-    fn roots(&mut self, _t: f64, _y: &[f64], _g: &mut [f64]) -> Result<(), ModelError> {
-        Ok(())
-    }
+    fn root_values(&mut self, t: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError>;
 
     /// Whether root `k` firing ends the integration there: the solution then holds the
     /// outputs before it, the event is the last of `events`, and `stopped_at_root` is set.
-    fn root_stops(&self, _k: usize) -> bool {
+    fn root_stops(&mut self, _k: usize) -> bool {
         false
+    }
+}
+
+/// What an integration reads of a system once, when it starts: the sizes the callbacks then
+/// use (SUNDIALS's buffers are made for them) and the capabilities it registers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Shape {
+    pub(crate) dim: usize,
+    pub(crate) nroots: usize,
+    pub(crate) structure: JacobianStructure,
+    pub(crate) jacobian: bool,
+    pub(crate) split: bool,
+    pub(crate) implicit_jacobian: bool,
+    pub(crate) newton_solver: bool,
+}
+
+impl Shape {
+    /// The shape of an ODE system.
+    pub(crate) fn of(system: &mut dyn OdeSystem) -> Self {
+        let (split, implicit_jacobian) = match system.split() {
+            Some(s) => (true, s.implicit_jacobian().is_some()),
+            None => (false, false),
+        };
+        Self {
+            dim: system.dim(),
+            nroots: system.roots().map_or(0, |r| r.root_count()),
+            structure: system.jacobian_structure(),
+            jacobian: system.analytic_jacobian().is_some(),
+            split,
+            implicit_jacobian,
+            newton_solver: system.newton_solver().is_some(),
+        }
+    }
+
+    /// A system of `dim` unknowns with no optional capability (KINSOL's input check).
+    pub(crate) fn plain(dim: usize, structure: JacobianStructure) -> Self {
+        Self {
+            dim,
+            nroots: 0,
+            structure,
+            jacobian: false,
+            split: false,
+            implicit_jacobian: false,
+            newton_solver: false,
+        }
+    }
+
+    /// The shape of a DAE (no split, no Newton solver of its own).
+    pub(crate) fn of_dae(system: &mut dyn DaeSystem) -> Self {
+        Self {
+            dim: system.dim(),
+            nroots: system.roots().map_or(0, |r| r.dae_root_count()),
+            structure: system.jacobian_structure(),
+            jacobian: system.analytic_jacobian().is_some(),
+            split: false,
+            implicit_jacobian: false,
+            newton_solver: false,
+        }
     }
 }
 
@@ -207,7 +261,7 @@ impl SolverStats {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solution {
     /// Output times reached (all requested ones, unless a stopping root ended the
-    /// integration: [`OdeSystem::root_stops`]).
+    /// integration: [`Roots::root_stops`]).
     pub t: Vec<f64>,
     /// States, row `k` (`dim` values) at `t[k]`.
     pub y: Vec<Vec<f64>>,
@@ -244,35 +298,28 @@ pub fn solve_observed(
     options: &SolverOptions,
     observer: &mut dyn FnMut(f64, &[f64]),
 ) -> Result<Solution, SolverError> {
-    validate_problem(
-        system.dim(),
-        system.num_roots(),
-        system.jacobian_structure(),
-        t0,
-        y0,
-        output_times,
-    )?;
-    options.validate(system.dim())?;
-    if matches!(options.method, Method::Imex(_)) && !system.has_split() {
+    let shape = Shape::of(system);
+    validate_problem(&shape, t0, y0, output_times)?;
+    options.validate(shape.dim)?;
+    if matches!(options.method, Method::Imex(_)) && !shape.split {
         return Err(SolverError::Input(format!(
             "method {:?} needs a system split into explicit and implicit parts \
-             (OdeSystem::has_split); this system has none",
+             (OdeSystem::split); this system has none",
             options.method
         )));
     }
-    crate::sundials::integrate(system, t0, y0, output_times, options, observer)
+    crate::sundials::integrate(system, shape, t0, y0, output_times, options, observer)
 }
 
 /// The checks every integration makes before calling SUNDIALS: dimension, number of roots,
 /// initial state, output times and band widths.
 pub(crate) fn validate_problem(
-    dim: usize,
-    num_roots: usize,
-    structure: JacobianStructure,
+    shape: &Shape,
     t0: f64,
     y0: &[f64],
     output_times: &[f64],
 ) -> Result<(), SolverError> {
+    let (dim, num_roots) = (shape.dim, shape.nroots);
     if dim == 0 {
         return Err(SolverError::Input(
             "the system has 0 states; it needs at least 1".into(),
@@ -306,7 +353,7 @@ pub(crate) fn validate_problem(
         }
         previous = t;
     }
-    if let JacobianStructure::Band { upper, lower } = structure {
+    if let JacobianStructure::Band { upper, lower } = shape.structure {
         let n = dim;
         if upper >= n.max(1) || lower >= n.max(1) {
             return Err(SolverError::Input(format!(

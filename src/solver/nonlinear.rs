@@ -48,7 +48,7 @@
 //! residual test unmet (`KIN_STEP_LT_STPTOL`) is returned as an error here, not a root.
 
 use super::{validate_problem, JacobianMatrix, JacobianMode, JacobianStructure};
-use super::{ModelError, SolverError};
+use super::{ModelError, Shape, SolverError};
 use serde::{Deserialize, Serialize};
 
 /// A system `F(u) = 0` of `dim` equations in `dim` unknowns, the seam between models and KINSOL.
@@ -271,7 +271,7 @@ pub fn solve_nonlinear(
         )));
     }
     // Band widths (the rest was checked above).
-    validate_problem(n, 0, sys.jacobian_structure(), 0.0, u, &[])?;
+    validate_problem(&Shape::plain(n, sys.jacobian_structure()), 0.0, u, &[])?;
     opts.validate(n)?;
     if let Some(c) = &opts.constraints {
         let holds = |c: f64, v: f64| match c as i32 {

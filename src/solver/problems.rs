@@ -2,7 +2,8 @@
 //! Each is written from its mathematical definition (the SUNDIALS example it mirrors is
 //! named so that its `.out` file can serve as a golden).
 
-use super::{DaeSystem, JacobianMatrix, JacobianStructure, ModelError, OdeSystem};
+use super::{DaeJacobian, DaeRoots, DaeSystem, ImplicitJacobian, Jacobian, JacobianMatrix};
+use super::{JacobianStructure, ModelError, OdeSystem, Roots, SplitRhs};
 
 /// Robertson's three-species kinetics (SUNDIALS `cvRoberts_dns.c`):
 /// y1' = −0.04 y1 + 1e4 y2 y3, y2' = 0.04 y1 − 1e4 y2 y3 − 3e7 y2², y3' = 3e7 y2²,
@@ -24,10 +25,16 @@ impl OdeSystem for Robertson {
         Ok(())
     }
 
-    fn has_jacobian(&self) -> bool {
-        true
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn Jacobian> {
+        Some(self)
     }
 
+    fn roots(&mut self) -> Option<&mut dyn Roots> {
+        Some(self)
+    }
+}
+
+impl Jacobian for Robertson {
     fn jacobian(
         &mut self,
         _t: f64,
@@ -46,12 +53,14 @@ impl OdeSystem for Robertson {
         j.set(2, 2, 0.0);
         Ok(())
     }
+}
 
-    fn num_roots(&self) -> usize {
+impl Roots for Robertson {
+    fn root_count(&self) -> usize {
         2
     }
 
-    fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
+    fn root_values(&mut self, _t: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
         g[0] = y[0] - 1.0e-4;
         g[1] = y[2] - 0.01;
         Ok(())
@@ -71,10 +80,12 @@ impl OdeSystem for RobertsonNoRoots {
         Robertson.rhs(t, y, ydot)
     }
 
-    fn has_jacobian(&self) -> bool {
-        true
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn Jacobian> {
+        Some(self)
     }
+}
 
+impl Jacobian for RobertsonNoRoots {
     fn jacobian(
         &mut self,
         t: f64,
@@ -111,11 +122,21 @@ impl DaeSystem for RobertsonDae {
         Ok(())
     }
 
-    fn has_jacobian(&self) -> bool {
-        true
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn DaeJacobian> {
+        Some(self)
     }
 
-    fn jacobian(
+    fn roots(&mut self) -> Option<&mut dyn DaeRoots> {
+        Some(self)
+    }
+
+    fn differential_components(&self) -> Option<Vec<bool>> {
+        Some(vec![true, true, false])
+    }
+}
+
+impl DaeJacobian for RobertsonDae {
+    fn iteration_matrix(
         &mut self,
         _t: f64,
         cj: f64,
@@ -135,19 +156,23 @@ impl DaeSystem for RobertsonDae {
         j.set(2, 2, 1.0);
         Ok(())
     }
+}
 
-    fn num_roots(&self) -> usize {
+impl DaeRoots for RobertsonDae {
+    fn dae_root_count(&self) -> usize {
         2
     }
 
-    fn roots(&mut self, _t: f64, y: &[f64], _yp: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
+    fn dae_root_values(
+        &mut self,
+        _t: f64,
+        y: &[f64],
+        _yp: &[f64],
+        g: &mut [f64],
+    ) -> Result<(), ModelError> {
         g[0] = y[0] - 0.0001;
         g[1] = y[2] - 0.01;
         Ok(())
-    }
-
-    fn differential_components(&self) -> Option<Vec<bool>> {
-        Some(vec![true, true, false])
     }
 }
 
@@ -238,10 +263,12 @@ impl OdeSystem for KvaernoProtheroRobinson {
         Ok(())
     }
 
-    fn has_jacobian(&self) -> bool {
-        true
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn Jacobian> {
+        Some(self)
     }
+}
 
+impl Jacobian for KvaernoProtheroRobinson {
     fn jacobian(
         &mut self,
         t: f64,
@@ -275,24 +302,16 @@ impl OdeSystem for KprSplit {
         self.0.rhs(t, y, ydot)
     }
 
-    fn has_jacobian(&self) -> bool {
-        true
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn Jacobian> {
+        Some(&mut self.0)
     }
 
-    fn jacobian(
-        &mut self,
-        t: f64,
-        y: &[f64],
-        fy: &[f64],
-        j: &mut JacobianMatrix<'_>,
-    ) -> Result<(), ModelError> {
-        self.0.jacobian(t, y, fy, j)
+    fn split(&mut self) -> Option<&mut dyn SplitRhs> {
+        Some(self)
     }
+}
 
-    fn has_split(&self) -> bool {
-        true
-    }
-
+impl SplitRhs for KprSplit {
     fn rhs_explicit(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
         self.0.rhs(t, y, ydot)?;
         ydot[0] -= self.0.stiff_part(t, y[0]);
@@ -305,10 +324,12 @@ impl OdeSystem for KprSplit {
         Ok(())
     }
 
-    fn has_jacobian_implicit(&self) -> bool {
-        true
+    fn implicit_jacobian(&mut self) -> Option<&mut dyn ImplicitJacobian> {
+        Some(self)
     }
+}
 
+impl ImplicitJacobian for KprSplit {
     fn jacobian_implicit(
         &mut self,
         t: f64,
@@ -388,8 +409,8 @@ impl OdeSystem for AdvectionDiffusion {
         Ok(())
     }
 
-    fn has_jacobian(&self) -> bool {
-        true
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn Jacobian> {
+        Some(self)
     }
 
     fn jacobian_structure(&self) -> JacobianStructure {
@@ -398,7 +419,9 @@ impl OdeSystem for AdvectionDiffusion {
             lower: self.my,
         }
     }
+}
 
+impl Jacobian for AdvectionDiffusion {
     fn jacobian(
         &mut self,
         _t: f64,

@@ -6,7 +6,8 @@ use super::drive::Stepper;
 use super::owners::{AbsTolerance, ArkMemory, Context, LinearSolver, Matrix, NewtonPackage};
 use super::owners::{UserData, Vector};
 use super::raw;
-use super::trampolines::{self, CallbackData};
+use super::trampolines::{self, CallbackData, System};
+use crate::solver::Shape;
 use crate::solver::SolverError;
 use crate::solver::{DirkTable, ImexTable, Interpolant, JacobianMode, Method, OdeSystem};
 use crate::solver::{LinearSolverChoice, SolverOptions, SolverStats};
@@ -54,24 +55,25 @@ impl<'a> ArkSession<'a> {
     /// system that has a split; `solve` checks both).
     pub(super) fn new(
         model: &'a mut dyn OdeSystem,
+        shape: Shape,
         t0: f64,
         y0: &[f64],
         options: &SolverOptions,
     ) -> Result<Self, SolverError> {
-        let structure = model.jacobian_structure();
+        let structure = shape.structure;
         let analytic = options.jacobian == JacobianMode::Analytic;
         let (fe, fi, jac, tables): (raw::ARKRhsFn, raw::ARKRhsFn, raw::ARKLsJacFn, _) =
             match options.method {
                 Method::Dirk(table) => (
                     None,
                     Some(trampolines::rhs),
-                    (analytic && model.has_jacobian()).then_some(trampolines::jacobian as _),
+                    (analytic && shape.jacobian).then_some(trampolines::jacobian as _),
                     (dirk_id(table)?, raw::ARKODE_ERK_NONE),
                 ),
                 Method::Imex(pair) => (
                     Some(trampolines::rhs_explicit),
                     Some(trampolines::rhs_implicit),
-                    (analytic && model.has_jacobian_implicit())
+                    (analytic && shape.implicit_jacobian)
                         .then_some(trampolines::jacobian_implicit as _),
                     imex_ids(pair)?,
                 ),
@@ -85,13 +87,13 @@ impl<'a> ArkSession<'a> {
         // is I − γ ∂f/∂y there; with IMEX it would be of f_I only).
         let own_newton = matches!(options.method, Method::Dirk(_))
             && analytic
-            && model.has_newton_solver()
+            && shape.newton_solver
             && options.linear_solver == LinearSolverChoice::Auto;
-        let nroots = model.num_roots();
+        let nroots = shape.nroots;
         let ctx = Context::new()?;
         let y = Vector::from_slice(&ctx, y0)?;
         let atol = AbsTolerance::new(&ctx, &options.atol)?;
-        let data = UserData::new(CallbackData::new(model));
+        let data = UserData::new(CallbackData::with_shape(System::Ode(model), shape));
         let mem = ArkMemory::new(fe, fi, t0, &y, &ctx)?;
         // Until here an early return drops the locals in reverse order of creation (user
         // data, vectors, context), which is SUNDIALS's order too. From here on every object

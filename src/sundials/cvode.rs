@@ -4,7 +4,8 @@ use super::check::{attach_direct_solver, c_value, call, counter, root_info, Coun
 use super::drive::Stepper;
 use super::owners::{AbsTolerance, Context, CvodeMemory, LinearSolver, Matrix, NewtonPackage};
 use super::owners::{UserData, Vector};
-use super::trampolines::{self, CallbackData};
+use super::trampolines::{self, CallbackData, System};
+use crate::solver::Shape;
 use crate::solver::SolverError;
 use crate::solver::{JacobianMode, JacobianStructure, LinearSolverChoice, Method, OdeSystem};
 use crate::solver::{SolverOptions, SolverStats};
@@ -31,16 +32,16 @@ pub(super) struct CvodeSession<'a> {
 impl<'a> CvodeSession<'a> {
     pub(super) fn new(
         model: &'a mut dyn OdeSystem,
+        shape: Shape,
         t0: f64,
         y0: &[f64],
         options: &SolverOptions,
     ) -> Result<Self, SolverError> {
-        let structure = model.jacobian_structure();
-        let analytic = model.has_jacobian() && options.jacobian == JacobianMode::Analytic;
-        let own_newton = model.has_newton_solver()
-            && analytic
-            && options.linear_solver == LinearSolverChoice::Auto;
-        let nroots = model.num_roots();
+        let structure = shape.structure;
+        let analytic = shape.jacobian && options.jacobian == JacobianMode::Analytic;
+        let own_newton =
+            shape.newton_solver && analytic && options.linear_solver == LinearSolverChoice::Auto;
+        let nroots = shape.nroots;
         let lmm = match options.method {
             Method::Adams => sys::CV_ADAMS,
             _ => sys::CV_BDF,
@@ -48,7 +49,7 @@ impl<'a> CvodeSession<'a> {
         let ctx = Context::new()?;
         let y = Vector::from_slice(&ctx, y0)?;
         let atol = AbsTolerance::new(&ctx, &options.atol)?;
-        let data = UserData::new(CallbackData::new(model));
+        let data = UserData::new(CallbackData::with_shape(System::Ode(model), shape));
         let mem = CvodeMemory::new(lmm, &ctx)?;
         // Until here an early return drops the locals in reverse order of creation (user
         // data, vectors, context), which is SUNDIALS's order too. From here on every object

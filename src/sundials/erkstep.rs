@@ -4,7 +4,8 @@ use super::check::{c_value, call, counter, root_info, CounterFn, Package};
 use super::drive::Stepper;
 use super::owners::{AbsTolerance, Context, ErkMemory, UserData, Vector};
 use super::raw;
-use super::trampolines::{self, CallbackData};
+use super::trampolines::{self, CallbackData, System};
+use crate::solver::Shape;
 use crate::solver::{ErkTable, OdeSystem, SolverError, SolverOptions, SolverStats};
 use std::ffi::{c_int, c_long};
 use std::ptr;
@@ -26,16 +27,17 @@ pub(super) struct ErkSession<'a> {
 impl<'a> ErkSession<'a> {
     pub(super) fn new(
         model: &'a mut dyn OdeSystem,
+        shape: Shape,
         t0: f64,
         y0: &[f64],
         options: &SolverOptions,
         table: ErkTable,
     ) -> Result<Self, SolverError> {
-        let nroots = model.num_roots();
+        let nroots = shape.nroots;
         let ctx = Context::new()?;
         let y = Vector::from_slice(&ctx, y0)?;
         let atol = AbsTolerance::new(&ctx, &options.atol)?;
-        let data = UserData::new(CallbackData::new(model));
+        let data = UserData::new(CallbackData::with_shape(System::Ode(model), shape));
         let mem = ErkMemory::new(Some(trampolines::rhs), t0, &y, &ctx)?;
         // Until here an early return drops the locals in reverse order of creation (user
         // data, vectors, context), which is SUNDIALS's order too. From here on every object

@@ -5,7 +5,8 @@ use super::check::{attach_direct_solver, c_value, call, counter, root_info, Coun
 use super::drive::Stepper;
 use super::owners::{AbsTolerance, Context, IdaMemory, LinearSolver, Matrix};
 use super::owners::{UserData, Vector};
-use super::trampolines::{self, CallbackData};
+use super::trampolines::{self, CallbackData, System};
+use crate::solver::Shape;
 use crate::solver::{DaeOptions, DaeSystem, JacobianMode, SolverError, SolverStats};
 use std::ffi::{c_int, c_long};
 use sundials_sys as sys;
@@ -31,15 +32,16 @@ pub(super) struct IdaSession<'a> {
 impl<'a> IdaSession<'a> {
     pub(super) fn new(
         model: &'a mut dyn DaeSystem,
+        shape: Shape,
         t0: f64,
         y0: &[f64],
         yp0: &[f64],
         differential: Option<&[bool]>,
         options: &DaeOptions,
     ) -> Result<Self, SolverError> {
-        let structure = model.jacobian_structure();
-        let analytic = model.has_jacobian() && options.jacobian == JacobianMode::Analytic;
-        let nroots = model.num_roots();
+        let structure = shape.structure;
+        let analytic = shape.jacobian && options.jacobian == JacobianMode::Analytic;
+        let nroots = shape.nroots;
         let ctx = Context::new()?;
         let y = Vector::from_slice(&ctx, y0)?;
         let yp = Vector::from_slice(&ctx, yp0)?;
@@ -51,7 +53,7 @@ impl<'a> IdaSession<'a> {
             None => None,
         };
         let atol = AbsTolerance::new(&ctx, &options.atol)?;
-        let data = UserData::new(CallbackData::new_dae(model));
+        let data = UserData::new(CallbackData::with_shape(System::Dae(model), shape));
         let mem = IdaMemory::new(&ctx)?;
         // Until here an early return drops the locals in reverse order of creation (user
         // data, vectors, context), which is SUNDIALS's order too. From here on every object

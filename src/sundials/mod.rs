@@ -37,9 +37,9 @@ mod tests;
 mod trampolines;
 mod vector_ops;
 
-use crate::solver::SolverOptions;
 use crate::solver::{DaeOptions, DaeSystem, Method, OdeSystem, Solution, SolverError};
 use crate::solver::{NonlinearOptions, NonlinearStats, NonlinearSystem};
+use crate::solver::{Shape, SolverOptions};
 
 /// The SUNDIALS version the crate was bound against (read from Debian's headers).
 pub const SUNDIALS_VERSION: &str = env!("SPACE_ELEVATOR_SUNDIALS_VERSION");
@@ -55,6 +55,7 @@ pub fn live_objects() -> isize {
 /// validates the arguments first).
 pub(crate) fn integrate(
     system: &mut dyn OdeSystem,
+    shape: Shape,
     t0: f64,
     y0: &[f64],
     output_times: &[f64],
@@ -63,15 +64,15 @@ pub(crate) fn integrate(
 ) -> Result<Solution, SolverError> {
     match options.method {
         Method::Bdf | Method::Adams => {
-            let mut s = cvode::CvodeSession::new(system, t0, y0, options)?;
+            let mut s = cvode::CvodeSession::new(system, shape, t0, y0, options)?;
             drive::drive(&mut s, t0, output_times, observer)
         }
         Method::Erk(table) => {
-            let mut s = erkstep::ErkSession::new(system, t0, y0, options, table)?;
+            let mut s = erkstep::ErkSession::new(system, shape, t0, y0, options, table)?;
             drive::drive(&mut s, t0, output_times, observer)
         }
         Method::Dirk(_) | Method::Imex(_) => {
-            let mut s = arkstep::ArkSession::new(system, t0, y0, options)?;
+            let mut s = arkstep::ArkSession::new(system, shape, t0, y0, options)?;
             drive::drive(&mut s, t0, output_times, observer)
         }
     }
@@ -81,6 +82,7 @@ pub(crate) fn integrate(
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn integrate_dae(
     system: &mut dyn DaeSystem,
+    shape: Shape,
     t0: f64,
     y0: &[f64],
     yp0: &[f64],
@@ -89,7 +91,7 @@ pub(crate) fn integrate_dae(
     options: &DaeOptions,
     observer: &mut dyn FnMut(f64, &[f64]),
 ) -> Result<Solution, SolverError> {
-    let mut s = ida::IdaSession::new(system, t0, y0, yp0, differential, options)?;
+    let mut s = ida::IdaSession::new(system, shape, t0, y0, yp0, differential, options)?;
     if options.consistent_initial_conditions {
         let tout1 = output_times.iter().copied().find(|t| *t > t0);
         s.consistent_initial_conditions(t0, tout1.unwrap_or(t0))?;

@@ -73,7 +73,7 @@ fn constructors_rejected_part_way_free_everything() {
         ),
     ];
     for (opts, function) in cases {
-        let err = CvodeSession::new(&mut Robertson, 0.0, &Y0, &opts).unwrap_err();
+        let err = CvodeSession::new(&mut Robertson, shape(), 0.0, &Y0, &opts).unwrap_err();
         assert_rejected(err, function, "CV_ILL_INPUT");
         assert_eq!(live_objects(), before, "after {function}");
     }
@@ -81,8 +81,15 @@ fn constructors_rejected_part_way_free_everything() {
         atol: Tolerance::PerComponent(vec![1e-8, -1.0, 1e-6]),
         ..options(Method::Erk(ErkTable::DormandPrince))
     };
-    let err =
-        ErkSession::new(&mut Robertson, 0.0, &Y0, &opts, ErkTable::DormandPrince).unwrap_err();
+    let err = ErkSession::new(
+        &mut Robertson,
+        shape(),
+        0.0,
+        &Y0,
+        &opts,
+        ErkTable::DormandPrince,
+    )
+    .unwrap_err();
     assert_rejected(err, "ERKStepSVtolerances", "ARK_ILL_INPUT");
     assert_eq!(live_objects(), before);
     let dirk = Method::Dirk(DirkTable::Kvaerno745);
@@ -90,12 +97,12 @@ fn constructors_rejected_part_way_free_everything() {
         atol: Tolerance::PerComponent(vec![1e-8, -1.0, 1e-6]),
         ..options(dirk)
     };
-    let err = ArkSession::new(&mut Robertson, 0.0, &Y0, &opts).unwrap_err();
+    let err = ArkSession::new(&mut Robertson, shape(), 0.0, &Y0, &opts).unwrap_err();
     assert_rejected(err, "ARKStepSVtolerances", "ARK_ILL_INPUT");
     assert_eq!(live_objects(), before);
     // And the sessions that succeed free as much.
-    drop(CvodeSession::new(&mut Robertson, 0.0, &Y0, &options(Method::Bdf)).unwrap());
-    drop(ArkSession::new(&mut Robertson, 0.0, &Y0, &options(dirk)).unwrap());
+    drop(CvodeSession::new(&mut Robertson, shape(), 0.0, &Y0, &options(Method::Bdf)).unwrap());
+    drop(ArkSession::new(&mut Robertson, shape(), 0.0, &Y0, &options(dirk)).unwrap());
     assert_eq!(live_objects(), before);
 }
 
@@ -189,6 +196,11 @@ fn dirk_tables_are_numbered_as_arkode_numbers_them() {
             (s as c_int, p as c_int, q as c_int)
         );
     }
+}
+
+/// Robertson's shape, as `solve` reads it.
+fn shape() -> crate::solver::Shape {
+    crate::solver::Shape::of(&mut Robertson)
 }
 
 /// A trampoline call given the user-data pointer.

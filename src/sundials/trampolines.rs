@@ -4,6 +4,7 @@
 //! the error handler, directly); every failure return records its cause, which `check`
 //! turns into the `Err` of the SUNDIALS call that ran the callback.
 
+use crate::solver::Shape;
 use crate::solver::{DaeSystem, JacobianMatrix, ModelError, NonlinearSystem, OdeSystem};
 use std::ffi::{c_char, c_int, c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -28,20 +29,27 @@ pub(super) enum System<'a> {
 }
 
 impl System<'_> {
-    /// The ODE system (a DAE session never registers the ODE callbacks).
-    fn ode(&mut self) -> Result<&mut dyn OdeSystem, ModelError> {
+    /// The ODE system (a DAE session never registers the ODE callbacks), checked to still
+    /// have the dimension `n` the integration started with.
+    fn ode(&mut self, n: usize) -> Result<&mut dyn OdeSystem, ModelError> {
         match self {
-            System::Ode(s) => Ok(&mut **s),
+            System::Ode(s) => {
+                same_size("dim()", s.dim(), n)?;
+                Ok(&mut **s)
+            }
             _ => Err(ModelError::fatal(
                 "an ODE callback was given another kind of system",
             )),
         }
     }
 
-    /// The DAE (an ODE session never registers the DAE callbacks).
-    fn dae(&mut self) -> Result<&mut dyn DaeSystem, ModelError> {
+    /// The DAE (an ODE session never registers the DAE callbacks), checked as by `ode`.
+    fn dae(&mut self, n: usize) -> Result<&mut dyn DaeSystem, ModelError> {
         match self {
-            System::Dae(s) => Ok(&mut **s),
+            System::Dae(s) => {
+                same_size("dim()", s.dim(), n)?;
+                Ok(&mut **s)
+            }
             _ => Err(ModelError::fatal(
                 "a DAE callback was given another kind of system",
             )),
@@ -57,6 +65,26 @@ impl System<'_> {
             )),
         }
     }
+}
+
+/// A size a callback reads again, against the one the integration started with (SUNDIALS's
+/// buffers have that size): another one is a fatal error naming both.
+fn same_size(what: &str, now: usize, start: usize) -> Result<(), ModelError> {
+    if now == start {
+        Ok(())
+    } else {
+        Err(ModelError::fatal(format!(
+            "the system's {what} is {now}, but it was {start} when the integration started \
+             (sizes must not change during an integration)"
+        )))
+    }
+}
+
+/// A capability the integration registered at its start and the system no longer offers.
+fn gone(what: &str) -> ModelError {
+    ModelError::fatal(format!(
+        "the system no longer offers {what}, which it had when the integration started"
+    ))
 }
 
 /// What the callbacks reach through SUNDIALS's `user_data` pointer.
@@ -75,14 +103,18 @@ pub(super) struct CallbackData<'a> {
 const MAX_WARNINGS: usize = 20;
 
 impl<'a> CallbackData<'a> {
+    /// The data of an ODE system, its shape read here (tests; the integrators read it once
+    /// in `solve` and pass it to [`with_shape`](Self::with_shape)).
+    #[cfg(test)]
     pub(super) fn new(system: &'a mut dyn OdeSystem) -> Self {
-        let (n, nroots) = (system.dim(), system.num_roots());
-        Self::with(System::Ode(system), n, nroots)
+        let shape = Shape::of(system);
+        Self::with_shape(System::Ode(system), shape)
     }
 
-    pub(super) fn new_dae(system: &'a mut dyn DaeSystem) -> Self {
-        let (n, nroots) = (system.dim(), system.num_roots());
-        Self::with(System::Dae(system), n, nroots)
+    /// The data of a system whose sizes were read once, in `shape`: every callback uses
+    /// those sizes.
+    pub(super) fn with_shape(system: System<'a>, shape: Shape) -> Self {
+        Self::with(system, shape.dim, shape.nroots)
     }
 
     pub(super) fn new_nonlinear(system: &'a mut dyn NonlinearSystem) -> Self {
@@ -90,10 +122,11 @@ impl<'a> CallbackData<'a> {
         Self::with(System::Nonlinear(system), n, 0)
     }
 
-    /// Whether root `k` ends the integration ([`OdeSystem::root_stops`]; never for a DAE).
-    pub(super) fn root_stops(&self, k: usize) -> bool {
-        match &self.system {
-            System::Ode(s) => s.root_stops(k),
+    /// Whether root `k` ends the integration ([`Roots::root_stops`](crate::solver::Roots::root_stops);
+    /// never for a DAE).
+    pub(super) fn root_stops(&mut self, k: usize) -> bool {
+        match &mut self.system {
+            System::Ode(s) => s.roots().is_some_and(|r| r.root_stops(k)),
             _ => false,
         }
     }
@@ -314,7 +347,7 @@ unsafe fn rhs_of(
         with_data(user_data, -1, |data| {
             data.guard(callback, t, |system, n, _| {
                 let (y, ydot) = (vector(y, n, "y")?, vector_mut(ydot, n, "ydot")?);
-                body(system.ode()?, t, y, ydot)
+                body(system.ode(n)?, t, y, ydot)
             })
         })
     }
@@ -351,7 +384,12 @@ pub(super) unsafe extern "C" fn rhs_explicit(
 ) -> c_int {
     // SAFETY: as for `rhs`.
     unsafe {
-        let body: RhsBody = |s, t, y, yd| s.rhs_explicit(t, y, yd);
+        let body: RhsBody = |s, t, y, yd| {
+            let split = s
+                .split()
+                .ok_or_else(|| gone("its explicit/implicit split"))?;
+            split.rhs_explicit(t, y, yd)
+        };
         rhs_of("explicit right-hand side", body, t, y, ydot, user_data)
     }
 }
@@ -365,7 +403,12 @@ pub(super) unsafe extern "C" fn rhs_implicit(
 ) -> c_int {
     // SAFETY: as for `rhs`.
     unsafe {
-        let body: RhsBody = |s, t, y, yd| s.rhs_implicit(t, y, yd);
+        let body: RhsBody = |s, t, y, yd| {
+            let split = s
+                .split()
+                .ok_or_else(|| gone("its explicit/implicit split"))?;
+            split.rhs_implicit(t, y, yd)
+        };
         rhs_of("implicit right-hand side", body, t, y, ydot, user_data)
     }
 }
@@ -378,7 +421,9 @@ pub(super) unsafe extern "C" fn roots(
     user_data: *mut c_void,
 ) -> c_int {
     // SAFETY: user_data is our CallbackData, as for `rhs`; `gout` is NULL or has room for
-    // the `nroots` functions registered with CVodeRootInit / ERKStepRootInit.
+    // the `nroots` functions registered with CVodeRootInit / ERKStepRootInit: `nroots` is
+    // the count stored when the session was made, which registered it, not the system's
+    // answer now (checked against it, an error if it changed).
     unsafe {
         with_data(user_data, -1, |data| {
             data.guard("root functions", t, |system, n, nroots| {
@@ -386,8 +431,13 @@ pub(super) unsafe extern "C" fn roots(
                 if gout.is_null() {
                     return Err(ModelError::fatal("SUNDIALS passed no array for the roots"));
                 }
+                let roots = system
+                    .ode(n)?
+                    .roots()
+                    .ok_or_else(|| gone("root functions"))?;
+                same_size("number of root functions", roots.root_count(), nroots)?;
                 let g = std::slice::from_raw_parts_mut(gout, nroots);
-                system.ode()?.roots(t, y, g)
+                roots.root_values(t, y, g)
             })
         })
     }
@@ -419,7 +469,7 @@ unsafe fn jacobian_of(
                 let (y, fy) = (vector(y, n, "y")?, vector(fy, n, "f(t, y)")?);
                 let mut view = matrix_view(jac, n)?;
                 view.fill_zero();
-                body(system.ode()?, t, y, fy, &mut view)
+                body(system.ode(n)?, t, y, fy, &mut view)
             })
         })
     }
@@ -440,7 +490,12 @@ pub(super) unsafe extern "C" fn jacobian(
     // SAFETY: user_data is our CallbackData, as for `rhs`; `jac` is the matrix we attached
     // to the integrator's linear solver, not aliased while the callback runs.
     unsafe {
-        let body: JacobianBody = |s, t, y, fy, j| s.jacobian(t, y, fy, j);
+        let body: JacobianBody = |s, t, y, fy, j| {
+            let jac = s
+                .analytic_jacobian()
+                .ok_or_else(|| gone("its analytic Jacobian"))?;
+            jac.jacobian(t, y, fy, j)
+        };
         jacobian_of("Jacobian", body, t, y, fy, jac, user_data)
     }
 }
@@ -459,7 +514,15 @@ pub(super) unsafe extern "C" fn jacobian_implicit(
 ) -> c_int {
     // SAFETY: as for `jacobian`.
     unsafe {
-        let body: JacobianBody = |s, t, y, fy, j| s.jacobian_implicit(t, y, fy, j);
+        let body: JacobianBody = |s, t, y, fy, j| {
+            let split = s
+                .split()
+                .ok_or_else(|| gone("its explicit/implicit split"))?;
+            let jac = split
+                .implicit_jacobian()
+                .ok_or_else(|| gone("the analytic Jacobian of its implicit part"))?;
+            jac.jacobian_implicit(t, y, fy, j)
+        };
         jacobian_of("implicit Jacobian", body, t, y, fy, jac, user_data)
     }
 }
@@ -478,7 +541,7 @@ pub(super) unsafe extern "C" fn residual(
         with_data(user_data, -1, |data| {
             data.guard("residual", t, |system, n, _| {
                 let (y, yp) = (vector(y, n, "y")?, vector(yp, n, "y'")?);
-                system.dae()?.residual(t, y, yp, vector_mut(r, n, "r")?)
+                system.dae(n)?.residual(t, y, yp, vector_mut(r, n, "r")?)
             })
         })
     }
@@ -492,7 +555,8 @@ pub(super) unsafe extern "C" fn dae_roots(
     gout: *mut sys::realtype,
     user_data: *mut c_void,
 ) -> c_int {
-    // SAFETY: as for `roots`; `gout` has room for the functions registered with IDARootInit.
+    // SAFETY: as for `roots`; `gout` has room for the `nroots` functions registered with
+    // IDARootInit (the stored count, checked against the system's answer now).
     unsafe {
         with_data(user_data, -1, |data| {
             data.guard("root functions", t, |system, n, nroots| {
@@ -500,8 +564,13 @@ pub(super) unsafe extern "C" fn dae_roots(
                 if gout.is_null() {
                     return Err(ModelError::fatal("SUNDIALS passed no array for the roots"));
                 }
+                let roots = system
+                    .dae(n)?
+                    .roots()
+                    .ok_or_else(|| gone("root functions"))?;
+                same_size("number of root functions", roots.dae_root_count(), nroots)?;
                 let g = std::slice::from_raw_parts_mut(gout, nroots);
-                system.dae()?.roots(t, y, yp, g)
+                roots.dae_root_values(t, y, yp, g)
             })
         })
     }
@@ -529,7 +598,11 @@ pub(super) unsafe extern "C" fn dae_jacobian(
                 let r = vector(r, n, "F(t, y, y')")?;
                 let mut view = matrix_view(jac, n)?;
                 view.fill_zero();
-                system.dae()?.jacobian(t, cj, y, yp, r, &mut view)
+                let jac = system
+                    .dae(n)?
+                    .analytic_jacobian()
+                    .ok_or_else(|| gone("its analytic Jacobian"))?;
+                jac.iteration_matrix(t, cj, y, yp, r, &mut view)
             })
         })
     }
@@ -640,7 +713,8 @@ pub(super) unsafe extern "C" fn embedded_scaling(
 }
 
 /// `solve` of the matrix-embedded solver: `x = (I − γJ)⁻¹ b` by the model's
-/// [`OdeSystem::newton_solve`], after [`OdeSystem::newton_setup`] at the integrator's
+/// [`NewtonSolver::newton_solve`](crate::solver::NewtonSolver::newton_solve), after
+/// [`NewtonSolver::newton_setup`](crate::solver::NewtonSolver::newton_setup) at the integrator's
 /// predicted state whenever (t, γ) changed since the last setup. t, the predicted state, γ
 /// and the user data come from the integrator's `*GetNonlinearSystemData`.
 pub(super) unsafe extern "C" fn embedded_solve(
@@ -707,7 +781,10 @@ pub(super) unsafe extern "C" fn embedded_solve(
     unsafe {
         with_data(user_data, unrecoverable, |data| {
             let code = data.guard("Newton solve", t, |system, n, _| {
-                let system = system.ode()?;
+                let system = system
+                    .ode(n)?
+                    .newton_solver()
+                    .ok_or_else(|| gone("its own Newton solver"))?;
                 if state.last != Some((t, gamma)) {
                     state.last = None;
                     system.newton_setup(t, vector(ypred, n, "the predicted state")?, gamma)?;

@@ -13,7 +13,7 @@
 
 use super::structured::Part;
 use super::ElasticModel;
-use crate::solver::{DaeSystem, JacobianMatrix, ModelError};
+use crate::solver::{DaeJacobian, DaeSystem, JacobianMatrix, ModelError};
 use nalgebra::DMatrix;
 
 impl DaeSystem for ElasticModel {
@@ -56,11 +56,18 @@ impl DaeSystem for ElasticModel {
         Ok(())
     }
 
-    fn has_jacobian(&self) -> bool {
-        true
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn DaeJacobian> {
+        Some(self)
     }
 
-    fn jacobian(
+    fn differential_components(&self) -> Option<Vec<bool>> {
+        // Every component is differential: the mass matrix is positive definite.
+        Some(vec![true; 2 * self.n])
+    }
+}
+
+impl DaeJacobian for ElasticModel {
+    fn iteration_matrix(
         &mut self,
         tau: f64,
         cj: f64,
@@ -90,10 +97,5 @@ impl DaeSystem for ElasticModel {
         self.work.mass = Some(m);
         self.work.cols = cols;
         Ok(())
-    }
-
-    fn differential_components(&self) -> Option<Vec<bool>> {
-        // Every component is differential: the mass matrix is positive definite.
-        Some(vec![true; 2 * self.n])
     }
 }
