@@ -256,11 +256,15 @@ pub struct RunSummary {
     /// Amplitude and phase after the last arrival from the state there, Eq. (4.23).
     pub residual_libration_rad: Option<f64>,
     pub residual_phase_rad: Option<f64>,
-    /// max |α| over the output rows after the last arrival (the numerical amplitude).
+    /// max |α| after the last arrival (the numerical amplitude), from the solution: at the
+    /// extrema of α the rootfinding found on α', the output rows and the events, so that it
+    /// does not depend on `run.output_interval_s`. None (null) if the run ended before it.
     pub post_arrival_max_abs_libration_rad: Option<f64>,
+    /// max |α| over the run, from the solution as above.
     pub max_abs_libration_rad: f64,
-    /// max |α| while any climber moves.
+    /// max |α| while any climber moves (up to the end of the run if it ends first).
     pub max_abs_libration_in_transit_rad: f64,
+    /// The last arrival, where the run reached it (None if it ended or stopped before).
     pub last_arrival_days: Option<f64>,
     pub duration_days: f64,
     pub climbers: Vec<ClimberSummary>,
@@ -325,6 +329,8 @@ pub struct Segmented {
     pub stats: SolverStats,
     /// τ where a stopping root ended the run (its state is the last of `states`).
     pub stopped: Option<f64>,
+    /// The extrema found by rootfinding (filled by [`run`]).
+    pub peaks: Peaks,
 }
 
 /// The output grid of a run: 0, dt, 2dt, … below τ_end, and τ_end.
@@ -444,6 +450,7 @@ pub fn integrate_segmented<S: OdeSystem + DaeSystem>(
         events: Vec::new(),
         stats: SolverStats::default(),
         stopped: None,
+        peaks: Peaks::default(),
     };
     // Events at the start act on the initial state.
     for s in schedule.iter().filter(|s| s.tau <= 0.0) {
@@ -616,20 +623,22 @@ fn release_roots(releases: &[ReleaseSpec]) -> Vec<(usize, RootSpec)> {
 
 /// A model with the root functions of its releases, then the model's own (state events),
 /// then the libration rate α' (its roots are the extrema of α, found on the integrator's
-/// solution: [`Extrema`]): the system the integrators see, in its ODE form and (where the
+/// solution: [`Extrema`](crate::model::Extrema)): the system the integrators see, in its ODE form and (where the
 /// model has one) its residual form. The model's root count is read once, here.
 struct WithRoots<'a> {
     model: &'a mut dyn Model,
     roots: Vec<RootSpec>,
     /// Number of the model's own root functions, read when the run started.
     events: usize,
+    /// Number of the model's quantities whose extrema are root functions ([`Extrema`](crate::model::Extrema)).
+    extrema: usize,
     radius_m: f64,
     /// The structure of the model's residual form's iteration matrix.
     dae_structure: JacobianStructure,
 }
 
-/// Number of root functions a run adds after the model's own: α', whose roots are the
-/// extrema of α.
+/// Number of root functions a run adds after the model's own for the libration: α', whose
+/// roots are the extrema of α (the model's [`Extrema`](crate::model::Extrema) rates follow it).
 const EXTREMUM_ROOTS: usize = 1;
 
 impl<'a> WithRoots<'a> {
@@ -640,6 +649,7 @@ impl<'a> WithRoots<'a> {
         Self {
             radius_m: model.earth().radius_m,
             events: model.event_roots().map_or(0, |e| e.event_root_count()),
+            extrema: model.extrema().map_or(0, |e| e.extremum_keys().len()),
             model,
             roots,
             dae_structure,
@@ -655,7 +665,16 @@ impl<'a> WithRoots<'a> {
     }
 
     fn count(&self) -> usize {
-        self.roots.len() + self.events + EXTREMUM_ROOTS
+        self.roots.len() + self.events + EXTREMUM_ROOTS + self.extrema
+    }
+
+    /// The root layout: releases, the model's state events, then the extremum roots.
+    fn layout(&self) -> RootLayout {
+        RootLayout {
+            releases: self.roots.len(),
+            events: self.events,
+            extrema: self.extrema,
+        }
     }
 
     /// The release roots, then the model's own (state events; they never stop an IDA run:
@@ -693,8 +712,98 @@ impl<'a> WithRoots<'a> {
             events.event_root_values(tau, y, &mut g[nr..nr + ne])?;
         }
         g[nr + ne] = self.model.libration(y)[1];
+        let (nx, first) = (self.extrema, nr + ne + EXTREMUM_ROOTS);
+        if nx > 0 {
+            let name = self.model.name();
+            let extrema = self.model.extrema().ok_or_else(|| {
+                ModelError::fatal(format!(
+                    "the {name} model no longer has the extrema it had when the run started"
+                ))
+            })?;
+            let now = extrema.extremum_keys().len();
+            if now != nx {
+                return Err(ModelError::fatal(format!(
+                    "the {name} model has {now} extremum quantities, but it had {nx} when the \
+                     run started"
+                )));
+            }
+            extrema.extremum_rates(tau, y, &mut g[first..first + nx]);
+        }
         Ok(())
     }
+}
+
+/// Where each kind of root function sits among a run's root functions.
+#[derive(Debug, Clone, Copy)]
+struct RootLayout {
+    releases: usize,
+    events: usize,
+    extrema: usize,
+}
+
+/// The extrema a run's rootfinding found: (τ, α) at every root of α', and the largest
+/// magnitude of each of the model's [`Extrema`](crate::model::Extrema) quantities (over its roots, the output rows
+/// and the scheduled events), by summary key.
+#[derive(Debug, Clone, Default)]
+pub struct Peaks {
+    pub alpha: Vec<(f64, f64)>,
+    pub maxima: Vec<(&'static str, f64)>,
+}
+
+/// The extrema of a segmented run ([`Peaks`]), and the root events that only found extrema
+/// removed from `seg.events` (the releases and state events stay, as before).
+fn peaks(model: &mut dyn Model, seg: &mut Segmented, layout: RootLayout) -> Peaks {
+    let first = layout.releases + layout.events;
+    let mut out = Peaks::default();
+    for ev in &seg.events {
+        if ev.fired.get(first).is_some_and(|f| *f != 0) {
+            out.alpha.push((ev.t, model.libration(&ev.y)[0]));
+        }
+    }
+    if let Some(extrema) = model.extrema().filter(|_| layout.extrema > 0) {
+        let keys = extrema.extremum_keys();
+        let mut max = vec![0.0f64; keys.len()];
+        let mut q = vec![0.0; keys.len()];
+        let states = seg.states.iter().map(|(t, y)| (*t, y));
+        let marks = seg.marks.iter().map(|(_, t, y)| (*t, y));
+        let roots = seg
+            .events
+            .iter()
+            .filter(|e| e.fired[first + EXTREMUM_ROOTS..].iter().any(|f| *f != 0))
+            .map(|e| (e.t, &e.y));
+        for (tau, y) in states.chain(marks).chain(roots) {
+            extrema.extremum_values(tau, y, &mut q);
+            for (m, v) in max.iter_mut().zip(&q) {
+                *m = m.max(v.abs());
+            }
+        }
+        out.maxima = keys.iter().copied().zip(max).collect();
+    }
+    seg.events
+        .retain(|e| e.fired.iter().take(first).any(|f| *f != 0));
+    out
+}
+
+/// max |α| over the instants τ for which `keep(τ)` holds: at the extrema of α that the
+/// rootfinding found on the solution (`peaks`), at every output row (the run's ends among
+/// them) and at every scheduled event, so that it does not depend on the output interval.
+/// None where no instant is kept.
+fn max_abs_alpha(
+    model: &dyn Model,
+    seg: &Segmented,
+    peaks: &[(f64, f64)],
+    keep: impl Fn(f64) -> bool,
+) -> Option<f64> {
+    let rows = seg.states.iter().map(|(t, y)| (*t, model.libration(y)[0]));
+    let marks = seg
+        .marks
+        .iter()
+        .map(|(_, t, y)| (*t, model.libration(y)[0]));
+    rows.chain(marks)
+        .chain(peaks.iter().copied())
+        .filter(|(t, _)| keep(*t))
+        .map(|(_, a)| a.abs())
+        .reduce(f64::max)
 }
 
 impl DaeSystem for WithRoots<'_> {
@@ -1089,9 +1198,10 @@ pub fn run(
     let roots = release_roots(releases);
     let integrator = integrator(model, run);
     let y0 = model.initial_state().to_vec();
-    let seg = {
+    let (mut seg, layout) = {
         let mut system = WithRoots::new(&mut *model, roots.iter().map(|r| r.1).collect());
-        integrate_segmented(
+        let layout = system.layout();
+        let seg = integrate_segmented(
             &mut system,
             &y0,
             tau_end,
@@ -1101,8 +1211,10 @@ pub fn run(
             omega,
             progress,
             &mut |s: &mut WithRoots<'_>, e, tau, y| s.model.on_event(e, tau, y),
-        )?
+        )?;
+        (seg, layout)
     };
+    seg.peaks = peaks(model, &mut seg, layout);
     finish(model, run, releases, &roots, seg, t_end, companion)
 }
 
@@ -1336,7 +1448,7 @@ fn finish(
     run: &RunParams,
     releases: &[ReleaseSpec],
     roots: &[(usize, RootSpec)],
-    seg: Segmented,
+    mut seg: Segmented,
     t_end: f64,
     companion: Option<RunResult>,
 ) -> Result<RunResult, RunError> {
@@ -1362,8 +1474,16 @@ fn finish(
         .iter()
         .map(|c| c.departure())
         .fold(f64::INFINITY, f64::min);
-    let in_transit =
-        |t_s: f64| last.is_some_and(|la| t_s * omega >= first_departure && t_s * omega <= la);
+    // The arrival and the figures after it only where the run reached it.
+    let end = seg.stopped.unwrap_or(t_end * omega);
+    let arrived = last.filter(|la| *la <= end);
+    let transit_end = last.map(|la| la.min(end));
+    let in_transit = |tau: f64| transit_end.is_some_and(|e| tau >= first_departure && tau <= e);
+    let alpha_max = |keep: &dyn Fn(f64) -> bool| max_abs_alpha(model, &seg, &seg.peaks.alpha, keep);
+    let post_arrival = arrived.and_then(|la| alpha_max(&|tau| tau >= la));
+    let max_abs_libration = alpha_max(&|_| true).unwrap_or(f64::NAN);
+    let in_transit_max = alpha_max(&in_transit).unwrap_or(f64::NAN);
+    let maxima = std::mem::take(&mut seg.peaks.maxima);
     let summary = RunSummary {
         model: model.name(),
         method: resolved_method(model, run).integrator().to_string(),
@@ -1374,13 +1494,10 @@ fn finish(
         libration_period_days: 2.0 * std::f64::consts::PI / (w * omega) / DAY_S,
         residual_libration_rad: res.map(|r| r.0),
         residual_phase_rad: res.map(|r| r.1),
-        post_arrival_max_abs_libration_rad: last
-            .and_then(|la| table.max_abs_where("alpha_rad", |t| t * omega > la)),
-        max_abs_libration_rad: table.max_abs("alpha_rad").unwrap_or(f64::NAN),
-        max_abs_libration_in_transit_rad: table
-            .max_abs_where("alpha_rad", in_transit)
-            .unwrap_or(f64::NAN),
-        last_arrival_days: last.map(|a| a / omega / DAY_S),
+        post_arrival_max_abs_libration_rad: post_arrival,
+        max_abs_libration_rad: max_abs_libration,
+        max_abs_libration_in_transit_rad: in_transit_max,
+        last_arrival_days: arrived.map(|a| a / omega / DAY_S),
         duration_days: t_end / DAY_S,
         climbers: climber_summaries(model, &table),
         arrivals,
@@ -1391,6 +1508,10 @@ fn finish(
         warnings,
         details: details(model, &table, companion.as_ref()),
     };
+    let mut summary = summary;
+    for (key, value) in maxima {
+        summary.details.insert(key.into(), value.into());
+    }
     Ok(RunResult { table, summary })
 }
 

@@ -232,3 +232,65 @@ fn bad_climbers_and_winds_exit_2_naming_the_key() {
     // No output folder is written for a refused run.
     assert!(!dir.path().join("o").exists());
 }
+
+#[test]
+fn a_run_that_ends_before_the_arrival_says_no_arrival() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    bin()
+        .args([
+            "run",
+            "scenarios/thesis-fig4-2.toml",
+            "--set",
+            "run.duration_s=86400",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains(
+            "residual libration (Eq. 4.23 at the last arrival) no arrival   numerical \
+             amplitude after arrival no arrival",
+        ))
+        .stdout(predicate::str::contains(
+            "(not reached: the run ended first)",
+        ));
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "last_arrival_days",
+        "post_arrival_max_abs_libration_rad",
+        "residual_libration_rad",
+    ] {
+        assert!(summary[key].is_null(), "{key}: {}", summary[key]);
+    }
+    // A sweep's row has NaN there.
+    let csv = dir.path().join("sweep.csv");
+    bin()
+        .args([
+            "sweep",
+            "scenarios/thesis-fig4-2.toml",
+            "--set",
+            "run.duration_s=86400",
+            "--param",
+            "climbers[0].mass_kg=400,800",
+            "--out",
+        ])
+        .arg(&csv)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for line in lines {
+        let row: Vec<&str> = line.split(',').collect();
+        for key in [
+            "residual_libration_rad",
+            "post_arrival_max_abs_libration_rad",
+            "last_arrival_days",
+        ] {
+            let i = header.iter().position(|h| *h == key).unwrap();
+            assert_eq!(row[i], "NaN", "{key} in {line}");
+        }
+    }
+}

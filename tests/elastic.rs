@@ -424,6 +424,30 @@ mod runs {
         Scenario::load(std::path::Path::new("scenarios/thesis-fig5-5.toml"), &o).unwrap()
     }
 
+    #[test]
+    fn maxima_come_from_the_solution_not_the_output_rows() {
+        let run = |extra: &[&str]| run_scenario(&fig55(extra), &mut |_| {}).unwrap().summary;
+        let (fine, coarse) = (run(&[]), run(&["run.output_interval_s=432000"]));
+        let pairs = [
+            (fine.max_abs_libration_rad, coarse.max_abs_libration_rad),
+            (
+                fine.post_arrival_max_abs_libration_rad.unwrap(),
+                coarse.post_arrival_max_abs_libration_rad.unwrap(),
+            ),
+            (
+                fine.max_abs_libration_in_transit_rad,
+                coarse.max_abs_libration_in_transit_rad,
+            ),
+        ];
+        for (a, b) in pairs {
+            assert!((a - b).abs() < 1e-4 * b.abs(), "{a} vs {b}");
+        }
+        let short = run(&["run.duration_s=86400"]);
+        assert_eq!(short.last_arrival_days, None);
+        assert_eq!(short.post_arrival_max_abs_libration_rad, None);
+        assert_eq!(short.residual_libration_rad, None);
+    }
+
     fn libration_gap(s: &Scenario) -> (f64, f64, f64) {
         let r = run_scenario(s, &mut |_| {}).unwrap();
         let rigid = r.table.column("alpha_rigid_rad").unwrap();

@@ -928,3 +928,34 @@ fn own_newton_solver_is_exact_with_a_wide_kernel_and_heavy_climbers() {
         }
     }
 }
+
+#[test]
+fn maxima_come_from_the_solution_not_the_output_rows() {
+    // 20 elements at rtol 1e-9 (at the scenario's 1e-6 the two runs' states differ by 5e-7
+    // rad: the rows' own step sequences, not the maxima).
+    let run = |extra: &[&str]| {
+        let mut o = vec!["finite_element.elements=20", "run.rtol=1e-9"];
+        o.extend_from_slice(extra);
+        space_elevator::run::run_scenario(&fig42(&o), &mut |_| {})
+            .unwrap()
+            .summary
+    };
+    let (fine, coarse) = (run(&[]), run(&["run.output_interval_s=432000"]));
+    let pairs = [
+        (fine.max_abs_libration_rad, coarse.max_abs_libration_rad),
+        (
+            fine.post_arrival_max_abs_libration_rad.unwrap(),
+            coarse.post_arrival_max_abs_libration_rad.unwrap(),
+        ),
+        (
+            fine.detail_f64("max_abs_base_displacement_m").unwrap(),
+            coarse.detail_f64("max_abs_base_displacement_m").unwrap(),
+        ),
+    ];
+    for (a, b) in pairs {
+        assert!((a - b).abs() < 1e-4 * b.abs(), "{a} vs {b}");
+    }
+    let short = run(&["run.duration_s=86400"]);
+    assert_eq!(short.last_arrival_days, None);
+    assert_eq!(short.post_arrival_max_abs_libration_rad, None);
+}

@@ -449,3 +449,64 @@ fn jacobian_matches_finite_differences_along_fig_4_2_and_has_the_base_mode() {
         );
     }
 }
+
+/// Relative difference.
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn maxima_come_from_the_solution_not_the_output_rows() {
+    // Fig. 4.2 at its 1-hour rows and at rows 5 days apart: the maxima are the same to 1e-4
+    // (over the rows they were 0.8085 and 0.525 mrad at 5 days; true 0.8337 and 0.809).
+    let run = |extra: &[&str]| run_scenario(&fig42(extra), &mut |_| {}).unwrap().summary;
+    let (fine, coarse) = (run(&[]), run(&["run.output_interval_s=432000"]));
+    for s in [&fine, &coarse] {
+        assert!(
+            rel(s.max_abs_libration_rad, 0.8337e-3) < 1e-4,
+            "{}",
+            s.max_abs_libration_rad
+        );
+        let post = s.post_arrival_max_abs_libration_rad.unwrap();
+        assert!(rel(post, 0.8089e-3) < 1e-4, "{post}");
+    }
+    let pairs = [
+        (fine.max_abs_libration_rad, coarse.max_abs_libration_rad),
+        (
+            fine.post_arrival_max_abs_libration_rad.unwrap(),
+            coarse.post_arrival_max_abs_libration_rad.unwrap(),
+        ),
+        (
+            fine.max_abs_libration_in_transit_rad,
+            coarse.max_abs_libration_in_transit_rad,
+        ),
+        (
+            fine.detail_f64("max_abs_base_displacement_m").unwrap(),
+            coarse.detail_f64("max_abs_base_displacement_m").unwrap(),
+        ),
+    ];
+    for (a, b) in pairs {
+        assert!(rel(a, b) < 1e-4, "{a} vs {b}");
+    }
+}
+
+#[test]
+fn a_run_that_ends_before_the_arrival_reports_no_post_arrival_figures() {
+    let s = run_scenario(&fig42(&["run.duration_s=86400"]), &mut |_| {})
+        .unwrap()
+        .summary;
+    assert_eq!(s.last_arrival_days, None);
+    assert_eq!(s.post_arrival_max_abs_libration_rad, None);
+    assert_eq!(s.residual_libration_rad, None);
+    assert!(s.arrivals.is_empty());
+    // The maxima over what was run are there.
+    assert!(s.max_abs_libration_rad > 0.0 && s.max_abs_libration_in_transit_rad > 0.0);
+    let json = serde_json::to_value(&s).unwrap();
+    for key in [
+        "last_arrival_days",
+        "post_arrival_max_abs_libration_rad",
+        "residual_libration_rad",
+    ] {
+        assert!(json[key].is_null(), "{key}: {}", json[key]);
+    }
+}

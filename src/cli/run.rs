@@ -313,10 +313,15 @@ fn digest(result: &RunResult, dir: &Path, extra: &[&str]) -> String {
         "{} ribbon, {} rtol {:e}: W = {:.4} (libration period {:.3} days)\n",
         s.model, s.run_method, s.rtol, s.libration_frequency, s.libration_period_days
     );
+    // Figures after the last arrival only where the run reached it.
+    let after_arrival = |v: Option<f64>| match s.last_arrival_days {
+        Some(_) => mrad(v),
+        None => "no arrival".to_string(),
+    };
     out.push_str(&format!(
         "  residual libration (Eq. 4.23 at the last arrival) {}   numerical amplitude after arrival {}\n",
-        mrad(s.residual_libration_rad),
-        mrad(s.post_arrival_max_abs_libration_rad)
+        after_arrival(s.residual_libration_rad),
+        after_arrival(s.post_arrival_max_abs_libration_rad)
     ));
     out.push_str(&model_lines(s));
     out.push_str(&format!(
@@ -328,8 +333,14 @@ fn digest(result: &RunResult, dir: &Path, extra: &[&str]) -> String {
         let ratio = c
             .mass_ratio_bar
             .map_or(String::new(), |m| format!(", M̄e = {m:.5}"));
+        let end_days = s.stopped_at_s.map_or(s.duration_days, |t| t / 86_400.0);
+        let reached = if c.arrival_days > end_days {
+            " (not reached: the run ended first)"
+        } else {
+            ""
+        };
         out.push_str(&format!(
-            "  climber {k}: {} kg{ratio}, departs {:.3} d, arrives {:.3} d, ramp {:.1} h, max thrust {:.1} N\n",
+            "  climber {k}: {} kg{ratio}, departs {:.3} d, arrives {:.3} d{reached}, ramp {:.1} h, max thrust {:.1} N\n",
             c.mass_kg, c.departure_days, c.arrival_days, c.first_ramp_hours, c.max_abs_thrust_n
         ));
     }

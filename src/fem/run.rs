@@ -4,7 +4,7 @@ use super::equilibrium::EquilibriumReport;
 use super::{BaseMotion, FemModel};
 use crate::climber::Climber;
 use crate::design::Ribbon;
-use crate::model::{EventRoots, Model, ModelEvent, PanelSpec, PayloadState};
+use crate::model::{EventRoots, Extrema, Model, ModelEvent, PanelSpec, PayloadState};
 use crate::run::Table;
 use crate::scenario::{RunParams, Scenario, ScenarioError};
 use crate::solver::{ModelError, OdeSystem};
@@ -460,6 +460,10 @@ impl Model for FemModel {
         Some(self)
     }
 
+    fn extrema(&mut self) -> Option<&mut dyn Extrema> {
+        Some(self)
+    }
+
     fn extra_files(&mut self) -> Vec<(String, Vec<u8>)> {
         let mut files = vec![(
             "tension.csv".into(),
@@ -482,6 +486,21 @@ impl Model for FemModel {
             }
         }
         files
+    }
+}
+
+/// The base displacement, whose maximum comes from the roots of the base velocity.
+impl Extrema for FemModel {
+    fn extremum_keys(&self) -> &'static [&'static str] {
+        &["max_abs_base_displacement_m"]
+    }
+
+    fn extremum_values(&mut self, _tau: f64, y: &[f64], q: &mut [f64]) {
+        q[0] = y[1] * self.l0;
+    }
+
+    fn extremum_rates(&mut self, _tau: f64, y: &[f64], rate: &mut [f64]) {
+        rate[0] = y[self.d + 1];
     }
 }
 

@@ -167,6 +167,12 @@ pub trait Model: OdeSystem {
         None
     }
 
+    /// Quantities whose largest magnitude the run finds on the integrator's solution (the
+    /// roots of their rates), not on the output rows: independent of `run.output_interval_s`.
+    fn extrema(&mut self) -> Option<&mut dyn Extrema> {
+        None
+    }
+
     /// M̄e of climber `k` (Eq. 4.20), where the model defines it.
     fn climber_mass_ratio(&self, _k: usize) -> Option<f64> {
         None
@@ -199,6 +205,23 @@ pub trait EventRoots {
     ) -> Option<ModelEvent> {
         None
     }
+}
+
+/// Quantities of a model whose maxima over a run come from the solution ([`Model::extrema`]):
+/// each quantity's rate is a root function of the run, and the quantity at its roots (its
+/// extrema), at the output rows and at the scheduled events gives the maximum. The number of
+/// quantities is read once, when a run starts.
+pub trait Extrema {
+    /// The summary key (SI) of each quantity's largest magnitude, e.g.
+    /// `max_abs_base_displacement_m`; it replaces the model's own entry of that name.
+    fn extremum_keys(&self) -> &'static [&'static str];
+
+    /// Writes the quantities at (τ, y), in SI, into `q` (one per key).
+    fn extremum_values(&mut self, tau: f64, y: &[f64], q: &mut [f64]);
+
+    /// Writes their rates of change at (τ, y) into `rate` (one per key, any positive scale):
+    /// the roots are the quantities' extrema.
+    fn extremum_rates(&mut self, tau: f64, y: &[f64], rate: &mut [f64]);
 }
 
 /// Builds the model a scenario names: the one dispatch over [`ModelKind`].

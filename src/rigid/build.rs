@@ -4,7 +4,7 @@ use super::closed_form::{wind_coefficient, ConstantSpeedTransit};
 use super::RigidModel;
 use crate::climber::{Climber, Leg};
 use crate::design::Ribbon;
-use crate::model::{Model, PanelSpec, PayloadState};
+use crate::model::{Extrema, Model, PanelSpec, PayloadState};
 use crate::run::Table;
 use crate::scenario::RunParams;
 use crate::scenario::{Scenario, ScenarioError};
@@ -105,6 +105,21 @@ impl RigidModel {
     }
 }
 
+/// The free base's displacement, whose maximum comes from the roots of its velocity.
+impl Extrema for RigidModel {
+    fn extremum_keys(&self) -> &'static [&'static str] {
+        &["max_abs_base_displacement_m"]
+    }
+
+    fn extremum_values(&mut self, _tau: f64, y: &[f64], q: &mut [f64]) {
+        q[0] = y[2] * self.h;
+    }
+
+    fn extremum_rates(&mut self, _tau: f64, y: &[f64], rate: &mut [f64]) {
+        rate[0] = y[3];
+    }
+}
+
 impl Model for RigidModel {
     fn name(&self) -> &'static str {
         "rigid"
@@ -156,6 +171,14 @@ impl Model for RigidModel {
 
     fn libration(&self, y: &[f64]) -> [f64; 2] {
         [y[0], y[1]]
+    }
+
+    fn extrema(&mut self) -> Option<&mut dyn Extrema> {
+        if self.base.fixed {
+            None
+        } else {
+            Some(self)
+        }
     }
 
     fn libration_frequency(&mut self) -> (f64, String) {
