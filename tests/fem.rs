@@ -951,6 +951,11 @@ fn maxima_come_from_the_solution_not_the_output_rows() {
             fine.detail_f64("max_abs_base_displacement_m").unwrap(),
             coarse.detail_f64("max_abs_base_displacement_m").unwrap(),
         ),
+        // The largest stress: over the rows 6e-5 apart.
+        (
+            fine.detail_f64("max_stress_pa").unwrap(),
+            coarse.detail_f64("max_stress_pa").unwrap(),
+        ),
     ];
     for (a, b) in pairs {
         assert!((a - b).abs() < 1e-4 * b.abs(), "{a} vs {b}");

@@ -210,6 +210,23 @@ impl FemModel {
         }
     }
 
+    /// d/dτ of element `e`'s stress (Pa per τ) at `y` without Kelvin–Voigt damping (η = 0:
+    /// the tension is EA ε, so its rate is EA ε̇), where the element is taut.
+    pub fn undamped_stress_rate(&self, e: usize, y: &[f64]) -> f64 {
+        let (d, b) = (self.d, 2 * self.d);
+        let (ia, ib) = (e * b, (e + 1) * b);
+        let (ra, rb) = (vec3(y, ia, d), vec3(y, ib, d));
+        let (va, vb) = (vec3(y, ia + d, d), vec3(y, ib + d, d));
+        let dr = [rb[0] - ra[0], rb[1] - ra[1], rb[2] - ra[2]];
+        let dv = [vb[0] - va[0], vb[1] - va[1], vb[2] - va[2]];
+        let (_, _, eps, epsd) = element_tension(self.ea[e], self.l0e[e], 0.0, dr, dv);
+        if eps > 0.0 {
+            self.ea[e] * epsd * self.tension_scale_n() / self.area_e[e]
+        } else {
+            0.0
+        }
+    }
+
     /// Tension scale: model tension × this = N.
     pub fn tension_scale_n(&self) -> f64 {
         self.m_s * self.omega * self.omega * self.l0

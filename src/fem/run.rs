@@ -489,18 +489,33 @@ impl Model for FemModel {
     }
 }
 
-/// The base displacement, whose maximum comes from the roots of the base velocity.
+/// The base displacement, whose maximum comes from the roots of the base velocity, and
+/// without damping the largest stress, from the roots of the stress rate of the element
+/// that carries it (a change of that element is a jump of the rate, found as a root too, so
+/// the maxima at the crossings are among them). With damping the tension depends on the
+/// strain rate, whose rate needs the accelerations: `max_stress_pa` stays the rows' maximum.
 impl Extrema for FemModel {
     fn extremum_keys(&self) -> &'static [&'static str] {
-        &["max_abs_base_displacement_m"]
+        if self.eta == 0.0 {
+            &["max_abs_base_displacement_m", "max_stress_pa"]
+        } else {
+            &["max_abs_base_displacement_m"]
+        }
     }
 
     fn extremum_values(&mut self, _tau: f64, y: &[f64], q: &mut [f64]) {
         q[0] = y[1] * self.l0;
+        if let Some(s) = q.get_mut(1) {
+            *s = self.largest_stress(y).0;
+        }
     }
 
     fn extremum_rates(&mut self, _tau: f64, y: &[f64], rate: &mut [f64]) {
         rate[0] = y[self.d + 1];
+        if rate.len() > 1 {
+            let (_, e) = self.largest_stress(y);
+            rate[1] = self.undamped_stress_rate(e, y);
+        }
     }
 }
 
