@@ -32,7 +32,9 @@ def test_run_returns_the_summary_and_numpy_series():
     assert "alpha_rad" in s
     # The thesis's Fig. 4.2: the libration builds up as the climber ramps up (10⁻⁴ rad scale).
     assert 1e-6 < np.max(np.abs(s["alpha_rad"])) < 1e-2
-    assert summary["max_abs_libration_rad"] == pytest.approx(np.max(np.abs(s["alpha_rad"])))
+    # The maximum comes from the solution (the roots of α'), so it is at least the rows'.
+    rows_max = np.max(np.abs(s["alpha_rad"]))
+    assert rows_max <= summary["max_abs_libration_rad"] == pytest.approx(rows_max, rel=1e-2)
 
 
 def test_every_input_form_gives_the_same_run():
