@@ -777,6 +777,7 @@ fn peaks(model: &mut dyn Model, seg: &mut Segmented, layout: RootLayout) -> Peak
                 *m = m.max(v.abs());
             }
         }
+        extrema.record_maxima(&max);
         out.maxima = keys.iter().copied().zip(max).collect();
     }
     seg.events

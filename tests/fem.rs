@@ -960,6 +960,13 @@ fn maxima_come_from_the_solution_not_the_output_rows() {
     for (a, b) in pairs {
         assert!((a - b).abs() < 1e-4 * b.abs(), "{a} vs {b}");
     }
+    // The rupture margin is that of the same largest stress.
+    let (smax, rupture) = (
+        fine.detail_f64("max_stress_pa").unwrap(),
+        fine.detail_f64("rupture_stress_pa").unwrap(),
+    );
+    let margin = fine.detail_f64("rupture_margin").unwrap();
+    assert!((margin - (rupture / smax - 1.0)).abs() < 1e-14, "{margin}");
     let short = run(&["run.duration_s=86400"]);
     assert_eq!(short.last_arrival_days, None);
     assert_eq!(short.post_arrival_max_abs_libration_rad, None);

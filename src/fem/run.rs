@@ -36,6 +36,8 @@ pub struct RunInputs {
     pub(crate) snapshots: Vec<(f64, Vec<[f64; 3]>)>,
     /// Tension envelope over the output rows, per element (N): min, max, last.
     pub(crate) envelope: Vec<[f64; 3]>,
+    /// The run's largest stress from the solution (Pa; [`Extrema`]), where it has one.
+    pub(crate) solution_max_stress_pa: Option<f64>,
 }
 
 fn key(k: &str, m: String) -> ScenarioError {
@@ -394,9 +396,11 @@ impl Model for FemModel {
         let (smin, _) = table
             .min_max("min_stress_pa")
             .unwrap_or((f64::NAN, f64::NAN));
-        let (_, smax) = table
-            .min_max("max_stress_pa")
-            .unwrap_or((f64::NAN, f64::NAN));
+        let smax = self.run.solution_max_stress_pa.unwrap_or_else(|| {
+            table
+                .min_max("max_stress_pa")
+                .map_or(f64::NAN, |(_, hi)| hi)
+        });
         put("min_stress_pa", smin.into());
         put("max_stress_pa", smax.into());
         put(
@@ -494,6 +498,7 @@ impl Model for FemModel {
 /// that carries it (a change of that element is a jump of the rate, found as a root too, so
 /// the maxima at the crossings are among them). With damping the tension depends on the
 /// strain rate, whose rate needs the accelerations: `max_stress_pa` stays the rows' maximum.
+/// `rupture_margin` is computed from the same largest stress.
 impl Extrema for FemModel {
     fn extremum_keys(&self) -> &'static [&'static str] {
         if self.eta == 0.0 {
@@ -508,6 +513,10 @@ impl Extrema for FemModel {
         if let Some(s) = q.get_mut(1) {
             *s = self.largest_stress(y).0;
         }
+    }
+
+    fn record_maxima(&mut self, maxima: &[f64]) {
+        self.run.solution_max_stress_pa = maxima.get(1).copied();
     }
 
     fn extremum_rates(&mut self, _tau: f64, y: &[f64], rate: &mut [f64]) {

@@ -222,6 +222,10 @@ pub trait Extrema {
     /// Writes their rates of change at (τ, y) into `rate` (one per key, any positive scale):
     /// the roots are the quantities' extrema.
     fn extremum_rates(&mut self, tau: f64, y: &[f64], rate: &mut [f64]);
+
+    /// Receives the run's largest magnitudes (one per key) before [`Model::summary`] is
+    /// called, for the model's entries derived from them.
+    fn record_maxima(&mut self, _maxima: &[f64]) {}
 }
 
 /// Builds the model a scenario names: the one dispatch over [`ModelKind`].
