@@ -14,9 +14,10 @@ use crate::model::{Event, Model, CLIMBER_COLUMNS};
 use crate::rigid::closed_form::residual;
 use crate::scenario::{MethodName, ReleaseSpec, ReleaseTrigger, RunParams};
 use crate::solver::{
-    solve_dae_observed, solve_observed, DaeOptions, DaeSystem, ImplicitOptions, JacobianMatrix,
-    JacobianMode, JacobianStructure, LinearSolverChoice, Method, ModelError, OdeSystem, RootEvent,
-    Solution, SolverError, SolverOptions, SolverStats, Tolerance,
+    solve_dae_observed, solve_observed, DaeJacobian, DaeOptions, DaeRoots, DaeSystem,
+    ImplicitOptions, Jacobian, JacobianMode, JacobianStructure, LinearSolverChoice, Method,
+    ModelError, NewtonSolver, OdeSystem, RootEvent, Roots, Solution, SolverError, SolverOptions,
+    SolverStats, SplitRhs, Tolerance,
 };
 use serde::Serialize;
 use std::fmt;
@@ -256,11 +257,15 @@ pub struct RunSummary {
     /// Amplitude and phase after the last arrival from the state there, Eq. (4.23).
     pub residual_libration_rad: Option<f64>,
     pub residual_phase_rad: Option<f64>,
-    /// max |α| over the output rows after the last arrival (the numerical amplitude).
+    /// max |α| after the last arrival (the numerical amplitude), from the solution: at the
+    /// extrema of α the rootfinding found on α', the output rows and the events, so that it
+    /// does not depend on `run.output_interval_s`. None (null) if the run ended before it.
     pub post_arrival_max_abs_libration_rad: Option<f64>,
+    /// max |α| over the run, from the solution as above.
     pub max_abs_libration_rad: f64,
-    /// max |α| while any climber moves.
+    /// max |α| while any climber moves (up to the end of the run if it ends first).
     pub max_abs_libration_in_transit_rad: f64,
+    /// The last arrival, where the run reached it (None if it ended or stopped before).
     pub last_arrival_days: Option<f64>,
     pub duration_days: f64,
     pub climbers: Vec<ClimberSummary>,
@@ -325,6 +330,8 @@ pub struct Segmented {
     pub stats: SolverStats,
     /// τ where a stopping root ended the run (its state is the last of `states`).
     pub stopped: Option<f64>,
+    /// The extrema found by rootfinding (filled by [`run`]).
+    pub peaks: Peaks,
 }
 
 /// The output grid of a run: 0, dt, 2dt, … below τ_end, and τ_end.
@@ -444,6 +451,7 @@ pub fn integrate_segmented<S: OdeSystem + DaeSystem>(
         events: Vec::new(),
         stats: SolverStats::default(),
         stopped: None,
+        peaks: Peaks::default(),
     };
     // Events at the start act on the initial state.
     for s in schedule.iter().filter(|s| s.tau <= 0.0) {
@@ -614,29 +622,38 @@ fn release_roots(releases: &[ReleaseSpec]) -> Vec<(usize, RootSpec)> {
         .collect()
 }
 
-/// A model with the root functions of its releases, then the model's own (state events):
-/// the system the integrators see, in its ODE form and (where the model has one) its
-/// residual form.
+/// A model with the root functions of its releases, then the model's own (state events),
+/// then the libration rate α' (its roots are the extrema of α, found on the integrator's
+/// solution: [`Extrema`](crate::model::Extrema)): the system the integrators see, in its ODE form and (where the
+/// model has one) its residual form. The model's root count is read once, here.
 struct WithRoots<'a> {
     model: &'a mut dyn Model,
     roots: Vec<RootSpec>,
+    /// Number of the model's own root functions, read when the run started.
+    events: usize,
+    /// Number of the model's quantities whose extrema are root functions ([`Extrema`](crate::model::Extrema)).
+    extrema: usize,
     radius_m: f64,
-    /// Whether the model's residual form has its own Jacobian, and its structure.
-    dae_jacobian: (bool, JacobianStructure),
+    /// The structure of the model's residual form's iteration matrix.
+    dae_structure: JacobianStructure,
 }
+
+/// Number of root functions a run adds after the model's own for the libration: α', whose
+/// roots are the extrema of α (the model's [`Extrema`](crate::model::Extrema) rates follow it).
+const EXTREMUM_ROOTS: usize = 1;
 
 impl<'a> WithRoots<'a> {
     fn new(model: &'a mut dyn Model, roots: Vec<RootSpec>) -> Self {
-        let dae_jacobian = model
+        let dae_structure = model
             .residual_form()
-            .map_or((false, JacobianStructure::Dense), |d| {
-                (d.has_jacobian(), d.jacobian_structure())
-            });
+            .map_or(JacobianStructure::Dense, |d| d.jacobian_structure());
         Self {
             radius_m: model.earth().radius_m,
+            events: model.event_roots().map_or(0, |e| e.event_root_count()),
+            extrema: model.extrema().map_or(0, |e| e.extremum_keys().len()),
             model,
             roots,
-            dae_jacobian,
+            dae_structure,
         }
     }
 
@@ -648,10 +665,22 @@ impl<'a> WithRoots<'a> {
         })
     }
 
-    /// The release root functions at (τ, y), the same for both forms.
+    fn count(&self) -> usize {
+        self.roots.len() + self.events + EXTREMUM_ROOTS + self.extrema
+    }
+
+    /// The root layout: releases, the model's state events, then the extremum roots.
+    fn layout(&self) -> RootLayout {
+        RootLayout {
+            releases: self.roots.len(),
+            events: self.events,
+            extrema: self.extrema,
+        }
+    }
+
     /// The release roots, then the model's own (state events; they never stop an IDA run:
-    /// [`OdeSystem::root_stops`] is the ODE form's).
-    fn root_values(&mut self, tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
+    /// [`Roots::root_stops`] is the ODE form's), then α'; the same for both forms.
+    fn values(&mut self, tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
         for (k, r) in self.roots.iter().enumerate() {
             g[k] = match *r {
                 RootSpec::Vertical => self.model.libration(y)[0],
@@ -676,12 +705,118 @@ impl<'a> WithRoots<'a> {
                 }
             };
         }
-        let nr = self.roots.len();
-        if g.len() > nr {
-            self.model.event_roots(tau, y, &mut g[nr..])?;
+        let (nr, ne) = (self.roots.len(), self.events);
+        if ne > 0 {
+            let name = self.model.name();
+            let events = self.model.event_roots().ok_or_else(|| {
+                ModelError::fatal(format!(
+                    "the {name} model no longer has the {ne} state-event root functions it had \
+                     when the run started"
+                ))
+            })?;
+            let now = events.event_root_count();
+            if now != ne {
+                return Err(ModelError::fatal(format!(
+                    "the {name} model's event_root_count() is {now}, but it was {ne} when the \
+                     run started (sizes must not change during a run)"
+                )));
+            }
+            events.event_root_values(tau, y, &mut g[nr..nr + ne])?;
+        }
+        g[nr + ne] = self.model.libration(y)[1];
+        let (nx, first) = (self.extrema, nr + ne + EXTREMUM_ROOTS);
+        if nx > 0 {
+            let name = self.model.name();
+            let extrema = self.model.extrema().ok_or_else(|| {
+                ModelError::fatal(format!(
+                    "the {name} model no longer has the extrema it had when the run started"
+                ))
+            })?;
+            let now = extrema.extremum_keys().len();
+            if now != nx {
+                return Err(ModelError::fatal(format!(
+                    "the {name} model has {now} extremum quantities, but it had {nx} when the \
+                     run started"
+                )));
+            }
+            extrema.extremum_rates(tau, y, &mut g[first..first + nx]);
         }
         Ok(())
     }
+}
+
+/// Where each kind of root function sits among a run's root functions.
+#[derive(Debug, Clone, Copy)]
+struct RootLayout {
+    releases: usize,
+    events: usize,
+    extrema: usize,
+}
+
+/// The extrema a run's rootfinding found: (τ, α) at every root of α', and the largest
+/// magnitude of each of the model's [`Extrema`](crate::model::Extrema) quantities (over its roots, the output rows
+/// and the scheduled events), by summary key.
+#[derive(Debug, Clone, Default)]
+pub struct Peaks {
+    pub alpha: Vec<(f64, f64)>,
+    pub maxima: Vec<(&'static str, f64)>,
+}
+
+/// The extrema of a segmented run ([`Peaks`]), and the root events that only found extrema
+/// removed from `seg.events` (the releases and state events stay, as before).
+fn peaks(model: &mut dyn Model, seg: &mut Segmented, layout: RootLayout) -> Peaks {
+    let first = layout.releases + layout.events;
+    let mut out = Peaks::default();
+    for ev in &seg.events {
+        if ev.fired.get(first).is_some_and(|f| *f != 0) {
+            out.alpha.push((ev.t, model.libration(&ev.y)[0]));
+        }
+    }
+    if let Some(extrema) = model.extrema().filter(|_| layout.extrema > 0) {
+        let keys = extrema.extremum_keys();
+        let mut max = vec![0.0f64; keys.len()];
+        let mut q = vec![0.0; keys.len()];
+        let states = seg.states.iter().map(|(t, y)| (*t, y));
+        let marks = seg.marks.iter().map(|(_, t, y)| (*t, y));
+        let roots = seg
+            .events
+            .iter()
+            .filter(|e| e.fired[first + EXTREMUM_ROOTS..].iter().any(|f| *f != 0))
+            .map(|e| (e.t, &e.y));
+        for (tau, y) in states.chain(marks).chain(roots) {
+            extrema.extremum_values(tau, y, &mut q);
+            for (m, v) in max.iter_mut().zip(&q) {
+                *m = m.max(v.abs());
+            }
+        }
+        extrema.record_maxima(&max);
+        out.maxima = keys.iter().copied().zip(max).collect();
+    }
+    seg.events
+        .retain(|e| e.fired.iter().take(first).any(|f| *f != 0));
+    out
+}
+
+/// max |α| over the instants τ for which `keep(τ)` holds: at the extrema of α that the
+/// rootfinding found on the solution (`peaks`), at every output row (the run's ends among
+/// them) and at every scheduled event, so that it does not depend on the output interval.
+/// None where no instant is kept.
+fn max_abs_alpha(
+    model: &dyn Model,
+    seg: &Segmented,
+    peaks: &[(f64, f64)],
+    keep: impl Fn(f64) -> bool,
+) -> Option<f64> {
+    let rows = seg.states.iter().map(|(t, y)| (*t, model.libration(y)[0]));
+    let marks = seg
+        .marks
+        .iter()
+        .map(|(_, t, y)| (*t, model.libration(y)[0]));
+    rows.chain(marks)
+        .chain(peaks.iter().copied())
+        .filter(|(t, _)| keep(*t))
+        .map(|(_, a)| a.abs())
+        .reduce(f64::max)
 }
 
 impl DaeSystem for WithRoots<'_> {
@@ -691,31 +826,35 @@ impl DaeSystem for WithRoots<'_> {
     fn residual(&mut self, t: f64, y: &[f64], yp: &[f64], r: &mut [f64]) -> Result<(), ModelError> {
         self.dae()?.residual(t, y, yp, r)
     }
-    fn has_jacobian(&self) -> bool {
-        self.dae_jacobian.0
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn DaeJacobian> {
+        self.model
+            .residual_form()
+            .and_then(|d| d.analytic_jacobian())
     }
     fn jacobian_structure(&self) -> JacobianStructure {
-        self.dae_jacobian.1
+        self.dae_structure
     }
-    fn jacobian(
-        &mut self,
-        t: f64,
-        cj: f64,
-        y: &[f64],
-        yp: &[f64],
-        r: &[f64],
-        jac: &mut JacobianMatrix<'_>,
-    ) -> Result<(), ModelError> {
-        self.dae()?.jacobian(t, cj, y, yp, r, jac)
-    }
-    fn num_roots(&self) -> usize {
-        self.roots.len() + self.model.num_event_roots()
-    }
-    fn roots(&mut self, tau: f64, y: &[f64], _yp: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
-        self.root_values(tau, y, g)
+    fn roots(&mut self) -> Option<&mut dyn DaeRoots> {
+        Some(self)
     }
 }
 
+impl DaeRoots for WithRoots<'_> {
+    fn dae_root_count(&self) -> usize {
+        self.count()
+    }
+    fn dae_root_values(
+        &mut self,
+        tau: f64,
+        y: &[f64],
+        _yp: &[f64],
+        g: &mut [f64],
+    ) -> Result<(), ModelError> {
+        self.values(tau, y, g)
+    }
+}
+
+// Every capability of the model passes through: the wrapper only adds root functions.
 impl OdeSystem for WithRoots<'_> {
     fn dim(&self) -> usize {
         self.model.dim()
@@ -723,60 +862,37 @@ impl OdeSystem for WithRoots<'_> {
     fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
         self.model.rhs(t, y, ydot)
     }
-    fn has_jacobian(&self) -> bool {
-        self.model.has_jacobian()
-    }
     fn jacobian_structure(&self) -> JacobianStructure {
         self.model.jacobian_structure()
     }
-    fn jacobian(
-        &mut self,
-        t: f64,
-        y: &[f64],
-        fy: &[f64],
-        jac: &mut JacobianMatrix<'_>,
-    ) -> Result<(), ModelError> {
-        self.model.jacobian(t, y, fy, jac)
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn Jacobian> {
+        self.model.analytic_jacobian()
     }
-    // Every capability of the model passes through: the wrapper only adds root functions.
-    fn has_split(&self) -> bool {
-        self.model.has_split()
+    fn split(&mut self) -> Option<&mut dyn SplitRhs> {
+        self.model.split()
     }
-    fn rhs_explicit(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
-        self.model.rhs_explicit(t, y, ydot)
+    fn newton_solver(&mut self) -> Option<&mut dyn NewtonSolver> {
+        self.model.newton_solver()
     }
-    fn rhs_implicit(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
-        self.model.rhs_implicit(t, y, ydot)
+    fn roots(&mut self) -> Option<&mut dyn Roots> {
+        Some(self)
     }
-    fn has_jacobian_implicit(&self) -> bool {
-        self.model.has_jacobian_implicit()
+}
+
+impl Roots for WithRoots<'_> {
+    fn root_count(&self) -> usize {
+        self.count()
     }
-    fn jacobian_implicit(
-        &mut self,
-        t: f64,
-        y: &[f64],
-        fy: &[f64],
-        jac: &mut JacobianMatrix<'_>,
-    ) -> Result<(), ModelError> {
-        self.model.jacobian_implicit(t, y, fy, jac)
+    fn root_stops(&mut self, k: usize) -> bool {
+        let (nr, ne) = (self.roots.len(), self.events);
+        (nr..nr + ne).contains(&k)
+            && self
+                .model
+                .event_roots()
+                .is_some_and(|e| e.event_root_stops(k - nr))
     }
-    fn has_newton_solver(&self) -> bool {
-        self.model.has_newton_solver()
-    }
-    fn newton_setup(&mut self, t: f64, y: &[f64], gamma: f64) -> Result<(), ModelError> {
-        self.model.newton_setup(t, y, gamma)
-    }
-    fn newton_solve(&mut self, b: &mut [f64]) -> Result<(), ModelError> {
-        self.model.newton_solve(b)
-    }
-    fn num_roots(&self) -> usize {
-        self.roots.len() + self.model.num_event_roots()
-    }
-    fn root_stops(&self, k: usize) -> bool {
-        k >= self.roots.len() && self.model.event_root_stops(k - self.roots.len())
-    }
-    fn roots(&mut self, tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
-        self.root_values(tau, y, g)
+    fn root_values(&mut self, tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
+        self.values(tau, y, g)
     }
 }
 
@@ -860,13 +976,20 @@ fn check_size(duration_s: f64, run: &RunParams, width: usize) -> Result<(), RunE
 
 /// The method `run.method` names for this model (`auto` resolved: the model's own choice,
 /// [`auto_settings`], or else [`MethodName::resolve`]).
-pub fn resolved_method(model: &dyn Model, run: &RunParams) -> MethodName {
+pub fn resolved_method(model: &mut dyn Model, run: &RunParams) -> MethodName {
+    let split = model.split().is_some();
+    resolved_method_for(model, split, run)
+}
+
+/// [`resolved_method`] for a model that has (`split`) or has not an explicit/implicit split,
+/// for a model that knows it without asking itself (its own tolerances).
+pub fn resolved_method_for(model: &dyn Model, split: bool, run: &RunParams) -> MethodName {
     if let Some(auto) = auto_settings(model, run) {
         return auto.method;
     }
     let bdf_settings = run.max_order.is_some() || run.stability_limit_detection;
     run.method
-        .resolve(model.has_split(), model.dim(), run.rtol, bdf_settings)
+        .resolve(split, model.dim(), run.rtol, bdf_settings)
 }
 
 /// `auto`'s model-specific settings: the model's own rule in the registry
@@ -880,13 +1003,14 @@ fn auto_settings(model: &dyn Model, run: &RunParams) -> Option<AutoSettings> {
 }
 
 /// Whether `method` fits `model` (IMEX needs a split, IDA a residual form).
-pub fn method_fits(method: MethodName, model: &dyn Model) -> bool {
-    method.fits(model.has_split(), model.has_residual_form())
+pub fn method_fits(method: MethodName, model: &mut dyn Model) -> bool {
+    let split = model.split().is_some();
+    method.fits(split, model.residual_form().is_some())
 }
 
 /// Refuses a method that does not fit the model (IMEX without a split, IDA without a
 /// residual form), naming `run.method` and the methods that fit.
-pub fn check_method_fits(model: &dyn Model, run: &RunParams) -> Result<(), RunError> {
+pub fn check_method_fits(model: &mut dyn Model, run: &RunParams) -> Result<(), RunError> {
     if method_fits(run.method, model) {
         if run.method == MethodName::Ida && run.implicit_options() != ImplicitOptions::default() {
             // IDA keeps its own Newton settings: the keys would be ignored.
@@ -927,12 +1051,12 @@ pub fn check_method_fits(model: &dyn Model, run: &RunParams) -> Result<(), RunEr
 }
 
 /// Whether the run's Newton systems go to the model's own solver
-/// ([`OdeSystem::has_newton_solver`]): `run.linear_solver = "auto"`, the analytic Jacobian and
+/// ([`OdeSystem::newton_solver`]): `run.linear_solver = "auto"`, the analytic Jacobian and
 /// a method that takes it (CVODE, ARKStep's DIRK tables).
-pub fn uses_own_newton_solver(model: &dyn Model, run: &RunParams) -> bool {
+pub fn uses_own_newton_solver(model: &mut dyn Model, run: &RunParams) -> bool {
     let method = resolved_method(model, run);
-    model.has_newton_solver()
-        && model.has_jacobian()
+    model.newton_solver().is_some()
+        && model.analytic_jacobian().is_some()
         && run.linear_solver == LinearSolverChoice::Auto
         && run.jacobian == JacobianMode::Analytic
         && matches!(
@@ -944,7 +1068,7 @@ pub fn uses_own_newton_solver(model: &dyn Model, run: &RunParams) -> bool {
 
 /// The integrator of a run: IDA on the residual form for `run.method = "ida"`, otherwise the
 /// ODE method of [`solver_options`].
-pub fn integrator(model: &dyn Model, run: &RunParams) -> Integrator {
+pub fn integrator(model: &mut dyn Model, run: &RunParams) -> Integrator {
     let options = solver_options(model, run);
     match resolved_method(model, run) {
         MethodName::Ida => Integrator::Dae(DaeOptions::from_ode(&options)),
@@ -953,7 +1077,7 @@ pub fn integrator(model: &dyn Model, run: &RunParams) -> Integrator {
 }
 
 /// Solver options of a model for a run's settings (absolute tolerances from the model).
-pub fn solver_options(model: &dyn Model, run: &RunParams) -> SolverOptions {
+pub fn solver_options(model: &mut dyn Model, run: &RunParams) -> SolverOptions {
     let omega = model.omega();
     let method = resolved_method(model, run).method();
     let auto = auto_settings(model, run);
@@ -990,7 +1114,7 @@ pub fn run(
             // The companion runs with the same settings, or `auto` where the method does
             // not fit it (IMEX on the rigid model).
             let mut own = run.clone();
-            if !method_fits(own.method, c.as_ref()) {
+            if !method_fits(own.method, c.as_mut()) {
                 own.method = MethodName::Auto;
             }
             Some(self::run(c.as_mut(), &own, &[], false, &mut |_| {})?)
@@ -1009,9 +1133,10 @@ pub fn run(
     let roots = release_roots(releases);
     let integrator = integrator(model, run);
     let y0 = model.initial_state().to_vec();
-    let seg = {
+    let (mut seg, layout) = {
         let mut system = WithRoots::new(&mut *model, roots.iter().map(|r| r.1).collect());
-        integrate_segmented(
+        let layout = system.layout();
+        let seg = integrate_segmented(
             &mut system,
             &y0,
             tau_end,
@@ -1021,8 +1146,10 @@ pub fn run(
             omega,
             progress,
             &mut |s: &mut WithRoots<'_>, e, tau, y| s.model.on_event(e, tau, y),
-        )?
+        )?;
+        (seg, layout)
     };
+    seg.peaks = peaks(model, &mut seg, layout);
     finish(model, run, releases, &roots, seg, t_end, companion)
 }
 
@@ -1181,17 +1308,22 @@ fn model_events(
 ) -> Vec<crate::model::ModelEvent> {
     let mut out = Vec::new();
     let mut left_out = 0usize;
+    let Some(roots) = model.event_roots() else {
+        return out;
+    };
+    let count = roots.event_root_count();
     for ev in &seg.events {
-        for (k, &f) in ev.fired.iter().enumerate().skip(release_roots) {
+        let fired = ev.fired.iter().enumerate().skip(release_roots).take(count);
+        for (k, &f) in fired {
             if f == 0 {
                 continue;
             }
-            let stops = model.event_root_stops(k - release_roots);
+            let stops = roots.event_root_stops(k - release_roots);
             if out.len() >= MAX_MODEL_EVENTS && !stops {
                 left_out += 1;
                 continue;
             }
-            out.extend(model.event_record(k - release_roots, f, ev.t, &ev.y));
+            out.extend(roots.event_record(k - release_roots, f, ev.t, &ev.y));
         }
     }
     if left_out > 0 {
@@ -1251,7 +1383,7 @@ fn finish(
     run: &RunParams,
     releases: &[ReleaseSpec],
     roots: &[(usize, RootSpec)],
-    seg: Segmented,
+    mut seg: Segmented,
     t_end: f64,
     companion: Option<RunResult>,
 ) -> Result<RunResult, RunError> {
@@ -1277,8 +1409,16 @@ fn finish(
         .iter()
         .map(|c| c.departure())
         .fold(f64::INFINITY, f64::min);
-    let in_transit =
-        |t_s: f64| last.is_some_and(|la| t_s * omega >= first_departure && t_s * omega <= la);
+    // The arrival and the figures after it only where the run reached it.
+    let end = seg.stopped.unwrap_or(t_end * omega);
+    let arrived = last.filter(|la| *la <= end);
+    let transit_end = last.map(|la| la.min(end));
+    let in_transit = |tau: f64| transit_end.is_some_and(|e| tau >= first_departure && tau <= e);
+    let alpha_max = |keep: &dyn Fn(f64) -> bool| max_abs_alpha(model, &seg, &seg.peaks.alpha, keep);
+    let post_arrival = arrived.and_then(|la| alpha_max(&|tau| tau >= la));
+    let max_abs_libration = alpha_max(&|_| true).unwrap_or(f64::NAN);
+    let in_transit_max = alpha_max(&in_transit).unwrap_or(f64::NAN);
+    let maxima = std::mem::take(&mut seg.peaks.maxima);
     let summary = RunSummary {
         model: model.name(),
         method: resolved_method(model, run).integrator().to_string(),
@@ -1289,13 +1429,10 @@ fn finish(
         libration_period_days: 2.0 * std::f64::consts::PI / (w * omega) / DAY_S,
         residual_libration_rad: res.map(|r| r.0),
         residual_phase_rad: res.map(|r| r.1),
-        post_arrival_max_abs_libration_rad: last
-            .and_then(|la| table.max_abs_where("alpha_rad", |t| t * omega > la)),
-        max_abs_libration_rad: table.max_abs("alpha_rad").unwrap_or(f64::NAN),
-        max_abs_libration_in_transit_rad: table
-            .max_abs_where("alpha_rad", in_transit)
-            .unwrap_or(f64::NAN),
-        last_arrival_days: last.map(|a| a / omega / DAY_S),
+        post_arrival_max_abs_libration_rad: post_arrival,
+        max_abs_libration_rad: max_abs_libration,
+        max_abs_libration_in_transit_rad: in_transit_max,
+        last_arrival_days: arrived.map(|a| a / omega / DAY_S),
         duration_days: t_end / DAY_S,
         climbers: climber_summaries(model, &table),
         arrivals,
@@ -1306,6 +1443,10 @@ fn finish(
         warnings,
         details: details(model, &table, companion.as_ref()),
     };
+    let mut summary = summary;
+    for (key, value) in maxima {
+        summary.details.insert(key.into(), value.into());
+    }
     Ok(RunResult { table, summary })
 }
 

@@ -4,7 +4,10 @@ use space_elevator::design::{Ribbon, RibbonParams};
 use space_elevator::earth::{Earth, SOLAR_DAY_RATE_RAD_S};
 use space_elevator::elastic::basis::LongitudinalBasis;
 use space_elevator::elastic::{ElasticModel, ModeSet};
-use space_elevator::solver::{solve, JacobianMatrix, Method, OdeSystem, SolverOptions, Tolerance};
+use space_elevator::solver::{
+    solve, ImplicitJacobian, Jacobian, JacobianMatrix, Method, OdeSystem,
+};
+use space_elevator::solver::{SolverOptions, SplitRhs, Tolerance};
 
 fn earth() -> Earth {
     Earth {
@@ -235,7 +238,7 @@ fn elastic_split_sums_to_the_rhs_and_its_jacobian_is_exact() {
     // Issue 10 item 3: f = f_E + f_I with f_I the stiff elastic terms; ∂f_I/∂y exact.
     let (mut m, tau, y) = stiff_case();
     let dim = y.len();
-    assert!(m.has_split() && m.has_jacobian_implicit());
+    assert!(m.split().is_some_and(|s| s.implicit_jacobian().is_some()));
     let (mut f, mut fe, mut fi) = (vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]);
     m.rhs(tau, &y, &mut f).unwrap();
     m.rhs_explicit(tau, &y, &mut fe).unwrap();
@@ -419,6 +422,30 @@ mod runs {
     fn fig55(extra: &[&str]) -> Scenario {
         let o: Vec<Override> = extra.iter().map(|s| Override::parse(s).unwrap()).collect();
         Scenario::load(std::path::Path::new("scenarios/thesis-fig5-5.toml"), &o).unwrap()
+    }
+
+    #[test]
+    fn maxima_come_from_the_solution_not_the_output_rows() {
+        let run = |extra: &[&str]| run_scenario(&fig55(extra), &mut |_| {}).unwrap().summary;
+        let (fine, coarse) = (run(&[]), run(&["run.output_interval_s=432000"]));
+        let pairs = [
+            (fine.max_abs_libration_rad, coarse.max_abs_libration_rad),
+            (
+                fine.post_arrival_max_abs_libration_rad.unwrap(),
+                coarse.post_arrival_max_abs_libration_rad.unwrap(),
+            ),
+            (
+                fine.max_abs_libration_in_transit_rad,
+                coarse.max_abs_libration_in_transit_rad,
+            ),
+        ];
+        for (a, b) in pairs {
+            assert!((a - b).abs() < 1e-4 * b.abs(), "{a} vs {b}");
+        }
+        let short = run(&["run.duration_s=86400"]);
+        assert_eq!(short.last_arrival_days, None);
+        assert_eq!(short.post_arrival_max_abs_libration_rad, None);
+        assert_eq!(short.residual_libration_rad, None);
     }
 
     fn libration_gap(s: &Scenario) -> (f64, f64, f64) {

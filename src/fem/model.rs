@@ -2,7 +2,8 @@
 //! (equations in the module doc of [`super`]).
 
 use super::{potential, potential_gradient, BaseMotion, FemModel, GAUSS_POINTS};
-use crate::solver::{JacobianMatrix, JacobianStructure, ModelError, OdeSystem};
+use crate::solver::{Jacobian, JacobianMatrix, JacobianStructure, ModelError};
+use crate::solver::{NewtonSolver, OdeSystem};
 
 /// Ω× in the rotating frame: Ω×v = (−v_y, v_x, 0).
 const OMEGA_CROSS: [[f64; 3]; 3] = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]];
@@ -209,6 +210,23 @@ impl FemModel {
         }
     }
 
+    /// d/dτ of element `e`'s stress (Pa per τ) at `y` without Kelvin–Voigt damping (η = 0:
+    /// the tension is EA ε, so its rate is EA ε̇), where the element is taut.
+    pub fn undamped_stress_rate(&self, e: usize, y: &[f64]) -> f64 {
+        let (d, b) = (self.d, 2 * self.d);
+        let (ia, ib) = (e * b, (e + 1) * b);
+        let (ra, rb) = (vec3(y, ia, d), vec3(y, ib, d));
+        let (va, vb) = (vec3(y, ia + d, d), vec3(y, ib + d, d));
+        let dr = [rb[0] - ra[0], rb[1] - ra[1], rb[2] - ra[2]];
+        let dv = [vb[0] - va[0], vb[1] - va[1], vb[2] - va[2]];
+        let (_, _, eps, epsd) = element_tension(self.ea[e], self.l0e[e], 0.0, dr, dv);
+        if eps > 0.0 {
+            self.ea[e] * epsd * self.tension_scale_n() / self.area_e[e]
+        } else {
+            0.0
+        }
+    }
+
     /// Tension scale: model tension × this = N.
     pub fn tension_scale_n(&self) -> f64 {
         self.m_s * self.omega * self.omega * self.l0
@@ -359,20 +377,12 @@ impl OdeSystem for FemModel {
         Ok(())
     }
 
-    fn has_jacobian(&self) -> bool {
-        true
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn Jacobian> {
+        Some(self)
     }
 
-    fn has_newton_solver(&self) -> bool {
-        true
-    }
-
-    fn newton_setup(&mut self, tau: f64, y: &[f64], gamma: f64) -> Result<(), ModelError> {
-        self.setup_newton(tau, y, gamma)
-    }
-
-    fn newton_solve(&mut self, b: &mut [f64]) -> Result<(), ModelError> {
-        self.solve_newton(b)
+    fn newton_solver(&mut self) -> Option<&mut dyn NewtonSolver> {
+        Some(self)
     }
 
     fn jacobian_structure(&self) -> JacobianStructure {
@@ -383,7 +393,19 @@ impl OdeSystem for FemModel {
             lower: ((2 * b + 2) * d - 1).min(cap),
         }
     }
+}
 
+impl NewtonSolver for FemModel {
+    fn newton_setup(&mut self, tau: f64, y: &[f64], gamma: f64) -> Result<(), ModelError> {
+        self.setup_newton(tau, y, gamma)
+    }
+
+    fn newton_solve(&mut self, b: &mut [f64]) -> Result<(), ModelError> {
+        self.solve_newton(b)
+    }
+}
+
+impl Jacobian for FemModel {
     fn jacobian(
         &mut self,
         tau: f64,

@@ -4,7 +4,7 @@ use super::equilibrium::EquilibriumReport;
 use super::{BaseMotion, FemModel};
 use crate::climber::Climber;
 use crate::design::Ribbon;
-use crate::model::{Model, ModelEvent, PanelSpec, PayloadState};
+use crate::model::{EventRoots, Extrema, Model, ModelEvent, PanelSpec, PayloadState};
 use crate::run::Table;
 use crate::scenario::{RunParams, Scenario, ScenarioError};
 use crate::solver::{ModelError, OdeSystem};
@@ -36,6 +36,8 @@ pub struct RunInputs {
     pub(crate) snapshots: Vec<(f64, Vec<[f64; 3]>)>,
     /// Tension envelope over the output rows, per element (N): min, max, last.
     pub(crate) envelope: Vec<[f64; 3]>,
+    /// The run's largest stress from the solution (Pa; [`Extrema`]), where it has one.
+    pub(crate) solution_max_stress_pa: Option<f64>,
 }
 
 fn key(k: &str, m: String) -> ScenarioError {
@@ -394,9 +396,11 @@ impl Model for FemModel {
         let (smin, _) = table
             .min_max("min_stress_pa")
             .unwrap_or((f64::NAN, f64::NAN));
-        let (_, smax) = table
-            .min_max("max_stress_pa")
-            .unwrap_or((f64::NAN, f64::NAN));
+        let smax = self.run.solution_max_stress_pa.unwrap_or_else(|| {
+            table
+                .min_max("max_stress_pa")
+                .map_or(f64::NAN, |(_, hi)| hi)
+        });
         put("min_stress_pa", smin.into());
         put("max_stress_pa", smax.into());
         put(
@@ -456,12 +460,81 @@ impl Model for FemModel {
         &self.run.warnings
     }
 
-    fn num_event_roots(&self) -> usize {
+    fn event_roots(&mut self) -> Option<&mut dyn EventRoots> {
+        Some(self)
+    }
+
+    fn extrema(&mut self) -> Option<&mut dyn Extrema> {
+        Some(self)
+    }
+
+    fn extra_files(&mut self) -> Vec<(String, Vec<u8>)> {
+        let mut files = vec![(
+            "tension.csv".into(),
+            std::mem::take(&mut self.run.tension_csv).into_bytes(),
+        )];
+        if !self.run.envelope.is_empty() {
+            files.push(("tension_envelope.csv".into(), self.envelope_csv()));
+            // A figure that cannot be drawn (no finite point) is left out, not a failure.
+            if let Ok(svg) = self.envelope_figure().to_svg() {
+                files.push(("tension_envelope.svg".into(), svg.into_bytes()));
+            }
+        }
+        if !self.run.snapshot_taus.is_empty() && !self.run.shapes_csv.is_empty() {
+            files.push((
+                "shapes.csv".into(),
+                self.run.shapes_csv.clone().into_bytes(),
+            ));
+            if let Ok(svg) = self.shapes_figure().to_svg() {
+                files.push(("shapes.svg".into(), svg.into_bytes()));
+            }
+        }
+        files
+    }
+}
+
+/// The base displacement, whose maximum comes from the roots of the base velocity, and
+/// without damping the largest stress, from the roots of the stress rate of the element
+/// that carries it (a change of that element is a jump of the rate, found as a root too, so
+/// the maxima at the crossings are among them). With damping the tension depends on the
+/// strain rate, whose rate needs the accelerations: `max_stress_pa` stays the rows' maximum.
+/// `rupture_margin` is computed from the same largest stress.
+impl Extrema for FemModel {
+    fn extremum_keys(&self) -> &'static [&'static str] {
+        if self.eta == 0.0 {
+            &["max_abs_base_displacement_m", "max_stress_pa"]
+        } else {
+            &["max_abs_base_displacement_m"]
+        }
+    }
+
+    fn extremum_values(&mut self, _tau: f64, y: &[f64], q: &mut [f64]) {
+        q[0] = y[1] * self.l0;
+        if let Some(s) = q.get_mut(1) {
+            *s = self.largest_stress(y).0;
+        }
+    }
+
+    fn record_maxima(&mut self, maxima: &[f64]) {
+        self.run.solution_max_stress_pa = maxima.get(1).copied();
+    }
+
+    fn extremum_rates(&mut self, _tau: f64, y: &[f64], rate: &mut [f64]) {
+        rate[0] = y[self.d + 1];
+        if rate.len() > 1 {
+            let (_, e) = self.largest_stress(y);
+            rate[1] = self.undamped_stress_rate(e, y);
+        }
+    }
+}
+
+impl EventRoots for FemModel {
+    fn event_root_count(&self) -> usize {
         // Slack always; rupture with a rupture stress.
         1 + usize::from(self.params.rupture_stress_pa.is_some())
     }
 
-    fn event_roots(&mut self, _tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
+    fn event_root_values(&mut self, _tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
         let (slack, _) = self.least_tension(y);
         g[0] = slack;
         if let Some(sr) = self.params.rupture_stress_pa {
@@ -523,30 +596,6 @@ impl Model for FemModel {
             message,
             stopped_run: stopped,
         })
-    }
-
-    fn extra_files(&mut self) -> Vec<(String, Vec<u8>)> {
-        let mut files = vec![(
-            "tension.csv".into(),
-            std::mem::take(&mut self.run.tension_csv).into_bytes(),
-        )];
-        if !self.run.envelope.is_empty() {
-            files.push(("tension_envelope.csv".into(), self.envelope_csv()));
-            // A figure that cannot be drawn (no finite point) is left out, not a failure.
-            if let Ok(svg) = self.envelope_figure().to_svg() {
-                files.push(("tension_envelope.svg".into(), svg.into_bytes()));
-            }
-        }
-        if !self.run.snapshot_taus.is_empty() && !self.run.shapes_csv.is_empty() {
-            files.push((
-                "shapes.csv".into(),
-                self.run.shapes_csv.clone().into_bytes(),
-            ));
-            if let Ok(svg) = self.shapes_figure().to_svg() {
-                files.push(("shapes.svg".into(), svg.into_bytes()));
-            }
-        }
-        files
     }
 }
 

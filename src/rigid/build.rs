@@ -4,7 +4,7 @@ use super::closed_form::{wind_coefficient, ConstantSpeedTransit};
 use super::RigidModel;
 use crate::climber::{Climber, Leg};
 use crate::design::Ribbon;
-use crate::model::{Model, PanelSpec, PayloadState};
+use crate::model::{Extrema, Model, PanelSpec, PayloadState};
 use crate::run::Table;
 use crate::scenario::RunParams;
 use crate::scenario::{Scenario, ScenarioError};
@@ -105,6 +105,21 @@ impl RigidModel {
     }
 }
 
+/// The free base's displacement, whose maximum comes from the roots of its velocity.
+impl Extrema for RigidModel {
+    fn extremum_keys(&self) -> &'static [&'static str] {
+        &["max_abs_base_displacement_m"]
+    }
+
+    fn extremum_values(&mut self, _tau: f64, y: &[f64], q: &mut [f64]) {
+        q[0] = y[2] * self.h;
+    }
+
+    fn extremum_rates(&mut self, _tau: f64, y: &[f64], rate: &mut [f64]) {
+        rate[0] = y[3];
+    }
+}
+
 impl Model for RigidModel {
     fn name(&self) -> &'static str {
         "rigid"
@@ -140,7 +155,10 @@ impl Model for RigidModel {
             // weight: its orders 3–5 are unstable on the imaginary axis for |h ω_b| below
             // 1.9, 4.7 and 9.4, and the tight velocity weight is what keeps the base mode from
             // growing (with 1.24e-9 m/s its d_b error grows from 67 µm to 14 mm).
-            if crate::run::resolved_method(self, run).method().is_arkstep() {
+            if crate::run::resolved_method_for(self, false, run)
+                .method()
+                .is_arkstep()
+            {
                 if let Some(w) = self.base_mode {
                     velocity = velocity.max(w * base);
                 }
@@ -153,6 +171,14 @@ impl Model for RigidModel {
 
     fn libration(&self, y: &[f64]) -> [f64; 2] {
         [y[0], y[1]]
+    }
+
+    fn extrema(&mut self) -> Option<&mut dyn Extrema> {
+        if self.base.fixed {
+            None
+        } else {
+            Some(self)
+        }
     }
 
     fn libration_frequency(&mut self) -> (f64, String) {

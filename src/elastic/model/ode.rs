@@ -3,7 +3,7 @@
 //! stiffness and gyroscopic matrices.
 
 use super::{structured, Dual8, DualResidual, ElasticModel, Part, CHUNK};
-use crate::solver::{JacobianMatrix, ModelError, OdeSystem};
+use crate::solver::{ImplicitJacobian, Jacobian, JacobianMatrix, ModelError, OdeSystem, SplitRhs};
 use nalgebra::DMatrix;
 
 impl ElasticModel {
@@ -80,10 +80,16 @@ impl OdeSystem for ElasticModel {
         Ok(())
     }
 
-    fn has_jacobian(&self) -> bool {
-        true
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn Jacobian> {
+        Some(self)
     }
 
+    fn split(&mut self) -> Option<&mut dyn SplitRhs> {
+        Some(self)
+    }
+}
+
+impl Jacobian for ElasticModel {
     fn jacobian(
         &mut self,
         tau: f64,
@@ -93,11 +99,9 @@ impl OdeSystem for ElasticModel {
     ) -> Result<(), ModelError> {
         self.first_order_jacobian(tau, y, &fy[self.n..], Part::All, jac)
     }
+}
 
-    fn has_split(&self) -> bool {
-        true
-    }
-
+impl SplitRhs for ElasticModel {
     fn rhs_explicit(&mut self, tau: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
         let n = self.n;
         ydot[..n].copy_from_slice(&y[n..]);
@@ -110,10 +114,12 @@ impl OdeSystem for ElasticModel {
         self.part_accelerations(tau, y, Part::Stiff, &mut ydot[n..])
     }
 
-    fn has_jacobian_implicit(&self) -> bool {
-        true
+    fn implicit_jacobian(&mut self) -> Option<&mut dyn ImplicitJacobian> {
+        Some(self)
     }
+}
 
+impl ImplicitJacobian for ElasticModel {
     fn jacobian_implicit(
         &mut self,
         tau: f64,
