@@ -5,8 +5,16 @@
 /// (key, message) of an input error.
 pub type KeyError = (String, String);
 
-/// `v` for an error message: up to 6 significant digits, exponent form outside [1e-3, 1e7),
-/// `NaN`, `inf` and `-inf` spelled out.
+/// Smallest magnitude [`show`] writes positionally (below it: exponent form).
+pub const POSITIONAL_MIN: f64 = 1e-3;
+/// Magnitude from which [`show`] writes exponent form (1e7 = "1e7", 9999999 as is).
+pub const POSITIONAL_MAX: f64 = 1e7;
+
+/// The one formatter of printed numbers: the shortest digits that parse back to `v` exactly
+/// (Rust's round-trip algorithm; `1.0000001` stays `1.0000001`, `200.0001` stays `200.0001`),
+/// written positionally in [1e-3, 1e7) and in exponent form outside (`1e300`, `-2.5e-9`,
+/// `3.5e10`), `NaN`, `inf` and `-inf` spelled out. At most 24 characters for any f64
+/// (`-1.2345678901234567e-308`), never the 300 digits of `format!("{}", 1e300)`.
 pub fn show(v: f64) -> String {
     if v.is_nan() {
         return "NaN".into();
@@ -15,22 +23,33 @@ pub fn show(v: f64) -> String {
         return if v > 0.0 { "inf".into() } else { "-inf".into() };
     }
     let a = v.abs();
-    if v == 0.0 || (1e-3..1e7).contains(&a) {
-        let decimals = if v == 0.0 {
-            0
-        } else {
-            (5 - a.log10().floor() as i32).max(0) as usize
-        };
-        let s = format!("{v:.decimals$}");
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s
-        }
+    if v == 0.0 || (POSITIONAL_MIN..POSITIONAL_MAX).contains(&a) {
+        // -0 prints as "-0", which parses back to -0.
+        format!("{v}")
     } else {
-        let s = format!("{v:.5e}");
+        format!("{v:e}")
+    }
+}
+
+/// `v` with `decimals` digits after the point where [`show`] writes it positionally (the
+/// fixed columns of a report: `{:.1}` of 35786.03 km), otherwise [`show`] rounded to
+/// `decimals + 1` significant digits in exponent form: a report's figure never takes 100–300
+/// digits (a 1e146 taper ratio is `1.0e146`-like, not 147 digits).
+pub fn show_fixed(v: f64, decimals: usize) -> String {
+    if !v.is_finite() {
+        return show(v);
+    }
+    let a = v.abs();
+    if v == 0.0 || (POSITIONAL_MIN..POSITIONAL_MAX).contains(&a) {
+        format!("{v:.decimals$}")
+    } else {
+        let s = format!("{v:.decimals$e}");
         let (m, e) = s.split_once('e').expect("exponent form");
-        let m = m.trim_end_matches('0').trim_end_matches('.');
+        let m = if m.contains('.') {
+            m.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            m
+        };
         format!("{m}e{e}")
     }
 }
@@ -100,12 +119,63 @@ mod tests {
         assert_eq!(show(1e300), "1e300");
         assert_eq!(show(-2.5e-9), "-2.5e-9");
         assert_eq!(show(0.1001), "0.1001");
-        assert_eq!(show(0.0012345678), "0.00123457");
+        assert_eq!(show(0.0012345678), "0.0012345678");
+        assert_eq!(show(1.0000001), "1.0000001");
+        assert_eq!(show(200.0001), "200.0001");
+        assert_eq!(show(53999.99999999999), "53999.99999999999");
+        assert_eq!(show(1e7), "1e7");
+        assert_eq!(show(9999999.0), "9999999");
+        assert_eq!(show(-0.0), "-0");
+        assert_eq!(show(5e-324), "5e-324");
+        assert_eq!(show(f64::MAX), "1.7976931348623157e308");
+        assert_eq!(show(f64::NEG_INFINITY), "-inf");
         assert_eq!(show(35e9), "3.5e10");
         assert_eq!(show(280.0), "280");
         assert_eq!(show(0.0), "0");
         assert_eq!(show(f64::INFINITY), "inf");
         assert_eq!(show(f64::NAN), "NaN");
+    }
+
+    #[test]
+    fn fixed_columns_fall_back_to_exponent_form() {
+        assert_eq!(show_fixed(35786.034, 1), "35786.0");
+        assert_eq!(show_fixed(0.0, 2), "0.00");
+        assert_eq!(show_fixed(1.3e162, 3), "1.3e162");
+        assert_eq!(show_fixed(-2.345678e-200, 2), "-2.35e-200");
+        assert_eq!(show_fixed(1e300, 1), "1e300");
+        assert_eq!(show_fixed(f64::NAN, 1), "NaN");
+        assert!(show_fixed(f64::MAX, 4).len() < 16);
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(20_000))]
+        /// Every f64 bit pattern: `show` parses back to the same value (NaN to a NaN), in at
+        /// most 24 characters.
+        #[test]
+        fn show_round_trips_every_f64_in_at_most_24_characters(bits in proptest::num::u64::ANY) {
+            let v = f64::from_bits(bits);
+            let s = show(v);
+            proptest::prop_assert!(s.chars().count() <= 24, "{v:e}: {s}");
+            let back: f64 = s.parse().map_err(|e| {
+                proptest::test_runner::TestCaseError::fail(format!("{s}: {e}"))
+            })?;
+            if v.is_nan() {
+                proptest::prop_assert!(back.is_nan());
+            } else {
+                proptest::prop_assert_eq!(back.to_bits(), v.to_bits(), "{}", s);
+            }
+            proptest::prop_assert!(show_fixed(v, 4).chars().count() <= 24, "{}", show_fixed(v, 4));
+        }
+
+        /// Decimal inputs as a person types them print as typed (up to 15 significant digits).
+        #[test]
+        fn typed_decimals_print_as_typed(m in 1u64..1_000_000_000_000_000u64, e in -20i32..20) {
+            let typed = format!("{m}e{e}");
+            let v: f64 = typed.parse().unwrap();
+            let back: f64 = show(v).parse().unwrap();
+            proptest::prop_assert_eq!(back, v);
+            proptest::prop_assert!(show(v).len() <= 24);
+        }
     }
 
     #[test]

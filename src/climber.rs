@@ -116,6 +116,61 @@ impl Climber {
     }
 }
 
+/// Top of the atmosphere for the climbers' speed warning (m along the ribbon): the Kármán
+/// line, where the exponential atmosphere of Eq. (3.34) is down to e^−14 of sea level.
+pub const ATMOSPHERE_TOP_M: f64 = 100.0e3;
+
+/// Fastest speed in the atmosphere without a warning (m/s): the speed of sound at sea level.
+/// The models put no aerodynamic load on a climber; above it one would be a hypersonic body
+/// in dense air (drag and heating none of the models has).
+pub const MAX_ATMOSPHERE_SPEED_M_S: f64 = 340.0;
+
+/// Warnings for climbers moving faster than [`MAX_ATMOSPHERE_SPEED_M_S`] below
+/// [`ATMOSPHERE_TOP_M`] (a constant-speed leg, `time_ratio = 0`, starts at full speed at the
+/// ground): the climber's fastest speed there and where. `length_m` is the ribbon length the
+/// positions are fractions of; `omega` Ω (rad/s).
+pub fn atmosphere_speed_warnings(climbers: &[Climber], length_m: f64, omega: f64) -> Vec<String> {
+    let top = ATMOSPHERE_TOP_M / length_m;
+    let to_m_s = length_m * omega;
+    let mut out = Vec::new();
+    for (i, c) in climbers.iter().enumerate() {
+        let mut fastest: Option<(f64, f64)> = None;
+        for leg in c.legs.iter().filter(|l| l.from.min(l.to) < top) {
+            // Sampled over the leg (speed is monotone on each ramp, constant in the cruise):
+            // the cruise's speed is reached within one sample of a ramp's end.
+            let n = 4096;
+            for k in 0..=n {
+                let tau = leg.start + leg.duration() * k as f64 / n as f64;
+                let [d, v, _] = leg.kinematics(tau);
+                let speed = v.abs() * to_m_s;
+                if d < top && fastest.is_none_or(|(s, _)| speed > s) {
+                    fastest = Some((speed, d * length_m));
+                }
+            }
+            if leg.time_ratio == 0.0 && leg.from < top {
+                // The jump to full speed at the leg's start.
+                let speed = leg.cruise_speed * to_m_s;
+                if fastest.is_none_or(|(s, _)| speed > s) {
+                    fastest = Some((speed, leg.from * length_m));
+                }
+            }
+        }
+        if let Some((speed, at)) = fastest.filter(|(s, _)| *s > MAX_ATMOSPHERE_SPEED_M_S) {
+            out.push(format!(
+                "climbers[{i}] moves at {} km/h ({} m/s) at {} km along the ribbon, inside the \
+                 atmosphere (below {} km), faster than sound ({} m/s): the models put no drag \
+                 or heating on a climber; give the leg a time_ratio > 0 or a lower speed_km_h",
+                crate::check::show_fixed(speed * 3.6, 0),
+                crate::check::show_fixed(speed, 0),
+                crate::check::show_fixed(at / 1e3, 1),
+                crate::check::show(ATMOSPHERE_TOP_M / 1e3),
+                crate::check::show(MAX_ATMOSPHERE_SPEED_M_S)
+            ));
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -164,5 +219,41 @@ mod tests {
         let l = leg(0.1, 0.0, 1.0);
         assert!((l.cruise_time() - 1.0 / (0.0107 * 1.1)).abs() < 1e-12);
         assert!((l.ramp_time() - 0.1 * l.cruise_time()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn fast_climbers_in_the_atmosphere_get_a_warning() {
+        // 36,000 km/h from the ground at constant speed (T_R = 0): full speed at once.
+        let (length, omega) = (1.0e8, 7.292e-5);
+        let climber = |speed_km_h: f64, tr: f64| Climber {
+            mass_kg: 500.0,
+            legs: vec![Leg {
+                start: 0.0,
+                from: 0.0,
+                to: 1.0,
+                cruise_speed: speed_km_h / 3.6 / (length * omega),
+                time_ratio: tr,
+            }],
+        };
+        let w = atmosphere_speed_warnings(&[climber(36_000.0, 0.0)], length, omega);
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(
+            w[0].contains("36000 km/h") && w[0].contains("10000 m/s"),
+            "{}",
+            w[0]
+        );
+        assert!(
+            w[0].contains("climbers[0]") && w[0].contains("atmosphere"),
+            "{}",
+            w[0]
+        );
+        // The thesis's 200 km/h climber; a 2,000 km/h one at once (warned) and after a ramp
+        // of T_R = 0.1 over 100,000 km (77 m/s at 100 km: not warned).
+        assert!(atmosphere_speed_warnings(&[climber(200.0, 0.0)], length, omega).is_empty());
+        assert_eq!(
+            atmosphere_speed_warnings(&[climber(2_000.0, 0.0)], length, omega).len(),
+            1
+        );
+        assert!(atmosphere_speed_warnings(&[climber(2_000.0, 0.1)], length, omega).is_empty());
     }
 }

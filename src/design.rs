@@ -23,6 +23,11 @@ use std::fmt;
 /// linear elastic energy of Ch. 5).
 pub const MAX_NOMINAL_STRAIN: f64 = 0.1;
 
+/// The least mass a design must be able to carry (kg): m_e,max/ν = σ0 A0/(μ/R² − Ω²R) of
+/// Eq. (2.29) with the whole nominal stress as margin. Below a kilogram the ribbon carries no
+/// climber (the thesis's carries 5.9 t); every model and `design` refuse it.
+pub const MIN_CARRIED_MASS_KG: f64 = 1.0;
+
 /// A design parameter out of range, named by its scenario key.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct DesignError {
@@ -282,6 +287,30 @@ impl Ribbon {
                      or ribbon.stress_pa",
                     show(p.max_area_m2),
                     show(p.stress_pa)
+                ),
+            ));
+        }
+        // Eq. (2.29) with ν = 1: the heaviest mass the whole nominal base tension σ0 A0 holds
+        // against the net load at the surface. A design below MIN_CARRIED_MASS_KG holds less
+        // than a kilogram: a steel-like ribbon (σ0 = 1 GPa, γ = 7800 kg/m³: h̄ = 13 km, taper
+        // exp(335)) holds 1e-143 kg, and its models would report overstress factors of 1e162
+        // and negative pendulum frequencies.
+        let carried = self.max_climber_mass_kg(1.0);
+        if !(carried >= MIN_CARRIED_MASS_KG) {
+            return Err(err(
+                "ribbon.stress_pa",
+                format!(
+                    "= {} Pa with ribbon.density_kg_m3 = {} kg/m³ and ribbon.max_area_m2 = {} m² \
+                     gives {taper}: the base section A0 = {} m² holds m_e,max/ν = σ0 A0/(μ/R² − \
+                     Ω²R) = {} kg (Eq. 2.29 with ν = 1), less than {} kg, so the ribbon cannot \
+                     carry a climber; raise ribbon.stress_pa or ribbon.max_area_m2, or lower \
+                     ribbon.density_kg_m3 (σ0/γ sets the taper: Pearson's steel needs exp(99))",
+                    show(p.stress_pa),
+                    show(p.density_kg_m3),
+                    show(p.max_area_m2),
+                    show(self.base_area_m2()),
+                    show(carried),
+                    show(MIN_CARRIED_MASS_KG)
                 ),
             ));
         }
@@ -893,7 +922,7 @@ mod tests {
             "{e}"
         );
         // Every report that is produced has finite, positive outputs.
-        for stress in [2e9, 10e9, 35e9, 100e9] {
+        for stress in [10e9, 35e9, 100e9] {
             for length in [5e7, 1e8, 2e8] {
                 let p = RibbonParams {
                     stress_pa: stress,

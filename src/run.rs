@@ -7,7 +7,7 @@
 //! Arrivals are known in closed form (Eq. 3.37), so each one ends a segment and its state is
 //! recorded exactly there; CVODE's rootfinding is kept for events that depend on the state.
 
-use crate::check::show;
+use crate::check::{show, show_fixed};
 use crate::launch::{orbit_from_state, static_release, Orbit};
 use crate::model::{Event, Model, CLIMBER_COLUMNS};
 use crate::rigid::closed_form::residual;
@@ -43,9 +43,9 @@ impl fmt::Display for RunError {
         }
         write!(
             f,
-            "integration failed at t = {:.1} s ({:.4} days): {} (times inside the solver are τ = Ωt)",
-            self.t_s,
-            self.t_s / DAY_S,
+            "integration failed at t = {} s ({} days): {} (times inside the solver are τ = Ωt)",
+            show_fixed(self.t_s, 1),
+            show_fixed(self.t_s / DAY_S, 4),
             self.source
         )
     }
@@ -377,7 +377,8 @@ impl Integrator {
                 OdeSystem::rhs(system, t0, y0, &mut yp0).map_err(|e| {
                     SolverError::Input(format!(
                         "the model's right-hand side, which gives IDA's initial y', failed at \
-                         τ = {t0}: {}",
+                         τ = {}: {}",
+                        show(t0),
                         e.message
                     ))
                 })?;
@@ -557,9 +558,10 @@ fn advance<S: OdeSystem + DaeSystem>(
             return Err(RunError::failed(
                 t0 / omega,
                 SolverError::Input(format!(
-                    "the integrator returned {} of {} states for the segment ending at τ = {b}",
+                    "the integrator returned {} of {} states for the segment ending at τ = {}",
                     sol.y.len(),
-                    times.len()
+                    times.len(),
+                    show(b)
                 )),
             ));
         }
@@ -1075,7 +1077,7 @@ pub fn run(
     let roots = release_roots(releases);
     let integrator = integrator(model, run);
     let y0 = model.initial_state().to_vec();
-    let seg = {
+    let mut seg = {
         let mut system = WithRoots::new(&mut *model, roots.iter().map(|r| r.1).collect());
         integrate_segmented(
             &mut system,
@@ -1089,7 +1091,45 @@ pub fn run(
             &mut |s: &mut WithRoots<'_>, e, tau, y| s.model.on_event(e, tau, y),
         )?
     };
-    finish(model, run, releases, &roots, seg, t_end, companion)
+    let left = leave_validity(model, &mut seg, omega);
+    let mut result = finish(model, run, releases, &roots, seg, t_end, companion)?;
+    result.summary.events.extend(left);
+    Ok(result)
+}
+
+/// The run's stop where it leaves the model's range of validity ([`Model::validity`]): the
+/// first output state outside it ends the run there (the states, scheduled events and root
+/// events after it are dropped, as at a stopping root), and its record, which stops the run.
+fn leave_validity(
+    model: &dyn Model,
+    seg: &mut Segmented,
+    omega: f64,
+) -> Option<crate::model::ModelEvent> {
+    let (i, why) = seg
+        .states
+        .iter()
+        .enumerate()
+        .find_map(|(i, (_, y))| model.validity(y).map(|w| (i, w)))?;
+    let tau = seg.states[i].0;
+    seg.states.truncate(i + 1);
+    seg.marks.retain(|(_, t, _)| *t <= tau);
+    seg.events.retain(|e| e.t <= tau);
+    seg.stopped = Some(tau);
+    let t_s = tau / omega;
+    Some(crate::model::ModelEvent {
+        kind: "validity".into(),
+        t_s,
+        t_days: t_s / DAY_S,
+        element: None,
+        altitude_m: None,
+        stress_pa: None,
+        message: format!(
+            "{why}, at t = {} s ({} days)",
+            show_fixed(t_s, 1),
+            show_fixed(t_s / DAY_S, 4)
+        ),
+        stopped_run: true,
+    })
 }
 
 /// The output table of a segmented integration: t_s, t_days, the model's columns, the
@@ -1098,6 +1138,7 @@ fn table(
     model: &mut dyn Model,
     seg: &Segmented,
     companion: Option<&RunResult>,
+    (interval_s, t_end): (f64, f64),
 ) -> Result<Table, RunError> {
     let omega = model.omega();
     let nc = model.climbers().len();
@@ -1118,8 +1159,8 @@ fn table(
     let mut rows = Vec::with_capacity(seg.states.len());
     for (i, (tau, y)) in seg.states.iter().enumerate() {
         let mut row = vec![0.0; columns.len()];
-        row[0] = tau / omega;
-        row[1] = tau / omega / DAY_S;
+        row[0] = output_time_s(*tau, omega, interval_s, t_end);
+        row[1] = row[0] / DAY_S;
         let err = |e| RunError::model(*tau, omega, e);
         model
             .write_row(*tau, y, &mut row[2..2 + own])
@@ -1136,6 +1177,21 @@ fn table(
         rows.push(row);
     }
     Ok(Table { columns, rows })
+}
+
+/// t (s) of an output at τ: k × `interval_s` on the output grid (an integer counter: τ/Ω
+/// of τ = k Δτ gave 53999.99999999999 s for the 15th hour), `t_end` at the end, τ/Ω at any
+/// other instant (a stopping root).
+fn output_time_s(tau: f64, omega: f64, interval_s: f64, t_end: f64) -> f64 {
+    let t = tau / omega;
+    let k = (t / interval_s).round();
+    if same_instant(k * interval_s, t) {
+        k * interval_s
+    } else if same_instant(t, t_end) {
+        t_end
+    } else {
+        t
+    }
 }
 
 /// The state at each release: scheduled ones from the marks, the others from the first root
@@ -1322,7 +1378,12 @@ fn finish(
     companion: Option<RunResult>,
 ) -> Result<RunResult, RunError> {
     let omega = model.omega();
-    let table = table(model, &seg, companion.as_ref())?;
+    let table = table(
+        model,
+        &seg,
+        companion.as_ref(),
+        (run.output_interval_s, t_end),
+    )?;
     let climbers = model.climbers().to_vec();
     let last = last_arrival(&climbers);
     let (arrivals, last_state) = arrivals(model, &seg, last);

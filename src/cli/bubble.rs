@@ -71,7 +71,7 @@ pub fn run(args: BubbleArgs) -> Result<(), Failure> {
         .map(|&w| {
             model
                 .steady_bubble(-w)
-                .map_err(|e| Failure::input(anyhow::anyhow!("{e}")))
+                .map_err(|e| Failure::input(anyhow::anyhow!("--wind-m-s, --width-m: {e}")))
         })
         .collect::<Result<_, _>>()?;
     if let Some(path) = &args.plot {
@@ -86,18 +86,18 @@ pub fn run(args: BubbleArgs) -> Result<(), Failure> {
     }
     let mut out = format!(
         "Wind bubble (§5.5.4, Eq. 5.52), b_eff = {} m, C_D = {}, H = {} m; s* = −H ln(H/L0) = {:.2} km (Eq. 5.7)\n  wind_m_s  C_ss         bubble_displacement_km  base_departure_angle_deg\n",
-        aero.effective_width_m,
-        aero.drag_coefficient,
-        h,
+        check::show(aero.effective_width_m),
+        check::show(aero.drag_coefficient),
+        check::show(h),
         rows.first().map_or(f64::NAN, |b| b.bubble_position_m / 1e3)
     );
     for (w, b) in winds.iter().zip(&rows) {
         out.push_str(&format!(
-            "  {:<9} {:<12.4e} {:<23.3} {:.2}\n",
-            w,
+            "  {:<9} {:<12.4e} {:<23} {}\n",
+            check::show(*w),
             b.c_ss,
-            b.bubble_displacement_m / 1e3,
-            b.base_departure_angle_rad.to_degrees()
+            check::show_fixed(b.bubble_displacement_m / 1e3, 3),
+            check::show_fixed(b.base_departure_angle_rad.to_degrees(), 2)
         ));
     }
     emit(&out)

@@ -1,5 +1,6 @@
 //! `space-elevator design`: the properties of Chapter 2.
 use super::{emit, Failure, ScenarioArgs};
+use space_elevator::check::{show, show_fixed};
 use space_elevator::design::DesignReport;
 use space_elevator::scenario::Override;
 
@@ -98,89 +99,96 @@ fn table(r: &DesignReport) -> String {
     let mut out = String::new();
     out.push_str("Space-elevator design (thesis Ch. 2)\n");
     out.push_str(&format!(
-        "  Earth: μ = {:.9e} m³/s², R = {:.3} km, Ω = {:.10e} rad/s\n",
-        e.gravitational_parameter_m3_s2,
-        km(e.radius_m),
-        e.rotation_rate_rad_s
+        "  Earth: μ = {} m³/s², R = {} km, Ω = {} rad/s\n",
+        show(e.gravitational_parameter_m3_s2),
+        show(km(e.radius_m)),
+        show(e.rotation_rate_rad_s)
     ));
     out.push_str(&format!(
-        "  Ribbon: L = {:.1} km, σ0 = {} GPa, γ = {} kg/m³, E = {} GPa, A_m = {} mm²\n\n",
-        km(r.stretched_length_m),
-        r.ribbon.stress_pa / 1e9,
-        r.ribbon.density_kg_m3,
-        r.ribbon.modulus_pa / 1e9,
-        r.ribbon.max_area_m2 * 1e6
+        "  Ribbon: L = {} km, σ0 = {} GPa, γ = {} kg/m³, E = {} GPa, A_m = {} mm²\n\n",
+        show(km(r.stretched_length_m)),
+        show(r.ribbon.stress_pa / 1e9),
+        show(r.ribbon.density_kg_m3),
+        show(r.ribbon.modulus_pa / 1e9),
+        show(r.ribbon.max_area_m2 * 1e6)
     ));
     let mut line = |label: &str, value: String, eq: &str| {
         out.push_str(&format!("  {label:<50} {value:>18}   {eq}\n").replace("   \n", "\n"));
     };
     line(
         "geosynchronous radius R_G",
-        format!("{:.1} km", km(r.geosynchronous_radius_m)),
+        format!("{} km", show_fixed(km(r.geosynchronous_radius_m), 1)),
         "Eq. (2.4)",
     );
     line(
         "self-balanced length L",
-        format!("{:.1} km", km(r.self_balanced_length_m)),
+        format!("{} km", show_fixed(km(r.self_balanced_length_m), 1)),
         "Eq. (2.3)",
     );
     line(
         "  (L + R)/R_G",
-        format!("{:.4}", r.self_balanced_radius_over_geosynchronous),
+        format!(
+            "{}",
+            show_fixed(r.self_balanced_radius_over_geosynchronous, 4)
+        ),
         "",
     );
     line(
         "nominal strain ε0 = σ0/E",
-        format!("{:.4}", r.nominal_strain),
+        format!("{}", show_fixed(r.nominal_strain, 4)),
         "Eq. (2.5)",
     );
     line(
         "unstretched length L0",
-        format!("{:.1} km", km(r.unstretched_length_m)),
+        format!("{} km", show_fixed(km(r.unstretched_length_m), 1)),
         "Eq. (2.7)",
     );
     line(
         "characteristic height h̄",
-        format!("{:.1} km", km(r.characteristic_height_m)),
+        format!("{} km", show_fixed(km(r.characteristic_height_m), 1)),
         "Eq. (2.14)",
     );
     line(
         "taper ratio A_m/A0 (with 1+ε0)",
-        format!("{:.4}", r.taper_ratio),
+        format!("{}", show_fixed(r.taper_ratio, 4)),
         "Eq. (2.22)",
     );
     line(
         "taper ratio, Pearson's form (no 1+ε0)",
-        format!("{:.4}", r.taper_ratio_pearson),
+        format!("{}", show_fixed(r.taper_ratio_pearson, 4)),
         "",
     );
     line(
         "base cross-section A0",
-        format!("{:.4} mm²", r.base_area_m2 * 1e6),
+        format!("{} mm²", show_fixed(r.base_area_m2 * 1e6, 4)),
         "",
     );
     line(
         "ribbon mass m_t",
-        format!("{:.1} t", t(r.ribbon_mass_kg)),
+        format!("{} t", show_fixed(t(r.ribbon_mass_kg), 1)),
         "Eq. (2.25)",
     );
     line(
         "counterweight mass m_c",
-        format!("{:.1} t", t(r.counterweight_mass_kg)),
+        format!("{} t", show_fixed(t(r.counterweight_mass_kg), 1)),
         "Eq. (2.27)",
     );
-    line("total mass", format!("{:.1} t", t(r.total_mass_kg)), "");
+    line(
+        "total mass",
+        format!("{} t", show_fixed(t(r.total_mass_kg), 1)),
+        "",
+    );
     line(
         &format!(
             "max climber mass (ν = {})",
-            r.operations.max_stress_increase_fraction
+            show(r.operations.max_stress_increase_fraction)
         ),
-        format!("{:.1} kg", r.max_climber_mass_kg),
+        format!("{} kg", show_fixed(r.max_climber_mass_kg, 1)),
         "Eq. (2.29)",
     );
     line(
         "  per unit ν",
-        format!("{:.3} t", t(r.max_climber_mass_per_nu_kg)),
+        format!("{} t", show_fixed(t(r.max_climber_mass_per_nu_kg), 3)),
         "",
     );
     if let (Some(m), Some(f)) = (
@@ -193,29 +201,32 @@ fn table(r: &DesignReport) -> String {
             "EXCEEDS ν"
         };
         line(
-            &format!("stress increase by a {m} kg climber at the base"),
-            format!("{:.2} % ({verdict})", 100.0 * f),
+            &format!("stress increase by a {} kg climber at the base", show(m)),
+            format!("{} % ({verdict})", show_fixed(100.0 * f, 2)),
             "Eq. (2.28)",
         );
     }
     line(
         "work to GEO per kg",
-        format!("{:.2} MJ/kg", mj(r.work_to_geo_j_per_kg)),
+        format!("{} MJ/kg", show_fixed(mj(r.work_to_geo_j_per_kg), 2)),
         "Eq. (2.32)",
     );
     line(
         "energy gain to GEO per kg",
-        format!("{:.2} MJ/kg", mj(r.energy_gain_to_geo_j_per_kg)),
+        format!("{} MJ/kg", show_fixed(mj(r.energy_gain_to_geo_j_per_kg), 2)),
         "Eq. (2.34)",
     );
     line(
         "  of which from the Earth's spin",
-        format!("{:.2} MJ/kg", mj(r.energy_from_earth_spin_j_per_kg)),
+        format!(
+            "{} MJ/kg",
+            show_fixed(mj(r.energy_from_earth_spin_j_per_kg), 2)
+        ),
         "",
     );
     line(
         "energy cost to GEO",
-        format!("{:.2} USD/kg", r.cost_to_geo_usd_per_kg),
+        format!("{} USD/kg", show_fixed(r.cost_to_geo_usd_per_kg, 2)),
         "Eq. (2.35)",
     );
     out

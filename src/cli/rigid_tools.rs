@@ -39,7 +39,8 @@ pub fn stability(args: StabilityArgs) -> Result<(), Failure> {
         .unwrap_or(800.0);
     if !(m_e.is_finite() && m_e > 0.0) {
         return Err(Failure::input(anyhow::anyhow!(
-            "--climber-kg must be > 0 (kg), found {m_e}"
+            "--climber-kg must be > 0 (kg), found {}",
+            check::show(m_e)
         )));
     }
     let model = bare_model(&scenario)?;
@@ -72,30 +73,44 @@ pub fn stability(args: StabilityArgs) -> Result<(), Failure> {
             serde_json::to_string_pretty(&value).map_err(Failure::run)?
         ));
     }
+    let fixed = check::show_fixed;
+    let signed = |v: f64| {
+        let s = fixed(v, 5);
+        if s.starts_with('-') {
+            s
+        } else {
+            format!("+{s}")
+        }
+    };
     let mut out = format!(
-        "Rigid ribbon (Ch. 4), L0 = {:.0} km, Ω = {:.10e} rad/s\n",
-        model.l0 / 1e3,
-        model.omega
+        "Rigid ribbon (Ch. 4), L0 = {} km, Ω = {} rad/s\n",
+        fixed(model.l0 / 1e3, 0),
+        check::show(model.omega)
     );
     out.push_str(&format!(
-        "  W (Eq. 4.16)                {w:.5}   libration period {:.3} days\n",
-        model.libration_period_days()
+        "  W (Eq. 4.16)                {}   libration period {} days\n",
+        fixed(w, 5),
+        fixed(model.libration_period_days(), 3)
     ));
     out.push_str(&format!(
-        "  M̄e (Eq. 4.20), m_e = {m_e} kg  {:.5}\n",
-        model.mass_ratio_bar(m_e)
+        "  M̄e (Eq. 4.20), m_e = {} kg  {}\n",
+        check::show(m_e),
+        fixed(model.mass_ratio_bar(m_e), 5)
     ));
     out.push_str(&format!(
-        "  Eq. (4.10): A = {:.4}, B = {:.4}, C = {:.5}, D = {:.4e}\n",
-        st.a, st.b, st.c, st.d
+        "  Eq. (4.10): A = {}, B = {}, C = {}, D = {:.4e}\n",
+        fixed(st.a, 4),
+        fixed(st.b, 4),
+        fixed(st.c, 5),
+        st.d
     ));
     out.push_str("  eigenvalues (per τ):");
     for e in &st.eigenvalues {
-        out.push_str(&format!("  {:+.5}{:+.5}i", e[0], e[1]));
+        out.push_str(&format!("  {}{}i", signed(e[0]), signed(e[1])));
     }
     out.push_str("\n  C against ribbon length:");
     for [l, c] in &c_by_length {
-        out.push_str(&format!("  {:.0} km: {c:.5}", l / 1e3));
+        out.push_str(&format!("  {} km: {}", fixed(l / 1e3, 0), fixed(*c, 5)));
     }
     out.push('\n');
     emit(&out)

@@ -1,6 +1,7 @@
 //! `space-elevator run`: integrate a scenario and write its outputs.
 use super::{emit, Failure, ScenarioArgs};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use space_elevator::check::{show, show_fixed};
 use space_elevator::model::{Model, PanelSpec};
 use space_elevator::output::run_plot_svg;
 use space_elevator::run::{RunResult, RunSummary};
@@ -299,9 +300,10 @@ fn model_lines(s: &RunSummary) -> String {
     }
     if let Some(t) = s.stopped_at_s {
         out.push_str(&format!(
-            "  the run STOPPED at t = {t:.1} s ({:.4} days), before its end at {:.4} days\n",
-            t / 86_400.0,
-            s.duration_days
+            "  the run STOPPED at t = {} s ({} days), before its end at {} days\n",
+            show_fixed(t, 1),
+            show_fixed(t / 86_400.0, 4),
+            show_fixed(s.duration_days, 4)
         ));
     }
     out
@@ -310,8 +312,12 @@ fn model_lines(s: &RunSummary) -> String {
 fn digest(result: &RunResult, dir: &Path, extra: &[&str]) -> String {
     let s = &result.summary;
     let mut out = format!(
-        "{} ribbon, {} rtol {:e}: W = {:.4} (libration period {:.3} days)\n",
-        s.model, s.run_method, s.rtol, s.libration_frequency, s.libration_period_days
+        "{} ribbon, {} rtol {:e}: W = {} (libration period {} days)\n",
+        s.model,
+        s.run_method,
+        s.rtol,
+        show_fixed(s.libration_frequency, 4),
+        show_fixed(s.libration_period_days, 3)
     );
     out.push_str(&format!(
         "  residual libration (Eq. 4.23 at the last arrival) {}   numerical amplitude after arrival {}\n",
@@ -327,18 +333,22 @@ fn digest(result: &RunResult, dir: &Path, extra: &[&str]) -> String {
     for (k, c) in s.climbers.iter().enumerate() {
         let ratio = c
             .mass_ratio_bar
-            .map_or(String::new(), |m| format!(", M̄e = {m:.5}"));
+            .map_or(String::new(), |m| format!(", M̄e = {}", show_fixed(m, 5)));
         out.push_str(&format!(
-            "  climber {k}: {} kg{ratio}, departs {:.3} d, arrives {:.3} d, ramp {:.1} h, max thrust {:.1} N\n",
-            c.mass_kg, c.departure_days, c.arrival_days, c.first_ramp_hours, c.max_abs_thrust_n
+            "  climber {k}: {} kg{ratio}, departs {} d, arrives {} d, ramp {} h, max thrust {} N\n",
+            show(c.mass_kg),
+            show_fixed(c.departure_days, 3),
+            show_fixed(c.arrival_days, 3),
+            show_fixed(c.first_ramp_hours, 1),
+            show_fixed(c.max_abs_thrust_n, 1)
         ));
     }
     for r in &s.releases {
         out.push_str(&format!(
-            "  release {} ({:?}, climber {}): t = {:.3} d, altitude {:.1} km, α = {:.3e} rad → a = {:.1} km, e = {:.3e}, perigee {:.1} km ({:?}); static ribbon: a = {:.1} km, e = {:.3e}; correction {:.3} m/s\n",
-            r.release, r.trigger, r.climber, r.t_days, r.altitude_m / 1e3, r.alpha_rad,
-            r.orbit.semi_major_axis_m / 1e3, r.orbit.eccentricity, r.orbit.perigee_altitude_m / 1e3, r.orbit.kind,
-            r.static_orbit.semi_major_axis_m / 1e3, r.static_orbit.eccentricity, r.correction_impulse_m_s
+            "  release {} ({:?}, climber {}): t = {} d, altitude {} km, α = {:.3e} rad → a = {} km, e = {:.3e}, perigee {} km ({:?}); static ribbon: a = {} km, e = {:.3e}; correction {} m/s\n",
+            r.release, r.trigger, r.climber, show_fixed(r.t_days, 3), show_fixed(r.altitude_m / 1e3, 1), r.alpha_rad,
+            show_fixed(r.orbit.semi_major_axis_m / 1e3, 1), r.orbit.eccentricity, show_fixed(r.orbit.perigee_altitude_m / 1e3, 1), r.orbit.kind,
+            show_fixed(r.static_orbit.semi_major_axis_m / 1e3, 1), r.static_orbit.eccentricity, show_fixed(r.correction_impulse_m_s, 3)
         ));
     }
     // The first events (a ribbon that chatters slack–taut records many; all are in

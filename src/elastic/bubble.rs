@@ -14,6 +14,12 @@ use crate::design::Ribbon;
 use crate::quadrature::GaussLegendre;
 use serde::Serialize;
 
+/// Largest |C_ss| of the bubble's range of validity, as a fraction of R_L = R/L0: Eq. (5.51)
+/// is derived "assuming C_ss ≪ R_L" (first-order strain energy about the straight ribbon), and
+/// the bubble's displacement C_ss V_a(s*) L0 ≈ −C_ss L0 is then below a tenth of the planet's
+/// radius (640 km on Earth). The thesis's Fig. 5.4 (≤ 60 m/s, 5 cm) reaches 0.007 R_L.
+pub const MAX_C_SS_OVER_R_L: f64 = 0.1;
+
 /// The steady state for one wind speed.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Bubble {
@@ -85,6 +91,59 @@ impl ElasticModel {
                 crate::check::show(a.sea_level_density_kg_m3)
             ));
         }
+        let c = self.c_ss_of(k, &a, wind_m_s)?;
+        let bound = MAX_C_SS_OVER_R_L * self.r_l;
+        if c.abs() > bound {
+            // |C_ss| grows with |k| ∝ b_eff v|v|: the largest k within the bound, by bisection,
+            // gives the largest wind at this width and the largest width at this wind.
+            let (mut lo, mut hi) = (0.0_f64, k.abs());
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if mid <= lo || mid >= hi {
+                    break;
+                }
+                match self.c_ss_of(mid, &a, wind_m_s) {
+                    Ok(c) if c.abs() <= bound => lo = mid,
+                    _ => hi = mid,
+                }
+            }
+            let show = crate::check::show;
+            let fixed = crate::check::show_fixed;
+            // 4 significant digits, rounded down: the limit printed is within the bound.
+            let below = |v: f64| -> String {
+                show(format!("{:.3e}", v * (1.0 - 5e-4)).parse().unwrap_or(v))
+            };
+            return Err(format!(
+                "a wind of {} m/s on aerodynamics.effective_width_m = {} m gives |C_ss| = {}, \
+                 outside the bubble model's range of validity |C_ss| ≤ {} R_L = {} (Eq. 5.51 \
+                 assumes C_ss ≪ R_L = R/L0: a bubble displacement of about {} km against the \
+                 planet's radius of {} km); at this width winds up to {} m/s are within it, at \
+                 this wind widths up to {} m",
+                show(wind_m_s.abs()),
+                show(a.effective_width_m),
+                fixed(c.abs(), 4),
+                show(MAX_C_SS_OVER_R_L),
+                fixed(bound, 4),
+                fixed(c.abs() * self.l0 / 1e3, 0),
+                fixed(self.ribbon.earth.radius_m / 1e3, 0),
+                below(wind_m_s.abs() * (lo / k.abs()).sqrt()),
+                below(a.effective_width_m * lo / k.abs()),
+            ));
+        }
+        let s_star = -h * (h / l0).ln();
+        let va_star = (-s_star / h).exp() - 1.0 + s_star / l0;
+        Ok(Bubble {
+            wind_m_s,
+            c_ss: c,
+            bubble_position_m: s_star,
+            bubble_displacement_m: c * va_star * l0,
+            base_departure_angle_rad: (c * (1.0 - l0 / h)).atan(),
+        })
+    }
+
+    /// C_ss of Eq. (5.52) for the drag factor k (bisection on g(u) = u − |k ∫ …|).
+    fn c_ss_of(&self, k: f64, a: &AeroParams, wind_m_s: f64) -> Result<f64, String> {
+        let (h, l0) = (a.scale_height_m, self.l0);
         let rule = GaussLegendre::new(10);
         let panels = (a.top_altitude_m / (0.25 * h)).ceil() as usize;
         let integral = |u: f64| {
@@ -125,16 +184,7 @@ impl ElasticModel {
                 lo = mid;
             }
         }
-        let c = if k == 0.0 { 0.0 } else { -k.signum() * hi };
-        let s_star = -h * (h / l0).ln();
-        let va_star = (-s_star / h).exp() - 1.0 + s_star / l0;
-        Ok(Bubble {
-            wind_m_s,
-            c_ss: c,
-            bubble_position_m: s_star,
-            bubble_displacement_m: c * va_star * l0,
-            base_departure_angle_rad: (c * (1.0 - l0 / h)).atan(),
-        })
+        Ok(if k == 0.0 { 0.0 } else { -k.signum() * hi })
     }
 }
 
@@ -161,8 +211,15 @@ mod tests {
         let rule = crate::quadrature::GaussLegendre::new(20);
         let mut last = 0.0;
         for wind in [0.0, -0.5, -60.0, -7e4, -1e5, 30.0, 1e5] {
-            let b = m.steady_bubble(wind).unwrap();
-            let c = b.c_ss;
+            // Far beyond the bubble's range of validity for the larger winds: the root itself.
+            let k0 = 0.5
+                * a.drag_coefficient
+                * a.effective_width_m
+                * a.sea_level_density_kg_m3
+                * wind
+                * f64::abs(wind)
+                / (m.m_tot_kg * m.omega * m.omega * l0 * wc2);
+            let c = m.c_ss_of(k0, &a, wind).unwrap();
             let k = 0.5
                 * a.drag_coefficient
                 * a.effective_width_m
@@ -187,8 +244,42 @@ mod tests {
                 last = c;
             }
         }
-        assert!(m.steady_bubble(-1e5).unwrap().c_ss > 1.0);
         assert_eq!(m.steady_bubble(0.0).unwrap().c_ss, 0.0);
         assert!(m.steady_bubble(1e200).is_err());
+    }
+
+    #[test]
+    fn bubbles_beyond_small_displacement_are_refused_with_the_limits() {
+        let mut m = model();
+        // Fig. 5.4's range is well inside; 340 m/s on 5 cm too (|C_ss| = 0.0029 < 0.0066).
+        assert!(m.steady_bubble(-60.0).is_ok() && m.steady_bubble(-340.0).is_ok());
+        let ribbon = Ribbon::new(Earth::default(), RibbonParams::default()).unwrap();
+        let wide = AeroParams {
+            effective_width_m: 1000.0,
+            ..AeroParams::default()
+        };
+        let mut m = ElasticModel::for_bubble(ribbon, wide);
+        let e = m.steady_bubble(-340.0).unwrap_err();
+        assert!(
+            e.contains("range of validity") && e.contains("effective_width_m = 1000 m"),
+            "{e}"
+        );
+        assert!(
+            e.contains("winds up to") && e.contains("widths up to"),
+            "{e}"
+        );
+        // The limits it names are within the bound, and just so.
+        let up_to = |key: &str| -> f64 {
+            let tail = &e[e.find(key).unwrap() + key.len()..];
+            tail.split_whitespace().next().unwrap().parse().unwrap()
+        };
+        let wind = up_to("winds up to ");
+        let c = m.steady_bubble(-wind * 0.999).unwrap().c_ss;
+        assert!(
+            c.abs() > 0.99 * 0.1 * m.r_l && c.abs() <= 0.1 * m.r_l,
+            "{c}"
+        );
+        assert!(m.steady_bubble(-wind * 1.01).is_err());
+        assert!(up_to("widths up to ") < 1000.0);
     }
 }

@@ -946,7 +946,8 @@ impl OdeSystem for ElasticModel {
         self.part_accelerations(tau, y, Part::All, &mut ydot[n..])?;
         if ydot[..n].iter().any(|v| !v.is_finite()) {
             return Err(ModelError::recoverable(format!(
-                "non-finite velocity at τ = {tau}"
+                "non-finite velocity at τ = {}",
+                crate::check::show(tau)
             )));
         }
         Ok(())
@@ -1021,7 +1022,8 @@ impl ElasticModel {
         qpp.copy_from_slice(self.work.rhs.as_slice());
         if qpp.iter().any(|v| !v.is_finite()) {
             return Err(ModelError::recoverable(format!(
-                "non-finite acceleration at τ = {tau}"
+                "non-finite acceleration at τ = {}",
+                crate::check::show(tau)
             )));
         }
         Ok(())

@@ -353,7 +353,8 @@ impl OdeSystem for FemModel {
         self.accelerations(ydot);
         if !ydot.iter().all(|v| v.is_finite()) {
             return Err(ModelError::recoverable(format!(
-                "non-finite acceleration of the finite-element ribbon at τ = {tau}"
+                "non-finite acceleration of the finite-element ribbon at τ = {}",
+                crate::check::show(tau)
             )));
         }
         Ok(())

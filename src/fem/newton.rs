@@ -163,7 +163,9 @@ impl FemModel {
         w.gamma = gamma;
         let singular = |what: &str, e: String| {
             ModelError::recoverable(format!(
-                "the reduced Newton matrix ({what}) at τ = {tau} (γ = {gamma}) is singular ({e})"
+                "the reduced Newton matrix ({what}) at τ = {} (γ = {}) is singular ({e})",
+                crate::check::show(tau),
+                crate::check::show(gamma)
             ))
         };
         if let Err(e) = w.k.lu_into(&mut w.lu) {

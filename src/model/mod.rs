@@ -76,6 +76,29 @@ impl PanelSpec {
     }
 }
 
+/// Largest |α| (rad) of every model's range of validity ([`Model::validity`]), the same bound
+/// as `initial.alpha_rad`'s. The equations of motion themselves are exact in α (the rigid
+/// ribbon's Eqs. 3.16–3.17 and the elastic and finite-element ribbons' geometry), but what the
+/// models and the run build on them is small-angle: the aerodynamic quadrature covers the
+/// lowest `top_altitude_m` of the ribbon as if it were vertical (cos α ≈ 1; 0.88 at 0.5 rad),
+/// the wind bubble's basis V_a and Eq. (5.51) assume a near-vertical ribbon, and the
+/// libration frequency W and the residual libration of Eq. (4.23) are the linearisation
+/// about α = 0 (sin α = α within 4 % at 0.5 rad); the thesis expects |α| < 5° (Ch. 3). Beyond
+/// π/2 a straight ribbon would pass below the ground at its base.
+pub const MAX_LIBRATION_RAD: f64 = 0.5;
+
+/// The libration bound of [`Model::validity`]: None within ±[`MAX_LIBRATION_RAD`].
+pub fn libration_validity(model: &str, alpha_rad: f64) -> Option<String> {
+    (!(alpha_rad.abs() <= MAX_LIBRATION_RAD)).then(|| {
+        format!(
+            "the libration |α| = {} rad left the {model} model's range of validity |α| ≤ {} \
+             rad (its aerodynamics, linear libration frequency and residual are small-angle)",
+            crate::check::show_fixed(alpha_rad.abs(), 4),
+            crate::check::show(MAX_LIBRATION_RAD)
+        )
+    })
+}
+
 /// A model a run can integrate. Times are τ = Ωt and states are in model units; everything a
 /// model returns for output is SI.
 pub trait Model: OdeSystem {
@@ -193,6 +216,13 @@ pub trait Model: OdeSystem {
         _y: &[f64],
     ) -> Option<ModelEvent> {
         None
+    }
+
+    /// Where state `y` leaves the model's range of validity: None inside it, otherwise the
+    /// sentence naming the bound left and its value. The run checks every output row and
+    /// stops at the first one outside, with exit 1. By default |α| ≤ [`MAX_LIBRATION_RAD`].
+    fn validity(&self, y: &[f64]) -> Option<String> {
+        libration_validity(self.name(), self.libration(y)[0])
     }
 
     /// M̄e of climber `k` (Eq. 4.20), where the model defines it.

@@ -155,6 +155,13 @@ impl Model for RigidModel {
         [y[0], y[1]]
     }
 
+    fn validity(&self, y: &[f64]) -> Option<String> {
+        let base = (!self.base.fixed).then(|| y[2] * self.h);
+        crate::model::libration_validity("rigid", y[0]).or_else(|| {
+            base.and_then(|d| super::params::base_validity(d, self.ribbon.earth.radius_m))
+        })
+    }
+
     fn libration_frequency(&mut self) -> (f64, String) {
         (
             RigidModel::libration_frequency(self),

@@ -436,8 +436,10 @@ impl OdeSystem for RigidModel {
         }
         if !(app.is_finite() && dbpp.is_finite()) {
             return Err(ModelError::recoverable(format!(
-                "non-finite acceleration at τ = {tau} (α = {}, D_b = {})",
-                s[0], s[2]
+                "non-finite acceleration at τ = {} (α = {}, D_b = {})",
+                crate::check::show(tau),
+                crate::check::show(s[0]),
+                crate::check::show(s[2])
             )));
         }
         Ok(())

@@ -46,6 +46,29 @@ impl Default for BaseParams {
     }
 }
 
+/// Largest base displacement of the rigid model's range of validity, as a fraction of the
+/// planet's radius (0.01 R = 64 km on Earth). Ch. 3 lets the base slide along the local
+/// horizontal e_h only, "likely small compared to the radius of the Earth": at d_b the model's
+/// base stands d_b²/(2R) above the sea (320 m at 0.01 R) and its local vertical is off by
+/// d_b/R (0.01 rad), the order of the libration the thesis studies.
+pub const MAX_BASE_DISPLACEMENT_OVER_RADIUS: f64 = 0.01;
+
+/// The base bound of the rigid model's [`crate::model::Model::validity`]: None within
+/// ±[`MAX_BASE_DISPLACEMENT_OVER_RADIUS`] R.
+pub fn base_validity(base_displacement_m: f64, radius_m: f64) -> Option<String> {
+    let max = MAX_BASE_DISPLACEMENT_OVER_RADIUS * radius_m;
+    (!(base_displacement_m.abs() <= max)).then(|| {
+        format!(
+            "the base displacement |d_b| = {} km left the rigid model's range of validity \
+             |d_b| ≤ {} R = {} km (the base slides along the local horizontal: Ch. 3 assumes \
+             d_b ≪ R)",
+            check::show_fixed(base_displacement_m.abs() / 1e3, 1),
+            check::show(MAX_BASE_DISPLACEMENT_OVER_RADIUS),
+            check::show_fixed(max / 1e3, 1)
+        )
+    })
+}
+
 impl BaseParams {
     /// Range checks: (key, message).
     pub fn validate(&self) -> Result<(), (String, String)> {

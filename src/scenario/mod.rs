@@ -355,12 +355,13 @@ impl Scenario {
                 });
             }
         }
-        if i.alpha_rad.abs() > 0.5 {
+        if i.alpha_rad.abs() > crate::model::MAX_LIBRATION_RAD {
             return Err(ScenarioError::Key {
                 key: "initial.alpha_rad".into(),
                 message: format!(
-                    "= {} rad is outside the model's range (|α| ≤ 0.5 rad; the thesis expects milliradians)",
-                    crate::check::show(i.alpha_rad)
+                    "= {} rad is outside the model's range (|α| ≤ {} rad; the thesis expects milliradians)",
+                    crate::check::show(i.alpha_rad),
+                    crate::check::show(crate::model::MAX_LIBRATION_RAD)
                 ),
             });
         }
@@ -405,9 +406,12 @@ impl Scenario {
             if c.mass_kg > limit {
                 let ratio = c.mass_kg / limit;
                 let text = format!(
-                "climbers[{i}].mass_kg = {} kg exceeds m_e,max = {limit:.1} kg of Eq. (2.29) for ν = {nu} by a factor {ratio:.3}: the base stress would rise by {:.1} % of σ0",
-                c.mass_kg,
-                100.0 * ratio * nu
+                "climbers[{i}].mass_kg = {} kg exceeds m_e,max = {} kg of Eq. (2.29) for ν = {} by a factor {}: the base stress would rise by {} % of σ0",
+                crate::check::show(c.mass_kg),
+                crate::check::show_fixed(limit, 1),
+                crate::check::show(nu),
+                crate::check::show_fixed(ratio, 3),
+                crate::check::show_fixed(100.0 * ratio * nu, 1)
             );
                 if !s.run.accept_overstress {
                     return Err(ScenarioError::Key {
@@ -420,6 +424,11 @@ impl Scenario {
                 warnings.push(format!("overstress accepted: {text}"));
             }
         }
+        warnings.extend(crate::climber::atmosphere_speed_warnings(
+            &climbers,
+            s.ribbon.length_m,
+            s.earth.rotation_rate_rad_s,
+        ));
         Ok(climbers)
     }
 

@@ -68,7 +68,7 @@ fn at_time(t: f64) -> String {
     if t.is_nan() {
         String::new()
     } else {
-        format!(" at t = {t}")
+        format!(" at t = {}", crate::check::show(t))
     }
 }
 

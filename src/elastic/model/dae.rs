@@ -50,7 +50,8 @@ impl DaeSystem for ElasticModel {
         self.work.mass = Some(m);
         if r.iter().any(|x| !x.is_finite()) {
             return Err(ModelError::recoverable(format!(
-                "non-finite residual at τ = {tau}"
+                "non-finite residual at τ = {}",
+                crate::check::show(tau)
             )));
         }
         Ok(())
