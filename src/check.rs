@@ -31,6 +31,17 @@ pub fn show(v: f64) -> String {
     }
 }
 
+/// A computed `v` to `digits` significant digits (at least 1), laid out as [`show`] lays out
+/// the rounded value: `39253.3` for h̄ = 39253.33523220491 m at 6 digits, `2.23932e-60`.
+/// Given values are shown by [`show`], as given.
+pub fn show_sig(v: f64, digits: usize) -> String {
+    if !v.is_finite() {
+        return show(v);
+    }
+    let d = digits.max(1) - 1;
+    show(format!("{v:.d$e}").parse().unwrap_or(v))
+}
+
 /// `v` with `decimals` digits after the point where [`show`] writes it positionally (the
 /// fixed columns of a report: `{:.1}` of 35786.03 km), otherwise [`show`] rounded to
 /// `decimals + 1` significant digits in exponent form: a report's figure never takes 100–300
@@ -145,6 +156,12 @@ mod tests {
         assert_eq!(show_fixed(1e300, 1), "1e300");
         assert_eq!(show_fixed(f64::NAN, 1), "NaN");
         assert!(show_fixed(f64::MAX, 4).len() < 16);
+        assert_eq!(show_sig(39253.33523220491, 6), "39253.3");
+        assert_eq!(show_sig(2.2393156616796105e-60, 6), "2.23932e-60");
+        assert_eq!(show_sig(0.9486093793478574, 3), "0.949");
+        assert_eq!(show_sig(1e300, 6), "1e300");
+        assert_eq!(show_sig(f64::MAX, 6), "1.79769e308");
+        assert_eq!(show_sig(f64::INFINITY, 6), "inf");
     }
 
     proptest::proptest! {

@@ -14,6 +14,11 @@
 //! * Eq. (2.35) hard-codes 48.5 MJ/kg; the cost here uses the work computed by Eq. (2.32).
 
 use crate::check::{self, show};
+
+/// A computed quantity in a message: 6 significant digits (given values: [`show`], as given).
+fn calc(v: f64) -> String {
+    check::show_sig(v, 6)
+}
 use crate::earth::Earth;
 use crate::quadrature::GaussLegendre;
 use serde::{Deserialize, Serialize};
@@ -183,7 +188,7 @@ pub fn validate_earth(earth: &Earth) -> Result<(), DesignError> {
                  gravity μ/R² = {} m/s², not a finite number",
                 show(earth.radius_m),
                 show(earth.gravitational_parameter_m3_s2),
-                show(g0)
+                calc(g0)
             ),
         ));
     }
@@ -196,7 +201,7 @@ pub fn validate_earth(earth: &Earth) -> Result<(), DesignError> {
                  geosynchronous radius (μ/Ω²)^(1/3) = {} m, not a finite number",
                 show(earth.rotation_rate_rad_s),
                 show(earth.gravitational_parameter_m3_s2),
-                show(rg)
+                calc(rg)
             ),
         ));
     }
@@ -205,7 +210,7 @@ pub fn validate_earth(earth: &Earth) -> Result<(), DesignError> {
             "earth.rotation_rate_rad_s",
             format!(
                 "gives a geosynchronous radius of {} km, inside the planet (radius {} km)",
-                show(earth.geosynchronous_radius_m() / 1e3),
+                calc(earth.geosynchronous_radius_m() / 1e3),
                 show(earth.radius_m / 1e3)
             ),
         ));
@@ -257,14 +262,14 @@ impl Ribbon {
                      h̄ = σ0/(γ g0) = {} m (Eq. 2.14), not a finite number",
                     show(p.density_kg_m3),
                     show(p.stress_pa),
-                    show(self.characteristic_height_m)
+                    calc(self.characteristic_height_m)
                 ),
             ));
         }
         let taper = format!(
             "h̄ = σ0/(γ g0) = {} m and a taper ratio A_m/A0 = exp({}) (Eqs. 2.14, 2.22)",
-            show(self.characteristic_height_m),
-            show(-f0)
+            calc(self.characteristic_height_m),
+            calc(-f0)
         );
         if !(self.taper_ratio().is_finite() && self.taper_ratio_pearson().is_finite()) {
             return Err(err(
@@ -308,8 +313,8 @@ impl Ribbon {
                     show(p.stress_pa),
                     show(p.density_kg_m3),
                     show(p.max_area_m2),
-                    show(self.base_area_m2()),
-                    show(carried),
+                    calc(self.base_area_m2()),
+                    calc(carried),
                     show(MIN_CARRIED_MASS_KG)
                 ),
             ));
@@ -361,7 +366,7 @@ impl Ribbon {
                      σ0/E = {} (dimensionless); the models are small-strain and accept at most {}",
                     show(p.stress_pa),
                     show(p.modulus_pa),
-                    show(strain),
+                    calc(strain),
                     show(MAX_NOMINAL_STRAIN)
                 ),
             ));
@@ -602,8 +607,8 @@ impl DesignReport {
                      tip section underflow to 0 (the ribbon ends long before L); lengths up to \
                      about {} m are accepted with these ribbon.stress_pa and ribbon.density_kg_m3",
                     show(ribbon.length_m),
-                    show(rb.taper_exponent(rb.unstretched_length_m)),
-                    show(ok - earth.radius_m)
+                    calc(rb.taper_exponent(rb.unstretched_length_m)),
+                    calc(ok - earth.radius_m)
                 ),
             ));
         }
@@ -699,7 +704,7 @@ impl DesignReport {
                     format!(
                         "gives {what} = {}, not a finite positive number: this design \
                          ({keys}) is outside what the model of Ch. 2 can represent",
-                        show(v)
+                        calc(v)
                     ),
                 ));
             }
@@ -730,7 +735,7 @@ impl DesignReport {
             if !v.is_finite() {
                 return Err(err(
                     key,
-                    format!("gives {what} = {}, not a finite number", show(v)),
+                    format!("gives {what} = {}, not a finite number", calc(v)),
                 ));
             }
         }

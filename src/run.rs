@@ -1273,9 +1273,9 @@ fn release_records(
         let r = &releases[i];
         let Some((tau, y)) = state else {
             warnings.push(format!(
-                "releases[{i}] ({:?}) did not happen before the run ended at {:.3} days",
+                "releases[{i}] ({:?}) did not happen before the run ended at {} days",
                 r.trigger,
-                t_end / DAY_S
+                show_fixed(t_end / DAY_S, 3)
             ));
             continue;
         };
@@ -1392,10 +1392,10 @@ fn finish(
     let mut warnings = model.warnings().to_vec();
     if let Some(la) = last.filter(|la| *la > t_end * omega) {
         warnings.push(format!(
-            "the run ends at {:.3} days, before the last arrival at {:.3} days: no residual \
+            "the run ends at {} days, before the last arrival at {} days: no residual \
              libration is reported (raise run.duration_s)",
-            t_end / DAY_S,
-            la / omega / DAY_S
+            show_fixed(t_end / DAY_S, 3),
+            show_fixed(la / omega / DAY_S, 3)
         ));
     }
     let releases = release_records(model, releases, roots, &seg, t_end, &mut warnings);

@@ -203,21 +203,19 @@ fn weak_materials_are_refused_with_the_physical_reason() {
         assert!(e.contains("`ribbon.stress_pa` = 5e7 Pa"), "{cmd}: {e}");
         assert!(e.contains("cannot hold its own weight"), "{cmd}: {e}");
     }
-    // A weak but representable design: unstable modes are warned about and have no period.
-    let out = bin()
+    // A weak but representable design (σ0 = 0.5 GPa: taper exp(126), m_e,max/ν = 1e-52 kg)
+    // cannot carry a climber: refused with its taper (it used to give an unstable
+    // longitudinal mode, ω² ≤ 0, with a warning).
+    let a = bin()
         .args(["modes", "--stress-gpa", "0.5", "--json"])
         .assert()
-        .success();
-    let e = String::from_utf8_lossy(&out.get_output().stderr).into_owned();
+        .code(2)
+        .stdout(predicate::str::is_empty());
+    let e = stderr_of(&a);
     assert!(
-        e.contains("warning: 1 longitudinal mode(s) have ω² ≤ 0"),
+        e.contains("cannot carry a climber") && e.contains("A_m/A0 = exp(125.836)"),
         "{e}"
     );
-    let v: Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
-    assert!(v["longitudinal_frequencies"][0].as_f64().unwrap() < 0.0);
-    assert!(v["longitudinal_periods_h"][0].is_null());
-    assert!(v["longitudinal_periods_h"][1].as_f64().unwrap() > 0.0);
-    assert_eq!(v["warnings"].as_array().unwrap().len(), 1);
 }
 
 #[test]
