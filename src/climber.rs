@@ -148,9 +148,9 @@ pub fn atmosphere_speed_warnings(climbers: &[Climber], length_m: f64, omega: f64
                 }
             }
             if leg.time_ratio == 0.0 && leg.from < top {
-                // The jump to full speed at the leg's start.
+                // The jump to full speed at the leg's start (where it happens, not a sample).
                 let speed = leg.cruise_speed * to_m_s;
-                if fastest.is_none_or(|(s, _)| speed > s) {
+                if fastest.is_none_or(|(s, _)| speed >= s) {
                     fastest = Some((speed, leg.from * length_m));
                 }
             }
