@@ -301,7 +301,7 @@ impl Ribbon {
         // exp(335)) holds 1e-143 kg, and its models would report overstress factors of 1e162
         // and negative pendulum frequencies.
         let carried = self.max_climber_mass_kg(1.0);
-        if !(carried >= MIN_CARRIED_MASS_KG) {
+        if carried.is_nan() || carried < MIN_CARRIED_MASS_KG {
             return Err(err(
                 "ribbon.stress_pa",
                 format!(

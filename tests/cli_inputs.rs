@@ -99,7 +99,7 @@ fn speeds_and_winds_beyond_physical_limits_are_refused() {
             "--set",
             "climbers[0].time_ratio=1.7976931348623157e308",
         ],
-        &["climbers[0].time_ratio", "1.79769e308"],
+        &["climbers[0].time_ratio", "1.7976931348623157e308"],
     );
     refused(
         &[

@@ -127,15 +127,12 @@ fn table(r: &DesignReport) -> String {
     );
     line(
         "  (L + R)/R_G",
-        format!(
-            "{}",
-            show_fixed(r.self_balanced_radius_over_geosynchronous, 4)
-        ),
+        show_fixed(r.self_balanced_radius_over_geosynchronous, 4),
         "",
     );
     line(
         "nominal strain ε0 = σ0/E",
-        format!("{}", show_fixed(r.nominal_strain, 4)),
+        show_fixed(r.nominal_strain, 4),
         "Eq. (2.5)",
     );
     line(
@@ -150,12 +147,12 @@ fn table(r: &DesignReport) -> String {
     );
     line(
         "taper ratio A_m/A0 (with 1+ε0)",
-        format!("{}", show_fixed(r.taper_ratio, 4)),
+        show_fixed(r.taper_ratio, 4),
         "Eq. (2.22)",
     );
     line(
         "taper ratio, Pearson's form (no 1+ε0)",
-        format!("{}", show_fixed(r.taper_ratio_pearson, 4)),
+        show_fixed(r.taper_ratio_pearson, 4),
         "",
     );
     line(

@@ -89,7 +89,7 @@ pub const MAX_LIBRATION_RAD: f64 = 0.5;
 
 /// The libration bound of [`Model::validity`]: None within ±[`MAX_LIBRATION_RAD`].
 pub fn libration_validity(model: &str, alpha_rad: f64) -> Option<String> {
-    (!(alpha_rad.abs() <= MAX_LIBRATION_RAD)).then(|| {
+    (alpha_rad.is_nan() || alpha_rad.abs() > MAX_LIBRATION_RAD).then(|| {
         format!(
             "the libration |α| = {} rad left the {model} model's range of validity |α| ≤ {} \
              rad (its aerodynamics, linear libration frequency and residual are small-angle)",

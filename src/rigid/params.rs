@@ -57,7 +57,7 @@ pub const MAX_BASE_DISPLACEMENT_OVER_RADIUS: f64 = 0.01;
 /// ±[`MAX_BASE_DISPLACEMENT_OVER_RADIUS`] R.
 pub fn base_validity(base_displacement_m: f64, radius_m: f64) -> Option<String> {
     let max = MAX_BASE_DISPLACEMENT_OVER_RADIUS * radius_m;
-    (!(base_displacement_m.abs() <= max)).then(|| {
+    (base_displacement_m.is_nan() || base_displacement_m.abs() > max).then(|| {
         format!(
             "the base displacement |d_b| = {} km left the rigid model's range of validity \
              |d_b| ≤ {} R = {} km (the base slides along the local horizontal: Ch. 3 assumes \
