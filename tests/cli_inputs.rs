@@ -18,7 +18,9 @@ fn refused(args: &[&str], needles: &[&str]) -> String {
         .map(str::len)
         .max()
         .unwrap_or(0);
-    assert!(digits < 10, "{args:?}: a number printed in full: {err}");
+    // At most the 17 significant digits of a round-trip f64 (values are shown as given,
+    // `check::show`), never the hundreds of a number printed in full.
+    assert!(digits <= 17, "{args:?}: a number printed in full: {err}");
     err
 }
 

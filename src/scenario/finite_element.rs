@@ -222,9 +222,9 @@ impl FiniteElementParams {
                         "must round to at most {most} elements of {} m (at most \
                          {MAX_KERNEL_SPACING} and a quarter of the elements), found {} m = {} \
                          elements",
-                        check::show(h),
+                        check::show_sig(h, 6),
                         check::show(l),
-                        check::show(m)
+                        check::show_sig(m, 6)
                     ),
                 ));
             }

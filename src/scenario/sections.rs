@@ -546,7 +546,7 @@ fn check_speed(key: &str, v: f64) -> Result<(), SpecError> {
 /// time ratio that swallows the cruise (T_R = 1e308) or a start near the end of the f64 range
 /// would give infinite or zero durations. The key (relative to the leg) and message.
 fn check_leg_times(leg: &Leg, omega: f64) -> Result<(), (&'static str, String)> {
-    let seconds = |tau: f64| check::show(tau / omega);
+    let seconds = |tau: f64| check::show_sig(tau / omega, 6);
     if !(leg.cruise_speed > 0.0 && leg.cruise_time().is_finite()) {
         return Err((
             "speed_km_h",
