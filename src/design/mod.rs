@@ -18,6 +18,11 @@ use crate::earth::Earth;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
+/// A computed quantity in a message: 6 significant digits (given values: [`show`], as given).
+fn calc(v: f64) -> String {
+    check::show_sig(v, 6)
+}
+
 mod report;
 mod ribbon;
 
@@ -27,6 +32,11 @@ pub use ribbon::Ribbon;
 /// Largest nominal strain σ0/E accepted: the models are small-strain (Eq. 2.5 and the
 /// linear elastic energy of Ch. 5).
 pub const MAX_NOMINAL_STRAIN: f64 = 0.1;
+
+/// The least mass a design must be able to carry (kg): m_e,max/ν = σ0 A0/(μ/R² − Ω²R) of
+/// Eq. (2.29) with the whole nominal stress as margin. Below a kilogram the ribbon carries no
+/// climber (the thesis's carries 5.9 t); every model and `design` refuse it.
+pub const MIN_CARRIED_MASS_KG: f64 = 1.0;
 
 /// A design parameter out of range, named by its scenario key.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -183,7 +193,7 @@ pub fn validate_earth(earth: &Earth) -> Result<(), DesignError> {
                  gravity μ/R² = {} m/s², not a finite number",
                 show(earth.radius_m),
                 show(earth.gravitational_parameter_m3_s2),
-                show(g0)
+                calc(g0)
             ),
         ));
     }
@@ -196,7 +206,7 @@ pub fn validate_earth(earth: &Earth) -> Result<(), DesignError> {
                  geosynchronous radius (μ/Ω²)^(1/3) = {} m, not a finite number",
                 show(earth.rotation_rate_rad_s),
                 show(earth.gravitational_parameter_m3_s2),
-                show(rg)
+                calc(rg)
             ),
         ));
     }
@@ -205,7 +215,7 @@ pub fn validate_earth(earth: &Earth) -> Result<(), DesignError> {
             "earth.rotation_rate_rad_s",
             format!(
                 "gives a geosynchronous radius of {} km, inside the planet (radius {} km)",
-                show(earth.geosynchronous_radius_m() / 1e3),
+                calc(earth.geosynchronous_radius_m() / 1e3),
                 show(earth.radius_m / 1e3)
             ),
         ));
@@ -398,7 +408,7 @@ mod tests {
             "{e}"
         );
         // Every report that is produced has finite, positive outputs.
-        for stress in [2e9, 10e9, 35e9, 100e9] {
+        for stress in [10e9, 35e9, 100e9] {
             for length in [5e7, 1e8, 2e8] {
                 let p = RibbonParams {
                     stress_pa: stress,

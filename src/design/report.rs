@@ -1,7 +1,7 @@
 //! The design report (Ch. 2): self-balanced length, climb work, energy gain and cost, and
 //! the checks that its outputs are meaningful.
 
-use super::{err, DesignError, OperationsParams, Ribbon, RibbonParams};
+use super::{calc, err, DesignError, OperationsParams, Ribbon, RibbonParams};
 use crate::check::show;
 use crate::earth::Earth;
 use serde::Serialize;
@@ -109,8 +109,8 @@ impl DesignReport {
                      tip section underflow to 0 (the ribbon ends long before L); lengths up to \
                      about {} m are accepted with these ribbon.stress_pa and ribbon.density_kg_m3",
                     show(ribbon.length_m),
-                    show(rb.taper_exponent(rb.unstretched_length_m)),
-                    show(ok - earth.radius_m)
+                    calc(rb.taper_exponent(rb.unstretched_length_m)),
+                    calc(ok - earth.radius_m)
                 ),
             ));
         }
@@ -206,7 +206,7 @@ impl DesignReport {
                     format!(
                         "gives {what} = {}, not a finite positive number: this design \
                          ({keys}) is outside what the model of Ch. 2 can represent",
-                        show(v)
+                        calc(v)
                     ),
                 ));
             }
@@ -237,7 +237,7 @@ impl DesignReport {
             if !v.is_finite() {
                 return Err(err(
                     key,
-                    format!("gives {what} = {}, not a finite number", show(v)),
+                    format!("gives {what} = {}, not a finite number", calc(v)),
                 ));
             }
         }

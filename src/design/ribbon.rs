@@ -1,8 +1,8 @@
 //! The ribbon of a design (Ch. 2): radius, taper, section, masses and the climber limit.
 
 use super::{
-    err, positive, validate_earth, DesignError, RibbonParams, MAX_NOMINAL_STRAIN,
-    NEGLIGIBLE_TAPER_EXPONENT,
+    calc, err, positive, validate_earth, DesignError, RibbonParams, MAX_NOMINAL_STRAIN,
+    MIN_CARRIED_MASS_KG, NEGLIGIBLE_TAPER_EXPONENT,
 };
 use crate::check::show;
 use crate::earth::Earth;
@@ -52,14 +52,14 @@ impl Ribbon {
                      h̄ = σ0/(γ g0) = {} m (Eq. 2.14), not a finite number",
                     show(p.density_kg_m3),
                     show(p.stress_pa),
-                    show(self.characteristic_height_m)
+                    calc(self.characteristic_height_m)
                 ),
             ));
         }
         let taper = format!(
             "h̄ = σ0/(γ g0) = {} m and a taper ratio A_m/A0 = exp({}) (Eqs. 2.14, 2.22)",
-            show(self.characteristic_height_m),
-            show(-f0)
+            calc(self.characteristic_height_m),
+            calc(-f0)
         );
         if !(self.taper_ratio().is_finite() && self.taper_ratio_pearson().is_finite()) {
             return Err(err(
@@ -82,6 +82,30 @@ impl Ribbon {
                      or ribbon.stress_pa",
                     show(p.max_area_m2),
                     show(p.stress_pa)
+                ),
+            ));
+        }
+        // Eq. (2.29) with ν = 1: the heaviest mass the whole nominal base tension σ0 A0 holds
+        // against the net load at the surface. A design below MIN_CARRIED_MASS_KG holds less
+        // than a kilogram: a steel-like ribbon (σ0 = 1 GPa, γ = 7800 kg/m³: h̄ = 13 km, taper
+        // exp(335)) holds 1e-143 kg, and its models would report overstress factors of 1e162
+        // and negative pendulum frequencies.
+        let carried = self.max_climber_mass_kg(1.0);
+        if carried.is_nan() || carried < MIN_CARRIED_MASS_KG {
+            return Err(err(
+                "ribbon.stress_pa",
+                format!(
+                    "= {} Pa with ribbon.density_kg_m3 = {} kg/m³ and ribbon.max_area_m2 = {} m² \
+                     gives {taper}: the base section A0 = {} m² holds m_e,max/ν = σ0 A0/(μ/R² − \
+                     Ω²R) = {} kg (Eq. 2.29 with ν = 1), less than {} kg, so the ribbon cannot \
+                     carry a climber; raise ribbon.stress_pa or ribbon.max_area_m2, or lower \
+                     ribbon.density_kg_m3 (σ0/γ sets the taper: Pearson's steel needs exp(99))",
+                    show(p.stress_pa),
+                    show(p.density_kg_m3),
+                    show(p.max_area_m2),
+                    calc(self.base_area_m2()),
+                    calc(carried),
+                    show(MIN_CARRIED_MASS_KG)
                 ),
             ));
         }
@@ -132,7 +156,7 @@ impl Ribbon {
                      σ0/E = {} (dimensionless); the models are small-strain and accept at most {}",
                     show(p.stress_pa),
                     show(p.modulus_pa),
-                    show(strain),
+                    calc(strain),
                     show(MAX_NOMINAL_STRAIN)
                 ),
             ));
