@@ -302,10 +302,17 @@ fn parse_range(key: &str, text: &str) -> Result<Range, SweepError> {
             integer: true,
         });
     }
-    let (a, b) = match (lo.parse::<f64>(), hi.parse::<f64>()) {
-        (Ok(a), Ok(b)) if a.is_finite() && b.is_finite() => (a, b),
-        _ => return Err(need()),
+    let bound = |which: &str, t: &str| match t.parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        Ok(_) => Err(bad(format!(
+            "--param {key}={text}: the range's {which} bound must be a finite number, found {t}"
+        ))),
+        Err(_) => Err(bad(format!(
+            "--param {key}={text}: the range's {which} bound {t:?} is not a number (key=lo..hi, \
+             real, uniform in [lo, hi))"
+        ))),
     };
+    let (a, b) = (bound("lower", lo)?, bound("upper", hi)?);
     if a >= b {
         return Err(bad(format!(
             "--param {key}={text}: lo must be < hi, found {} ≥ {}",
@@ -444,6 +451,29 @@ impl Shard {
 }
 
 impl Study {
+    /// Refuses a `--column` that is a default column, a parameter or given twice: a CSV
+    /// header names each column once.
+    pub fn check_columns(&self) -> Result<(), SweepError> {
+        let keys = self.design.keys();
+        for (k, c) in self.columns.iter().enumerate() {
+            if DEFAULT_COLUMNS.contains(&c.as_str()) {
+                return Err(bad(format!(
+                    "--column {c}: a default column, always written (the defaults: {})",
+                    DEFAULT_COLUMNS.join(", ")
+                )));
+            }
+            if keys.contains(c) || c == "case" {
+                return Err(bad(format!(
+                    "--column {c}: already a column of the CSV (case and the --param keys)"
+                )));
+            }
+            if self.columns[..k].contains(c) {
+                return Err(bad(format!("--column {c} is given twice")));
+            }
+        }
+        Ok(())
+    }
+
     /// The columns of a row after `case` and the parameters.
     pub fn summary_columns(&self) -> Vec<String> {
         DEFAULT_COLUMNS
@@ -650,6 +680,11 @@ pub fn to_csv(header: &[String], rows: &[Row], part: Option<(&str, usize, Shard)
     w.into_inner().expect("in-memory CSV")
 }
 
+/// Largest part file `sweep merge` reads (bytes): 256 MiB, far above the 100,000 rows of
+/// the largest study (a few hundred bytes each); `/dev/zero` or a mistyped path to a data
+/// file is refused instead of filling memory.
+pub const MAX_PART_BYTES: u64 = 256 << 20;
+
 /// One part file read for a merge.
 struct Part {
     fingerprint: String,
@@ -658,39 +693,148 @@ struct Part {
     rows: Vec<(usize, csv::StringRecord)>,
 }
 
+/// Where the summary columns of a part's header start: the parameters come between `case`
+/// and the [`DEFAULT_COLUMNS`], which every header has in order.
+fn summary_start(header: &csv::StringRecord) -> Option<usize> {
+    let names: Vec<&str> = header.iter().collect();
+    (1..names.len()).find(|&j| {
+        names.len() >= j + DEFAULT_COLUMNS.len()
+            && names[j..j + DEFAULT_COLUMNS.len()] == DEFAULT_COLUMNS
+    })
+}
+
+/// A summary value as [`to_csv`] writes it (`{:e}`: `1.0665e4`, `NaN`, `inf`): the text must
+/// be exactly what the number it reads as is written as, so that a value cut short
+/// (`1.066`), padded or of another format is refused, not merged as another number.
+fn summary_value(text: &str) -> Option<f64> {
+    let v: f64 = text.parse().ok()?;
+    (format!("{v:e}") == text).then_some(v)
+}
+
+/// A case index as [`to_csv`] writes it: decimal digits, no sign, no leading zero.
+fn case_index(text: &str) -> Option<usize> {
+    let i: usize = text.parse().ok()?;
+    (i.to_string() == text).then_some(i)
+}
+
+/// Reads one part file, every value by its column: the case index, each parameter value (an
+/// override literal of its key) and each summary value (a number as `sweep` writes it). Refused
+/// with the file, line and column named: a last line without its newline (a part cut short),
+/// a row of another width, a header that is not a part's.
 fn read_part(name: &str, bytes: &[u8]) -> Result<Part, SweepError> {
-    let text = std::str::from_utf8(bytes)
-        .map_err(|_| bad(format!("{name}: not a sweep part file (not UTF-8 text)")))?;
-    let (first, body) = text.split_once('\n').unwrap_or((text, ""));
+    if bytes.len() as u64 > MAX_PART_BYTES {
+        return Err(bad(format!(
+            "{name}: larger than the limit of {} MiB for a sweep part file",
+            MAX_PART_BYTES >> 20
+        )));
+    }
     let not_part = || {
         bad(format!(
             "{name}: not a sweep part file (its first line should be \"{PART_TAG}…\", written by \
              `space-elevator sweep --shard k/N`)"
         ))
     };
-    let rest = first.strip_prefix(PART_TAG).ok_or_else(not_part)?;
-    let mut fields = rest.split(", ");
-    let fingerprint = fields.next().ok_or_else(not_part)?.to_string();
-    let total = fields
-        .next()
-        .and_then(|f| f.strip_prefix("cases "))
-        .and_then(|n| n.parse::<usize>().ok())
+    // The first line is checked before the rest is read as text.
+    let first_end = bytes
+        .iter()
+        .position(|&b| b == b'\n')
         .ok_or_else(not_part)?;
-    let mut rdr = csv::Reader::from_reader(body.as_bytes());
-    let header = rdr
-        .headers()
-        .map_err(|e| bad(format!("{name}: {e}")))?
-        .clone();
-    if header.get(0) != Some("case") {
-        return Err(not_part());
+    let first = std::str::from_utf8(&bytes[..first_end]).map_err(|_| not_part())?;
+    let rest = first.strip_prefix(PART_TAG).ok_or_else(not_part)?;
+    let fields: Vec<&str> = rest.split(", ").collect();
+    let (fingerprint, total) = match fields.as_slice() {
+        [fp, cases, shard]
+            if fp.len() == 16
+                && fp.bytes().all(|b| b.is_ascii_hexdigit())
+                && shard.starts_with("shard ") =>
+        {
+            let total = cases
+                .strip_prefix("cases ")
+                .and_then(case_index)
+                .ok_or_else(not_part)?;
+            (fp.to_string(), total)
+        }
+        _ => return Err(not_part()),
+    };
+    if !(1..=MAX_CASES).contains(&total) {
+        return Err(bad(format!(
+            "{name}, line 1: a study has 1 to {MAX_CASES} cases, found {total}"
+        )));
+    }
+    let body = std::str::from_utf8(&bytes[first_end + 1..])
+        .map_err(|_| bad(format!("{name}: not a sweep part file (not UTF-8 text)")))?;
+    if !body.ends_with('\n') {
+        return Err(bad(format!(
+            "{name}: the last line has no newline: the file was cut short (an interrupted copy \
+             or write?); write the part again with `sweep --shard`"
+        )));
+    }
+    // Line numbers of the file (the tag line is line 1).
+    let line_of = |pos: Option<&csv::Position>| pos.map_or(0, |p| p.line() + 1);
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(body.as_bytes());
+    let mut records = rdr.records();
+    let header = match records.next() {
+        Some(Ok(h)) => h,
+        Some(Err(e)) => return Err(bad(format!("{name}, line 2 (the header): {e}"))),
+        None => return Err(bad(format!("{name}: no header line after line 1"))),
+    };
+    let start = match summary_start(&header) {
+        Some(j) if header.get(0) == Some("case") => j,
+        _ => {
+            return Err(bad(format!(
+                "{name}, line 2: not a sweep part's header: it should be case, the parameter \
+                 keys, then {}…",
+                DEFAULT_COLUMNS[..3].join(", ")
+            )))
+        }
+    };
+    let mut seen = std::collections::BTreeSet::new();
+    if let Some(dup) = header.iter().find(|c| !seen.insert(*c)) {
+        return Err(bad(format!(
+            "{name}, line 2: the header names the column {dup} twice"
+        )));
     }
     let mut rows = Vec::new();
-    for r in rdr.records() {
-        let r = r.map_err(|e| bad(format!("{name}: {e}")))?;
-        let i = r
-            .get(0)
-            .and_then(|c| c.parse::<usize>().ok())
-            .ok_or_else(|| bad(format!("{name}: a row without a case index: {r:?}")))?;
+    for r in records {
+        let r = r.map_err(|e| {
+            let what = match e.kind() {
+                csv::ErrorKind::UnequalLengths { len, .. } => format!(
+                    "{len} field(s), but the header has {} columns",
+                    header.len()
+                ),
+                other => format!("{other:?}"),
+            };
+            bad(format!("{name}, line {}: {what}", line_of(e.position())))
+        })?;
+        let line = line_of(r.position());
+        let at = |col: usize, what: &str| {
+            bad(format!(
+                "{name}, line {line}, column {} ({}): {what}, found {:?}",
+                col + 1,
+                &header[col],
+                &r[col]
+            ))
+        };
+        let i = case_index(&r[0]).ok_or_else(|| at(0, "expected a case index (0, 1, 2, …)"))?;
+        for j in 1..start {
+            let literal = format!("{}={}", &header[j], &r[j]);
+            if r[j].is_empty() || crate::scenario::Override::parse(&literal).is_err() {
+                return Err(at(
+                    j,
+                    "expected a parameter value (an override value of its key)",
+                ));
+            }
+        }
+        for j in start..r.len() {
+            if summary_value(&r[j]).is_none() {
+                return Err(at(
+                    j,
+                    "expected a number as sweep writes it (e.g. 1.0665e4, NaN)",
+                ));
+            }
+        }
         rows.push((i, r));
     }
     Ok(Part {
@@ -818,23 +962,24 @@ mod tests {
 
     #[test]
     fn merge_refuses_missing_duplicate_and_foreign_cases() {
-        let h: Vec<String> = params(&["case", "a", "x"]);
+        let mut h: Vec<String> = params(&["case", "a"]);
+        h.extend(DEFAULT_COLUMNS.iter().map(|c| c.to_string()));
         let shard = |k| Shard { index: k, count: 2 };
         let p0 = to_csv(
             &h,
-            &[(0, params(&["1"]), vec![1.0])],
-            Some(("f", 2, shard(0))),
+            &[(0, params(&["1"]), vec![1.0; 10])],
+            Some(("000000000000000f", 2, shard(0))),
         );
         let p1 = to_csv(
             &h,
-            &[(1, params(&["2"]), vec![2.0])],
-            Some(("f", 2, shard(1))),
+            &[(1, params(&["2"]), vec![2.0; 10])],
+            Some(("000000000000000f", 2, shard(1))),
         );
         let whole = to_csv(
             &h,
             &[
-                (0, params(&["1"]), vec![1.0]),
-                (1, params(&["2"]), vec![2.0]),
+                (0, params(&["1"]), vec![1.0; 10]),
+                (1, params(&["2"]), vec![2.0; 10]),
             ],
             None,
         );
@@ -846,12 +991,105 @@ mod tests {
         assert!(e.0.contains("case 0 is present twice (a and a2)"), "{e}");
         let foreign = to_csv(
             &h,
-            &[(1, params(&["2"]), vec![2.0])],
-            Some(("g", 2, shard(1))),
+            &[(1, params(&["2"]), vec![2.0; 10])],
+            Some(("000000000000000a", 2, shard(1))),
         );
         let e = merge(&[part("a", &p0), part("c", &foreign)]).unwrap_err();
         assert!(e.0.contains("another study"), "{e}");
         let e = merge(&[part("w", &whole)]).unwrap_err();
         assert!(e.0.contains("not a sweep part file"), "{e}");
+    }
+
+    /// A two-case study's parts (case 0, case 1) with every default column.
+    fn two_parts() -> (Vec<u8>, Vec<u8>) {
+        let mut h: Vec<String> = params(&["case", "climbers[0].mass_kg"]);
+        h.extend(DEFAULT_COLUMNS.iter().map(|c| c.to_string()));
+        let row = |v: f64| vec![v; DEFAULT_COLUMNS.len()];
+        let shard = |k| Shard { index: k, count: 2 };
+        let fp = "0123456789abcdef";
+        (
+            to_csv(
+                &h,
+                &[(0, params(&["600"]), row(1.0665e4))],
+                Some((fp, 2, shard(0))),
+            ),
+            to_csv(
+                &h,
+                &[(1, params(&["700"]), row(f64::NAN))],
+                Some((fp, 2, shard(1))),
+            ),
+        )
+    }
+
+    #[test]
+    fn merge_parses_every_value_by_its_column() {
+        let (p0, p1) = two_parts();
+        let part = |n: &str, b: &[u8]| (n.to_string(), b.to_vec());
+        assert!(merge(&[part("a", &p0), part("b", &p1)]).is_ok());
+        // Cut mid-value (`head -c -4`): the last line has no newline.
+        let cut = &p1[..p1.len() - 4];
+        let e = merge(&[part("a", &p0), part("b", cut)]).unwrap_err();
+        assert!(e.0.contains("b: the last line has no newline"), "{e}");
+        let text = String::from_utf8(p0.clone()).unwrap();
+        for (from, to, needle) in [
+            (",1.0665e4\n", ",abc\n", "column 12 (solver.rhs_evals)"),
+            (",1.0665e4\n", ",1.066\n", "found \"1.066\""),
+            (
+                ",1.0665e4,",
+                ",1.0665E4,",
+                "expected a number as sweep writes it",
+            ),
+            ("\n0,", "\n00,", "column 1 (case): expected a case index"),
+            ("0,600,", "0,,", "column 2 (climbers[0].mass_kg)"),
+            (
+                ",1.0665e4\n",
+                "\n",
+                "line 3: 11 field(s), but the header has 12 columns",
+            ),
+            (
+                "cases 2,",
+                "cases 99999999999999,",
+                "line 1: a study has 1 to 100000 cases",
+            ),
+            ("case,", "kase,", "line 2: not a sweep part's header"),
+        ] {
+            let bad = text.replacen(from, to, 1);
+            assert_ne!(bad, text, "{from}");
+            let e = merge(&[part("a", bad.as_bytes()), part("b", &p1)]).unwrap_err();
+            assert!(e.0.contains(needle), "{from} → {to}: {e}");
+        }
+        let e = merge(&[part("z", &vec![0u8; 1 << 20])]).unwrap_err();
+        assert!(e.0.contains("z: not a sweep part file"), "{e}");
+        let huge = vec![b'\n'; MAX_PART_BYTES as usize + 1];
+        let e = merge(&[part("big", &huge)]).unwrap_err();
+        assert!(e.0.contains("larger than the limit of 256 MiB"), "{e}");
+    }
+
+    #[test]
+    fn columns_are_named_once_and_ranges_name_a_bad_bound() {
+        let study = |columns: &[&str]| Study {
+            scenario_text: String::new(),
+            origin: "t".into(),
+            set: Vec::new(),
+            design: Design::parse(&params(&["a=1,2"]), None).unwrap(),
+            columns: params(columns),
+        };
+        assert!(study(&["solver.jac_evals"]).check_columns().is_ok());
+        let e = study(&["residual_libration_rad"])
+            .check_columns()
+            .unwrap_err();
+        assert!(e.0.contains("a default column"), "{e}");
+        let e = study(&["x", "x"]).check_columns().unwrap_err();
+        assert!(e.0.contains("given twice"), "{e}");
+        let e = study(&["a"]).check_columns().unwrap_err();
+        assert!(e.0.contains("already a column"), "{e}");
+        let e =
+            Design::parse(&params(&["a=nan..400"]), Some((Sampling::Random, 4, 0))).unwrap_err();
+        assert!(
+            e.0.contains("lower bound must be a finite number, found nan"),
+            "{e}"
+        );
+        let e = Design::parse(&params(&["a=1..x"]), Some((Sampling::Random, 4, 0))).unwrap_err();
+        assert!(e.0.contains("upper bound \"x\" is not a number"), "{e}");
     }
 }

@@ -281,3 +281,91 @@ pub fn create_output_dir(dir: &std::path::Path) -> Result<(), Failure> {
         Failure::input(anyhow::Error::new(e).context(format!("cannot create {}", dir.display())))
     })
 }
+
+/// Checks, before anything is computed, that an output file can be written at `path`: not a
+/// directory or device (as [`write_output`] refuses), in a folder that exists and takes a
+/// new file. Bad input (exit 2) naming `flag` otherwise.
+pub fn check_output_file(flag: &str, path: &std::path::Path) -> Result<(), Failure> {
+    space_elevator::output::check_replaceable(path)
+        .map_err(|e| Failure::input(anyhow::anyhow!("{flag}: {e}")))?;
+    let folder = folder_of(path);
+    match std::fs::metadata(folder) {
+        Ok(m) if m.is_dir() => writable_folder(flag, path, folder),
+        Ok(_) => Err(Failure::input(anyhow::anyhow!(
+            "{flag} {}: {} is not a folder",
+            path.display(),
+            folder.display()
+        ))),
+        Err(e) => Err(Failure::input(anyhow::anyhow!(
+            "{flag} {}: its folder {} cannot be used ({e}); create it first",
+            path.display(),
+            folder.display()
+        ))),
+    }
+}
+
+/// Checks, before anything is computed, that an output folder can be made or written at
+/// `dir`: an existing folder (a link to one included) that takes a new file, or an absent one
+/// whose nearest existing ancestor is such a folder. Bad input (exit 2) naming `flag`.
+pub fn check_output_folder(flag: &str, dir: &std::path::Path) -> Result<(), Failure> {
+    let mut probe = dir;
+    loop {
+        match std::fs::metadata(probe) {
+            Ok(m) if m.is_dir() => return writable_folder(flag, dir, probe),
+            Ok(_) => {
+                return Err(Failure::input(anyhow::anyhow!(
+                    "{flag} {}: {} exists and is not a folder (the outputs are a set of files \
+                     in a folder)",
+                    dir.display(),
+                    probe.display()
+                )))
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound && folder_of(probe) != probe => {
+                probe = folder_of(probe);
+            }
+            Err(e) => {
+                return Err(Failure::input(anyhow::anyhow!(
+                    "{flag} {}: {} cannot be used ({e})",
+                    dir.display(),
+                    probe.display()
+                )))
+            }
+        }
+    }
+}
+
+/// The folder a path is in (`.` for a bare name; `/` for `/`).
+fn folder_of(path: &std::path::Path) -> &std::path::Path {
+    path.parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new(if path.has_root() {
+            "/"
+        } else {
+            "."
+        }))
+}
+
+/// Whether a new file can be created in `folder` (read-only folders and file systems, and
+/// folders of another user, refuse it): a hidden probe file is created and removed.
+fn writable_folder(
+    flag: &str,
+    target: &std::path::Path,
+    folder: &std::path::Path,
+) -> Result<(), Failure> {
+    let probe = folder.join(format!(".space-elevator-probe-{}", std::process::id()));
+    match std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+    {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => Err(Failure::input(anyhow::anyhow!(
+            "{flag} {}: cannot write in the folder {} ({e})",
+            target.display(),
+            folder.display()
+        ))),
+    }
+}

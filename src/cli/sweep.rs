@@ -79,12 +79,10 @@ fn input(message: impl std::fmt::Display) -> Failure {
     Failure::input(anyhow::anyhow!("{message}"))
 }
 
-/// Refuses a directory or device as --out before running any case.
+/// Refuses an --out that cannot be written (a directory, a device, a missing or read-only
+/// folder) before running any case.
 fn check_out(out: &std::path::Path) -> Result<(), Failure> {
-    match space_elevator::output::check_replaceable(out) {
-        Err(e) if e.kind() == std::io::ErrorKind::InvalidInput => Err(input(format!("--out: {e}"))),
-        _ => Ok(()),
-    }
+    super::check_output_file("--out", out)
 }
 
 pub fn run(args: SweepArgs) -> Result<(), Failure> {
@@ -126,6 +124,7 @@ pub fn run(args: SweepArgs) -> Result<(), Failure> {
         design,
         columns: args.columns.clone(),
     };
+    study.check_columns().map_err(input)?;
     let total = study.design.len();
     let cases: Vec<(usize, Vec<String>)> = study
         .design
@@ -196,15 +195,39 @@ fn read_scenario(path: &std::path::Path) -> Result<String, Failure> {
     Ok(text)
 }
 
+/// The file behind `path` (links followed) as (device, inode), if it exists.
+fn file_id(path: &std::path::Path) -> Option<(u64, u64)> {
+    use std::os::unix::fs::MetadataExt;
+    std::fs::metadata(path).ok().map(|m| (m.dev(), m.ino()))
+}
+
+/// Reads a part file up to [`sweep::MAX_PART_BYTES`] (+1 to tell a larger one).
+fn read_part(path: &std::path::Path) -> Result<(String, Vec<u8>), Failure> {
+    use std::io::Read;
+    let name = path.display().to_string();
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(sweep::MAX_PART_BYTES + 1).read_to_end(&mut bytes))
+        .map_err(|e| input(format!("sweep merge: cannot read {name}: {e}")))?;
+    Ok((name, bytes))
+}
+
 fn merge(parts: &[PathBuf], out: &std::path::Path) -> Result<(), Failure> {
     check_out(out)?;
+    // The merged file must not replace one of its inputs (the same file under another name or
+    // through a link included).
+    if let Some(id) = file_id(out) {
+        if let Some(p) = parts.iter().find(|p| file_id(p) == Some(id)) {
+            return Err(input(format!(
+                "sweep merge: --out {} is the part file {}: write the merge to a new file",
+                out.display(),
+                p.display()
+            )));
+        }
+    }
     let read = parts
         .iter()
-        .map(|p| {
-            std::fs::read(p)
-                .map(|b| (p.display().to_string(), b))
-                .map_err(|e| input(format!("sweep merge: cannot read {}: {e}", p.display())))
-        })
+        .map(|p| read_part(p))
         .collect::<Result<Vec<_>, _>>()?;
     let bytes = sweep::merge(&read).map_err(input)?;
     super::write_output(out, &bytes)?;
