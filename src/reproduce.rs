@@ -2121,6 +2121,15 @@ pub fn check_out_dir(dir: &Path, existing: Existing) -> Result<(), WriteError> {
     match std::fs::symlink_metadata(dir) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
         Err(e) => Err(usage(format!("--out {}: {e}", dir.display()))),
+        Ok(m) if m.file_type().is_symlink() => Err(usage(format!(
+            "--out {} is a symbolic link{}: the report replaces its folder whole, which would \
+             replace the link, not the folder it points to; give the folder's own path",
+            dir.display(),
+            std::fs::canonicalize(dir).map_or(" to nothing".to_string(), |t| format!(
+                " to {}",
+                t.display()
+            ))
+        ))),
         Ok(m) if !m.is_dir() => Err(usage(format!(
             "--out {} exists and is not a folder (the outputs are a set of files in a folder)",
             dir.display()

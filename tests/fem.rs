@@ -528,7 +528,12 @@ fn release_at_geo(model: &str) -> Scenario {
         &[
             &format!("model={model}"),
             "ribbon.modulus_pa=1e15",
-            "finite_element.elements=20",
+            // [finite_element] keys are refused on the other models (the file has none).
+            if model == "finite-element" {
+                "finite_element.elements=20"
+            } else {
+                "description=release at GEO"
+            },
             "run.max_order=2",
             "climbers[0].from_fraction=0.34",
             "releases[0].trigger=\"time\"",

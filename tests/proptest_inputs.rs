@@ -3,8 +3,10 @@
 //! nothing panics. Values mix ordinary ranges with hostile ones (0, −x, NaN, ±inf, 1e300,
 //! 1e-300, huge integers, strings, arrays, nested tables, unknown keys).
 //!
-//! In-process cases: 6,000 scenario documents, 3,000 override sets, 3,000 designs; plus 50 runs
-//! of the real binary. The seed is fixed (set `PROPTEST_RNG_SEED` to explore others).
+//! In-process cases: 6,000 scenario documents, 3,000 override sets, 3,000 designs, 3,000
+//! finite-element documents, 3,000 method names (parsed, and given as a command-line method
+//! over generated `[run]` tables), 3,000 mutated `sweep merge` parts: 21,000; plus 50 runs of
+//! the real binary. The seed is fixed (set `PROPTEST_RNG_SEED` to explore others).
 
 mod common;
 
@@ -28,8 +30,9 @@ const BASES: [&str; 6] = [
 
 /// Top-level keys and sections of a scenario: an error must name one of these (or the
 /// unknown key the generator put in, all of which start with `zz`).
-const ROOTS: [&str; 12] = [
+const ROOTS: [&str; 13] = [
     "description",
+    "finite_element",
     "earth",
     "ribbon",
     "operations",
@@ -653,6 +656,229 @@ proptest! {
                 }
             }
             code => prop_assert!(false, "exit {code:?} for {sets:?}: {stderr}"),
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Finite-element keys, method names and `sweep merge`'s parser (issue 20)
+
+const FINITE_ELEMENT: Keys = &[
+    ("elements", Kind::Int(200)),
+    ("mesh", Kind::Word(&["uniform", "graded"])),
+    ("grading_ratio", Kind::Num(10.0)),
+    ("refinement_length_m", Kind::Num(2e6)),
+    ("out_of_plane", Kind::Bool),
+    ("damping_ratio", Kind::Num(0.05)),
+    ("kelvin_voigt_time_s", Kind::Num(100.0)),
+    ("rupture_stress_pa", Kind::Num(5e10)),
+    ("tension_stride", Kind::Int(4)),
+    ("snapshots", Kind::Int(6)),
+    ("radial_atol", Kind::Num(1e-6)),
+    ("climber_kernel_length_m", Kind::Num(1e5)),
+];
+
+/// Scenarios with a `[finite_element]` table: the shipped finite-element ones and a rigid one
+/// (on which any key that differs from its default is refused).
+const FE_BASES: [&str; 3] = [
+    include_str!("../scenarios/fem-fig4-2.toml"),
+    include_str!("../scenarios/fem-fig4-6.toml"),
+    include_str!("../scenarios/thesis-fig4-2.toml"),
+];
+
+proptest! {
+    #![proptest_config(config(3_000))]
+
+    #[test]
+    fn finite_element_tables_are_accepted_finite_or_refused_naming_a_key(
+        base in prop::sample::select(&FE_BASES[..]),
+        fe in table(FINITE_ELEMENT),
+        model in prop::option::of(typed(Kind::Word(&["rigid", "elastic", "finite-element"]))),
+        run in prop::option::of(table(RUN)),
+    ) {
+        let mut changes = vec![("finite_element".to_string(), Value::Table(fe.clone()))];
+        changes.extend(model.map(|m| ("model".to_string(), m)));
+        changes.extend(run.map(|r| ("run".to_string(), Value::Table(r))));
+        let text = toml::to_string(&document(base, changes)).expect("tables serialise");
+        match Scenario::from_toml(&text, "generated", &[]) {
+            Ok(s) => {
+                check_accepted(&s)?;
+                // Only a finite-element scenario keeps finite-element keys of its own.
+                if s.model != space_elevator::scenario::ModelKind::FiniteElement {
+                    prop_assert_eq!(&s.finite_element, &Default::default());
+                }
+            }
+            Err(e) => check_error(&e, Judge { digits: true, overrides: &[] })?,
+        }
+    }
+}
+
+/// Method names as typed: every accepted name, near misses (case, prefixes, suffixes) and junk.
+fn method_text() -> BoxedStrategy<String> {
+    use space_elevator::scenario::MethodName;
+    let names: Vec<String> = MethodName::all().iter().map(|m| m.name().to_string()).collect();
+    let near = prop::sample::select(names.clone()).prop_flat_map(|n| {
+        prop_oneof![
+            Just(n.to_uppercase()),
+            Just(n.to_lowercase()),
+            Just(format!(" {n}")),
+            Just(format!("{n}x")),
+            (0..n.len().max(1)).prop_map(move |k| n[..k].to_string()),
+        ]
+    });
+    prop_oneof![
+        4 => prop::sample::select(names),
+        3 => near,
+        1 => "[ -~]{0,30}",
+    ]
+    .boxed()
+}
+
+proptest! {
+    #![proptest_config(config(3_000))]
+
+    /// A name parses exactly when it is listed; a command-line method over a generated `[run]`
+    /// table wins: it is the run's method, every key it clears is named in a warning, and any
+    /// refusal names a key.
+    #[test]
+    fn method_names_parse_exactly_and_a_command_line_method_wins(
+        text in method_text(),
+        base in prop::sample::select(&BASES[..]),
+        run in table(RUN),
+    ) {
+        use space_elevator::scenario::{Edits, MethodName};
+        let listed = MethodName::all().into_iter().find(|m| m.name() == text);
+        prop_assert_eq!(MethodName::parse(&text), listed);
+        match text.parse::<MethodName>() {
+            Ok(m) => prop_assert_eq!(Some(m), listed),
+            Err(e) => {
+                prop_assert!(listed.is_none());
+                prop_assert!(e.contains("erk-dp") && e.contains("ARKODE_ARK548L2SA_8_4_5"), "{e}");
+            }
+        }
+        let Some(method) = listed else { return Ok(()) };
+        let doc = document(base, vec![("run".to_string(), Value::Table(run))]);
+        let text = toml::to_string(&doc).expect("tables serialise");
+        let edits = Edits { method: Some(method), ..Edits::default() };
+        match Scenario::from_toml_edited(&text, "generated", &edits) {
+            Ok((s, warnings)) => {
+                prop_assert_eq!(s.run.method, method);
+                for w in &warnings {
+                    prop_assert!(w.contains("run.") && w.contains("cleared"), "{w}");
+                }
+            }
+            Err(e) => {
+                let text = e.to_string();
+                // Keys that do not fit the method are cleared, never refused.
+                prop_assert!(!text.contains("apply to") && !text.contains("applies to method"), "{text}");
+                check_error(&e, Judge { digits: true, overrides: &[] })?;
+            }
+        }
+    }
+}
+
+/// Two parts of a study of `rows` cases (even cases in part 0, odd in part 1) and the CSV an
+/// unsharded run writes.
+fn study_parts(values: &[f64]) -> (Vec<u8>, Vec<u8>, Vec<u8>) {
+    use space_elevator::sweep::{to_csv, Shard, DEFAULT_COLUMNS};
+    let mut header = vec!["case".to_string(), "climbers[0].mass_kg".to_string()];
+    header.extend(DEFAULT_COLUMNS.iter().map(|c| c.to_string()));
+    let rows: Vec<_> = values
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| (i, vec![format!("{}", 500 + i)], vec![v; DEFAULT_COLUMNS.len()]))
+        .collect();
+    let n = rows.len();
+    let part = |k: usize| {
+        let mine: Vec<_> = rows.iter().filter(|r| r.0 % 2 == k).cloned().collect();
+        to_csv(&header, &mine, Some(("00000000deadbeef", n, Shard { index: k, count: 2 })))
+    };
+    (part(0), part(1), to_csv(&header, &rows, None))
+}
+
+#[derive(Debug, Clone)]
+enum Mutation {
+    /// Cut the part to this many bytes (modulo its length): always refused.
+    Cut(usize),
+    /// Replace a byte.
+    Byte(usize, u8),
+    /// Insert text at a byte.
+    Insert(usize, String),
+    /// Remove a line.
+    DropLine(usize),
+}
+
+proptest! {
+    #![proptest_config(config(3_000))]
+
+    /// A part cut short is always refused; any other mutation merges into the whole study's
+    /// CSV (the mutation changed nothing the merge reads) or a CSV of one row per case with
+    /// every value in sweep's own format, or is refused naming the part; nothing panics.
+    #[test]
+    fn merge_refuses_cut_parts_and_reads_every_value_by_its_column(
+        values in prop::collection::vec(hostile(), 2..6),
+        which in 0..2usize,
+        mutation in prop_oneof![
+            (0..10_000usize).prop_map(Mutation::Cut),
+            (0..10_000usize, any::<u8>()).prop_map(|(i, b)| Mutation::Byte(i, b)),
+            (0..10_000usize, prop_oneof![
+                Just("\n".to_string()), Just(",".to_string()), Just("abc".to_string()),
+                Just("\"".to_string()), Just("e".to_string()), Just("0".to_string()),
+                "[ -~]{0,8}",
+            ]).prop_map(|(i, t)| Mutation::Insert(i, t)),
+            (0..10usize).prop_map(Mutation::DropLine),
+        ],
+    ) {
+        use space_elevator::sweep::merge;
+        let (p0, p1, whole) = study_parts(&values);
+        let mut parts = [p0, p1];
+        let target = &mut parts[which];
+        let cut = match &mutation {
+            Mutation::Cut(k) => {
+                let k = k % target.len();
+                target.truncate(k);
+                true
+            }
+            Mutation::Byte(i, b) => {
+                let i = i % target.len();
+                target[i] = *b;
+                false
+            }
+            Mutation::Insert(i, t) => {
+                let i = i % (target.len() + 1);
+                target.splice(i..i, t.bytes());
+                false
+            }
+            Mutation::DropLine(k) => {
+                let text = String::from_utf8(target.clone()).expect("parts are text");
+                let lines: Vec<&str> = text.split_inclusive('\n').collect();
+                let k = k % lines.len();
+                *target = lines.iter().enumerate().filter(|(j, _)| *j != k).map(|(_, l)| *l).collect::<String>().into_bytes();
+                false
+            }
+        };
+        let named = [("part-0.csv".to_string(), parts[0].clone()), ("part-1.csv".to_string(), parts[1].clone())];
+        match merge(&named) {
+            Ok(out) => {
+                prop_assert!(!cut, "a part cut short was merged: {mutation:?}");
+                if out != whole {
+                    let text = String::from_utf8(out).expect("CSV is text");
+                    let mut rdr = csv::ReaderBuilder::new().from_reader(text.as_bytes());
+                    let width = rdr.headers().expect("a header").len();
+                    let mut n = 0;
+                    for r in rdr.records() {
+                        let r = r.expect("merged rows read back");
+                        prop_assert_eq!(r.len(), width);
+                        for v in r.iter().skip(2) {
+                            let x: f64 = v.parse().expect("numbers");
+                            prop_assert_eq!(format!("{x:e}"), v);
+                        }
+                        n += 1;
+                    }
+                    prop_assert_eq!(n, values.len());
+                }
+            }
+            Err(e) => prop_assert!(e.0.contains("part-") || e.0.starts_with("sweep merge:"), "{e}"),
         }
     }
 }

@@ -26,9 +26,52 @@ pub struct BenchArgs {
     /// Overrides applied to the scenario.
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
     pub set: Vec<String>,
+    /// Clear a key the scenario file sets, leaving its default (repeatable; before --set).
+    #[arg(long = "unset", value_name = "KEY.PATH")]
+    pub unset: Vec<String>,
     /// Folder for bench.csv, bench.json and work-precision.svg.
     #[arg(long, default_value = "bench-out")]
     pub out: PathBuf,
+}
+
+/// Most runs per cell.
+const MAX_REPEAT: usize = 1000;
+
+/// The reference's tolerance: --reference-rtol, or the smallest rtol / 1000 (at least 1e-12).
+fn reference_rtol(args: &BenchArgs) -> f64 {
+    let smallest = args.rtol.iter().cloned().fold(1.0, f64::min);
+    args.reference_rtol.unwrap_or((smallest * 1e-3).max(1e-12))
+}
+
+/// The flags' ranges and the output folder, checked before anything is computed.
+fn check_inputs(args: &BenchArgs) -> Result<(), Failure> {
+    use space_elevator::check::within;
+    use space_elevator::scenario::RTOL_RANGE;
+    if args.rtol.is_empty() {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--rtol: give at least one relative tolerance"
+        )));
+    }
+    let (lo, hi) = RTOL_RANGE;
+    super::check_all("--rtol", &args.rtol, lo, hi, "dimensionless")?;
+    if let Some(r) = args.reference_rtol {
+        // The reference must be at least as tight as the tolerances it judges.
+        let smallest = args.rtol.iter().cloned().fold(hi, f64::min);
+        super::check_flag(within(
+            "--reference-rtol",
+            r,
+            lo,
+            smallest,
+            "dimensionless, at most the smallest --rtol",
+        ))?;
+    }
+    if !(1..=MAX_REPEAT).contains(&args.repeat) {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--repeat must be in [1, {MAX_REPEAT}] (runs per cell), found {}",
+            args.repeat
+        )));
+    }
+    super::check_output_folder("--out", &args.out)
 }
 
 pub fn run(args: BenchArgs) -> Result<(), Failure> {
@@ -37,17 +80,13 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
         .iter()
         .map(|s| Override::parse(s))
         .collect::<Result<_, _>>()?;
-    let scenario = Scenario::load(&args.scenario, &overrides)?;
-    if args.rtol.is_empty()
-        || args
-            .rtol
-            .iter()
-            .any(|r| !(r.is_finite() && *r > 0.0 && *r < 1.0))
-    {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--rtol takes tolerances in (0, 1)"
-        )));
-    }
+    let edits = space_elevator::scenario::Edits {
+        unset: args.unset.clone(),
+        overrides,
+        method: None,
+    };
+    let (scenario, _) = Scenario::load_edited(Some(&args.scenario), &edits)?;
+    check_inputs(&args)?;
     let model = space_elevator::model::build(&scenario)?;
     let (has_split, has_residual_form) = (model.has_split(), model.has_residual_form());
     let fitting: Vec<Variant> = Variant::all()
@@ -80,8 +119,7 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
             })
             .collect::<Result<_, _>>()?
     };
-    let smallest = args.rtol.iter().cloned().fold(1.0, f64::min);
-    let reference = args.reference_rtol.unwrap_or((smallest * 1e-3).max(1e-12));
+    let reference = reference_rtol(&args);
     let report = run_bench(
         &scenario,
         &variants,

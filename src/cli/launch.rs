@@ -111,6 +111,17 @@ pub fn run(args: LaunchArgs) -> Result<(), Failure> {
                 check::show(r / 1e3)
             )));
         }
+        // The table covers radii below twice the highest release radius; a radius given
+        // beyond it would be dropped without a word.
+        if !args.circular_radius_km.is_empty() && r >= 2.0 * top {
+            return Err(Failure::input(anyhow::anyhow!(
+                "--circular-radius-km must be in ({}, {}) km (above the Earth's radius, below \
+                 twice the highest release radius of this ribbon), found {}",
+                check::show(earth.radius_m / 1e3),
+                check::show(2.0 * top / 1e3),
+                check::show(r / 1e3)
+            )));
+        }
     }
     let alphas = if args.alpha_res_rad.is_empty() {
         vec![0.5e-3, 1e-3, 2e-3, 5e-3]

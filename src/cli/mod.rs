@@ -196,9 +196,32 @@ pub struct ScenarioArgs {
     /// Override a scenario key, e.g. --set ribbon.length_m=1.2e8 (repeatable; applied last).
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
     pub set: Vec<String>,
+    /// Clear a key the scenario file sets, leaving its default, e.g. --unset run.max_order
+    /// (repeatable; applied before --set).
+    #[arg(long = "unset", value_name = "KEY.PATH")]
+    pub unset: Vec<String>,
 }
 
 impl ScenarioArgs {
+    /// As [`load`](Self::load), with a command-line method: it goes in run.method and the
+    /// file's keys that do not apply to it are cleared, each named in a warning (returned).
+    pub fn load_for_method(
+        &self,
+        flag_overrides: Vec<Override>,
+        method: Option<space_elevator::scenario::MethodName>,
+    ) -> Result<(Scenario, Vec<String>), Failure> {
+        let mut overrides = flag_overrides;
+        for s in &self.set {
+            overrides.push(Override::parse(s)?);
+        }
+        let edits = space_elevator::scenario::Edits {
+            unset: self.unset.clone(),
+            overrides,
+            method,
+        };
+        Ok(Scenario::load_edited(self.scenario.as_deref(), &edits)?)
+    }
+
     /// Loads the scenario with `flag_overrides` (from unit-converting flags) applied first and
     /// the explicit --set overrides last.
     pub fn load(&self, flag_overrides: Vec<Override>) -> Result<Scenario, Failure> {
@@ -217,11 +240,12 @@ impl ScenarioArgs {
             overrides.push(Override::parse(s)?);
         }
         overrides.extend(last);
-        let scenario = match &self.scenario {
-            Some(path) => Scenario::load(path, &overrides)?,
-            None => Scenario::default_with(&overrides)?,
+        let edits = space_elevator::scenario::Edits {
+            unset: self.unset.clone(),
+            overrides,
+            method: None,
         };
-        Ok(scenario)
+        Ok(Scenario::load_edited(self.scenario.as_deref(), &edits)?.0)
     }
 }
 

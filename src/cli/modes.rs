@@ -338,6 +338,13 @@ mod fem {
             ..ModesOptions::default()
         };
         let fail = |e: ModesError| match e {
+            // The solver's count is the command's --count.
+            ModesError::Input(m) if m.starts_with("nev = ") => Failure::input(anyhow::anyhow!(
+                "--count {}: this mesh has fewer; raise finite_element.elements (--set) or lower \
+                 --count",
+                m.trim_start_matches("nev = ")
+                    .replace("the number of modes must be", "modes per problem must be")
+            )),
             ModesError::Input(_) => Failure::input(e),
             _ => Failure::run(anyhow::anyhow!("finite-element modes: {e}")),
         };

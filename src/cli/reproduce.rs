@@ -45,6 +45,7 @@ pub fn run(args: ReproduceArgs) -> Result<(), Failure> {
     };
     // The folder is checked before anything is computed.
     check_out_dir(&args.out, existing).map_err(write_failure)?;
+    check_replaceable_folder(&args.out)?;
     let threads = args
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -76,4 +77,38 @@ pub fn run(args: ReproduceArgs) -> Result<(), Failure> {
         args.out.display(),
         files.join(", ")
     ))
+}
+
+/// The report replaces its folder whole (a folder beside it, then a rename): refused before
+/// computing when --out is the current folder or one that contains it (`--out . --force`),
+/// the root, or a folder whose parent does not take a new entry.
+fn check_replaceable_folder(out: &std::path::Path) -> Result<(), Failure> {
+    let refuse = |why: String| {
+        Failure::input(anyhow::anyhow!(
+            "--out {}: {why}; choose a folder inside the current one, e.g. --out report",
+            out.display()
+        ))
+    };
+    let resolved = std::fs::canonicalize(out).ok();
+    let cwd = std::env::current_dir()
+        .ok()
+        .and_then(|d| std::fs::canonicalize(d).ok());
+    if let (Some(dir), Some(cwd)) = (&resolved, &cwd) {
+        if cwd.starts_with(dir) {
+            return Err(refuse(format!(
+                "is the current folder or contains it ({}), which cannot be replaced whole",
+                dir.display()
+            )));
+        }
+    }
+    let name = out.file_name().filter(|n| *n != ".." && *n != ".");
+    if name.is_none() || resolved.as_ref().is_some_and(|d| d.parent().is_none()) {
+        return Err(refuse("names no folder that can be replaced whole".into()));
+    }
+    // The new folder is made beside it: its parent must take a new entry.
+    let parent = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    super::check_output_folder("--out", parent)
 }

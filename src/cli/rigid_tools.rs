@@ -189,18 +189,15 @@ pub fn plan(kind: PlanKind) -> Result<(), Failure> {
                     "--n must be ≥ 1 (libration periods in transit), found 0"
                 )));
             }
-            if alpha_res_rad == 0.0 {
+            // One range, in one message: (0, max] (0 has no libration to cancel).
+            if !(alpha_res_rad > 0.0 && alpha_res_rad <= MAX_LIBRATION_AMPLITUDE_RAD) {
                 return Err(Failure::input(anyhow::anyhow!(
-                    "--alpha-res-rad must be > 0 (rad): there is no libration to cancel, found 0"
+                    "--alpha-res-rad must be in (0, {}] (rad, a libration amplitude to cancel: \
+                     Eqs. 4.32–4.34 are small-angle), found {}",
+                    check::show(MAX_LIBRATION_AMPLITUDE_RAD),
+                    check::show(alpha_res_rad)
                 )));
             }
-            super::check_flag(check::within(
-                "--alpha-res-rad",
-                alpha_res_rad,
-                0.0,
-                MAX_LIBRATION_AMPLITUDE_RAD,
-                "rad, a libration amplitude: Eqs. 4.32–4.34 are small-angle",
-            ))?;
             let model = bare_model(&s)?;
             let (speed, mass) = cancellation(&model, alpha_res_rad, from, to, n);
             let speed_km_h = speed.abs() * model.l0 * model.omega * 3.6;

@@ -117,15 +117,13 @@ fn simulate_model(
 }
 
 pub fn run(args: RunArgs) -> Result<(), Failure> {
-    // `--method` wins over the file and `--set`, and the run's keys are validated against it
-    // (max_order, the Newton settings): a clash is bad input, not a solver failure.
-    let method = args.method.map(|m| space_elevator::scenario::Override {
-        key: "run.method".into(),
-        value: toml::Value::String(m.name().into()),
-    });
-    let scenario = args
-        .scenario
-        .load_with(Vec::new(), method.into_iter().collect())?;
+    // `--method` wins over the file and `--set`: the keys that do not apply to it (the file's
+    // max_order for an ARKODE method, say) are cleared with a warning, and the rest are
+    // validated against it.
+    let (scenario, cleared) = args.scenario.load_for_method(Vec::new(), args.method)?;
+    for w in &cleared {
+        eprintln!("warning: {w}");
+    }
     let mut model = space_elevator::model::build(&scenario)?;
     for w in model.warnings() {
         eprintln!("warning: {w}");

@@ -21,6 +21,9 @@ pub struct SweepArgs {
     /// Overrides applied to every case.
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
     pub set: Vec<String>,
+    /// Clear a key the scenario file sets, leaving its default (repeatable; before --set).
+    #[arg(long = "unset", value_name = "KEY.PATH")]
+    pub unset: Vec<String>,
     /// Draw N cases from the --param ranges instead of a grid (Monte Carlo studies).
     #[arg(long, value_name = "N")]
     pub sample: Option<usize>,
@@ -116,10 +119,12 @@ pub fn run(args: SweepArgs) -> Result<(), Failure> {
         None => PathBuf::from("sweep.csv"),
     });
     check_out(&out)?;
-    let text = read_scenario(&path)?;
+    let origin = path.display().to_string();
+    let text =
+        space_elevator::scenario::without_keys(&read_scenario(&path)?, &origin, &args.unset)?;
     let study = Study {
         scenario_text: text,
-        origin: path.display().to_string(),
+        origin,
         set: args.set.clone(),
         design,
         columns: args.columns.clone(),

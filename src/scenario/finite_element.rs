@@ -162,6 +162,25 @@ impl FiniteElementParams {
                 ),
             ));
         }
+        if self.mesh == MeshKind::Uniform {
+            let d = Self::default();
+            for (k, given) in [
+                ("grading_ratio", self.grading_ratio != d.grading_ratio),
+                (
+                    "refinement_length_m",
+                    self.refinement_length_m != d.refinement_length_m,
+                ),
+            ] {
+                if given {
+                    return Err((
+                        key(k),
+                        "applies to mesh = \"graded\" only; a uniform mesh would ignore it: \
+                         remove it or set finite_element.mesh = \"graded\""
+                            .into(),
+                    ));
+                }
+            }
+        }
         if !(self.damping_ratio.is_finite() && (0.0..1.0).contains(&self.damping_ratio)) {
             return Err((
                 key("damping_ratio"),
@@ -172,7 +191,13 @@ impl FiniteElementParams {
             ));
         }
         if let Some(t) = self.kelvin_voigt_time_s {
-            check::non_negative(&key("kelvin_voigt_time_s"), t, "s")?;
+            check::within(
+                &key("kelvin_voigt_time_s"),
+                t,
+                0.0,
+                super::MAX_KELVIN_VOIGT_TIME_S,
+                "s",
+            )?;
             if self.damping_ratio > 0.0 {
                 return Err((
                     key("kelvin_voigt_time_s"),

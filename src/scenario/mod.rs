@@ -74,6 +74,23 @@ pub enum ScenarioError {
     Design(#[from] DesignError),
 }
 
+/// Lightest and heaviest base accepted (kg), `base.mass_kg`: from 1 kg (a subnormal mass
+/// makes the base's equations of motion infinite) to 1e15 kg (a billion tonnes, 20 million
+/// times the thesis's 50,000 t platform).
+pub const MIN_BASE_MASS_KG: f64 = 1.0;
+pub const MAX_BASE_MASS_KG: f64 = 1.0e15;
+
+/// The keys of a section whose values differ between `a` and `b`, in the section's order.
+fn changed_keys<T: Serialize>(a: &T, b: &T) -> Vec<String> {
+    let table = |v: &T| toml::Table::try_from(v).unwrap_or_default();
+    let (a, b) = (table(a), table(b));
+    a.iter()
+        .filter(|(k, v)| b.get(*k) != Some(*v))
+        .map(|(k, _)| k.clone())
+        .chain(b.keys().filter(|k| !a.contains_key(*k)).cloned())
+        .collect()
+}
+
 /// Largest scenario file read (bytes): 16 MiB, a thousand times the largest scenario shipped.
 pub const MAX_SCENARIO_BYTES: u64 = 16 << 20;
 
@@ -123,6 +140,59 @@ fn readable_floats(message: &str) -> String {
     out
 }
 
+/// The documented range of each integer key (by its path with array indices removed), for
+/// the message when it gets something else than a whole number.
+fn integer_range(key: &str) -> &'static str {
+    let mut path = String::new();
+    let mut depth = 0;
+    for c in key.chars() {
+        match c {
+            '[' => depth += 1,
+            ']' => depth -= 1,
+            _ if depth == 0 => path.push(c),
+            _ => {}
+        }
+    }
+    match path.as_str() {
+        "finite_element.elements" => "[10, 20000] (elements)",
+        "finite_element.tension_stride" => "[1, finite_element.elements] (elements)",
+        "finite_element.snapshots" => "[0, 20] (shapes)",
+        "elastic.longitudinal_modes" => "[1, 60] (modes; at most 10 with basis = \"monomial\")",
+        "elastic.lateral_modes" => "[0, 400] (modes)",
+        "run.max_steps" => "≥ 1 (internal steps per output interval)",
+        "run.max_order" => "[1, 5] for bdf and ida, [1, 12] for adams (order)",
+        "run.newton_max_iters" => "[1, 100] (iterations)",
+        "run.newton_setup_frequency" => "[1, 1000000] (steps)",
+        "run.newton_jacobian_frequency" => "[1, 1000000000] (steps)",
+        "run.implicit_predictor" => {
+            "[0, 4] (0 trivial, 1 maximum order, 2 variable order, 3 cutoff order, 4 bootstrap)"
+        }
+        "releases.climber" => "≥ 0 (an index into [[climbers]], counted from 0)",
+        _ => "≥ 0",
+    }
+}
+
+/// serde's message for an integer key given a negative number, a fraction, an exponent
+/// literal or a string ("invalid value: integer `-1`, expected u32"), as the key's range and
+/// the value found; None for any other message.
+fn integer_message(key: &str, message: &str) -> Option<String> {
+    let (head, want) = message.rsplit_once(", expected ")?;
+    if !matches!(want, "u8" | "u16" | "u32" | "u64" | "usize") {
+        return None;
+    }
+    let found = match (head.find('`'), head.rfind('`')) {
+        (Some(a), Some(b)) if b > a => head[a + 1..b].to_string(),
+        _ => head
+            .split_once(": ")
+            .map_or(head, |(_, what)| what)
+            .to_string(),
+    };
+    Some(format!(
+        "must be a whole number in {} (written without a fraction or exponent), found {found}",
+        integer_range(key)
+    ))
+}
+
 /// For a name key given something else than a string ([`not_a_name`]), the names it takes:
 /// the scenario's table with a name no key has at `key` makes serde list them.
 fn expected_names(mut probe: toml::Table, key: &str) -> Option<String> {
@@ -143,6 +213,138 @@ fn expected_names(mut probe: toml::Table, key: &str) -> Option<String> {
 fn not_a_name(message: &str) -> bool {
     message.contains("unit variant, expected string only")
         || message.starts_with("wanted exactly 1 element")
+}
+
+/// Command-line edits of a scenario, applied in this order: `unset` keys cleared (each must
+/// be set in the file), the `--set` overrides, and `method` (a command-line `--method`) put
+/// in `run.method` with the file's keys that do not apply to it cleared (with a warning each).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Edits {
+    pub unset: Vec<String>,
+    pub overrides: Vec<Override>,
+    pub method: Option<MethodName>,
+}
+
+/// Removes `key` (a dotted path, `name[i]` for array elements) from `table`; an error naming
+/// the key when the scenario does not set it.
+fn unset(table: &mut toml::Table, key: &str) -> Result<(), ScenarioError> {
+    let probe = Override {
+        key: key.trim().into(),
+        value: toml::Value::Boolean(false),
+    };
+    let mut parts: Vec<&str> = probe.key.split('.').collect();
+    let last = parts.pop().unwrap_or_default();
+    let missing = || ScenarioError::Key {
+        key: probe.key.clone(),
+        message: "is not set in this scenario, so --unset has nothing to clear (it clears \
+                  a key of the file or an earlier edit, leaving its default)"
+            .into(),
+    };
+    if probe.key.is_empty() || last.is_empty() || last.contains('[') {
+        return Err(ScenarioError::Key {
+            key: probe.key.clone(),
+            message: "--unset takes a key path such as run.max_order or climbers[0].start_s".into(),
+        });
+    }
+    let mut node = &mut *table;
+    for part in parts {
+        let (name, index) = match part.split_once('[') {
+            Some((n, rest)) => (
+                n,
+                Some(
+                    rest.strip_suffix(']')
+                        .and_then(|i| i.parse::<usize>().ok())
+                        .ok_or_else(missing)?,
+                ),
+            ),
+            None => (part, None),
+        };
+        let entry = node.get_mut(name).ok_or_else(missing)?;
+        let entry = match index {
+            Some(i) => entry
+                .as_array_mut()
+                .and_then(|a| a.get_mut(i))
+                .ok_or_else(missing)?,
+            None => entry,
+        };
+        node = entry.as_table_mut().ok_or_else(missing)?;
+    }
+    node.remove(last).map(|_| ()).ok_or_else(missing)
+}
+
+/// Scenario text with the `keys` cleared (as `--unset` does), for a study whose cases all
+/// start from the same text: TOML again, the rest of the file unchanged in meaning.
+pub fn without_keys(text: &str, origin: &str, keys: &[String]) -> Result<String, ScenarioError> {
+    if keys.is_empty() {
+        return Ok(text.to_string());
+    }
+    let mut table: toml::Table = toml::from_str(text).map_err(|e| ScenarioError::Syntax {
+        origin: origin.into(),
+        message: e.message().trim_end().to_string(),
+    })?;
+    for k in keys {
+        unset(&mut table, k)?;
+    }
+    toml::to_string(&table).map_err(|e| ScenarioError::Syntax {
+        origin: origin.into(),
+        message: e.to_string(),
+    })
+}
+
+/// Puts `method` in the table's `run.method` and clears the `[run]` keys that do not apply
+/// to it (the file's `max_order` for an ARKODE method, say), each with a warning: a method
+/// chosen on the command line wins over the file's method-specific settings.
+fn fit_to_method(table: &mut toml::Table, method: MethodName, warnings: &mut Vec<String>) {
+    let run = table
+        .entry("run")
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    let Some(run) = run.as_table_mut() else {
+        return; // `run` is not a table: deserialising names it.
+    };
+    run.insert("method".into(), toml::Value::String(method.name().into()));
+    let name = method.name();
+    let max_order = match method {
+        MethodName::Bdf | MethodName::Auto | MethodName::Ida => Some(5),
+        MethodName::Adams => Some(12),
+        _ => None,
+    };
+    let newton = !matches!(
+        method,
+        MethodName::ErkDp | MethodName::ErkDefault | MethodName::Ida
+    );
+    let arkode = matches!(
+        method,
+        MethodName::Auto | MethodName::Dirk(_) | MethodName::Imex(_)
+    );
+    let keys: Vec<String> = run.keys().cloned().collect();
+    for k in keys {
+        let why = match k.as_str() {
+            "max_order" => match (max_order, run.get(&k).and_then(toml::Value::as_integer)) {
+                (None, _) => Some("applies to bdf, ida and adams only".to_string()),
+                (Some(q), Some(v)) if v > q => Some(format!("exceeds {name}'s highest order {q}")),
+                _ => None,
+            },
+            "stability_limit_detection"
+                if !matches!(method, MethodName::Bdf | MethodName::Auto) =>
+            {
+                Some("applies to bdf only".into())
+            }
+            k if k.starts_with("newton_") && !newton => Some(format!(
+                "is a Newton setting of CVODE and ARKStep, which {name} does not take"
+            )),
+            k if k.starts_with("implicit_") && !arkode => {
+                Some("applies to the ARKODE DIRK and IMEX tables only".into())
+            }
+            _ => None,
+        };
+        if let Some(why) = why {
+            let v = run.remove(&k).map_or(String::new(), |v| v.to_string());
+            warnings.push(format!(
+                "--method {name}: run.{k} = {v} {why}; cleared (the command-line method wins \
+                 over the scenario's settings)"
+            ));
+        }
+    }
 }
 
 /// One `key.path=value` override.
@@ -200,10 +402,18 @@ impl Override {
         for part in self.key.split('.') {
             match part.split_once('[') {
                 Some((name, rest)) => {
-                    let index = rest
+                    let digits = rest
                         .strip_suffix(']')
-                        .and_then(|i| i.parse::<usize>().ok())
-                        .ok_or_else(|| ScenarioError::OverrideSyntax(self.key.clone()))?;
+                        .filter(|i| !i.is_empty() && i.bytes().all(|b| b.is_ascii_digit()));
+                    let digits =
+                        digits.ok_or_else(|| ScenarioError::OverrideSyntax(self.key.clone()))?;
+                    let index = digits.parse::<usize>().map_err(|_| ScenarioError::Key {
+                        key: format!("{name}[{digits}]"),
+                        message: format!(
+                            "index {digits} is beyond any array (indices count from 0 up to the \
+                             array's length − 1)"
+                        ),
+                    })?;
                     segments.push((name, Some(index)));
                 }
                 None => segments.push((part, None)),
@@ -259,6 +469,26 @@ impl Override {
 impl Scenario {
     /// Reads a scenario file and applies the overrides.
     pub fn load(path: &Path, overrides: &[Override]) -> Result<Self, ScenarioError> {
+        Self::from_toml(&read_text(path)?, &path.display().to_string(), overrides)
+    }
+
+    /// A scenario file (or the defaults, for `None`) with command-line edits: the `--unset`
+    /// keys cleared, the overrides applied, and a command-line method put in `run.method`
+    /// with the keys that do not apply to it cleared; the warnings say which were cleared.
+    pub fn load_edited(
+        path: Option<&Path>,
+        edits: &Edits,
+    ) -> Result<(Self, Vec<String>), ScenarioError> {
+        match path {
+            Some(p) => Self::from_toml_edited(&read_text(p)?, &p.display().to_string(), edits),
+            None => Self::from_toml_edited("", "(defaults)", edits),
+        }
+    }
+}
+
+/// Reads a scenario file's text, at most [`MAX_SCENARIO_BYTES`].
+pub fn read_text(path: &Path) -> Result<String, ScenarioError> {
+    {
         use std::io::Read;
         let io = |source| ScenarioError::Io {
             path: path.display().to_string(),
@@ -276,9 +506,11 @@ impl Scenario {
                 MAX_SCENARIO_BYTES >> 20
             ))));
         }
-        Self::from_toml(&text, &path.display().to_string(), overrides)
+        Ok(text)
     }
+}
 
+impl Scenario {
     /// The defaults (thesis baseline design, sidereal Earth rate) with the overrides.
     pub fn default_with(overrides: &[Override]) -> Result<Self, ScenarioError> {
         Self::from_toml("", "(defaults)", overrides)
@@ -290,7 +522,23 @@ impl Scenario {
         origin: &str,
         overrides: &[Override],
     ) -> Result<Self, ScenarioError> {
-        let table = || -> Result<toml::Table, ScenarioError> {
+        let edits = Edits {
+            overrides: overrides.to_vec(),
+            ..Edits::default()
+        };
+        Ok(Self::from_toml_edited(text, origin, &edits)?.0)
+    }
+
+    /// [`from_toml`](Self::from_toml) with command-line edits ([`Edits`]), and the warnings
+    /// that name the keys a command-line method cleared.
+    pub fn from_toml_edited(
+        text: &str,
+        origin: &str,
+        edits: &Edits,
+    ) -> Result<(Self, Vec<String>), ScenarioError> {
+        let overrides = &edits.overrides;
+        let mut warnings = Vec::new();
+        let table = |warnings: &mut Vec<String>| -> Result<toml::Table, ScenarioError> {
             let mut table: toml::Table = toml::from_str(text).map_err(|e| {
                 let at = e.span().map_or(String::new(), |span| {
                     let before = &text.as_bytes()[..span.start.min(text.len())];
@@ -302,27 +550,37 @@ impl Scenario {
                     message: format!("{}{at}", e.message().trim_end()),
                 }
             })?;
+            for key in &edits.unset {
+                unset(&mut table, key)?;
+            }
             for o in overrides {
                 o.apply(&mut table)?;
             }
+            if let Some(m) = edits.method {
+                warnings.clear();
+                fit_to_method(&mut table, m, warnings);
+            }
             Ok(table)
         };
-        let scenario: Scenario = serde_path_to_error::deserialize(toml::Value::Table(table()?))
-            .map_err(|e| {
-                let key = e.path().to_string();
-                let message = readable_floats(e.inner().message());
-                // The probe reads the table again (the error path only: no copy per load).
-                let names = not_a_name(&message)
-                    .then(table)
-                    .and_then(Result::ok)
-                    .and_then(|t| expected_names(t, &key));
-                ScenarioError::Key {
-                    key,
-                    message: names.unwrap_or(message),
-                }
-            })?;
+        let scenario: Scenario = serde_path_to_error::deserialize(toml::Value::Table(table(
+            &mut warnings,
+        )?))
+        .map_err(|e| {
+            let key = e.path().to_string();
+            let message = readable_floats(e.inner().message());
+            let message = integer_message(&key, &message).unwrap_or(message);
+            // The probe reads the table again (the error path only: no copy per load).
+            let names = not_a_name(&message)
+                .then(|| table(&mut Vec::new()))
+                .and_then(Result::ok)
+                .and_then(|t| expected_names(t, &key));
+            ScenarioError::Key {
+                key,
+                message: names.unwrap_or(message),
+            }
+        })?;
         scenario.validate()?;
-        Ok(scenario)
+        Ok((scenario, warnings))
     }
 
     /// Range checks of every section that does not need a model (the design's own checks
@@ -332,7 +590,16 @@ impl Scenario {
         Ribbon::new(self.earth, self.ribbon)?;
         let key = |(k, m): (String, String)| ScenarioError::Key { key: k, message: m };
         self.base.validate().map_err(key)?;
+        crate::check::within(
+            "base.mass_kg",
+            self.base.mass_kg,
+            MIN_BASE_MASS_KG,
+            MAX_BASE_MASS_KG,
+            "kg",
+        )
+        .map_err(key)?;
         self.run.validate().map_err(key)?;
+        self.validate_model_sections().map_err(key)?;
         self.finite_element
             .validate(
                 self.model,
@@ -355,6 +622,20 @@ impl Scenario {
                 });
             }
         }
+        // A rate that alone would swing the ribbon beyond |α| = 0.5 rad: |α̇| ≤ 0.5 Ω.
+        let rate_max = 0.5 * self.earth.rotation_rate_rad_s;
+        if i.alpha_rate_rad_s.abs() > rate_max {
+            return Err(ScenarioError::Key {
+                key: "initial.alpha_rate_rad_s".into(),
+                message: format!(
+                    "must be in [{}, {}] (rad/s, |α̇| ≤ 0.5 Ω: a faster start swings the ribbon \
+                     beyond the model's |α| ≤ 0.5 rad), found {}",
+                    crate::check::show(-rate_max),
+                    crate::check::show(rate_max),
+                    crate::check::show(i.alpha_rate_rad_s)
+                ),
+            });
+        }
         if i.alpha_rad.abs() > 0.5 {
             return Err(ScenarioError::Key {
                 key: "initial.alpha_rad".into(),
@@ -371,6 +652,42 @@ impl Scenario {
                 .map_err(|(k, m)| ScenarioError::Key { key: k, message: m })?;
         }
         self.validate_releases(&climbers, length)
+    }
+
+    /// The sections of the other models refused where they would be ignored: `[finite_element]`
+    /// keys (those that differ from their defaults) unless `model = "finite-element"`; and
+    /// the elastic model's Kelvin–Voigt time constant checked against its ceiling.
+    fn validate_model_sections(&self) -> Result<(), crate::check::KeyError> {
+        if self.model == ModelKind::Elastic {
+            if let Some(t) = self.elastic.kelvin_voigt_time_s {
+                crate::check::within(
+                    "elastic.kelvin_voigt_time_s",
+                    t,
+                    0.0,
+                    MAX_KELVIN_VOIGT_TIME_S,
+                    "s",
+                )?;
+            }
+        }
+        if self.model != ModelKind::FiniteElement {
+            let given = changed_keys(&self.finite_element, &FiniteElementParams::default());
+            if let Some(first) = given.first() {
+                let model = match self.model {
+                    ModelKind::Rigid => "rigid",
+                    _ => "elastic",
+                };
+                return Err((
+                    format!("finite_element.{first}"),
+                    format!(
+                        "applies to model = \"finite-element\" only; this scenario's model is \
+                         \"{model}\", which would ignore [finite_element] ({} set): remove the \
+                         section or set model = \"finite-element\"",
+                        given.join(", ")
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The climbers in model units (τ = Ωt, fractions of the ribbon length L), each leg

@@ -449,17 +449,49 @@ impl RunParams {
             || self.newton_setup_frequency.is_some()
             || self.newton_jacobian_frequency.is_some()
             || self.newton_delta_gamma_max.is_some();
+        // The error names the first key given that the method does not take.
+        let (newton_keys, arkode_keys) = self.method_specific_keys();
+        let method = self.method.name();
         match self.method {
             MethodName::ErkDp | MethodName::ErkDefault if newton => Err((
-                key("method"),
-                "the run.newton_* and run.implicit_* keys apply to the implicit methods (bdf, adams, the ARKODE DIRK and IMEX tables), not to an explicit Runge–Kutta method".into(),
+                key(newton_keys.first().or(arkode_keys.first()).copied().unwrap_or("method")),
+                format!("the run.newton_* and run.implicit_* keys apply to the implicit methods (bdf, adams, the ARKODE DIRK and IMEX tables), not to an explicit Runge–Kutta method (run.method = \"{method}\"); remove the key or choose an implicit method"),
             )),
             MethodName::Bdf | MethodName::Adams if arkode_only => Err((
-                key("method"),
-                "run.implicit_predictor, run.implicit_deduce_rhs and run.implicit_interpolant apply to the ARKODE DIRK and IMEX tables only, not to CVODE's bdf and adams".into(),
+                key(arkode_keys.first().copied().unwrap_or("method")),
+                format!("run.implicit_predictor, run.implicit_deduce_rhs and run.implicit_interpolant apply to the ARKODE DIRK and IMEX tables only, not to CVODE's bdf and adams (run.method = \"{method}\"); remove the key or choose an ARKODE table"),
             )),
             _ => Ok(()),
         }
+    }
+
+    /// The Newton keys and the ARKODE-only keys that are set, by name (without `run.`).
+    fn method_specific_keys(&self) -> (Vec<&'static str>, Vec<&'static str>) {
+        let newton = [
+            ("newton_conv_coef", self.newton_conv_coef.is_some()),
+            ("newton_max_iters", self.newton_max_iters.is_some()),
+            (
+                "newton_setup_frequency",
+                self.newton_setup_frequency.is_some(),
+            ),
+            (
+                "newton_jacobian_frequency",
+                self.newton_jacobian_frequency.is_some(),
+            ),
+            (
+                "newton_delta_gamma_max",
+                self.newton_delta_gamma_max.is_some(),
+            ),
+        ];
+        let arkode = [
+            ("implicit_predictor", self.implicit_predictor.is_some()),
+            ("implicit_deduce_rhs", self.implicit_deduce_rhs.is_some()),
+            ("implicit_interpolant", self.implicit_interpolant.is_some()),
+        ];
+        let set = |keys: &[(&'static str, bool)]| {
+            keys.iter().filter(|(_, s)| *s).map(|(k, _)| *k).collect()
+        };
+        (set(&newton), set(&arkode))
     }
 }
 
@@ -479,6 +511,17 @@ pub const MAX_CLIMBER_SPEED_KM_H: f64 = 36_000.0;
 /// mass of the whole thesis ribbon (990 t) and 1,700 times its m_e,max; far heavier climbers
 /// (1e300 kg) only make the integration fail.
 pub const MAX_CLIMBER_MASS_KG: f64 = 1.0e6;
+
+/// The smallest absolute tolerance accepted, as a fraction of the key's ceiling (e.g.
+/// `run.atol_alpha_rad` in [1e-21, 0.1] rad): twenty orders of magnitude of error control, and
+/// error weights that stay finite.
+pub const ATOL_FLOOR: f64 = 1e-20;
+
+/// Longest Kelvin–Voigt time constant η accepted (s), `elastic.kelvin_voigt_time_s` and
+/// `finite_element.kelvin_voigt_time_s`: 11.6 days, about 70 times the critical damping of the
+/// thesis ribbon's first longitudinal mode (η ω₁/2 ≈ 70); beyond it the ribbon's elastic
+/// response is frozen over any run, and η = 1e300 overflows the stress.
+pub const MAX_KELVIN_VOIGT_TIME_S: f64 = 1.0e6;
 
 /// Tightest and loosest relative tolerance accepted: below ~100 ε (ε = 2.2e-16) SUNDIALS
 /// cannot meet the tolerance and fails with too-much-accuracy errors; above 0.1 nothing
@@ -742,7 +785,9 @@ impl RunParams {
             ),
         ] {
             if let Some(v) = v {
-                check::tolerance(&key(k), v, max, unit)?;
+                // A floor far below any useful setting: SUNDIALS weighs errors by
+                // 1/(rtol |y| + atol), which a subnormal atol (1e-320) makes infinite.
+                check::within(&key(k), v, max * ATOL_FLOOR, max, unit)?;
             }
         }
         if let Some(h) = self.max_step_s {
