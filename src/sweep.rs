@@ -685,6 +685,25 @@ pub fn to_csv(header: &[String], rows: &[Row], part: Option<(&str, usize, Shard)
 /// file is refused instead of filling memory.
 pub const MAX_PART_BYTES: u64 = 256 << 20;
 
+/// Bytes of a part file's first line read before the rest ([`check_part_head`]).
+pub const PART_HEAD_BYTES: usize = 4096;
+
+/// Whether the first [`PART_HEAD_BYTES`] of a file can start a part file (its first line is
+/// the part tag), so that a file that is not one (`/dev/zero`, a data file) is refused before
+/// the rest of it is read.
+pub fn check_part_head(name: &str, head: &[u8]) -> Result<(), SweepError> {
+    let line = head.split(|&b| b == b'\n').next().unwrap_or_default();
+    if line.starts_with(PART_TAG.as_bytes())
+        && (head.contains(&b'\n') || head.len() < PART_HEAD_BYTES)
+    {
+        return Ok(());
+    }
+    Err(bad(format!(
+        "{name}: not a sweep part file (its first line should be \"{PART_TAG}…\", written by \
+         `space-elevator sweep --shard k/N`)"
+    )))
+}
+
 /// One part file read for a merge.
 struct Part {
     fingerprint: String,

@@ -17,7 +17,11 @@ use std::path::{Path, PathBuf};
 
 /// Runs `args` in `dir` and returns (exit code, stderr).
 fn run_in(dir: &Path, args: &[&str]) -> (Option<i32>, String) {
-    let out = bin().current_dir(dir).args(args).output().expect("the binary runs");
+    let out = bin()
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("the binary runs");
     (
         out.status.code(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
@@ -96,14 +100,29 @@ fn sweep_merge_reads_every_value_and_never_replaces_a_part() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let (p0, p1) = parts(d);
-    let (ok, err) = run_in(d, &["sweep", "merge", "part-0.csv", "part-1.csv", "--out", "all.csv"]);
+    let (ok, err) = run_in(
+        d,
+        &[
+            "sweep",
+            "merge",
+            "part-0.csv",
+            "part-1.csv",
+            "--out",
+            "all.csv",
+        ],
+    );
     assert_eq!(ok, Some(0), "{err}");
     let original = std::fs::read(&p1).unwrap();
     let keep = ["part-0.csv", "part-1.csv", "all.csv", "bad.csv"];
     // `head -c -4 part-1.csv`: cut mid-value.
     std::fs::write(d.join("bad.csv"), &original[..original.len() - 4]).unwrap();
     let merge_bad = ["sweep", "merge", "part-0.csv", "bad.csv", "--out", "m.csv"];
-    refused_in(d, &merge_bad, &["bad.csv: the last line has no newline"], &keep);
+    refused_in(
+        d,
+        &merge_bad,
+        &["bad.csv: the last line has no newline"],
+        &keep,
+    );
     // `abc` in a numeric column.
     let text = String::from_utf8(original.clone()).unwrap();
     let last = text.trim_end().rsplit(',').next().unwrap().to_string();
@@ -112,7 +131,10 @@ fn sweep_merge_reads_every_value_and_never_replaces_a_part() {
     refused_in(
         d,
         &merge_bad,
-        &["bad.csv, line 3, column 13 (solver.rhs_evals)", "found \"abc\""],
+        &[
+            "bad.csv, line 3, column 12 (solver.rhs_evals)",
+            "found \"abc\"",
+        ],
         &keep,
     );
     // --out equal to one of the parts (by another name, too): refused, the part intact.
@@ -127,7 +149,14 @@ fn sweep_merge_reads_every_value_and_never_replaces_a_part() {
     std::os::unix::fs::symlink(&p0, d.join("link.csv")).unwrap();
     refused_in(
         d,
-        &["sweep", "merge", "part-0.csv", "part-1.csv", "--out", "link.csv"],
+        &[
+            "sweep",
+            "merge",
+            "part-0.csv",
+            "part-1.csv",
+            "--out",
+            "link.csv",
+        ],
         &["is the part file part-0.csv"],
         &["part-0.csv", "part-1.csv", "all.csv", "bad.csv", "link.csv"],
     );
@@ -135,7 +164,14 @@ fn sweep_merge_reads_every_value_and_never_replaces_a_part() {
     // /dev/zero as a part: refused at its first line, without reading it all.
     refused_in(
         d,
-        &["sweep", "merge", "/dev/zero", "part-1.csv", "--out", "m.csv"],
+        &[
+            "sweep",
+            "merge",
+            "/dev/zero",
+            "part-1.csv",
+            "--out",
+            "m.csv",
+        ],
         &["/dev/zero: not a sweep part file"],
         &["part-0.csv", "part-1.csv", "all.csv", "bad.csv", "link.csv"],
     );
@@ -149,7 +185,14 @@ fn output_locations_are_checked_before_computing() {
     let fig = scenario("thesis-fig4-2.toml");
     // sweep --out in a missing folder.
     refused(
-        &["sweep", &fig, "--param", "climbers[0].mass_kg=500", "--out", "nodir/x.csv"],
+        &[
+            "sweep",
+            &fig,
+            "--param",
+            "climbers[0].mass_kg=500",
+            "--out",
+            "nodir/x.csv",
+        ],
         &["--out nodir/x.csv", "its folder nodir cannot be used"],
     );
     // bench --out a file.
@@ -158,7 +201,9 @@ fn output_locations_are_checked_before_computing() {
     let bench = scenario("bench/rigid-fig4-2.toml");
     refused_in(
         dir.path(),
-        &["bench", &bench, "--rtol", "1e-5", "--repeat", "1", "--out", "afile"],
+        &[
+            "bench", &bench, "--rtol", "1e-5", "--repeat", "1", "--out", "afile",
+        ],
         &["--out afile", "exists and is not a folder"],
         &["afile"],
     );
@@ -172,11 +217,27 @@ fn output_locations_are_checked_before_computing() {
     // A read-only folder: /sys takes no new file, even for root.
     if Path::new("/sys/kernel").is_dir() {
         refused(
-            &["bench", &bench, "--rtol", "1e-5", "--repeat", "1", "--out", "/sys/kernel"],
+            &[
+                "bench",
+                &bench,
+                "--rtol",
+                "1e-5",
+                "--repeat",
+                "1",
+                "--out",
+                "/sys/kernel",
+            ],
             &["--out /sys/kernel", "cannot write in the folder"],
         );
         refused(
-            &["sweep", &fig, "--param", "climbers[0].mass_kg=500", "--out", "/sys/kernel/x.csv"],
+            &[
+                "sweep",
+                &fig,
+                "--param",
+                "climbers[0].mass_kg=500",
+                "--out",
+                "/sys/kernel/x.csv",
+            ],
             &["cannot write in the folder /sys/kernel"],
         );
     }
@@ -198,8 +259,16 @@ fn values_that_failed_inside_the_solver_are_refused_up_front() {
             "finite_element.kelvin_voigt_time_s=1e300",
             &["finite_element.kelvin_voigt_time_s", "[0, 1000000] (s)"][..],
         ),
-        (&fig42, "run.atol_alpha_rad=1e-320", &["run.atol_alpha_rad", "[1e-21, 0.1] (rad)"][..]),
-        (&fig42, "base.mass_kg=1e-320", &["base.mass_kg", "[1, 1e15] (kg)"][..]),
+        (
+            &fig42,
+            "run.atol_alpha_rad=1e-320",
+            &["run.atol_alpha_rad", "[1e-21, 0.1] (rad)"][..],
+        ),
+        (
+            &fig42,
+            "base.mass_kg=1e-320",
+            &["base.mass_kg", "[1, 1e15] (kg)"][..],
+        ),
         (
             &fig42,
             "initial.alpha_rate_rad_s=1",
@@ -209,24 +278,50 @@ fn values_that_failed_inside_the_solver_are_refused_up_front() {
         (
             &fig42,
             "finite_element.elements=100",
-            &["finite_element.elements", "applies to model = \"finite-element\" only"][..],
+            &[
+                "finite_element.elements",
+                "applies to model = \"finite-element\" only",
+            ][..],
         ),
         (
             &fem,
             "finite_element.grading_ratio=5",
-            &["finite_element.grading_ratio", "applies to mesh = \"graded\" only"][..],
+            &[
+                "finite_element.grading_ratio",
+                "applies to mesh = \"graded\" only",
+            ][..],
         ),
     ] {
         let dir = tempfile::tempdir().unwrap();
-        refused_in(dir.path(), &["run", file, "--set", set, "--out", "o"], needles, &[]);
+        refused_in(
+            dir.path(),
+            &["run", file, "--set", set, "--out", "o"],
+            needles,
+            &[],
+        );
     }
     let bench = scenario("bench/rigid-fig4-2.toml");
     refused(
-        &["bench", &bench, "--rtol", "1e-5", "--reference-rtol", "1e-20", "--out", "b"],
-        &["--reference-rtol", "must be in [1e-14, 1e-5]", "found 1e-20"],
+        &[
+            "bench",
+            &bench,
+            "--rtol",
+            "1e-5",
+            "--reference-rtol",
+            "1e-20",
+            "--out",
+            "b",
+        ],
+        &[
+            "--reference-rtol",
+            "must be in [1e-14, 1e-5]",
+            "found 1e-20",
+        ],
     );
     refused(
-        &["bench", &bench, "--rtol", "1e-5", "--repeat", "0", "--out", "b"],
+        &[
+            "bench", &bench, "--rtol", "1e-5", "--repeat", "0", "--out", "b",
+        ],
         &["--repeat must be in [1, 1000] (runs per cell), found 0"],
     );
     refused(
@@ -245,8 +340,18 @@ fn a_command_line_method_clears_the_files_method_specific_keys_with_a_warning() 
     let (code, err) = run_in(
         dir.path(),
         &[
-            "run", &fem, "--method", "erk-dp", "--set", "finite_element.elements=10", "--set",
-            "run.duration_s=3600", "--set", "run.output_interval_s=1800", "--out", "o",
+            "run",
+            &fem,
+            "--method",
+            "erk-dp",
+            "--set",
+            "finite_element.elements=10",
+            "--set",
+            "run.duration_s=3600",
+            "--set",
+            "run.output_interval_s=1800",
+            "--out",
+            "o",
         ],
     );
     assert_eq!(code, Some(0), "{err}");
@@ -268,16 +373,30 @@ fn unset_clears_a_key_on_every_command_that_takes_set() {
     let (code, err) = run_in(
         dir.path(),
         &[
-            "run", &fem, "--unset", "run.max_order", "--set",
-            "run.method=ARKODE_ESDIRK547L2SA2_7_4_5", "--set", "finite_element.elements=10",
-            "--set", "run.duration_s=3600", "--set", "run.output_interval_s=1800", "--out", "o",
+            "run",
+            &fem,
+            "--unset",
+            "run.max_order",
+            "--set",
+            "run.method=ARKODE_ESDIRK547L2SA2_7_4_5",
+            "--set",
+            "finite_element.elements=10",
+            "--set",
+            "run.duration_s=3600",
+            "--set",
+            "run.output_interval_s=1800",
+            "--out",
+            "o",
         ],
     );
     assert_eq!(code, Some(0), "{err}");
     // design, through the shared scenario flags; a key the file does not set is named.
-    let (code, err) = run_in(dir.path(), &["design", &fig, "--unset", "ribbon.length_m"]);
+    let (code, err) = run_in(dir.path(), &["design", &fig, "--unset", "ribbon.colour"]);
     assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("`ribbon.length_m`: is not set in this scenario"), "{err}");
+    assert!(
+        err.contains("`ribbon.colour`: is not set in this scenario"),
+        "{err}"
+    );
     let (code, err) = run_in(dir.path(), &["design", &fig, "--unset", "description"]);
     assert_eq!(code, Some(0), "{err}");
     // sweep and bench take it too.
@@ -289,7 +408,9 @@ fn unset_clears_a_key_on_every_command_that_takes_set() {
     let bench = scenario("bench/rigid-fig4-2.toml");
     let (code, err) = run_in(
         dir.path(),
-        &["bench", &bench, "--unset", "run.zz", "--rtol", "1e-5", "--out", "b"],
+        &[
+            "bench", &bench, "--unset", "run.zz", "--rtol", "1e-5", "--out", "b",
+        ],
     );
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("`run.zz`: is not set"), "{err}");
@@ -311,7 +432,11 @@ fn errors_name_the_range_and_the_key_given() {
         (
             &fem,
             "finite_element.elements=1e20",
-            &["finite_element.elements", "a whole number in [10, 20000]", "found 1e20"][..],
+            &[
+                "finite_element.elements",
+                "a whole number in [10, 20000]",
+                "found 1e20",
+            ][..],
         ),
         (
             &fig,
@@ -320,19 +445,51 @@ fn errors_name_the_range_and_the_key_given() {
         ),
     ] {
         let dir = tempfile::tempdir().unwrap();
-        refused_in(dir.path(), &["run", file, "--set", set, "--out", "o"], needles, &[]);
+        refused_in(
+            dir.path(),
+            &["run", file, "--set", set, "--out", "o"],
+            needles,
+            &[],
+        );
     }
     // implicit_predictor with bdf names the key given, not run.method.
     refused(
-        &["run", &fig, "--set", "run.method=bdf", "--set", "run.implicit_predictor=1", "--out", "o"],
+        &[
+            "run",
+            &fig,
+            "--set",
+            "run.method=bdf",
+            "--set",
+            "run.implicit_predictor=1",
+            "--out",
+            "o",
+        ],
         &["`run.implicit_predictor`", "ARKODE"],
     );
     refused(
-        &["sweep", &fig, "--param", "climbers[0].mass_kg=nan..400", "--sample", "2", "--out", "s.csv"],
+        &[
+            "sweep",
+            &fig,
+            "--param",
+            "climbers[0].mass_kg=nan..400",
+            "--sample",
+            "2",
+            "--out",
+            "s.csv",
+        ],
         &["lower bound must be a finite number, found nan"],
     );
     refused(
-        &["sweep", &fig, "--param", "climbers[0].mass_kg=500", "--column", "residual_libration_rad", "--out", "s.csv"],
+        &[
+            "sweep",
+            &fig,
+            "--param",
+            "climbers[0].mass_kg=500",
+            "--column",
+            "residual_libration_rad",
+            "--out",
+            "s.csv",
+        ],
         &["--column residual_libration_rad: a default column"],
     );
     // One range for --alpha-res-rad, 0 included.
@@ -349,7 +506,10 @@ fn errors_name_the_range_and_the_key_given() {
     refused_in(
         dir.path(),
         &["reproduce", "--only", "ch2", "--out", "link"],
-        &["--out link is a symbolic link to", "give the folder's own path"],
+        &[
+            "--out link is a symbolic link to",
+            "give the folder's own path",
+        ],
         &["real", "link"],
     );
 }

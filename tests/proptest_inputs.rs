@@ -716,7 +716,10 @@ proptest! {
 /// Method names as typed: every accepted name, near misses (case, prefixes, suffixes) and junk.
 fn method_text() -> BoxedStrategy<String> {
     use space_elevator::scenario::MethodName;
-    let names: Vec<String> = MethodName::all().iter().map(|m| m.name().to_string()).collect();
+    let names: Vec<String> = MethodName::all()
+        .iter()
+        .map(|m| m.name().to_string())
+        .collect();
     let near = prop::sample::select(names.clone()).prop_flat_map(|n| {
         prop_oneof![
             Just(n.to_uppercase()),
@@ -786,12 +789,22 @@ fn study_parts(values: &[f64]) -> (Vec<u8>, Vec<u8>, Vec<u8>) {
     let rows: Vec<_> = values
         .iter()
         .enumerate()
-        .map(|(i, &v)| (i, vec![format!("{}", 500 + i)], vec![v; DEFAULT_COLUMNS.len()]))
+        .map(|(i, &v)| {
+            (
+                i,
+                vec![format!("{}", 500 + i)],
+                vec![v; DEFAULT_COLUMNS.len()],
+            )
+        })
         .collect();
     let n = rows.len();
     let part = |k: usize| {
         let mine: Vec<_> = rows.iter().filter(|r| r.0 % 2 == k).cloned().collect();
-        to_csv(&header, &mine, Some(("00000000deadbeef", n, Shard { index: k, count: 2 })))
+        to_csv(
+            &header,
+            &mine,
+            Some(("00000000deadbeef", n, Shard { index: k, count: 2 })),
+        )
     };
     (part(0), part(1), to_csv(&header, &rows, None))
 }

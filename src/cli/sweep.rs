@@ -210,10 +210,18 @@ fn file_id(path: &std::path::Path) -> Option<(u64, u64)> {
 fn read_part(path: &std::path::Path) -> Result<(String, Vec<u8>), Failure> {
     use std::io::Read;
     let name = path.display().to_string();
+    let cannot = |e: std::io::Error| input(format!("sweep merge: cannot read {name}: {e}"));
+    let mut file = std::fs::File::open(path).map_err(cannot)?;
+    // The first line first: a file that is not a part is refused before the rest is read.
     let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .and_then(|f| f.take(sweep::MAX_PART_BYTES + 1).read_to_end(&mut bytes))
-        .map_err(|e| input(format!("sweep merge: cannot read {name}: {e}")))?;
+    (&mut file)
+        .take(sweep::PART_HEAD_BYTES as u64)
+        .read_to_end(&mut bytes)
+        .map_err(cannot)?;
+    sweep::check_part_head(&name, &bytes).map_err(input)?;
+    file.take(sweep::MAX_PART_BYTES + 1 - bytes.len() as u64)
+        .read_to_end(&mut bytes)
+        .map_err(cannot)?;
     Ok((name, bytes))
 }
 

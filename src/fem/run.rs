@@ -89,24 +89,22 @@ impl FemModel {
             .aerodynamics
             .clone()
             .map(|a| super::FemAero::new(a, &model.xi, l0));
-        let (eq, report) = model
-            .equilibrium()
-            .map_err(|m| {
-                // The mesh is not the cause (every element count of the range has one for a
-                // sound ribbon): the design's ribbon cannot hang in equilibrium. The solver's
-                // advice on shifts is for modal analyses, not for this.
-                let m = m.replace("; for rigid-body modes give a negative shift", "");
-                ScenarioError::Key {
-                    key: "ribbon.stress_pa".into(),
-                    message: format!(
-                        "= {} Pa (with ribbon.density_kg_m3 = {} kg/m³) gives a ribbon with no \
+        let (eq, report) = model.equilibrium().map_err(|m| {
+            // The mesh is not the cause (every element count of the range has one for a
+            // sound ribbon): the design's ribbon cannot hang in equilibrium. The solver's
+            // advice on shifts is for modal analyses, not for this.
+            let m = m.replace("; for rigid-body modes give a negative shift", "");
+            ScenarioError::Key {
+                key: "ribbon.stress_pa".into(),
+                message: format!(
+                    "= {} Pa (with ribbon.density_kg_m3 = {} kg/m³) gives a ribbon with no \
                          static equilibrium on the finite-element mesh ({m}): a stronger or \
                          lighter ribbon is needed",
-                        crate::check::show(s.ribbon.stress_pa),
-                        crate::check::show(s.ribbon.density_kg_m3)
-                    ),
-                }
-            })?;
+                    crate::check::show(s.ribbon.stress_pa),
+                    crate::check::show(s.ribbon.density_kg_m3)
+                ),
+            }
+        })?;
         let eta = if fe.damping_ratio > 0.0 {
             let w1 = model.first_longitudinal_frequency(&eq).ok_or_else(|| {
                 key(
