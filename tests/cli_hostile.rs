@@ -252,9 +252,10 @@ fn plan_cancel_advice_follows_eq_4_34() {
         .code(2)
         .stderr(predicate::str::contains("--climbers must be in [1, 1000]"));
     for (bad, needle) in [
-        ("1e300", "[0, 0.1] (rad"),
+        // One range in every message (issue 20, item 12).
+        ("1e300", "(0, 0.1] (rad"),
         ("NaN", "found NaN"),
-        ("0", "> 0"),
+        ("0", "(0, 0.1] (rad"),
     ] {
         bin()
             .args(["plan", "cancel", "--alpha-res-rad", bad])

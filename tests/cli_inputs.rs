@@ -158,7 +158,7 @@ fn numbers_beyond_f64_and_non_finite_numbers_name_the_key() {
     // serde's type errors print the float as written, not in 300 digits.
     refused(
         &["run", "--set", "run.max_steps=1e300"],
-        &["run.max_steps", "floating point `1e300`", "u64"],
+        &["run.max_steps", "a whole number ≥ 1", "found 1e300"],
     );
 }
 
@@ -179,12 +179,12 @@ fn tolerances_outside_what_sundials_can_meet_are_refused() {
     );
     refused(
         &["run", "--set", "run.atol_base_m=0"],
-        &["run.atol_base_m", "(0, 10000] (m)", "found 0"],
+        &["run.atol_base_m", "[1e-16, 10000] (m)", "found 0"],
     );
     // A tolerance beyond the quantity's own scale would switch error control off unnoticed.
     refused(
         &["run", "--set", "run.atol_elastic_m=1e300"],
-        &["run.atol_elastic_m", "(0, 100000] (m)", "1e300"],
+        &["run.atol_elastic_m", "[1e-15, 100000] (m)", "1e300"],
     );
     refused(
         &[

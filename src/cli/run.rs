@@ -117,9 +117,9 @@ fn simulate_model(
 }
 
 pub fn run(args: RunArgs) -> Result<(), Failure> {
-    // `--method` wins over the file and `--set`: the keys that do not apply to it (the file's
-    // max_order for an ARKODE method, say) are cleared with a warning, and the rest are
-    // validated against it.
+    // `--method` wins over the file and `--set`: the file's keys that do not apply to it (its
+    // max_order for an ARKODE method, say) are cleared with a warning; the --set keys are
+    // validated against it (a clash on the command line is bad input).
     let (scenario, cleared) = args.scenario.load_for_method(Vec::new(), args.method)?;
     for w in &cleared {
         eprintln!("warning: {w}");

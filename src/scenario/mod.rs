@@ -154,18 +154,18 @@ fn integer_range(key: &str) -> &'static str {
         }
     }
     match path.as_str() {
-        "finite_element.elements" => "[10, 20000] (elements)",
-        "finite_element.tension_stride" => "[1, finite_element.elements] (elements)",
-        "finite_element.snapshots" => "[0, 20] (shapes)",
-        "elastic.longitudinal_modes" => "[1, 60] (modes; at most 10 with basis = \"monomial\")",
-        "elastic.lateral_modes" => "[0, 400] (modes)",
+        "finite_element.elements" => "in [10, 20000] (elements)",
+        "finite_element.tension_stride" => "in [1, finite_element.elements] (elements)",
+        "finite_element.snapshots" => "in [0, 20] (shapes)",
+        "elastic.longitudinal_modes" => "in [1, 60] (modes; at most 10 with basis = \"monomial\")",
+        "elastic.lateral_modes" => "in [0, 400] (modes)",
         "run.max_steps" => "≥ 1 (internal steps per output interval)",
-        "run.max_order" => "[1, 5] for bdf and ida, [1, 12] for adams (order)",
-        "run.newton_max_iters" => "[1, 100] (iterations)",
-        "run.newton_setup_frequency" => "[1, 1000000] (steps)",
-        "run.newton_jacobian_frequency" => "[1, 1000000000] (steps)",
+        "run.max_order" => "in [1, 5] for bdf and ida, [1, 12] for adams (order)",
+        "run.newton_max_iters" => "in [1, 100] (iterations)",
+        "run.newton_setup_frequency" => "in [1, 1000000] (steps)",
+        "run.newton_jacobian_frequency" => "in [1, 1000000000] (steps)",
         "run.implicit_predictor" => {
-            "[0, 4] (0 trivial, 1 maximum order, 2 variable order, 3 cutoff order, 4 bootstrap)"
+            "in [0, 4] (0 trivial, 1 maximum order, 2 variable order, 3 cutoff order, 4 bootstrap)"
         }
         "releases.climber" => "≥ 0 (an index into [[climbers]], counted from 0)",
         _ => "≥ 0",
@@ -188,7 +188,7 @@ fn integer_message(key: &str, message: &str) -> Option<String> {
             .to_string(),
     };
     Some(format!(
-        "must be a whole number in {} (written without a fraction or exponent), found {found}",
+        "must be a whole number {} (written without a fraction or exponent), found {found}",
         integer_range(key)
     ))
 }
@@ -216,8 +216,9 @@ fn not_a_name(message: &str) -> bool {
 }
 
 /// Command-line edits of a scenario, applied in this order: `unset` keys cleared (each must
-/// be set in the file), the `--set` overrides, and `method` (a command-line `--method`) put
-/// in `run.method` with the file's keys that do not apply to it cleared (with a warning each).
+/// be set in the file); the file's keys that do not apply to `method` (a command-line
+/// `--method`) cleared, with a warning each; the `--set` overrides (validated against the
+/// method: a clash on the command line itself is refused); `method` put in `run.method`.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Edits {
     pub unset: Vec<String>,
@@ -341,7 +342,7 @@ fn fit_to_method(table: &mut toml::Table, method: MethodName, warnings: &mut Vec
             let v = run.remove(&k).map_or(String::new(), |v| v.to_string());
             warnings.push(format!(
                 "--method {name}: run.{k} = {v} {why}; cleared (the command-line method wins \
-                 over the scenario's settings)"
+                 over the scenario file's settings)"
             ));
         }
     }
@@ -553,12 +554,21 @@ impl Scenario {
             for key in &edits.unset {
                 unset(&mut table, key)?;
             }
+            // The file's keys give way to a command-line method; the command line's own
+            // (--set) are validated against it.
+            if let Some(m) = edits.method {
+                warnings.clear();
+                fit_to_method(&mut table, m, warnings);
+            }
             for o in overrides {
                 o.apply(&mut table)?;
             }
             if let Some(m) = edits.method {
-                warnings.clear();
-                fit_to_method(&mut table, m, warnings);
+                Override {
+                    key: "run.method".into(),
+                    value: toml::Value::String(m.name().into()),
+                }
+                .apply(&mut table)?;
             }
             Ok(table)
         };
@@ -903,5 +913,63 @@ mod tests {
         let s = Scenario::default_with(&[Override::number("earth.radius_m", 6.371e6)]).unwrap();
         let again = Scenario::from_toml(&s.to_toml(), "round trip", &[]).unwrap();
         assert_eq!(s, again);
+    }
+
+    #[test]
+    fn unset_clears_file_keys_and_a_command_line_method_wins_over_them() {
+        let text = "[run]\nmethod = \"bdf\"\nmax_order = 2\nnewton_max_iters = 4\nstability_limit_detection = true\n";
+        let edits = |unset: &[&str], method| Edits {
+            unset: unset.iter().map(|k| k.to_string()).collect(),
+            overrides: Vec::new(),
+            method,
+        };
+        let (s, w) =
+            Scenario::from_toml_edited(text, "t", &edits(&["run.max_order"], None)).unwrap();
+        assert_eq!((s.run.max_order, w.len()), (None, 0));
+        let e = Scenario::from_toml_edited(text, "t", &edits(&["run.rtol"], None)).unwrap_err();
+        assert!(e.to_string().contains("`run.rtol`: is not set"), "{e}");
+        let erk = MethodName::ErkDp;
+        let (s, w) = Scenario::from_toml_edited(text, "t", &edits(&[], Some(erk))).unwrap();
+        assert_eq!(s.run.method, erk);
+        assert_eq!((s.run.max_order, s.run.newton_max_iters), (None, None));
+        assert!(!s.run.stability_limit_detection);
+        assert_eq!(w.len(), 3, "{w:?}");
+        assert!(w[0].contains("--method erk-dp: run.max_order = 2"), "{w:?}");
+        // Keys that fit the method stay.
+        let (s, w) =
+            Scenario::from_toml_edited(text, "t", &edits(&[], Some(MethodName::Adams))).unwrap();
+        assert_eq!(
+            (s.run.max_order, s.run.newton_max_iters),
+            (Some(2), Some(4))
+        );
+        assert_eq!(w.len(), 1, "stability_limit_detection only: {w:?}");
+        let text = without_keys(text, "t", &["run.max_order".into()]).unwrap();
+        assert!(
+            !text.contains("max_order") && text.contains("newton_max_iters"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn integer_keys_state_their_range() {
+        let e =
+            Scenario::default_with(&[Override::parse("run.max_order=-1").unwrap()]).unwrap_err();
+        assert!(
+            e.to_string().contains("a whole number in [1, 5]")
+                && e.to_string().contains("found -1"),
+            "{e}"
+        );
+        let e = Scenario::default_with(&[Override::parse("elastic.lateral_modes=2.5").unwrap()])
+            .unwrap_err();
+        assert!(
+            e.to_string().contains("in [0, 400] (modes)") && e.to_string().contains("found 2.5"),
+            "{e}"
+        );
+        let e =
+            Scenario::default_with(&[
+                Override::parse("climbers[99999999999999999999].mass_kg=1").unwrap()
+            ])
+            .unwrap_err();
+        assert!(e.to_string().contains("beyond any array"), "{e}");
     }
 }
