@@ -500,10 +500,12 @@ fn bad_finite_element_input_exits_2_naming_the_key_and_range() {
             "finite_element.rupture_stress_pa",
             "≥ ribbon.stress_pa",
         ),
+        // Every [finite_element] key set is refused on another model (the file sets
+        // several; the message lists them, out_of_plane among them).
         (
             "model=rigid",
-            "finite_element.out_of_plane",
-            "finite-element",
+            "out_of_plane",
+            "applies to model = \"finite-element\" only",
         ),
     ] {
         let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_space-elevator"));
