@@ -240,6 +240,13 @@ fn output_locations_are_checked_before_computing() {
             ],
             &["cannot write in the folder /sys/kernel"],
         );
+        refused(
+            &["run", &fig, "--out", "/sys/kernel/o"],
+            &[
+                "--out /sys/kernel/o",
+                "cannot write in the folder /sys/kernel",
+            ],
+        );
     }
 }
 

@@ -132,6 +132,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     // refused run leaves nothing behind); the folder is checked before anything is integrated.
     space_elevator::run::check_method_fits(model.as_ref(), &scenario.run)
         .map_err(Failure::input)?;
+    super::check_output_folder("--out", &args.out)?;
     super::create_output_dir(&args.out)?;
     let result = simulate_model(model.as_mut(), &scenario, true)?;
     for w in result
