@@ -502,10 +502,12 @@ fn bad_finite_element_input_exits_2_naming_the_key_and_range() {
             "finite_element.rupture_stress_pa",
             "≥ ribbon.stress_pa",
         ),
+        // Every [finite_element] key set is refused on another model (the file sets
+        // several; the message lists them, out_of_plane among them).
         (
             "model=rigid",
-            "finite_element.out_of_plane",
-            "finite-element",
+            "out_of_plane",
+            "applies to model = \"finite-element\" only",
         ),
     ] {
         let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_space-elevator"));
@@ -530,7 +532,12 @@ fn release_at_geo(model: &str) -> Scenario {
         &[
             &format!("model={model}"),
             "ribbon.modulus_pa=1e15",
-            "finite_element.elements=20",
+            // [finite_element] keys are refused on the other models (the file has none).
+            if model == "finite-element" {
+                "finite_element.elements=20"
+            } else {
+                "description=release at GEO"
+            },
             "run.max_order=2",
             "climbers[0].from_fraction=0.34",
             "releases[0].trigger=\"time\"",

@@ -212,9 +212,32 @@ pub struct ScenarioArgs {
     /// Override a scenario key, e.g. --set ribbon.length_m=1.2e8 (repeatable; applied last).
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
     pub set: Vec<String>,
+    /// Clear a key the scenario file sets, leaving its default, e.g. --unset run.max_order
+    /// (repeatable; applied before --set).
+    #[arg(long = "unset", value_name = "KEY.PATH")]
+    pub unset: Vec<String>,
 }
 
 impl ScenarioArgs {
+    /// As [`load`](Self::load), with a command-line method: it goes in run.method and the
+    /// file's keys that do not apply to it are cleared, each named in a warning (returned).
+    pub fn load_for_method(
+        &self,
+        flag_overrides: Vec<Override>,
+        method: Option<space_elevator::scenario::MethodName>,
+    ) -> Result<(Scenario, Vec<String>), Failure> {
+        let mut overrides = flag_overrides;
+        for s in &self.set {
+            overrides.push(Override::parse(s)?);
+        }
+        let edits = space_elevator::scenario::Edits {
+            unset: self.unset.clone(),
+            overrides,
+            method,
+        };
+        Ok(Scenario::load_edited(self.scenario.as_deref(), &edits)?)
+    }
+
     /// Loads the scenario with `flag_overrides` (from unit-converting flags) applied first and
     /// the explicit --set overrides last.
     pub fn load(&self, flag_overrides: Vec<Override>) -> Result<Scenario, Failure> {
@@ -233,11 +256,12 @@ impl ScenarioArgs {
             overrides.push(Override::parse(s)?);
         }
         overrides.extend(last);
-        let scenario = match &self.scenario {
-            Some(path) => Scenario::load(path, &overrides)?,
-            None => Scenario::default_with(&overrides)?,
+        let edits = space_elevator::scenario::Edits {
+            unset: self.unset.clone(),
+            overrides,
+            method: None,
         };
-        Ok(scenario)
+        Ok(Scenario::load_edited(self.scenario.as_deref(), &edits)?.0)
     }
 }
 
@@ -305,4 +329,92 @@ pub fn create_output_dir(dir: &std::path::Path) -> Result<(), Failure> {
     std::fs::create_dir_all(dir).map_err(|e| {
         Failure::input(anyhow::Error::new(e).context(format!("cannot create {}", dir.display())))
     })
+}
+
+/// Checks, before anything is computed, that an output file can be written at `path`: not a
+/// directory or device (as [`write_output`] refuses), in a folder that exists and takes a
+/// new file. Bad input (exit 2) naming `flag` otherwise.
+pub fn check_output_file(flag: &str, path: &std::path::Path) -> Result<(), Failure> {
+    space_elevator::output::check_replaceable(path)
+        .map_err(|e| Failure::input(anyhow::anyhow!("{flag}: {e}")))?;
+    let folder = folder_of(path);
+    match std::fs::metadata(folder) {
+        Ok(m) if m.is_dir() => writable_folder(flag, path, folder),
+        Ok(_) => Err(Failure::input(anyhow::anyhow!(
+            "{flag} {}: {} is not a folder",
+            path.display(),
+            folder.display()
+        ))),
+        Err(e) => Err(Failure::input(anyhow::anyhow!(
+            "{flag} {}: its folder {} cannot be used ({e}); create it first",
+            path.display(),
+            folder.display()
+        ))),
+    }
+}
+
+/// Checks, before anything is computed, that an output folder can be made or written at
+/// `dir`: an existing folder (a link to one included) that takes a new file, or an absent one
+/// whose nearest existing ancestor is such a folder. Bad input (exit 2) naming `flag`.
+pub fn check_output_folder(flag: &str, dir: &std::path::Path) -> Result<(), Failure> {
+    let mut probe = dir;
+    loop {
+        match std::fs::metadata(probe) {
+            Ok(m) if m.is_dir() => return writable_folder(flag, dir, probe),
+            Ok(_) => {
+                return Err(Failure::input(anyhow::anyhow!(
+                    "{flag} {}: {} exists and is not a folder (the outputs are a set of files \
+                     in a folder)",
+                    dir.display(),
+                    probe.display()
+                )))
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound && folder_of(probe) != probe => {
+                probe = folder_of(probe);
+            }
+            Err(e) => {
+                return Err(Failure::input(anyhow::anyhow!(
+                    "{flag} {}: {} cannot be used ({e})",
+                    dir.display(),
+                    probe.display()
+                )))
+            }
+        }
+    }
+}
+
+/// The folder a path is in (`.` for a bare name; `/` for `/`).
+fn folder_of(path: &std::path::Path) -> &std::path::Path {
+    path.parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new(if path.has_root() {
+            "/"
+        } else {
+            "."
+        }))
+}
+
+/// Whether a new file can be created in `folder` (read-only folders and file systems, and
+/// folders of another user, refuse it): a hidden probe file is created and removed.
+fn writable_folder(
+    flag: &str,
+    target: &std::path::Path,
+    folder: &std::path::Path,
+) -> Result<(), Failure> {
+    let probe = folder.join(format!(".space-elevator-probe-{}", std::process::id()));
+    match std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+    {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => Err(Failure::input(anyhow::anyhow!(
+            "{flag} {}: cannot write in the folder {} ({e})",
+            target.display(),
+            folder.display()
+        ))),
+    }
 }

@@ -118,15 +118,13 @@ fn simulate_model(
 }
 
 pub fn run(args: RunArgs) -> Result<(), Failure> {
-    // `--method` wins over the file and `--set`, and the run's keys are validated against it
-    // (max_order, the Newton settings): a clash is bad input, not a solver failure.
-    let method = args.method.map(|m| space_elevator::scenario::Override {
-        key: "run.method".into(),
-        value: toml::Value::String(m.name().into()),
-    });
-    let scenario = args
-        .scenario
-        .load_with(Vec::new(), method.into_iter().collect())?;
+    // `--method` wins over the file and `--set`: the file's keys that do not apply to it (its
+    // max_order for an ARKODE method, say) are cleared with a warning; the --set keys are
+    // validated against it (a clash on the command line is bad input).
+    let (scenario, cleared) = args.scenario.load_for_method(Vec::new(), args.method)?;
+    for w in &cleared {
+        eprintln!("warning: {w}");
+    }
     let mut model = space_elevator::model::build(&scenario)?;
     for w in model.warnings() {
         super::note(format_args!("warning: {w}"));
@@ -135,6 +133,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     // refused run leaves nothing behind); the folder is checked before anything is integrated.
     space_elevator::run::check_method_fits(model.as_mut(), &scenario.run)
         .map_err(Failure::input)?;
+    super::check_output_folder("--out", &args.out)?;
     super::create_output_dir(&args.out)?;
     let result = simulate_model(model.as_mut(), &scenario, true)?;
     for w in result

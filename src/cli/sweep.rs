@@ -21,6 +21,9 @@ pub struct SweepArgs {
     /// Overrides applied to every case.
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
     pub set: Vec<String>,
+    /// Clear a key the scenario file sets, leaving its default (repeatable; before --set).
+    #[arg(long = "unset", value_name = "KEY.PATH")]
+    pub unset: Vec<String>,
     /// Draw N cases from the --param ranges instead of a grid (Monte Carlo studies).
     #[arg(long, value_name = "N")]
     pub sample: Option<usize>,
@@ -79,12 +82,10 @@ fn input(message: impl std::fmt::Display) -> Failure {
     Failure::input(anyhow::anyhow!("{message}"))
 }
 
-/// Refuses a directory or device as --out before running any case.
+/// Refuses an --out that cannot be written (a directory, a device, a missing or read-only
+/// folder) before running any case.
 fn check_out(out: &std::path::Path) -> Result<(), Failure> {
-    match space_elevator::output::check_replaceable(out) {
-        Err(e) if e.kind() == std::io::ErrorKind::InvalidInput => Err(input(format!("--out: {e}"))),
-        _ => Ok(()),
-    }
+    super::check_output_file("--out", out)
 }
 
 pub fn run(args: SweepArgs) -> Result<(), Failure> {
@@ -118,14 +119,17 @@ pub fn run(args: SweepArgs) -> Result<(), Failure> {
         None => PathBuf::from("sweep.csv"),
     });
     check_out(&out)?;
-    let text = read_scenario(&path)?;
+    let origin = path.display().to_string();
+    let text =
+        space_elevator::scenario::without_keys(&read_scenario(&path)?, &origin, &args.unset)?;
     let study = Study {
         scenario_text: text,
-        origin: path.display().to_string(),
+        origin,
         set: args.set.clone(),
         design,
         columns: args.columns.clone(),
     };
+    study.check_columns().map_err(input)?;
     let total = study.design.len();
     let cases: Vec<(usize, Vec<String>)> = study
         .design
@@ -196,15 +200,47 @@ fn read_scenario(path: &std::path::Path) -> Result<String, Failure> {
     Ok(text)
 }
 
+/// The file behind `path` (links followed) as (device, inode), if it exists.
+fn file_id(path: &std::path::Path) -> Option<(u64, u64)> {
+    use std::os::unix::fs::MetadataExt;
+    std::fs::metadata(path).ok().map(|m| (m.dev(), m.ino()))
+}
+
+/// Reads a part file up to [`sweep::MAX_PART_BYTES`] (+1 to tell a larger one).
+fn read_part(path: &std::path::Path) -> Result<(String, Vec<u8>), Failure> {
+    use std::io::Read;
+    let name = path.display().to_string();
+    let cannot = |e: std::io::Error| input(format!("sweep merge: cannot read {name}: {e}"));
+    let mut file = std::fs::File::open(path).map_err(cannot)?;
+    // The first line first: a file that is not a part is refused before the rest is read.
+    let mut bytes = Vec::new();
+    (&mut file)
+        .take(sweep::PART_HEAD_BYTES as u64)
+        .read_to_end(&mut bytes)
+        .map_err(cannot)?;
+    sweep::check_part_head(&name, &bytes).map_err(input)?;
+    file.take(sweep::MAX_PART_BYTES + 1 - bytes.len() as u64)
+        .read_to_end(&mut bytes)
+        .map_err(cannot)?;
+    Ok((name, bytes))
+}
+
 fn merge(parts: &[PathBuf], out: &std::path::Path) -> Result<(), Failure> {
     check_out(out)?;
+    // The merged file must not replace one of its inputs (the same file under another name or
+    // through a link included).
+    if let Some(id) = file_id(out) {
+        if let Some(p) = parts.iter().find(|p| file_id(p) == Some(id)) {
+            return Err(input(format!(
+                "sweep merge: --out {} is the part file {}: write the merge to a new file",
+                out.display(),
+                p.display()
+            )));
+        }
+    }
     let read = parts
         .iter()
-        .map(|p| {
-            std::fs::read(p)
-                .map(|b| (p.display().to_string(), b))
-                .map_err(|e| input(format!("sweep merge: cannot read {}: {e}", p.display())))
-        })
+        .map(|p| read_part(p))
         .collect::<Result<Vec<_>, _>>()?;
     let bytes = sweep::merge(&read).map_err(input)?;
     super::write_output(out, &bytes)?;

@@ -34,6 +34,13 @@ fn solve(
         ..ModesOptions::default()
     };
     let fail = |e: ModesError| match e {
+        // The solver's count is the command's --count.
+        ModesError::Input(m) if m.starts_with("nev = ") => ReportError::input(format!(
+            "--count {}: this mesh has fewer; raise finite_element.elements (--set) or lower \
+             --count",
+            m.trim_start_matches("nev = ")
+                .replace("the number of modes must be", "modes per problem must be")
+        )),
         ModesError::Input(_) => ReportError::input(e),
         _ => ReportError::run(format!("finite-element modes: {e}")),
     };
