@@ -777,7 +777,12 @@ impl RunParams {
             if let Some(v) = v {
                 // A floor far below any useful setting: SUNDIALS weighs errors by
                 // 1/(rtol |y| + atol), which a subnormal atol (1e-320) makes infinite.
-                check::within(&key(k), v, max * ATOL_FLOOR, max, unit)?;
+                // The product rounded to 15 digits: the decimal floor (1e-15, not
+                // 9.999999999999999e-16), as the message shows it.
+                let floor = format!("{:.14e}", max * ATOL_FLOOR)
+                    .parse()
+                    .unwrap_or(max * ATOL_FLOOR);
+                check::within(&key(k), v, floor, max, unit)?;
             }
         }
         if let Some(h) = self.max_step_s {
