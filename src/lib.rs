@@ -30,6 +30,7 @@ pub mod launch;
 pub mod linear_modes;
 pub mod model;
 pub mod output;
+pub mod pendulum;
 pub mod quadrature;
 pub mod reproduce;
 pub mod rigid;

@@ -26,15 +26,21 @@ pub enum ModelKind {
     Elastic,
     /// Elastic ribbon by finite elements, node by node (`[finite_element]`).
     FiniteElement,
+    /// Tip mass on a massless tether (src/pendulum/, the worked example of docs/adding-a-model.md).
+    Pendulum,
 }
 
 /// Every model, in the order of [`ModelKind`]: the one table.
-pub static MODELS: [(ModelKind, &dyn ModelPolicy); 3] = [
+pub static MODELS: [(ModelKind, &dyn ModelPolicy); 4] = [
     (ModelKind::Rigid, &crate::rigid::policy::RigidPolicy),
     (ModelKind::Elastic, &crate::elastic::policy::ElasticPolicy),
     (
         ModelKind::FiniteElement,
         &crate::fem::policy::FiniteElementPolicy,
+    ),
+    (
+        ModelKind::Pendulum,
+        &crate::pendulum::policy::PendulumPolicy,
     ),
 ];
 

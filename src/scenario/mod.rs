@@ -42,6 +42,11 @@ pub struct Scenario {
     pub elastic: ElasticParams,
     #[serde(default)]
     pub finite_element: FiniteElementParams,
+    #[serde(
+        default,
+        skip_serializing_if = "crate::pendulum::PendulumParams::is_default"
+    )]
+    pub pendulum: crate::pendulum::PendulumParams,
     #[serde(default)]
     pub climbers: Vec<ClimberSpec>,
     /// Aerodynamic loads; none without this table.
