@@ -9,8 +9,9 @@ use std::path::{Path, PathBuf};
 
 /// Files of src/ that name models, and why (everything else is generic and must ask the
 /// registry).
-const ALLOWED: [(&str, &str); 9] = [
+const ALLOWED: [(&str, &str); 10] = [
     ("src/model/registry.rs", "the registry"),
+    ("src/pendulum/", "the tethered pendulum's own folder"),
     ("src/rigid/", "the rigid ribbon's own folder"),
     ("src/elastic/", "the elastic ribbon's own folder"),
     ("src/fem/", "the finite-element ribbon's own folder"),
@@ -38,8 +39,12 @@ const ALLOWED: [(&str, &str); 9] = [
 ];
 
 /// What naming a model looks like in Rust source.
-const NAMES: [&str; 12] = [
+const NAMES: [&str; 16] = [
     "RigidModel",
+    "PendulumModel",
+    "ModelKind::Pendulum",
+    "crate::pendulum",
+    "space_elevator::pendulum",
     "ElasticModel",
     "FemModel",
     "ModelKind::Rigid",
@@ -54,7 +59,12 @@ const NAMES: [&str; 12] = [
 ];
 
 /// Name matches: `"rigid" =>`, `== "elastic"`.
-const NAME_MATCHES: [&str; 3] = ["\"rigid\"", "\"elastic\"", "\"finite-element\""];
+const NAME_MATCHES: [&str; 4] = [
+    "\"rigid\"",
+    "\"elastic\"",
+    "\"finite-element\"",
+    "\"pendulum\"",
+];
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap() {
@@ -123,6 +133,7 @@ fn every_model_kind_has_one_entry_named_as_its_scenario_key() {
         ModelKind::Rigid,
         ModelKind::Elastic,
         ModelKind::FiniteElement,
+        ModelKind::Pendulum,
     ];
     assert_eq!(MODELS.len(), kinds.len());
     for kind in kinds {
@@ -131,7 +142,7 @@ fn every_model_kind_has_one_entry_named_as_its_scenario_key() {
         assert_eq!(kind.name(), registry::entry(kind).name());
         assert!(registry::by_name(kind.name()).is_some());
     }
-    assert!(registry::by_name("pendulum").is_none());
+    assert!(registry::by_name("no-such-model").is_none());
 }
 
 #[test]

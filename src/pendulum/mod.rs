@@ -47,7 +47,7 @@
 //! to the vertical rest state with the same climber positions, written so that it has no
 //! cancellation,
 //!
-//! E = Σ M_k [½ ξ_k² α'² + 2 r_L ξ_k sin²(α/2) (1 − λ r_L³/(ρ_k ρ_k0 (ρ_k + ρ_k0)))],
+//! E = Σ M_k [½ ξ_k² α'² + 2 r_L ξ_k sin²(α/2) (1 − 2λ r_L³/(ρ_k ρ_k0 (ρ_k + ρ_k0)))],
 //!
 //! ρ_k0 = r_L + ξ_k, is the run's `libration_energy_j` (× m_c L² Ω², J).
 

@@ -164,7 +164,7 @@ impl PendulumModel {
                         * self.r_l
                         * xi
                         * s2
-                        * (1.0 - self.lambda * r3 / (rho * rho0 * (rho + rho0))))
+                        * (1.0 - 2.0 * self.lambda * r3 / (rho * rho0 * (rho + rho0))))
             })
             .sum()
     }
