@@ -8,7 +8,7 @@ use common::bin;
 use space_elevator::pendulum::PendulumModel;
 use space_elevator::run::run_scenario;
 use space_elevator::scenario::Scenario;
-use space_elevator::solver::{JacobianMatrix, OdeSystem};
+use space_elevator::solver::{Jacobian, JacobianMatrix, OdeSystem};
 
 const DESIGN: &str = "model = \"pendulum\"\n[earth]\nrotation_rate_rad_s = 7.27220521664304e-5\n[ribbon]\nlength_m = 1.0e8\n";
 

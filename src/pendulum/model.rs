@@ -8,7 +8,7 @@ use crate::launch::LibratingRibbon;
 use crate::model::{Model, PanelSpec, PayloadState};
 use crate::run::Table;
 use crate::scenario::{RunParams, Scenario, ScenarioError};
-use crate::solver::{JacobianMatrix, ModelError, OdeSystem};
+use crate::solver::{Jacobian, JacobianMatrix, ModelError, OdeSystem};
 use num_dual::DualSVec64;
 use serde_json::{Map, Value};
 
@@ -216,10 +216,12 @@ impl OdeSystem for PendulumModel {
         Ok(())
     }
 
-    fn has_jacobian(&self) -> bool {
-        true
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn Jacobian> {
+        Some(self)
     }
+}
 
+impl Jacobian for PendulumModel {
     /// Exact, by dual numbers ([`crate::ad`]).
     fn jacobian(
         &mut self,
