@@ -252,9 +252,12 @@ pub struct RunSummary {
     pub libration_frequency_source: String,
     /// 2π/(frequency × Ω) in days of 86,400 s.
     pub libration_period_days: f64,
-    /// Amplitude and phase after the last arrival from the state there, Eq. (4.23).
+    /// Amplitude (rad of α) and phase after the last arrival: the state there projected on
+    /// the model's libration mode ([`crate::model::LibrationMode::project`]).
     pub residual_libration_rad: Option<f64>,
     pub residual_phase_rad: Option<f64>,
+    /// Eq. (4.23)'s one-frequency amplitude sqrt(α² + (α'/W)²) from α, α' there.
+    pub residual_eq4_23_rad: Option<f64>,
     /// max |α| over the output rows after the last arrival (the numerical amplitude).
     pub post_arrival_max_abs_libration_rad: Option<f64>,
     pub max_abs_libration_rad: f64,
@@ -1326,8 +1329,24 @@ fn finish(
     let climbers = model.climbers().to_vec();
     let last = last_arrival(&climbers);
     let (arrivals, last_state) = arrivals(model, &seg, last);
-    let (w, source) = model.libration_frequency();
-    let res = last_state.map(|[a, ap]| residual(a, ap, w));
+    // The residual: the last arrival's state projected on the model's libration mode (its
+    // amplitude and phase), beside Eq. (4.23)'s one-frequency value in (α, α').
+    let last_y = last.and_then(|la| {
+        seg.marks
+            .iter()
+            .find(|(e, tau, _)| matches!(e, Event::Arrival { .. }) && *tau == la)
+            .map(|(_, _, y)| y.clone())
+    });
+    let mode = last_y.as_ref().and_then(|_| model.libration_mode());
+    let (w, source) = match &mode {
+        Some(m) => (m.frequency, m.source.clone()),
+        None => model.libration_frequency(),
+    };
+    let eq4_23 = last_state.map(|[a, ap]| residual(a, ap, w));
+    let res = match (&mode, &last_y) {
+        (Some(m), Some(y)) => Some(m.project(y)),
+        _ => eq4_23,
+    };
     let mut warnings = model.warnings().to_vec();
     if let Some(la) = last.filter(|la| *la > t_end * omega) {
         warnings.push(format!(
@@ -1355,6 +1374,7 @@ fn finish(
         libration_period_days: 2.0 * std::f64::consts::PI / (w * omega) / DAY_S,
         residual_libration_rad: res.map(|r| r.0),
         residual_phase_rad: res.map(|r| r.1),
+        residual_eq4_23_rad: eq4_23.map(|r| r.0),
         post_arrival_max_abs_libration_rad: last
             .and_then(|la| table.max_abs_where("alpha_rad", |t| t * omega > la)),
         max_abs_libration_rad: table.max_abs("alpha_rad").unwrap_or(f64::NAN),

@@ -8,7 +8,7 @@ use super::{ElasticModel, ModeSet};
 use crate::aero::AeroParams;
 use crate::climber::Climber;
 use crate::design::Ribbon;
-use crate::model::{Model, PanelSpec, PayloadState};
+use crate::model::{LibrationMode, Model, PanelSpec, PayloadState};
 use crate::rigid::RigidModel;
 use crate::run::Table;
 use crate::scenario::{ModelKind, RunParams};
@@ -300,6 +300,22 @@ impl Model for ElasticModel {
                     .into(),
             ),
         }
+    }
+
+    /// The linearisation of the whole first-order state [q, q'] about the equilibrium with the
+    /// climbers parked (Newton's method on the right-hand side from the initial state):
+    /// gyroscopic (Coriolis) coupling, the climbers' masses and damping included.
+    fn libration_mode(&mut self) -> Option<LibrationMode> {
+        let tau = crate::model::libration::parked_tau(&self.climbers);
+        let guess = self.run.y0.clone();
+        LibrationMode::from_linearisation(
+            self,
+            tau,
+            &guess,
+            "lowest mode of the elastic model linearised about its equilibrium with the \
+             climbers parked, gyroscopic (Coriolis) coupling included"
+                .into(),
+        )
     }
 
     fn payload_state(&mut self, k: usize, tau: f64, y: &[f64]) -> PayloadState {

@@ -4,7 +4,7 @@ use super::equilibrium::EquilibriumReport;
 use super::{BaseMotion, FemModel};
 use crate::climber::Climber;
 use crate::design::Ribbon;
-use crate::model::{Model, ModelEvent, PanelSpec, PayloadState};
+use crate::model::{LibrationMode, Model, ModelEvent, PanelSpec, PayloadState};
 use crate::run::Table;
 use crate::scenario::{RunParams, Scenario, ScenarioError};
 use crate::solver::{ModelError, OdeSystem};
@@ -247,6 +247,23 @@ impl Model for FemModel {
                     .into(),
             ),
         }
+    }
+
+    /// The linearisation of the whole first-order state (node positions and velocities) about
+    /// the equilibrium with the climbers parked (Newton's method on the right-hand side from
+    /// the initial state): Coriolis coupling, the climbers' masses, the base and damping
+    /// included.
+    fn libration_mode(&mut self) -> Option<LibrationMode> {
+        let tau = crate::model::libration::parked_tau(&self.climbers);
+        let guess = self.run.y0.clone();
+        LibrationMode::from_linearisation(
+            self,
+            tau,
+            &guess,
+            "lowest mode of the finite-element ribbon linearised about its equilibrium with \
+             the climbers parked, Coriolis coupling included"
+                .into(),
+        )
     }
 
     fn payload_state(&mut self, k: usize, tau: f64, y: &[f64]) -> PayloadState {

@@ -14,6 +14,9 @@ use crate::scenario::{ModelKind, RunParams};
 use crate::scenario::{Scenario, ScenarioError};
 use crate::solver::{DaeSystem, ModelError, OdeSystem};
 
+pub mod libration;
+pub use libration::LibrationMode;
+
 /// Where a payload is at an instant: Earth-centred position and velocity (m, m/s) in the
 /// Earth-fixed (e_v, e_h) basis at the instant, the frame's rotation included, and the
 /// climber's own speed along the ribbon (m/s).
@@ -104,6 +107,15 @@ pub trait Model: OdeSystem {
     /// The frequency (per τ) of free libration about the parked state, the W of Eq. (4.23)'s
     /// residual amplitude, and a sentence saying how it was found.
     fn libration_frequency(&mut self) -> (f64, String);
+
+    /// The lowest ("libration") mode of the model's linearisation about the state with every
+    /// climber parked after its last arrival ([`LibrationMode`]: frequency, where it came
+    /// from, left and right eigenvectors): a run's residual libration is a state's projection
+    /// onto it, and `plan` times and checks its climbs by it. None where the model has none
+    /// (a run then reports Eq. 4.23's amplitude with [`libration_frequency`](Self::libration_frequency)).
+    fn libration_mode(&mut self) -> Option<LibrationMode> {
+        None
+    }
 
     /// Where the payload on climber `k` is at (τ, y).
     fn payload_state(&mut self, k: usize, tau: f64, y: &[f64]) -> PayloadState;

@@ -4,7 +4,7 @@ use super::closed_form::{wind_coefficient, ConstantSpeedTransit};
 use super::RigidModel;
 use crate::climber::{Climber, Leg};
 use crate::design::Ribbon;
-use crate::model::{Model, PanelSpec, PayloadState};
+use crate::model::{LibrationMode, Model, PanelSpec, PayloadState};
 use crate::run::Table;
 use crate::scenario::RunParams;
 use crate::scenario::{Scenario, ScenarioError};
@@ -160,6 +160,12 @@ impl Model for RigidModel {
             RigidModel::libration_frequency(self),
             "W of Eq. (4.16): the rigid ribbon without climbers".into(),
         )
+    }
+
+    /// W of Eq. (4.16) on (α, α'): the projection is Eq. (4.23) ([`LibrationMode::rigid`]).
+    fn libration_mode(&mut self) -> Option<LibrationMode> {
+        let (w, source) = Model::libration_frequency(self);
+        Some(LibrationMode::rigid(w, self.y0.len(), source))
     }
 
     fn payload_state(&mut self, k: usize, tau: f64, y: &[f64]) -> PayloadState {
