@@ -223,13 +223,24 @@ fn weak_materials_are_refused_with_the_physical_reason() {
 #[test]
 fn plan_cancel_advice_follows_eq_4_34() {
     // m_e ∝ n α_res/(to − from)²: a larger n makes it heavier, not lighter.
+    // Above m_e,max the plan is refused unless the input accepts an overstress (it is never
+    // set silently: issue 20), with the advice either way.
     let a = bin()
         .args(["plan", "cancel", "--alpha-res-rad", "0.05", "--n", "3"])
         .assert()
+        .code(2)
+        .stderr(predicate::str::contains("run.accept_overstress = false"));
+    let err = String::from_utf8_lossy(&a.get_output().stderr).into_owned();
+    assert!(!err.contains("larger n lowers"), "{err}");
+    assert!(err.contains("a smaller n (n = 1 is the lightest)"), "{err}");
+    let a = bin()
+        .args(["plan", "cancel", "--alpha-res-rad", "0.05", "--n", "3"])
+        .args(["--set", "run.accept_overstress=true"])
+        .assert()
         .success();
     let out = String::from_utf8_lossy(&a.get_output().stdout).into_owned();
-    assert!(!out.contains("larger n lowers"), "{out}");
     assert!(out.contains("a smaller n (n = 1 is the lightest)"), "{out}");
+    assert!(out.contains("run.accept_overstress = true is carried"), "{out}");
     let mass = |n: &str| {
         let a = bin()
             .args(["plan", "cancel", "--alpha-res-rad", "0.001", "--n", n])

@@ -164,7 +164,13 @@ impl FemModel {
     /// by Newton's method on the exact stiffness from a perturbed guess (strain 0.8 ε0 and a
     /// lateral bow): the state and what the solve found.
     pub fn equilibrium(&mut self) -> Result<(Vec<f64>, EquilibriumReport), String> {
-        self.set_time(0.0);
+        self.equilibrium_at(0.0)
+    }
+
+    /// As [`FemModel::equilibrium`], with the climbers parked where they are at τ (after
+    /// their last arrival: the reference of a run's residual libration).
+    pub fn equilibrium_at(&mut self, tau: f64) -> Result<(Vec<f64>, EquilibriumReport), String> {
+        self.set_time(tau);
         for at in &mut self.work.cl {
             at.wp = [0.0; super::MAX_KERNEL_NODES];
             at.wpp = [0.0; super::MAX_KERNEL_NODES];

@@ -6,6 +6,8 @@
 
 use super::FemModel;
 use crate::linear_modes::{gyroscopic_modes, undamped_modes, BandMatrix, ModesError, ModesOptions};
+use crate::model::LibrationMode;
+use nalgebra::Complex;
 
 /// Which coordinates a modal analysis keeps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -26,6 +28,8 @@ pub struct FemModes {
     /// shape there.
     pub coordinates: Vec<(usize, usize)>,
     pub shapes: Vec<Vec<f64>>,
+    /// The complex shapes of a gyroscopic (Coriolis) problem, per mode; empty otherwise.
+    pub complex_shapes: Vec<Vec<Complex<f64>>>,
     pub method: &'static str,
 }
 
@@ -109,6 +113,7 @@ impl FemModel {
                     .iter()
                     .map(|x| x.shape.iter().map(|c| c.re).collect())
                     .collect(),
+                complex_shapes: r.modes.iter().map(|x| x.shape.clone()).collect(),
                 coordinates: coords,
                 method: r.method,
             }
@@ -118,10 +123,70 @@ impl FemModel {
                 frequencies: r.modes.iter().map(|x| x.omega).collect(),
                 residuals: r.modes.iter().map(|x| x.residual).collect(),
                 shapes: r.modes.iter().map(|x| x.shape.clone()).collect(),
+                complex_shapes: Vec::new(),
                 coordinates: coords,
                 method: r.method,
             }
         };
         Ok(out)
+    }
+}
+
+impl FemModel {
+    /// The libration mode for meshes too large for the dense linearisation
+    /// ([`crate::model::libration::MAX_DENSE_DIM`]): the lowest in-plane mode of
+    /// M q̈ + G q̇ + K q = 0 (shift-invert on the band matrices; the parked climbers' masses do
+    /// not enter M, G, K, as in [`FemModel::modes`]) about the static equilibrium with the
+    /// climbers parked at τ.
+    ///
+    /// First-order form z = (q, q̇): the right eigenvector is v = (x, λx) for
+    /// (λ²M + λG + K) x = 0. With M, K symmetric and G skew, yᵀ(λ²M + λG + K) = 0 holds for
+    /// y = x̄ (λ = iω), and the left eigenvector of the first-order matrix
+    /// [[0, I], [−M⁻¹K, −M⁻¹G]] is w = ((λM − G) y, M y): wᵀ A = λ wᵀ, wᵀ v = yᵀ(2λM + G) x.
+    pub fn libration_mode_banded(&mut self, tau: f64, source: String) -> Option<LibrationMode> {
+        let (eq, _) = self.equilibrium_at(tau).ok()?;
+        let modes = self.modes(&eq, ModePlane::InPlane, true, 1).ok()?;
+        let (w, x) = (*modes.frequencies.first()?, modes.complex_shapes.first()?);
+        if !(w > 0.0) {
+            return None;
+        }
+        let lambda = Complex::new(0.0, w);
+        let (d, b) = (self.d, self.block());
+        let zero = Complex::new(0.0, 0.0);
+        let dim = crate::solver::OdeSystem::dim(self);
+        let (mut right, mut left) = (vec![zero; dim], vec![zero; dim]);
+        let coords = &modes.coordinates;
+        for (p, &(i, a)) in coords.iter().enumerate() {
+            right[i * b + a] = x[p];
+            right[i * b + d + a] = lambda * x[p];
+            // (G y) at (i, a): G_xy = −2m, G_yx = 2m where both of the node's coordinates
+            // are free (as assembled in `modes_with`).
+            let m = self.mass[i];
+            let gy = match a {
+                0 if coords.get(p + 1) == Some(&(i, 1)) => -2.0 * m * x[p + 1].conj(),
+                1 if p > 0 && coords[p - 1] == (i, 0) => 2.0 * m * x[p - 1].conj(),
+                _ => zero,
+            };
+            left[i * b + a] = lambda * m * x[p].conj() - gy;
+            left[i * b + d + a] = m * x[p].conj();
+        }
+        let va = crate::model::libration::alpha_component(self, &eq, &right);
+        if !(va.norm() > 0.0) {
+            return None;
+        }
+        right.iter_mut().for_each(|v| *v /= va);
+        let uv: Complex<f64> = left.iter().zip(&right).map(|(u, v)| u * v).sum();
+        if !(uv.norm() > 0.0) {
+            return None;
+        }
+        left.iter_mut().for_each(|u| *u /= uv);
+        Some(LibrationMode {
+            frequency: w,
+            decay_rate: 0.0,
+            source,
+            equilibrium: eq,
+            right,
+            left,
+        })
     }
 }

@@ -252,9 +252,19 @@ impl Model for FemModel {
     /// The linearisation of the whole first-order state (node positions and velocities) about
     /// the equilibrium with the climbers parked (Newton's method on the right-hand side from
     /// the initial state): Coriolis coupling, the climbers' masses, the base and damping
-    /// included.
+    /// included; beyond the dense size, the band route of
+    /// [`FemModel::libration_mode_banded`].
     fn libration_mode(&mut self) -> Option<LibrationMode> {
         let tau = crate::model::libration::parked_tau(&self.climbers);
+        if self.dim() > crate::model::libration::MAX_DENSE_DIM {
+            return self.libration_mode_banded(
+                tau,
+                "lowest in-plane mode of the finite-element ribbon about its equilibrium with \
+                 the climbers parked, Coriolis coupling included (band shift-invert; the \
+                 climbers' masses not in the modal matrices)"
+                    .into(),
+            );
+        }
         let guess = self.run.y0.clone();
         LibrationMode::from_linearisation(
             self,

@@ -21,7 +21,7 @@
 use super::Model;
 use nalgebra::{Complex, DMatrix, DVector};
 
-type C64 = Complex<f64>;
+pub type C64 = Complex<f64>;
 
 /// Largest first-order state for which [`LibrationMode::from_linearisation`] forms A densely
 /// (its eigenvalues by the real Schur form, O(n³)): about 2 s at this size.
@@ -106,8 +106,7 @@ impl LibrationMode {
         let mut right = inverse_iteration(&a, lambda)?;
         let mut left = inverse_iteration(&a.transpose(), lambda)?;
         // α-component of v: the gradient of the model's α at y_e.
-        let grad = alpha_gradient(model, &eq);
-        let va: C64 = grad.iter().zip(right.iter()).map(|(g, v)| v * *g).sum();
+        let va = alpha_component(model, &eq, right.as_slice());
         if !(va.norm() > 0.0) {
             return None;
         }
@@ -207,6 +206,15 @@ fn inverse_iteration(a: &DMatrix<f64>, lambda: C64) -> Option<DVector<C64>> {
         x /= C64::new(norm, 0.0);
     }
     Some(x)
+}
+
+/// The α-component ∂α/∂y · v of a (complex) state direction `v` at the state `y`.
+pub fn alpha_component(model: &dyn Model, y: &[f64], v: &[C64]) -> C64 {
+    alpha_gradient(model, y)
+        .iter()
+        .zip(v)
+        .map(|(g, v)| v * *g)
+        .sum()
 }
 
 /// ∂α/∂y at y by central differences of the model's libration.
