@@ -240,10 +240,14 @@ fn plan_cancel_advice_follows_eq_4_34() {
         .success();
     let out = String::from_utf8_lossy(&a.get_output().stdout).into_owned();
     assert!(out.contains("a smaller n (n = 1 is the lightest)"), "{out}");
-    assert!(out.contains("run.accept_overstress = true is carried"), "{out}");
+    assert!(
+        out.contains("run.accept_overstress = true is carried"),
+        "{out}"
+    );
     let mass = |n: &str| {
         let a = bin()
             .args(["plan", "cancel", "--alpha-res-rad", "0.001", "--n", n])
+            .args(["--set", "run.accept_overstress=true"])
             .assert()
             .success();
         let out = String::from_utf8_lossy(&a.get_output().stdout).into_owned();
