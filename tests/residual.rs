@@ -140,6 +140,39 @@ fn finite_element_designs() {
     );
 }
 
+#[test]
+fn the_band_route_agrees_with_the_dense_linearisation() {
+    // What meshes beyond the dense size use (1,000 elements), against the dense
+    // linearisation at 60 elements: frequency, and the projection of a state.
+    use space_elevator::fem::FemModel;
+    use space_elevator::model::Model;
+    for to in ["1.0", "0.3"] {
+        let o: Vec<Override> = [
+            "finite_element.elements=60".to_string(),
+            format!("climbers[0].to_fraction={to}"),
+            "initial.alpha_rad=1e-3".into(),
+        ]
+        .iter()
+        .map(|s| Override::parse(s).unwrap())
+        .collect();
+        let s = Scenario::load(Path::new("scenarios/fem-fig4-2.toml"), &o).unwrap();
+        let mut m = FemModel::from_scenario(&s).unwrap();
+        let dense = m.libration_mode().unwrap();
+        let tau = space_elevator::model::libration::parked_tau(m.climbers());
+        let band = m.libration_mode_banded(tau, String::new()).unwrap();
+        let y = m.initial_state().to_vec();
+        let ((a1, p1), (a2, p2)) = (dense.project(&y), band.project(&y));
+        println!(
+            "to {to}: ω {} / {}, amplitude {a1:e} / {a2:e}, phase {p1} / {p2}",
+            dense.frequency, band.frequency
+        );
+        // Measured: at the tip ω 1.2e-3 above the dense one, amplitude 8e-4, phase 7e-4 rad;
+        // at 0.3 L ω 2e-4, amplitude 8e-5, phase 2.1e-3 rad.
+        assert!((band.frequency / dense.frequency - 1.0).abs() < 2e-3);
+        assert!((a2 / a1 - 1.0).abs() < 2e-3 && (p2 - p1).abs() < 5e-3);
+    }
+}
+
 /// The band route of the 1,000-element mesh (`cargo test --release --test residual -- --ignored`).
 #[test]
 #[ignore = "a 1,000-element run of 30 days"]

@@ -132,12 +132,84 @@ impl FemModel {
     }
 }
 
+/// M, G, K of the in-plane problem over the free coordinates (node-major) with the
+/// climbers parked where `work.cl` holds them: what [`FemModel::libration_mode_banded`]
+/// solves.
+struct InPlaneMatrices {
+    coords: Vec<(usize, usize)>,
+    m: BandMatrix,
+    g: BandMatrix,
+    k: BandMatrix,
+}
+
 impl FemModel {
+    /// [`InPlaneMatrices`] at the equilibrium `eq`: K = −∂f/∂r with the climbers' terms
+    /// ([`FemModel::stiffness`]), M the lumped node masses plus each climber's
+    /// m_e w_i w_j over its kernel nodes (as the right-hand side couples them), G = 2 M Ω×.
+    fn in_plane_matrices(&self, eq: &[f64]) -> InPlaneMatrices {
+        let d = self.d;
+        let sb = self.stiffness_band();
+        let mut full = BandMatrix::zeros(self.nodes() * d, sb, sb);
+        self.stiffness(eq, &mut full);
+        let coords: Vec<(usize, usize)> = (0..self.nodes())
+            .flat_map(|i| [0, 1].into_iter().map(move |c| (i, c)))
+            .filter(|&(i, c)| self.is_free(i, c))
+            .collect();
+        let n = coords.len();
+        let mut index = vec![None; self.nodes() * d];
+        for (p, &(i, a)) in coords.iter().enumerate() {
+            index[i * d + a] = Some(p);
+        }
+        let span = if self.work.cl.is_empty() {
+            2
+        } else {
+            self.kernel_nodes().max(2)
+        };
+        let bw = 2 * span - 1;
+        let mut k = BandMatrix::zeros(n, bw, bw);
+        for p in 0..n {
+            for q in p.saturating_sub(bw)..(p + bw + 1).min(n) {
+                let ((i, a), (j, b)) = (coords[p], coords[q]);
+                let (r, c) = (i * d + a, j * d + b);
+                if full.in_band(r, c) {
+                    k.set(p, q, full.get(r, c));
+                }
+            }
+        }
+        // The scalar mass coupling of nodes (i, j), then M and G = 2 M Ω× per component.
+        let mut pairs: Vec<(usize, usize, f64)> =
+            (0..self.nodes()).map(|i| (i, i, self.mass[i])).collect();
+        for (kk, at) in self.work.cl.iter().enumerate() {
+            for (ni, wi, _, _) in at.nodes() {
+                for (nj, wj, _, _) in at.nodes() {
+                    pairs.push((ni, nj, self.me[kk] * wi * wj));
+                }
+            }
+        }
+        let mut m = BandMatrix::zeros(n, bw, bw);
+        let mut g = BandMatrix::zeros(n, bw, bw);
+        for (i, j, mass) in pairs {
+            for a in 0..2 {
+                if let (Some(p), Some(q)) = (index[i * d + a], index[j * d + a]) {
+                    m.add(p, q, mass);
+                }
+            }
+            // G_xy = −2m, G_yx = 2m: (G q̇)_x = −2m ẏ, (G q̇)_y = 2m ẋ.
+            if let (Some(px), Some(qy)) = (index[i * d], index[j * d + 1]) {
+                g.add(px, qy, -2.0 * mass);
+            }
+            if let (Some(py), Some(qx)) = (index[i * d + 1], index[j * d]) {
+                g.add(py, qx, 2.0 * mass);
+            }
+        }
+        InPlaneMatrices { coords, m, g, k }
+    }
+
     /// The libration mode for meshes too large for the dense linearisation
     /// ([`crate::model::libration::MAX_DENSE_DIM`]): the lowest in-plane mode of
-    /// M q̈ + G q̇ + K q = 0 (shift-invert on the band matrices; the parked climbers' masses do
-    /// not enter M, G, K, as in [`FemModel::modes`]) about the static equilibrium with the
-    /// climbers parked at τ.
+    /// M q̈ + G q̇ + K q = 0 ([`gyroscopic_modes`], shift-invert on the band matrices; the
+    /// parked climbers' masses and potential terms in M, G, K) about the static equilibrium
+    /// with the climbers parked at τ; damping is left out.
     ///
     /// First-order form z = (q, q̇): the right eigenvector is v = (x, λx) for
     /// (λ²M + λG + K) x = 0. With M, K symmetric and G skew, yᵀ(λ²M + λG + K) = 0 holds for
@@ -145,8 +217,14 @@ impl FemModel {
     /// [[0, I], [−M⁻¹K, −M⁻¹G]] is w = ((λM − G) y, M y): wᵀ A = λ wᵀ, wᵀ v = yᵀ(2λM + G) x.
     pub fn libration_mode_banded(&mut self, tau: f64, source: String) -> Option<LibrationMode> {
         let (eq, _) = self.equilibrium_at(tau).ok()?;
-        let modes = self.modes(&eq, ModePlane::InPlane, true, 1).ok()?;
-        let (w, x) = (*modes.frequencies.first()?, modes.complex_shapes.first()?);
+        let mats = self.in_plane_matrices(&eq);
+        let opts = ModesOptions {
+            nev: 1,
+            ..ModesOptions::default()
+        };
+        let modes = gyroscopic_modes(&mats.m, &mats.g, &mats.k, &opts).ok()?;
+        let mode = modes.modes.first()?;
+        let (w, x) = (mode.omega, &mode.shape);
         if !(w > 0.0) {
             return None;
         }
@@ -155,20 +233,27 @@ impl FemModel {
         let zero = Complex::new(0.0, 0.0);
         let dim = crate::solver::OdeSystem::dim(self);
         let (mut right, mut left) = (vec![zero; dim], vec![zero; dim]);
-        let coords = &modes.coordinates;
-        for (p, &(i, a)) in coords.iter().enumerate() {
+        // M y and G y for y = x̄, real and imaginary parts apart.
+        let n = x.len();
+        let (yr, yi): (Vec<f64>, Vec<f64>) = x.iter().map(|c| (c.re, -c.im)).unzip();
+        let mul = |a: &BandMatrix, v: &[f64]| {
+            let mut out = vec![0.0; n];
+            a.mul_vec(v, &mut out);
+            out
+        };
+        let (my_r, my_i, gy_r, gy_i) = (
+            mul(&mats.m, &yr),
+            mul(&mats.m, &yi),
+            mul(&mats.g, &yr),
+            mul(&mats.g, &yi),
+        );
+        for (p, &(i, a)) in mats.coords.iter().enumerate() {
+            let my = Complex::new(my_r[p], my_i[p]);
+            let gy = Complex::new(gy_r[p], gy_i[p]);
             right[i * b + a] = x[p];
             right[i * b + d + a] = lambda * x[p];
-            // (G y) at (i, a): G_xy = −2m, G_yx = 2m where both of the node's coordinates
-            // are free (as assembled in `modes_with`).
-            let m = self.mass[i];
-            let gy = match a {
-                0 if coords.get(p + 1) == Some(&(i, 1)) => -2.0 * m * x[p + 1].conj(),
-                1 if p > 0 && coords[p - 1] == (i, 0) => 2.0 * m * x[p - 1].conj(),
-                _ => zero,
-            };
-            left[i * b + a] = lambda * m * x[p].conj() - gy;
-            left[i * b + d + a] = m * x[p].conj();
+            left[i * b + a] = lambda * my - gy;
+            left[i * b + d + a] = my;
         }
         let va = crate::model::libration::alpha_component(self, &eq, &right);
         if !(va.norm() > 0.0) {

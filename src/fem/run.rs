@@ -260,8 +260,8 @@ impl Model for FemModel {
             return self.libration_mode_banded(
                 tau,
                 "lowest in-plane mode of the finite-element ribbon about its equilibrium with \
-                 the climbers parked, Coriolis coupling included (band shift-invert; the \
-                 climbers' masses not in the modal matrices)"
+                 the climbers parked, Coriolis coupling included (band shift-invert, \
+                 undamped)"
                     .into(),
             );
         }
