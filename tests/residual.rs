@@ -177,7 +177,7 @@ fn the_band_route_agrees_with_the_dense_linearisation() {
 #[test]
 #[ignore = "a 1,000-element run of 30 days"]
 fn finite_element_1000_elements() {
-    let r = run("scenarios/fem-fig4-2.toml", &[]);
+    let r = run("scenarios/fem-fig4-2.toml", &["run.duration_s=3.2e6"]);
     assert!(r.summary.libration_frequency_source.contains("band"));
     assert_agrees("fem-fig4-2 at 1,000 elements", &r, 0.01);
 }
