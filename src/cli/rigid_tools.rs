@@ -577,7 +577,7 @@ fn plan_phase(
         ];
         while runs < MAX_CORRECTION_RUNS && best.1.amplitude > GOAL * alone.amplitude {
             let gg = g[0] * g[0] + g[1] * g[1];
-            if !(gg > 0.0) {
+            if gg.is_nan() || gg <= 0.0 {
                 break;
             }
             let step = -(g[0] * cd.vector[0] + g[1] * cd.vector[1]) / gg;

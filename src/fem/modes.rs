@@ -225,7 +225,7 @@ impl FemModel {
         let modes = gyroscopic_modes(&mats.m, &mats.g, &mats.k, &opts).ok()?;
         let mode = modes.modes.first()?;
         let (w, x) = (mode.omega, &mode.shape);
-        if !(w > 0.0) {
+        if w.is_nan() || w <= 0.0 {
             return None;
         }
         let lambda = Complex::new(0.0, w);
@@ -256,12 +256,12 @@ impl FemModel {
             left[i * b + d + a] = my;
         }
         let va = crate::model::libration::alpha_component(self, &eq, &right);
-        if !(va.norm() > 0.0) {
+        if !(va.norm().is_finite() && va.norm() != 0.0) {
             return None;
         }
         right.iter_mut().for_each(|v| *v /= va);
         let uv: Complex<f64> = left.iter().zip(&right).map(|(u, v)| u * v).sum();
-        if !(uv.norm() > 0.0) {
+        if !(uv.norm().is_finite() && uv.norm() != 0.0) {
             return None;
         }
         left.iter_mut().for_each(|u| *u /= uv);

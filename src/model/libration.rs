@@ -107,12 +107,12 @@ impl LibrationMode {
         let mut left = inverse_iteration(&a.transpose(), lambda)?;
         // α-component of v: the gradient of the model's α at y_e.
         let va = alpha_component(model, &eq, right.as_slice());
-        if !(va.norm() > 0.0) {
+        if !(va.norm().is_finite() && va.norm() != 0.0) {
             return None;
         }
         right.iter_mut().for_each(|v| *v /= va);
         let uv: C64 = left.iter().zip(right.iter()).map(|(u, v)| u * v).sum();
-        if !(uv.norm() > 0.0) {
+        if !(uv.norm().is_finite() && uv.norm() != 0.0) {
             return None;
         }
         left.iter_mut().for_each(|u| *u /= uv);
