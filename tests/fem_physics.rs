@@ -279,8 +279,10 @@ fn steady_wind_offset_against_the_rigid_closed_form() {
 #[test]
 fn fig_4_2_at_e_times_1000_converges_to_the_string_not_to_the_rigid_rod() {
     // Fig. 4.2's transit (mobile 50,000 t base) with E × 1000 at 50 elements (≈ 1 s): the
-    // residual libration (Eq. 4.23) is within 1 % of the converged string's, 0.9846 mrad
-    // (fixed base, 400 elements; the mobile base's 200-element run gives 0.9843 mrad:
+    // residual libration (the libration mode's amplitude at the arrival) is within 1 % of
+    // the converged string's, 0.9820 mrad (fixed base, 400 elements; Eq. 4.23 there gives
+    // 0.9842 mrad, max |α| after the arrival 0.9843; the mobile base's 200-element run gives
+    // 0.9843 mrad by Eq. 4.23:
     // `space-elevator run scenarios/fem-fig4-2.toml --set ribbon.modulus_pa=1e15 --set
     // finite_element.elements=400 --set base.fixed=true`), and 22 % above the rigid model's
     // 0.809 mrad: the string's pendulum mode (0.156 Ω) is not the rigid rod's libration
@@ -298,7 +300,7 @@ fn fig_4_2_at_e_times_1000_converges_to_the_string_not_to_the_rigid_rod() {
         "residual {res:e} rad at W = {w} (rigid W {})",
         rigid.libration_frequency()
     );
-    assert!(((res - 0.9846e-3) / 0.9846e-3).abs() < 0.01, "{res:e}");
+    assert!(((res - 0.9820e-3) / 0.9820e-3).abs() < 0.01, "{res:e}");
     assert!(res > 1.15 * 0.809e-3, "{res:e}");
     assert!(((w - 0.1562) / 0.1562).abs() < 0.01 && w < 0.9 * rigid.libration_frequency());
 }
