@@ -160,30 +160,33 @@ fn jacobian(model: &mut dyn Model, tau: f64, y: &[f64]) -> Option<DMatrix<f64>> 
     Some(a)
 }
 
-/// The equilibrium f(τ, y) = 0 nearest `guess`, by Newton's method with the pseudo-inverse of
-/// A (a free base's translation, fixed coordinates and other neutral directions are left
-/// where the guess has them: they do not enter a projection, u being orthogonal to them).
+/// The equilibrium f(τ, y) = 0 nearest `guess`, by the chord method (Newton's with the
+/// Jacobian at the guess, factorised once by its singular value decomposition; f is close to
+/// linear so near the equilibrium) with the pseudo-inverse (a free base's translation, fixed
+/// coordinates and other neutral directions are left where the guess has them: they do not
+/// enter a projection, u being orthogonal to them).
 fn equilibrium(model: &mut dyn Model, tau: f64, guess: &[f64]) -> Option<Vec<f64>> {
     let n = guess.len();
     let mut y = guess.to_vec();
     let mut f = vec![0.0; n];
-    for _ in 0..8 {
+    let svd = jacobian(model, tau, &y)?.svd(true, true);
+    let tol = 1e-10 * svd.singular_values.max();
+    let mut converged = false;
+    for _ in 0..30 {
         model.rhs(tau, &y, &mut f).ok()?;
-        let a = jacobian(model, tau, &y)?;
-        let svd = a.svd(true, true);
-        let tol = 1e-10 * svd.singular_values.max();
         let dy = svd.solve(&DVector::from_column_slice(&f), tol).ok()?;
         let mut size = 0.0f64;
         for i in 0..n {
             y[i] -= dy[i];
             size = size.max(dy[i].abs() / y[i].abs().max(1e-2));
         }
-        if size < 1e-13 {
+        if size < 1e-11 {
+            converged = true;
             break;
         }
     }
     model.rhs(tau, &y, &mut f).ok()?;
-    f.iter().all(|v| v.is_finite()).then_some(y)
+    (converged && f.iter().all(|v| v.is_finite())).then_some(y)
 }
 
 /// Two steps of inverse iteration for the eigenvector of `a` at λ (shifted off λ by a relative
