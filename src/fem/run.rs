@@ -10,6 +10,10 @@ use crate::scenario::{RunParams, Scenario, ScenarioError};
 use crate::solver::{ModelError, OdeSystem};
 use serde_json::{Map, Value};
 
+/// Largest state (100 elements in 2-D) whose libration mode is the dense linearisation of the
+/// whole first-order system; larger meshes use [`FemModel::libration_mode_banded`].
+const DENSE_LIBRATION_MODE_MAX_DIM: usize = 404;
+
 /// What a run of the finite-element model needs besides its equations.
 #[derive(Debug, Clone, Default)]
 pub struct RunInputs {
@@ -256,7 +260,9 @@ impl Model for FemModel {
     /// [`FemModel::libration_mode_banded`].
     fn libration_mode(&mut self) -> Option<LibrationMode> {
         let tau = crate::model::libration::parked_tau(&self.climbers);
-        if self.dim() > crate::model::libration::MAX_DENSE_DIM {
+        // The dense linearisation costs O(n³) (≈ 3 s at 200 elements, 10 s at 290): beyond
+        // 100 elements the band route, within 0.2 % of it in frequency and amplitude.
+        if self.dim() > DENSE_LIBRATION_MODE_MAX_DIM {
             return self.libration_mode_banded(
                 tau,
                 "lowest in-plane mode of the finite-element ribbon about its equilibrium with \
