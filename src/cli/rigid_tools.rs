@@ -358,13 +358,8 @@ fn correct_cancel(
     Ok((best.0, best.1, runs))
 }
 
-fn plan_cancel(
-    scenario: ScenarioArgs,
-    alpha_res_rad: f64,
-    (from, to, n): (f64, f64, u32),
-    output: PlanOutput,
-) -> Result<(), Failure> {
-    let s = scenario.load(Vec::new())?;
+/// The flags of `plan cancel` in their ranges (exit 2 naming the flag otherwise).
+fn check_cancel_flags(alpha_res_rad: f64, from: f64, to: f64, n: u32) -> Result<(), Failure> {
     if !(0.0..=1.0).contains(&from) || !(0.0..=1.0).contains(&to) || from == to {
         return Err(Failure::input(anyhow::anyhow!(
             "--from and --to must be distinct fractions of the ribbon in [0, 1], found {} and {}",
@@ -388,7 +383,17 @@ fn plan_cancel(
         0.0,
         MAX_LIBRATION_AMPLITUDE_RAD,
         "rad, a libration amplitude: Eqs. 4.32–4.34 are small-angle",
-    ))?;
+    ))
+}
+
+fn plan_cancel(
+    scenario: ScenarioArgs,
+    alpha_res_rad: f64,
+    (from, to, n): (f64, f64, u32),
+    output: PlanOutput,
+) -> Result<(), Failure> {
+    let s = scenario.load(Vec::new())?;
+    check_cancel_flags(alpha_res_rad, from, to, n)?;
     let rigid = bare_model(&s)?;
     let l = rigid.l0;
     let legs = (from, to, n);
