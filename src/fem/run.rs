@@ -4,11 +4,17 @@ use super::equilibrium::EquilibriumReport;
 use super::{BaseMotion, FemModel};
 use crate::climber::Climber;
 use crate::design::Ribbon;
-use crate::model::{EventRoots, Extrema, Model, ModelEvent, PanelSpec, PayloadState};
+use crate::model::{
+    EventRoots, Extrema, LibrationMode, Model, ModelEvent, PanelSpec, PayloadState,
+};
 use crate::run::Table;
 use crate::scenario::{RunParams, Scenario, ScenarioError};
 use crate::solver::{ModelError, OdeSystem};
 use serde_json::{Map, Value};
+
+/// Largest state (100 elements in 2-D) whose libration mode is the dense linearisation of the
+/// whole first-order system; larger meshes use [`FemModel::libration_mode_banded`].
+const DENSE_LIBRATION_MODE_MAX_DIM: usize = 404;
 
 /// What a run of the finite-element model needs besides its equations.
 #[derive(Debug, Clone, Default)]
@@ -262,6 +268,35 @@ impl Model for FemModel {
                     .into(),
             ),
         }
+    }
+
+    /// The linearisation of the whole first-order state (node positions and velocities) about
+    /// the equilibrium with the climbers parked (Newton's method on the right-hand side from
+    /// the initial state): Coriolis coupling, the climbers' masses, the base and damping
+    /// included; beyond the dense size, the band route of
+    /// [`FemModel::libration_mode_banded`].
+    fn libration_mode(&mut self) -> Option<LibrationMode> {
+        let tau = crate::model::libration::parked_tau(&self.climbers);
+        // The dense linearisation costs O(n³) (≈ 3 s at 200 elements, 10 s at 290): beyond
+        // 100 elements the band route, within 0.2 % of it in frequency and amplitude.
+        if self.dim() > DENSE_LIBRATION_MODE_MAX_DIM {
+            return self.libration_mode_banded(
+                tau,
+                "lowest in-plane mode of the finite-element ribbon about its equilibrium with \
+                 the climbers parked, Coriolis coupling included (band shift-invert, \
+                 undamped)"
+                    .into(),
+            );
+        }
+        let guess = self.run.y0.clone();
+        LibrationMode::from_linearisation(
+            self,
+            tau,
+            &guess,
+            "lowest mode of the finite-element ribbon linearised about its equilibrium with \
+             the climbers parked, Coriolis coupling included"
+                .into(),
+        )
     }
 
     fn payload_state(&mut self, k: usize, tau: f64, y: &[f64]) -> PayloadState {

@@ -5,7 +5,7 @@ use crate::climber::Climber;
 use crate::design::Ribbon;
 use crate::earth::Earth;
 use crate::launch::LibratingRibbon;
-use crate::model::{Model, PanelSpec, PayloadState};
+use crate::model::{LibrationMode, Model, PanelSpec, PayloadState};
 use crate::run::Table;
 use crate::scenario::{RunParams, Scenario, ScenarioError};
 use crate::solver::{Jacobian, JacobianMatrix, ModelError, OdeSystem};
@@ -279,6 +279,13 @@ impl Model for PendulumModel {
              the climbers parked where their last legs end"
                 .into(),
         )
+    }
+
+    /// The one mode of [α, α'] at W with the climbers parked: the projection is Eq. (4.23)
+    /// ([`LibrationMode::rigid`]; the damping's decay is left out of the amplitude).
+    fn libration_mode(&mut self) -> Option<LibrationMode> {
+        let (w, source) = Model::libration_frequency(self);
+        Some(LibrationMode::rigid(w, 2, source))
     }
 
     fn payload_state(&mut self, k: usize, tau: f64, y: &[f64]) -> PayloadState {
