@@ -186,19 +186,33 @@ fn signals_in_the_write_phase_leave_the_previous_set_or_the_new_one_whole() {
         reference.push(contents(r));
     }
     assert_ne!(reference[0], reference[1]);
-    assert!(bin()
+    // The first set, and how long its write phase lasts here (from the first temporary file
+    // to the exit): the signals fall at uniformly random points of that span, whatever the
+    // machine's speed.
+    let mut child = bin()
         .args(fem_args(masses[0], &out))
         .stdout(Stdio::null())
         .stderr(Stdio::null())
-        .status()
-        .unwrap()
-        .success());
+        .spawn()
+        .unwrap();
+    while !names(&out).iter().any(|n| n.contains(".tmp-")) && child.try_wait().unwrap().is_none()
+    {
+        std::thread::sleep(Duration::from_micros(200));
+    }
+    let write_started = Instant::now();
+    assert!(child.wait().unwrap().success());
+    let write_us = (write_started.elapsed().as_micros() as u64).max(1_000);
     let mut current = 0;
     let mut rng = Rng(0x5eed_1234_abcd_0042);
     let (mut interrupted, mut finished) = (0, 0);
     let started = Instant::now();
-    let tries = 50;
-    for k in 0..tries {
+    // At least 50 signals inside the write phase; a run that ends first does not count (at
+    // most 150 tries in all).
+    let (wanted, most) = (50, 150);
+    let mut tries = 0;
+    while interrupted < wanted && tries < most {
+        let k = tries;
+        tries += 1;
         let next = 1 - current;
         let mut child = bin()
             .args(fem_args(masses[next], &out))
@@ -214,7 +228,7 @@ fn signals_in_the_write_phase_leave_the_previous_set_or_the_new_one_whole() {
         {
             std::thread::sleep(Duration::from_micros(200));
         }
-        std::thread::sleep(Duration::from_micros(rng.below(150_000)));
+        std::thread::sleep(Duration::from_micros(rng.below(write_us * 9 / 10)));
         let (signal, code) = if k % 2 == 0 {
             ("-INT", 130)
         } else {
@@ -247,7 +261,10 @@ fn signals_in_the_write_phase_leave_the_previous_set_or_the_new_one_whole() {
         "{tries} tries in {:.1} s: {interrupted} interrupted, {finished} finished first",
         started.elapsed().as_secs_f64()
     );
-    assert!(interrupted >= tries / 2, "{interrupted} of {tries}");
+    assert!(
+        interrupted >= wanted,
+        "{interrupted} of {tries} tries fell inside the write phase"
+    );
 }
 
 fn rigid_args(mass_kg: u32, out: &Path) -> Vec<String> {
