@@ -4,7 +4,7 @@
 
 use space_elevator::solver::{
     solve_nonlinear, Globalization, JacobianMatrix, JacobianMode, JacobianStructure, ModelError,
-    NonlinearOptions, NonlinearSystem, SolverError,
+    NonlinearJacobian, NonlinearOptions, NonlinearSystem, SolverError,
 };
 use space_elevator::sundials::live_objects;
 
@@ -48,9 +48,12 @@ impl NonlinearSystem for Circle {
         f[1] = u[0] * u[1] - 1.0;
         Ok(())
     }
-    fn has_jacobian(&self) -> bool {
-        true
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn NonlinearJacobian> {
+        Some(self)
     }
+}
+
+impl NonlinearJacobian for Circle {
     fn jacobian(
         &mut self,
         u: &[f64],
@@ -94,9 +97,16 @@ impl NonlinearSystem for Bratu {
         }
         Ok(())
     }
-    fn has_jacobian(&self) -> bool {
-        self.analytic
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn NonlinearJacobian> {
+        if self.analytic {
+            Some(self)
+        } else {
+            None
+        }
     }
+}
+
+impl NonlinearJacobian for Bratu {
     fn jacobian(
         &mut self,
         u: &[f64],

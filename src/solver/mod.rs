@@ -16,7 +16,8 @@ pub use dae::{solve_dae, solve_dae_observed, DaeJacobian, DaeOptions, DaeRoots, 
 pub use error::{ModelError, SolverError};
 pub use matrix::{JacobianMatrix, JacobianStructure};
 pub use nonlinear::{
-    solve_nonlinear, Globalization, NonlinearOptions, NonlinearStats, NonlinearSystem,
+    solve_nonlinear, Globalization, NonlinearJacobian, NonlinearOptions, NonlinearStats,
+    NonlinearSystem,
 };
 pub use options::{
     DirkTable, ErkTable, ImexTable, ImplicitOptions, Interpolant, JacobianMode, LinearSolverChoice,

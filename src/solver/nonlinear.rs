@@ -7,10 +7,12 @@
 //! pub trait NonlinearSystem {
 //!     fn dim(&self) -> usize;
 //!     fn residual(&mut self, u: &[f64], f: &mut [f64]) -> Result<(), ModelError>;
-//!     fn has_jacobian(&self) -> bool { false }
 //!     fn jacobian_structure(&self) -> JacobianStructure { JacobianStructure::Dense }
+//!     fn analytic_jacobian(&mut self) -> Option<&mut dyn NonlinearJacobian> { None }
+//! }
+//! pub trait NonlinearJacobian {
 //!     fn jacobian(&mut self, u: &[f64], f: &[f64], jac: &mut JacobianMatrix<'_>)
-//!         -> Result<(), ModelError>;            // default: Err (no analytic Jacobian)
+//!         -> Result<(), ModelError>;
 //! }
 //! pub enum Globalization { None, LineSearch }
 //! pub struct NonlinearOptions {
@@ -59,28 +61,29 @@ pub trait NonlinearSystem {
     /// Writes `F(u)` into `f` (both of length [`dim`](Self::dim)).
     fn residual(&mut self, u: &[f64], f: &mut [f64]) -> Result<(), ModelError>;
 
-    /// Whether [`jacobian`](Self::jacobian) is implemented. Without it KINSOL uses its
-    /// difference quotients, whatever [`NonlinearOptions::jacobian`] asks.
-    fn has_jacobian(&self) -> bool {
-        false
-    }
-
     /// Storage of the Jacobian and so of the direct linear solver (band also with difference
     /// quotients).
     fn jacobian_structure(&self) -> JacobianStructure {
         JacobianStructure::Dense
     }
 
+    /// The analytic Jacobian, if the system has one. Without it KINSOL uses its difference
+    /// quotients, whatever [`NonlinearOptions::jacobian`] asks.
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn NonlinearJacobian> {
+        None
+    }
+}
+
+/// The analytic Jacobian of a [`NonlinearSystem`] ([`NonlinearSystem::analytic_jacobian`]).
+pub trait NonlinearJacobian {
     /// Writes `∂F/∂u` at `u` into the dense or band view `jac`, whose entries start at zero;
     /// `f` is `F(u)`, already computed.
     fn jacobian(
         &mut self,
-        _u: &[f64],
-        _f: &[f64],
-        _jac: &mut JacobianMatrix<'_>,
-    ) -> Result<(), ModelError> {
-        Err(ModelError::fatal("this system has no analytic Jacobian"))
-    }
+        u: &[f64],
+        f: &[f64],
+        jac: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError>;
 }
 
 /// KINSOL's global strategy.

@@ -38,7 +38,8 @@ impl<'a> KinsolSession<'a> {
         options: &NonlinearOptions,
     ) -> Result<Self, SolverError> {
         let structure = model.jacobian_structure();
-        let analytic = model.has_jacobian() && options.jacobian == JacobianMode::Analytic;
+        let analytic =
+            model.analytic_jacobian().is_some() && options.jacobian == JacobianMode::Analytic;
         let n = u0.len();
         let ones = || vec![1.0; n];
         let ctx = Context::new()?;

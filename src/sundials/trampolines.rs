@@ -649,7 +649,11 @@ pub(super) unsafe extern "C" fn nonlinear_jacobian(
                 let (u, fu) = (vector(u, n, "u")?, vector(fu, n, "F(u)")?);
                 let mut view = matrix_view(jac, n)?;
                 view.fill_zero();
-                system.nonlinear()?.jacobian(u, fu, &mut view)
+                let jac = system
+                    .nonlinear()?
+                    .analytic_jacobian()
+                    .ok_or_else(|| gone("its analytic Jacobian"))?;
+                jac.jacobian(u, fu, &mut view)
             })
         })
     }
