@@ -8,7 +8,7 @@
 //! The command line is the [`cli`] module (feature `cli`, on by default): the binary and the
 //! Python package (python/) both call it.
 //!
-//! All `unsafe` code lives in the [`sundials`] module.
+//! All `unsafe` code lives in the [`native`] module (SUNDIALS's FFI and the SIMD kernels).
 #![deny(unsafe_code)]
 
 // The crate's own name for its own paths: src/cli/ says `space_elevator::…` as it did when it
@@ -29,6 +29,7 @@ pub mod fem;
 pub mod launch;
 pub mod linear_modes;
 pub mod model;
+pub mod native;
 pub mod output;
 pub mod quadrature;
 pub mod reproduce;
@@ -36,5 +37,5 @@ pub mod rigid;
 pub mod run;
 pub mod scenario;
 pub mod solver;
-pub mod sundials;
+pub use native::sundials;
 pub mod sweep;

@@ -217,7 +217,7 @@ fn dots4(a: &[f64], b: [&[f64]; 4]) -> [f64; 4] {
     let whole = n - n % 4;
     let [b0, b1, b2, b3] = b;
     let (b0, b1, b2, b3) = (&b0[..n], &b1[..n], &b2[..n], &b3[..n]);
-    let [l0, l1, l2, l3] = crate::sundials::simd::dots4_lanes(
+    let [l0, l1, l2, l3] = crate::native::simd::dots4_lanes(
         &a[..whole],
         [&b0[..whole], &b1[..whole], &b2[..whole], &b3[..whole]],
     );

@@ -503,7 +503,7 @@ fn compiled_dense_lu_equals_debians_bit_for_bit() {
 
 #[test]
 fn avx_dot_kernel_is_bit_for_bit_the_portable_one() {
-    use super::simd::{dots4_lanes, dots4_lanes_portable};
+    use crate::native::simd::{dots4_lanes, dots4_lanes_portable};
     #[cfg(target_arch = "x86_64")]
     if !std::arch::is_x86_feature_detected!("avx") {
         eprintln!("no AVX here: the fast kernel is the portable one, compared with itself");

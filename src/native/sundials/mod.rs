@@ -1,6 +1,6 @@
-//! The FFI boundary: every `unsafe` block of the crate lives in this module.
+//! The SUNDIALS boundary (inside [`crate::native`], the one module with `unsafe` code).
 //!
-//! * [`raw`]: the bindgen output for ARKODE's ERKStep and ARKStep (nothing else).
+//! * `raw`: the bindgen output for ARKODE's ERKStep and ARKStep (nothing else).
 //! * `owners`: one RAII owner per SUNDIALS object (context, vector, matrix, linear solver,
 //!   integrator memory) and of the boxed callback data, each freeing its object on drop.
 //! * `trampolines`: the `extern "C"` callbacks. Each runs inside `catch_unwind`; a panic or a
@@ -14,13 +14,8 @@
 //! * `drive`: the output loop the integrators share.
 //! * `dense_lu`: compiled replacements for the dense direct solver's LU and solve (built
 //!   without optimisation too), the same arithmetic.
-//! * [`simd`]: four dot products at once with AVX when the processor has it (the elastic
-//!   Jacobian's kernel), bit for bit the portable arithmetic.
 //! * `vector_ops`: compiled replacements for the serial vector's plain operations (Debian's
 //!   SUNDIALS is built without optimisation), bit for bit the same arithmetic.
-#![allow(unsafe_code)]
-#![warn(unsafe_op_in_unsafe_fn)]
-
 mod arkstep;
 mod check;
 mod cvode;
@@ -30,8 +25,7 @@ mod erkstep;
 mod ida;
 mod kinsol;
 mod owners;
-pub mod raw;
-pub(crate) mod simd;
+mod raw;
 #[cfg(test)]
 mod tests;
 mod trampolines;
