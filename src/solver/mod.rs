@@ -8,6 +8,7 @@ mod dae;
 mod error;
 pub mod goldens;
 mod matrix;
+pub mod methods;
 mod nonlinear;
 mod options;
 pub mod problems;
@@ -15,6 +16,7 @@ pub mod problems;
 pub use dae::{solve_dae, solve_dae_observed, DaeJacobian, DaeOptions, DaeRoots, DaeSystem};
 pub use error::{ModelError, SolverError};
 pub use matrix::{JacobianMatrix, JacobianStructure};
+pub use methods::MethodName;
 pub use nonlinear::{
     solve_nonlinear, Globalization, NonlinearJacobian, NonlinearOptions, NonlinearStats,
     NonlinearSystem,
