@@ -6,11 +6,13 @@
 
 mod dae;
 mod error;
+#[cfg(any(test, feature = "selftest"))]
 pub mod goldens;
 mod matrix;
 pub mod methods;
 mod nonlinear;
 mod options;
+#[cfg(any(test, feature = "selftest"))]
 pub mod problems;
 
 pub use dae::{solve_dae, solve_dae_observed, DaeJacobian, DaeOptions, DaeRoots, DaeSystem};
