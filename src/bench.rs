@@ -4,7 +4,7 @@
 //! Times are measured here and only here (tests assert on counts and errors).
 
 use crate::model::registry;
-use crate::run::RunError;
+use crate::run::{RunError, ScenarioRunError};
 use crate::scenario::{MethodName, ModelKind};
 use crate::scenario::{Scenario, ScenarioError};
 use crate::solver::{JacobianMode, SolverStats};
@@ -179,8 +179,14 @@ pub enum BenchError {
 
 /// Integrates a scenario (any model, without its companion) and samples it.
 pub fn trajectory(s: &Scenario) -> Result<Trajectory, BenchError> {
-    let mut model = crate::model::build(s)?;
-    let r = crate::run::run(model.as_mut(), &s.run, &[], false, &mut |_| {})?;
+    let r = crate::run::Runner::new(s)
+        .companion(false)
+        .releases(false)
+        .run()
+        .map_err(|e| match e {
+            ScenarioRunError::Scenario(e) => BenchError::Scenario(e),
+            ScenarioRunError::Run(e) => BenchError::Run(e),
+        })?;
     let t = &r.table;
     let modal = registry::entry(s.model).bench_outputs(t);
     Ok(Trajectory {

@@ -1459,20 +1459,97 @@ pub enum ScenarioRunError {
     Run(#[from] RunError),
 }
 
-/// Builds a scenario's model and runs it with its releases and companion: the library's
-/// one-call equivalent of `space-elevator run`.
+/// The one entry that builds and runs a scenario, for every command (`run`, `plan`, `sweep`,
+/// `bench`, `reproduce`) and the Python package: by default the scenario's own model with its
+/// releases and its companion, no progress report.
+///
+/// ```no_run
+/// # fn f(s: &space_elevator::scenario::Scenario) -> Result<(), space_elevator::run::ScenarioRunError> {
+/// let result = space_elevator::run::Runner::new(s).companion(false).run()?;
+/// println!("{}", result.table.rows.len());
+/// # Ok(()) }
+/// ```
+pub struct Runner<'a> {
+    scenario: &'a crate::scenario::Scenario,
+    model: Option<&'a mut dyn Model>,
+    companion: bool,
+    releases: bool,
+    progress: Option<&'a mut dyn FnMut(f64)>,
+}
+
+impl std::fmt::Debug for Runner<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Runner")
+            .field("model", &self.scenario.model)
+            .field("prebuilt", &self.model.is_some())
+            .field("companion", &self.companion)
+            .field("releases", &self.releases)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'a> Runner<'a> {
+    /// A run of `scenario` as it stands.
+    pub fn new(scenario: &'a crate::scenario::Scenario) -> Self {
+        Self {
+            scenario,
+            model: None,
+            companion: true,
+            releases: true,
+            progress: None,
+        }
+    }
+
+    /// Runs `model`, already built from the scenario (its warnings read, its method
+    /// checked), instead of building one.
+    pub fn model(mut self, model: &'a mut dyn Model) -> Self {
+        self.model = Some(model);
+        self
+    }
+
+    /// Whether the model's companion (if it has one) runs beside it (default on).
+    pub fn companion(mut self, on: bool) -> Self {
+        self.companion = on;
+        self
+    }
+
+    /// Whether the scenario's payload releases happen (default on).
+    pub fn releases(mut self, on: bool) -> Self {
+        self.releases = on;
+        self
+    }
+
+    /// Calls `progress(fraction)` as output rows come.
+    pub fn progress(mut self, progress: &'a mut dyn FnMut(f64)) -> Self {
+        self.progress = Some(progress);
+        self
+    }
+
+    /// Builds the model (unless given) and integrates it.
+    pub fn run(self) -> Result<RunResult, ScenarioRunError> {
+        let s = self.scenario;
+        let mut built;
+        let model: &mut dyn Model = match self.model {
+            Some(m) => m,
+            None => {
+                built = crate::model::build(s)?;
+                built.as_mut()
+            }
+        };
+        let releases: &[ReleaseSpec] = if self.releases { &s.releases } else { &[] };
+        let mut quiet = |_: f64| {};
+        let progress = self.progress.unwrap_or(&mut quiet);
+        Ok(run(model, &s.run, releases, self.companion, progress)?)
+    }
+}
+
+/// [`Runner`] with its defaults and `progress`: the library's one-call equivalent of
+/// `space-elevator run`.
 pub fn run_scenario(
     scenario: &crate::scenario::Scenario,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunResult, ScenarioRunError> {
-    let mut model = crate::model::build(scenario)?;
-    Ok(run(
-        model.as_mut(),
-        &scenario.run,
-        &scenario.releases,
-        true,
-        progress,
-    )?)
+    Runner::new(scenario).progress(progress).run()
 }
 
 #[cfg(test)]

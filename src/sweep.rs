@@ -1,12 +1,12 @@
 //! Parameter studies: a grid (the Cartesian product of listed values) or a random or
-//! Latin-hypercube sample of ranges, run by any model through [`crate::run::run_scenario`],
+//! Latin-hypercube sample of ranges, run by any model through [`crate::run::Runner`],
 //! one summary row per case; shards of a study (the cases i ≡ k mod N) and the merge of their
 //! part files. Case i is a pure function of the study and i, so shards run anywhere (a Slurm
 //! job array, GNU parallel) merge into the file one unsharded run writes, byte for byte.
 //!
 //! How to use it from the command line: docs/sweeps.md.
 
-use crate::run::{run_scenario, RunSummary};
+use crate::run::{RunSummary, Runner};
 use crate::scenario::{Override, Scenario, ScenarioError};
 use std::collections::BTreeMap;
 use std::fmt;
@@ -554,7 +554,9 @@ fn numeric_keys(v: &serde_json::Value, prefix: &str, out: &mut Vec<String>) {
 
 /// Runs one case and reads its row.
 pub fn run_case(scenario: &Scenario, columns: &[String]) -> CaseResult {
-    let r = run_scenario(scenario, &mut |_| {}).map_err(|e| CaseError::Run(e.to_string()))?;
+    let r = Runner::new(scenario)
+        .run()
+        .map_err(|e| CaseError::Run(e.to_string()))?;
     let json = serde_json::to_value(&r.summary).map_err(|e| CaseError::Run(e.to_string()))?;
     columns
         .iter()

@@ -1,6 +1,6 @@
 //! `space_elevator._core`: the library behind the Python package (python/space_elevator/).
 //!
-//! * `run` is [`space_elevator::run::run_scenario`] with the GIL released while it integrates
+//! * `run` is [`space_elevator::run::Runner`] with the GIL released while it integrates
 //!   and an optional progress callback (called with the GIL held; an exception in it stops the
 //!   run, which is unwound out of the solver layer and freed, and is raised again; so does
 //!   Ctrl-C, checked at the same points).
@@ -297,7 +297,9 @@ fn run<'py>(
             }
         };
         std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            space_elevator::run::run_scenario(&s, &mut report)
+            space_elevator::run::Runner::new(&s)
+                .progress(&mut report)
+                .run()
         }))
     });
     let result = match outcome {

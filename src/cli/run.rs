@@ -3,7 +3,7 @@ use super::{emit, Failure, ScenarioArgs};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use space_elevator::model::{Model, PanelSpec};
 use space_elevator::output::run_plot_svg;
-use space_elevator::run::{RunResult, RunSummary};
+use space_elevator::run::{RunResult, RunSummary, Runner, ScenarioRunError};
 use space_elevator::scenario::MethodName;
 use space_elevator::scenario::Scenario;
 use std::path::{Path, PathBuf};
@@ -76,8 +76,7 @@ impl Progress {
 /// Builds and integrates a scenario's model (with its companion, if any); shared by `run`,
 /// `plan` and `sweep`.
 pub fn simulate(scenario: &Scenario, show_progress: bool) -> Result<RunResult, Failure> {
-    let mut model = space_elevator::model::build(scenario)?;
-    let result = simulate_model(model.as_mut(), scenario, show_progress)?;
+    let result = simulate_model(None, scenario, show_progress)?;
     match stop_failure(&result.summary) {
         Some(f) => Err(f),
         None => Ok(result),
@@ -98,20 +97,26 @@ fn stop_failure(s: &RunSummary) -> Option<Failure> {
     )))
 }
 
+/// Runs a scenario through [`Runner`] (its model built here unless given), with the
+/// progress bar.
 fn simulate_model(
-    model: &mut dyn Model,
+    model: Option<&mut dyn Model>,
     scenario: &Scenario,
     show_progress: bool,
 ) -> Result<RunResult, Failure> {
     let mut progress = Progress::new(show_progress);
-    let result =
-        space_elevator::run::run(model, &scenario.run, &scenario.releases, true, &mut |f| {
-            progress.update(f)
-        })
-        .map_err(|e| match e.source {
+    let mut update = |f| progress.update(f);
+    let mut runner = Runner::new(scenario).progress(&mut update);
+    if let Some(m) = model {
+        runner = runner.model(m);
+    }
+    let result = runner.run().map_err(|e| match e {
+        ScenarioRunError::Scenario(e) => Failure::input(e),
+        ScenarioRunError::Run(e) => match e.source {
             space_elevator::solver::SolverError::Input(_) if e.t_s == 0.0 => Failure::input(e),
             _ => Failure::run(e),
-        })?;
+        },
+    })?;
     progress.finish();
     Ok(result)
 }
@@ -135,7 +140,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     space_elevator::run::check_method_fits(model.as_mut(), &scenario.run)
         .map_err(Failure::input)?;
     super::create_output_dir(&args.out)?;
-    let result = simulate_model(model.as_mut(), &scenario, true)?;
+    let result = simulate_model(Some(model.as_mut()), &scenario, true)?;
     for w in result
         .summary
         .warnings
