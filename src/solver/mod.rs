@@ -6,17 +6,22 @@
 
 mod dae;
 mod error;
+#[cfg(any(test, feature = "selftest"))]
 pub mod goldens;
 mod matrix;
+pub mod methods;
 mod nonlinear;
 mod options;
+#[cfg(any(test, feature = "selftest"))]
 pub mod problems;
 
 pub use dae::{solve_dae, solve_dae_observed, DaeJacobian, DaeOptions, DaeRoots, DaeSystem};
 pub use error::{ModelError, SolverError};
 pub use matrix::{JacobianMatrix, JacobianStructure};
+pub use methods::MethodName;
 pub use nonlinear::{
-    solve_nonlinear, Globalization, NonlinearOptions, NonlinearStats, NonlinearSystem,
+    solve_nonlinear, Globalization, NonlinearJacobian, NonlinearOptions, NonlinearStats,
+    NonlinearSystem,
 };
 pub use options::{
     DirkTable, ErkTable, ImexTable, ImplicitOptions, Interpolant, JacobianMode, LinearSolverChoice,
