@@ -195,8 +195,7 @@ fn signals_in_the_write_phase_leave_the_previous_set_or_the_new_one_whole() {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    while !names(&out).iter().any(|n| n.contains(".tmp-")) && child.try_wait().unwrap().is_none()
-    {
+    while !names(&out).iter().any(|n| n.contains(".tmp-")) && child.try_wait().unwrap().is_none() {
         std::thread::sleep(Duration::from_micros(200));
     }
     let write_started = Instant::now();

@@ -291,6 +291,15 @@ fn values_that_failed_inside_the_solver_are_refused_up_front() {
             ][..],
         ),
         (
+            &fig42,
+            "pendulum.damping_ratio=0.5",
+            &[
+                "pendulum.damping_ratio",
+                "applies to model = \"pendulum\" only",
+                "this scenario's model is \"rigid\"",
+            ][..],
+        ),
+        (
             &fem,
             "finite_element.grading_ratio=5",
             &[

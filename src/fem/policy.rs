@@ -27,6 +27,10 @@ pub const FEM_POSITION_COLUMNS: [&str; 3] = [
 pub struct FiniteElementPolicy;
 
 impl ModelPolicy for FiniteElementPolicy {
+    fn own_sections(&self) -> &'static [&'static str] {
+        &["finite_element"]
+    }
+
     fn name(&self) -> &'static str {
         "finite-element"
     }

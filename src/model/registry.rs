@@ -154,6 +154,13 @@ pub trait ModelPolicy: Sync {
     /// The model of a scenario.
     fn build(&self, scenario: &Scenario) -> Result<Box<dyn Model>, ScenarioError>;
 
+    /// The scenario sections only this model reads (`"finite_element"`, `"pendulum"`): a
+    /// scenario of another model that sets one of their keys is refused, since it would be
+    /// ignored.
+    fn own_sections(&self) -> &'static [&'static str] {
+        &[]
+    }
+
     /// `auto`'s model-specific settings for a run with `run.method = "auto"` (None: the
     /// generic rule, [`MethodName::resolve`]).
     fn auto_settings(&self, _model: &dyn Model, _run: &RunParams) -> Option<AutoSettings> {

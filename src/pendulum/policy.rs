@@ -14,6 +14,10 @@ use crate::scenario::{Scenario, ScenarioError};
 pub struct PendulumPolicy;
 
 impl ModelPolicy for PendulumPolicy {
+    fn own_sections(&self) -> &'static [&'static str] {
+        &["pendulum"]
+    }
+
     fn name(&self) -> &'static str {
         "pendulum"
     }

@@ -670,34 +670,50 @@ impl Scenario {
         self.validate_releases(&climbers, length)
     }
 
-    /// The sections of the other models refused where they would be ignored: `[finite_element]`
-    /// keys (those that differ from their defaults) unless `model = "finite-element"`; and
-    /// the elastic model's Kelvin–Voigt time constant checked against its ceiling.
+    /// The sections of the other models refused where they would be ignored: the keys of a
+    /// section that only another model reads ([`ModelPolicy::own_sections`]: those that differ
+    /// from their defaults); and the elastic section's Kelvin–Voigt time constant checked
+    /// against its ceiling.
+    ///
+    /// [`ModelPolicy::own_sections`]: crate::model::registry::ModelPolicy::own_sections
     fn validate_model_sections(&self) -> Result<(), crate::check::KeyError> {
-        if self.model == ModelKind::Elastic {
-            if let Some(t) = self.elastic.kelvin_voigt_time_s {
-                crate::check::within(
-                    "elastic.kelvin_voigt_time_s",
-                    t,
-                    0.0,
-                    MAX_KELVIN_VOIGT_TIME_S,
-                    "s",
-                )?;
-            }
+        if let Some(t) = self.elastic.kelvin_voigt_time_s {
+            crate::check::within(
+                "elastic.kelvin_voigt_time_s",
+                t,
+                0.0,
+                MAX_KELVIN_VOIGT_TIME_S,
+                "s",
+            )?;
         }
-        if self.model != ModelKind::FiniteElement {
-            let given = changed_keys(&self.finite_element, &FiniteElementParams::default());
+        let own = crate::model::registry::entry(self.model).own_sections();
+        let sections = [
+            (
+                "finite_element",
+                changed_keys(&self.finite_element, &FiniteElementParams::default()),
+            ),
+            (
+                "pendulum",
+                changed_keys(&self.pendulum, &crate::pendulum::PendulumParams::default()),
+            ),
+        ];
+        for (section, given) in sections {
+            if own.contains(&section) {
+                continue;
+            }
             if let Some(first) = given.first() {
-                let model = match self.model {
-                    ModelKind::Rigid => "rigid",
-                    _ => "elastic",
-                };
+                let owner = crate::model::registry::MODELS
+                    .iter()
+                    .map(|(_, p)| *p)
+                    .find(|p| p.own_sections().contains(&section))
+                    .map_or("another model", |p| p.name());
                 return Err((
-                    format!("finite_element.{first}"),
+                    format!("{section}.{first}"),
                     format!(
-                        "applies to model = \"finite-element\" only; this scenario's model is \
-                         \"{model}\", which would ignore [finite_element] ({} set): remove the \
-                         section or set model = \"finite-element\"",
+                        "applies to model = \"{owner}\" only; this scenario's model is \
+                         \"{}\", which would ignore [{section}] ({} set): remove the section or \
+                         set model = \"{owner}\"",
+                        self.model.name(),
                         given.join(", ")
                     ),
                 ));
