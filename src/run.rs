@@ -638,6 +638,9 @@ struct WithRoots<'a> {
     events: usize,
     /// Number of the model's quantities whose extrema are root functions ([`Extrema`](crate::model::Extrema)).
     extrema: usize,
+    /// Number of the bounds of the model's range of validity ([`Model::validity_margins`]),
+    /// read when the run started: stopping roots, last.
+    validity: usize,
     radius_m: f64,
     /// The structure of the model's residual form's iteration matrix.
     dae_structure: JacobianStructure,
@@ -656,6 +659,7 @@ impl<'a> WithRoots<'a> {
             radius_m: model.earth().radius_m,
             events: model.event_roots().map_or(0, |e| e.event_root_count()),
             extrema: model.extrema().map_or(0, |e| e.extremum_keys().len()),
+            validity: model.validity_count(),
             model,
             roots,
             dae_structure,
@@ -671,7 +675,7 @@ impl<'a> WithRoots<'a> {
     }
 
     fn count(&self) -> usize {
-        self.roots.len() + self.events + EXTREMUM_ROOTS + self.extrema
+        self.roots.len() + self.events + EXTREMUM_ROOTS + self.extrema + self.validity
     }
 
     /// The root layout: releases, the model's state events, then the extremum roots.
@@ -680,6 +684,7 @@ impl<'a> WithRoots<'a> {
             releases: self.roots.len(),
             events: self.events,
             extrema: self.extrema,
+            validity: self.validity,
         }
     }
 
@@ -746,6 +751,18 @@ impl<'a> WithRoots<'a> {
             }
             extrema.extremum_rates(tau, y, &mut g[first..first + nx]);
         }
+        let (nv, first) = (self.validity, first + nx);
+        if nv > 0 {
+            let now = self.model.validity_count();
+            if now != nv {
+                return Err(ModelError::fatal(format!(
+                    "the {} model's validity_count() is {now}, but it was {nv} when the run \
+                     started (sizes must not change during a run)",
+                    self.model.name()
+                )));
+            }
+            self.model.validity_margins(y, &mut g[first..first + nv]);
+        }
         Ok(())
     }
 }
@@ -756,6 +773,14 @@ struct RootLayout {
     releases: usize,
     events: usize,
     extrema: usize,
+    validity: usize,
+}
+
+impl RootLayout {
+    /// Index of the first validity root (they are last).
+    fn first_validity(&self) -> usize {
+        self.releases + self.events + EXTREMUM_ROOTS + self.extrema
+    }
 }
 
 /// The extrema a run's rootfinding found: (τ, α) at every root of α', and the largest
@@ -890,6 +915,10 @@ impl Roots for WithRoots<'_> {
     }
     fn root_stops(&mut self, k: usize) -> bool {
         let (nr, ne) = (self.roots.len(), self.events);
+        if k >= self.layout().first_validity() {
+            // A bound of the range of validity crossed: the run stops there.
+            return true;
+        }
         (nr..nr + ne).contains(&k)
             && self
                 .model
@@ -1154,7 +1183,7 @@ pub fn run(
         )?;
         (seg, layout)
     };
-    let left = leave_validity(model, &mut seg, omega);
+    let left = leave_validity(model, &mut seg, layout, omega);
     seg.peaks = peaks(model, &mut seg, layout);
     let mut result = finish(model, run, releases, &roots, seg, t_end, companion)?;
     result.summary.events.extend(left);
@@ -1167,15 +1196,29 @@ pub fn run(
 fn leave_validity(
     model: &dyn Model,
     seg: &mut Segmented,
+    layout: RootLayout,
     omega: f64,
 ) -> Option<crate::model::ModelEvent> {
-    let (i, why) = seg
-        .states
-        .iter()
-        .enumerate()
-        .find_map(|(i, (_, y))| model.validity(y).map(|w| (i, w)))?;
-    let tau = seg.states[i].0;
-    seg.states.truncate(i + 1);
+    // A validity root that stopped the integration where the bound was crossed; else (IDA,
+    // whose roots never stop, or a state reset past a bound at an event) the first output
+    // row outside the range.
+    let first = layout.first_validity();
+    let crossed = seg.events.iter().find_map(|e| {
+        let k = (0..layout.validity).find(|&k| e.fired.get(first + k).is_some_and(|f| *f != 0))?;
+        Some((e.t, model.validity_message(k, &e.y)))
+    });
+    let (tau, why) = match crossed {
+        Some(c) => c,
+        None => {
+            let (i, why) = seg
+                .states
+                .iter()
+                .enumerate()
+                .find_map(|(i, (_, y))| model.validity(y).map(|w| (i, w)))?;
+            (seg.states[i].0, why)
+        }
+    };
+    seg.states.retain(|(t, _)| *t <= tau);
     seg.marks.retain(|(_, t, _)| *t <= tau);
     seg.events.retain(|e| e.t <= tau);
     seg.stopped = Some(tau);

@@ -75,7 +75,9 @@ fn a_run_leaving_the_small_angle_range_stops_with_exit_1_naming_it() {
 
 #[test]
 fn the_base_beyond_its_range_stops_the_rigid_run() {
-    // Ch. 3's base slides along the local horizontal: |d_b| ≤ 0.01 R (63.8 km).
+    // Ch. 3's base slides along the local horizontal: |d_b| ≤ 0.01 R (63.8 km). A start
+    // beyond it is bad input (exit 2); a base driven across it stops the run at the crossing
+    // (a stopping root, between output rows), exit 1.
     let dir = tempfile::tempdir().unwrap();
     let a = bin()
         .args([
@@ -87,12 +89,38 @@ fn the_base_beyond_its_range_stops_the_rigid_run() {
         ])
         .arg(dir.path().join("o"))
         .assert()
+        .code(2);
+    let e = stderr_of(&a);
+    assert!(
+        e.contains("initial.base_displacement_m") && e.contains("[-63781.37, 63781.37] (m"),
+        "{e}"
+    );
+    let out = dir.path().join("p");
+    let a = bin()
+        .args([
+            "run",
+            FIG_4_2,
+            "--set",
+            "initial.base_displacement_m=6e4",
+            "--set",
+            "initial.base_velocity_m_s=40",
+            "--set",
+            "run.duration_s=86400",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
         .code(1);
     let e = stderr_of(&a);
     assert!(
-        e.contains("base displacement |d_b| = 70.0 km") && e.contains("0.01 R = 63.8 km"),
+        e.contains("base displacement |d_b| = 63.8 km") && e.contains("0.01 R = 63.8 km"),
         "{e}"
     );
+    // Stopped at the crossing, within the first output interval (an hour).
+    let summary: Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let stop = summary["stopped_at_s"].as_f64().expect("a stop time");
+    assert!(stop > 0.0 && stop < 3600.0, "{stop}");
 }
 
 #[test]

@@ -95,14 +95,23 @@ pub const MAX_LIBRATION_RAD: f64 = 0.5;
 
 /// The libration bound of [`Model::validity`]: None within ±[`MAX_LIBRATION_RAD`].
 pub fn libration_validity(model: &str, alpha_rad: f64) -> Option<String> {
-    (alpha_rad.is_nan() || alpha_rad.abs() > MAX_LIBRATION_RAD).then(|| {
-        format!(
-            "the libration |α| = {} rad left the {model} model's range of validity |α| ≤ {} \
-             rad (its aerodynamics, linear libration frequency and residual are small-angle)",
-            crate::check::show_fixed(alpha_rad.abs(), 4),
-            crate::check::show(MAX_LIBRATION_RAD)
-        )
-    })
+    (alpha_rad.is_nan() || alpha_rad.abs() > MAX_LIBRATION_RAD)
+        .then(|| libration_validity_message(model, alpha_rad))
+}
+
+/// The sentence of a run that left the libration bound at α (rad).
+pub fn libration_validity_message(model: &str, alpha_rad: f64) -> String {
+    format!(
+        "the libration |α| = {} rad left the {model} model's range of validity |α| ≤ {} \
+         rad (its aerodynamics, linear libration frequency and residual are small-angle)",
+        crate::check::show_fixed(alpha_rad.abs(), 4),
+        crate::check::show(MAX_LIBRATION_RAD)
+    )
+}
+
+/// The libration bound as a smooth margin, positive inside: 1 − (α/α_max)².
+pub fn libration_margin(alpha_rad: f64) -> f64 {
+    1.0 - (alpha_rad / MAX_LIBRATION_RAD).powi(2)
 }
 
 /// A model a run can integrate. Times are τ = Ωt and states are in model units; everything a
@@ -216,6 +225,25 @@ pub trait Model: OdeSystem {
     /// stops at the first one outside, with exit 1. By default |α| ≤ [`MAX_LIBRATION_RAD`].
     fn validity(&self, y: &[f64]) -> Option<String> {
         libration_validity(self.name(), self.libration(y)[0])
+    }
+
+    /// Number of the bounds of [`validity_margins`](Self::validity_margins) (read once, when
+    /// a run starts): by default one, the libration's.
+    fn validity_count(&self) -> usize {
+        1
+    }
+
+    /// The bounds of the range of validity as smooth margins, positive inside and zero on the
+    /// bound (order one): the run's stopping roots, so that it stops where a bound is
+    /// crossed, between output rows too. By default [`libration_margin`].
+    fn validity_margins(&self, y: &[f64], g: &mut [f64]) {
+        g[0] = libration_margin(self.libration(y)[0]);
+    }
+
+    /// The sentence naming bound `k` of [`validity_margins`](Self::validity_margins) and its
+    /// value at `y`, where the run crossed it.
+    fn validity_message(&self, _k: usize, y: &[f64]) -> String {
+        libration_validity_message(self.name(), self.libration(y)[0])
     }
 
     /// M̄e of climber `k` (Eq. 4.20), where the model defines it.

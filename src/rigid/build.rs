@@ -188,6 +188,30 @@ impl Model for RigidModel {
         })
     }
 
+    /// |α| ≤ 0.5 rad, and |d_b| ≤ 0.01 R with a free base.
+    fn validity_count(&self) -> usize {
+        if self.base.fixed {
+            1
+        } else {
+            2
+        }
+    }
+
+    fn validity_margins(&self, y: &[f64], g: &mut [f64]) {
+        g[0] = crate::model::libration_margin(y[0]);
+        if !self.base.fixed {
+            g[1] = super::params::base_margin(y[2] * self.h, self.ribbon.earth.radius_m);
+        }
+    }
+
+    fn validity_message(&self, k: usize, y: &[f64]) -> String {
+        if k == 0 {
+            crate::model::libration_validity_message("rigid", y[0])
+        } else {
+            super::params::base_validity_message(y[2] * self.h, self.ribbon.earth.radius_m)
+        }
+    }
+
     fn libration_frequency(&mut self) -> (f64, String) {
         (
             RigidModel::libration_frequency(self),

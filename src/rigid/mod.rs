@@ -38,4 +38,4 @@ mod release;
 pub use release::rigid_point_state;
 
 pub use model::{RigidModel, RIGID_STATE_NAMES};
-pub use params::{BaseParams, ThrustReaction};
+pub use params::{BaseParams, ThrustReaction, MAX_BASE_DISPLACEMENT_OVER_RADIUS};

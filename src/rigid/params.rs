@@ -57,16 +57,26 @@ pub const MAX_BASE_DISPLACEMENT_OVER_RADIUS: f64 = 0.01;
 /// ±[`MAX_BASE_DISPLACEMENT_OVER_RADIUS`] R.
 pub fn base_validity(base_displacement_m: f64, radius_m: f64) -> Option<String> {
     let max = MAX_BASE_DISPLACEMENT_OVER_RADIUS * radius_m;
-    (base_displacement_m.is_nan() || base_displacement_m.abs() > max).then(|| {
-        format!(
-            "the base displacement |d_b| = {} km left the rigid model's range of validity \
-             |d_b| ≤ {} R = {} km (the base slides along the local horizontal: Ch. 3 assumes \
-             d_b ≪ R)",
-            check::show_fixed(base_displacement_m.abs() / 1e3, 1),
-            check::show(MAX_BASE_DISPLACEMENT_OVER_RADIUS),
-            check::show_fixed(max / 1e3, 1)
-        )
-    })
+    (base_displacement_m.is_nan() || base_displacement_m.abs() > max)
+        .then(|| base_validity_message(base_displacement_m, radius_m))
+}
+
+/// The sentence of a run whose base left its bound at d_b (m).
+pub fn base_validity_message(base_displacement_m: f64, radius_m: f64) -> String {
+    let max = MAX_BASE_DISPLACEMENT_OVER_RADIUS * radius_m;
+    format!(
+        "the base displacement |d_b| = {} km left the rigid model's range of validity \
+         |d_b| ≤ {} R = {} km (the base slides along the local horizontal: Ch. 3 assumes \
+         d_b ≪ R)",
+        check::show_fixed(base_displacement_m.abs() / 1e3, 1),
+        check::show(MAX_BASE_DISPLACEMENT_OVER_RADIUS),
+        check::show_fixed(max / 1e3, 1)
+    )
+}
+
+/// The base bound as a smooth margin, positive inside: 1 − (d_b/d_max)².
+pub fn base_margin(base_displacement_m: f64, radius_m: f64) -> f64 {
+    1.0 - (base_displacement_m / (MAX_BASE_DISPLACEMENT_OVER_RADIUS * radius_m)).powi(2)
 }
 
 impl BaseParams {

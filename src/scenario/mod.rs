@@ -661,6 +661,23 @@ impl Scenario {
                 ),
             });
         }
+        // The rigid model's free base slides along the local horizontal within 0.01 R (its
+        // range of validity, crate::rigid::params::MAX_BASE_DISPLACEMENT_OVER_RADIUS): a start
+        // beyond it is refused here, so that the run's validity roots only ever see the
+        // bound crossed from inside.
+        let base_max = crate::rigid::MAX_BASE_DISPLACEMENT_OVER_RADIUS * self.earth.radius_m;
+        if i.base_displacement_m.abs() > base_max {
+            return Err(ScenarioError::Key {
+                key: "initial.base_displacement_m".into(),
+                message: format!(
+                    "must be in [{}, {}] (m, |d_b| ≤ 0.01 R: the base slides along the local \
+                     horizontal, Ch. 3 assumes d_b ≪ R), found {}",
+                    crate::check::show(-base_max),
+                    crate::check::show(base_max),
+                    crate::check::show(i.base_displacement_m)
+                ),
+            });
+        }
         let climbers = self.climbers_in_model_units()?;
         let length = self.ribbon.length_m;
         if let Some(a) = &self.aerodynamics {
