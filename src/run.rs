@@ -1379,9 +1379,19 @@ fn release_records(
     {
         let r = &releases[i];
         let Some((tau, y)) = state else {
+            // Say what gated it: the trigger, and the earliest time the scenario allows.
+            let gate = match (r.trigger, r.time_s) {
+                (ReleaseTrigger::Time, _) => String::new(),
+                (_, Some(t)) if t > 0.0 => format!(
+                    " (its trigger counts only from releases[{i}].time_s = {} s = {} days)",
+                    show(t),
+                    show_fixed(t / DAY_S, 3)
+                ),
+                _ => String::new(),
+            };
             warnings.push(format!(
-                "releases[{i}] ({:?}) did not happen before the run ended at {} days",
-                r.trigger,
+                "releases[{i}] ({} trigger) did not happen before the run ended at {} days{gate}",
+                format!("{:?}", r.trigger).to_lowercase(),
                 show_fixed(t_end / DAY_S, 3)
             ));
             continue;
@@ -1539,6 +1549,18 @@ fn finish(
     let in_transit = |tau: f64| transit_end.is_some_and(|e| tau >= first_departure && tau <= e);
     let alpha_max = |keep: &dyn Fn(f64) -> bool| max_abs_alpha(model, &seg, &seg.peaks.alpha, keep);
     let post_arrival = arrived.and_then(|la| alpha_max(&|tau| tau >= la));
+    // The amplitude after arrival is a maximum over what follows: less than a libration
+    // period of it is a lower bound.
+    let period = 2.0 * std::f64::consts::PI / w;
+    if let Some(la) = arrived.filter(|la| end - la < period && post_arrival.is_some()) {
+        warnings.push(format!(
+            "the run ends {} days after the last arrival, less than one libration period ({} \
+             days): the numerical amplitude after arrival is a lower bound (raise \
+             run.duration_s); the residual libration is the mode's amplitude at the arrival",
+            show_fixed((end - la) / omega / DAY_S, 3),
+            show_fixed(period / omega / DAY_S, 3)
+        ));
+    }
     let max_abs_libration = alpha_max(&|_| true).unwrap_or(f64::NAN);
     let in_transit_max = alpha_max(&in_transit).unwrap_or(f64::NAN);
     let maxima = std::mem::take(&mut seg.peaks.maxima);

@@ -249,7 +249,7 @@ fn a_run_that_ends_before_the_arrival_says_no_arrival() {
         .assert()
         .success()
         .stdout(predicate::str::contains(
-            "residual libration (Eq. 4.23 at the last arrival) no arrival   numerical \
+            "residual libration (lowest mode at the last arrival) no arrival   numerical \
              amplitude after arrival no arrival",
         ))
         .stdout(predicate::str::contains(

@@ -54,6 +54,13 @@ pub fn stability(args: StabilityArgs) -> Result<(), Failure> {
     let model = bare_model(&scenario)?;
     let st = model.stability(m_e);
     let w = model.libration_frequency();
+    // §4.1 is the rigid ribbon's analysis; a scenario of another model also gets that model's
+    // own libration frequency, so that the two are not confused.
+    let own = if scenario.model == space_elevator::scenario::ModelKind::Rigid {
+        None
+    } else {
+        Some(own_frequency(&scenario)?)
+    };
     // C over the thesis's range of lengths, 75,000–120,000 km.
     let c_by_length: Vec<[f64; 2]> = (0..=9)
         .map(|k| {
@@ -74,6 +81,9 @@ pub fn stability(args: StabilityArgs) -> Result<(), Failure> {
         "counterweight_mass_kg": model.counterweight_mass_kg(),
         "ribbon_mass_kg": model.ribbon_mass_kg(),
         "rotation_rate_rad_s": model.omega,
+        "model": scenario.model.name(),
+        "model_libration_frequency": own.as_ref().map(|o| o.0),
+        "model_libration_frequency_source": own.as_ref().map(|o| o.1.clone()),
     });
     if args.json {
         return emit(&format!(
@@ -121,6 +131,15 @@ pub fn stability(args: StabilityArgs) -> Result<(), Failure> {
         out.push_str(&format!("  {} km: {}", fixed(l / 1e3, 0), fixed(*c, 5)));
     }
     out.push('\n');
+    if let Some((w_own, source)) = &own {
+        out.push_str(&format!(
+            "  this scenario's model ({}): libration frequency ω = {} per Ω (period {} days), {source}; \
+             the figures above are the rigid ribbon's of the same design\n",
+            scenario.model.name(),
+            fixed(*w_own, 5),
+            fixed(2.0 * std::f64::consts::PI / (w_own * model.omega) / 86_400.0, 3)
+        ));
+    }
     emit(&out)
 }
 
@@ -236,8 +255,13 @@ fn from_summary(sm: &RunSummary, omega: f64) -> Result<Check, Failure> {
 }
 
 fn check_line(c: &Check, of: f64, what: &str) -> String {
+    let met = if c.amplitude <= GOAL * of {
+        "met"
+    } else {
+        "missed"
+    };
     format!(
-        "  simulated: residual libration {:.4e} rad after the last arrival = {:.3} % of {what} (goal ≤ {} %; Eq. 4.23 from α, α' there: {:.4e} rad), max |α| in transit {:.4e} rad\n",
+        "  simulated: residual libration {:.4e} rad after the last arrival = {:.3} % of {what} (goal ≤ {} %: {met}; Eq. 4.23 from α, α' there: {:.4e} rad), max |α| in transit {:.4e} rad\n",
         c.amplitude,
         100.0 * c.amplitude / of,
         100.0 * GOAL,

@@ -265,15 +265,25 @@ fn digest(result: &RunResult, dir: &Path, extra: &[&str]) -> String {
         None => "no arrival".to_string(),
     };
     out.push_str(&format!(
-        "  residual libration (Eq. 4.23 at the last arrival) {}   numerical amplitude after arrival {}\n",
+        "  residual libration (lowest mode at the last arrival) {}   numerical amplitude after arrival {}\n",
         after_arrival(s.residual_libration_rad),
         after_arrival(s.post_arrival_max_abs_libration_rad)
     ));
+    if s.last_arrival_days.is_some() {
+        out.push_str(&format!(
+            "  Eq. 4.23 from α, α' at the last arrival {}\n",
+            mrad(s.residual_eq4_23_rad)
+        ));
+    }
     out.push_str(&model_lines(s));
+    let in_transit = if s.max_abs_libration_in_transit_rad.is_nan() {
+        "no climber moves".to_string()
+    } else {
+        format!("in transit {:.4}", s.max_abs_libration_in_transit_rad * 1e3)
+    };
     out.push_str(&format!(
-        "  max |alpha| {:.4} mrad (in transit {:.4})\n",
+        "  max |alpha| {:.4} mrad ({in_transit})\n",
         s.max_abs_libration_rad * 1e3,
-        s.max_abs_libration_in_transit_rad * 1e3,
     ));
     for (k, c) in s.climbers.iter().enumerate() {
         let ratio = c
@@ -296,9 +306,9 @@ fn digest(result: &RunResult, dir: &Path, extra: &[&str]) -> String {
     }
     for r in &s.releases {
         out.push_str(&format!(
-            "  release {} ({:?}, climber {}): t = {} d, altitude {} km, α = {:.3e} rad → a = {} km, e = {:.3e}, perigee {} km ({:?}); static ribbon: a = {} km, e = {:.3e}; correction {} m/s\n",
-            r.release, r.trigger, r.climber, show_fixed(r.t_days, 3), show_fixed(r.altitude_m / 1e3, 1), r.alpha_rad,
-            show_fixed(r.orbit.semi_major_axis_m / 1e3, 1), r.orbit.eccentricity, show_fixed(r.orbit.perigee_altitude_m / 1e3, 1), r.orbit.kind,
+            "  release {} ({} trigger, climber {}): t = {} d, altitude {} km, α = {:.3e} rad → a = {} km, e = {:.3e}, perigee {} km ({}); static ribbon: a = {} km, e = {:.3e}; correction {} m/s\n",
+            r.release, format!("{:?}", r.trigger).to_lowercase(), r.climber, show_fixed(r.t_days, 3), show_fixed(r.altitude_m / 1e3, 1), r.alpha_rad,
+            show_fixed(r.orbit.semi_major_axis_m / 1e3, 1), r.orbit.eccentricity, show_fixed(r.orbit.perigee_altitude_m / 1e3, 1), format!("{:?}", r.orbit.kind).to_lowercase(),
             show_fixed(r.static_orbit.semi_major_axis_m / 1e3, 1), r.static_orbit.eccentricity, show_fixed(r.correction_impulse_m_s, 3)
         ));
     }
