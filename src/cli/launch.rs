@@ -1,5 +1,6 @@
 //! `space-elevator launch`: orbits of payloads released from the ribbon (thesis Ch. 6).
 use super::{emit, Failure, ScenarioArgs};
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use space_elevator::check;
 use space_elevator::launch::LibratingRibbon;
@@ -62,79 +63,10 @@ pub fn run(args: LaunchArgs) -> Result<(), Failure> {
     let length = scenario.ribbon.length_m;
     let rg = earth.geosynchronous_radius_m();
     let geo = rg - earth.radius_m;
-    let altitudes: Vec<f64> = if args.altitude_km.is_empty() {
-        (0..=12)
-            .map(|k| (20_000.0 + 2_500.0 * k as f64) * 1e3)
-            .collect()
-    } else {
-        args.altitude_km.iter().map(|a| a * 1e3).collect()
-    };
-    for &a in &altitudes {
-        super::check_flag(check::within(
-            "--altitude-km",
-            a / 1e3,
-            0.0,
-            length / 1e3,
-            "km, along the ribbon",
-        ))
-        .map_err(|f| Failure::input(f.error.context("a release altitude is outside the ribbon")))?;
-    }
-    let radii: Vec<f64> = if args.circular_radius_km.is_empty() {
-        let r = earth.radius_m / 1e3;
-        [
-            r + 300.0,
-            r + 2000.0,
-            15_000.0,
-            20_000.0,
-            25_000.0,
-            30_000.0,
-            30_300.0,
-            35_000.0,
-            40_000.0,
-            rg / 1e3,
-            43_500.0,
-            45_000.0,
-            50_000.0,
-        ]
-        .iter()
-        .map(|k| k * 1e3)
-        .collect()
-    } else {
-        args.circular_radius_km.iter().map(|r| r * 1e3).collect()
-    };
+    let altitudes = release_altitudes(&args, length)?;
     let top = earth.radius_m + parabolic_release_altitude_m(&earth).min(length);
-    for &r in &radii {
-        if !(r.is_finite() && r > earth.radius_m) {
-            return Err(Failure::input(anyhow::anyhow!(
-                "--circular-radius-km must exceed the Earth's radius {} km, found {}",
-                check::show(earth.radius_m / 1e3),
-                check::show(r / 1e3)
-            )));
-        }
-        // The table covers radii below twice the highest release radius; a radius given
-        // beyond it would be dropped without a word.
-        if !args.circular_radius_km.is_empty() && r >= 2.0 * top {
-            return Err(Failure::input(anyhow::anyhow!(
-                "--circular-radius-km must be in ({}, {}) km (above the Earth's radius, below \
-                 twice the highest release radius of this ribbon), found {}",
-                check::show(earth.radius_m / 1e3),
-                check::show(2.0 * top / 1e3),
-                check::show(r / 1e3)
-            )));
-        }
-    }
-    let alphas = if args.alpha_res_rad.is_empty() {
-        vec![0.5e-3, 1e-3, 2e-3, 5e-3]
-    } else {
-        args.alpha_res_rad.clone()
-    };
-    super::check_all(
-        "--alpha-res-rad",
-        &alphas,
-        0.0,
-        MAX_LIBRATION_AMPLITUDE_RAD,
-        "rad, a libration amplitude: the models are small-angle",
-    )?;
+    let radii = circular_radii(&args, &earth, top)?;
+    let alphas = libration_amplitudes(&args)?;
     let orbits: Vec<Orbit> = altitudes
         .iter()
         .map(|&d| static_release(&earth, d))
@@ -188,6 +120,145 @@ pub fn run(args: LaunchArgs) -> Result<(), Failure> {
             serde_json::to_string_pretty(&value).map_err(Failure::run)?
         ));
     }
+    emit(&text_report(&Tables {
+        earth: &earth,
+        parabolic,
+        lowest,
+        low,
+        high,
+        altitudes: &altitudes,
+        orbits: &orbits,
+        circ: &circ,
+        model: model.as_ref(),
+        libration: &libration,
+    }))
+}
+
+/// The release altitudes (m): `--altitude-km`, each along the ribbon of length `length` (m),
+/// or 20,000 to 50,000 km every 2,500 km.
+fn release_altitudes(args: &LaunchArgs, length: f64) -> Result<Vec<f64>, Failure> {
+    let altitudes: Vec<f64> = if args.altitude_km.is_empty() {
+        (0..=12)
+            .map(|k| (20_000.0 + 2_500.0 * k as f64) * 1e3)
+            .collect()
+    } else {
+        args.altitude_km.iter().map(|a| a * 1e3).collect()
+    };
+    for &a in &altitudes {
+        super::check_flag(check::within(
+            "--altitude-km",
+            a / 1e3,
+            0.0,
+            length / 1e3,
+            "km, along the ribbon",
+        ))
+        .map_err(|f| Failure::input(f.error.context("a release altitude is outside the ribbon")))?;
+    }
+    Ok(altitudes)
+}
+
+/// The target radii (m) of the circularisation table: `--circular-radius-km`, each above the
+/// Earth's radius and below twice the highest release radius `top` (m), or a spread from low
+/// orbit to beyond GEO.
+fn circular_radii(
+    args: &LaunchArgs,
+    earth: &space_elevator::earth::Earth,
+    top: f64,
+) -> Result<Vec<f64>, Failure> {
+    let rg = earth.geosynchronous_radius_m();
+    let radii: Vec<f64> = if args.circular_radius_km.is_empty() {
+        let r = earth.radius_m / 1e3;
+        [
+            r + 300.0,
+            r + 2000.0,
+            15_000.0,
+            20_000.0,
+            25_000.0,
+            30_000.0,
+            30_300.0,
+            35_000.0,
+            40_000.0,
+            rg / 1e3,
+            43_500.0,
+            45_000.0,
+            50_000.0,
+        ]
+        .iter()
+        .map(|k| k * 1e3)
+        .collect()
+    } else {
+        args.circular_radius_km.iter().map(|r| r * 1e3).collect()
+    };
+    for &r in &radii {
+        if !(r.is_finite() && r > earth.radius_m) {
+            return Err(Failure::input(anyhow::anyhow!(
+                "--circular-radius-km must exceed the Earth's radius {} km, found {}",
+                check::show(earth.radius_m / 1e3),
+                check::show(r / 1e3)
+            )));
+        }
+        // The table covers radii below twice the highest release radius; a radius given
+        // beyond it would be dropped without a word.
+        if !args.circular_radius_km.is_empty() && r >= 2.0 * top {
+            return Err(Failure::input(anyhow::anyhow!(
+                "--circular-radius-km must be in ({}, {}) km (above the Earth's radius, below \
+                 twice the highest release radius of this ribbon), found {}",
+                check::show(earth.radius_m / 1e3),
+                check::show(2.0 * top / 1e3),
+                check::show(r / 1e3)
+            )));
+        }
+    }
+    Ok(radii)
+}
+
+/// The libration amplitudes (rad) of the moving-ribbon table: `--alpha-res-rad`, each in
+/// [0, 0.1] rad, or 0.5, 1, 2 and 5 mrad.
+fn libration_amplitudes(args: &LaunchArgs) -> Result<Vec<f64>, Failure> {
+    let alphas = if args.alpha_res_rad.is_empty() {
+        vec![0.5e-3, 1e-3, 2e-3, 5e-3]
+    } else {
+        args.alpha_res_rad.clone()
+    };
+    super::check_all(
+        "--alpha-res-rad",
+        &alphas,
+        0.0,
+        MAX_LIBRATION_AMPLITUDE_RAD,
+        "rad, a libration amplitude: the models are small-angle",
+    )?;
+    Ok(alphas)
+}
+
+/// What `launch` computed, for its text report.
+struct Tables<'a> {
+    earth: &'a space_elevator::earth::Earth,
+    parabolic: f64,
+    lowest: f64,
+    low: f64,
+    high: f64,
+    altitudes: &'a [f64],
+    orbits: &'a [Orbit],
+    circ: &'a [Circularisation],
+    model: &'a dyn LibratingRibbon,
+    libration: &'a [serde_json::Value],
+}
+
+/// The text report of `launch`: the release figures and the three tables.
+fn text_report(t: &Tables) -> String {
+    let Tables {
+        earth,
+        parabolic,
+        lowest,
+        low,
+        high,
+        altitudes,
+        orbits,
+        circ,
+        model,
+        libration,
+    } = *t;
+    let rg = earth.geosynchronous_radius_m();
     let mut out = format!(
         "Launch from the ribbon (thesis Ch. 6), Ω = {:.10e} rad/s, R = {:.3} km, R_G = {:.1} km\n",
         earth.rotation_rate_rad_s,
@@ -211,7 +282,7 @@ pub fn run(args: LaunchArgs) -> Result<(), Failure> {
         (high - earth.radius_m) / 1e3
     ));
     out.push_str("  altitude_km   r0_km     v0_m_s   a_km        e          perigee_alt_km  apogee_alt_km  period_h   kind        release  v_inf_m_s\n");
-    for (d, o) in altitudes.iter().zip(&orbits) {
+    for (d, o) in altitudes.iter().zip(orbits) {
         out.push_str(&format!(
             "  {:<12} {:<9} {:<8.1} {:<11} {:<10.6} {:<15} {:<14} {:<10.3} {:<11} {:<8} {:.1}\n",
             km(*d),
@@ -228,7 +299,7 @@ pub fn run(args: LaunchArgs) -> Result<(), Failure> {
         ));
     }
     out.push_str("\n  circular r_c_km  release_alt_km  dv_opposite_apsis_m_s  dv_at_release_m_s  dv_best_m_s\n");
-    for c in &circ {
+    for c in circ {
         out.push_str(&format!(
             "  {:<16} {:<15} {:<22.2} {:<18.2} {:.2}\n",
             km(c.target_radius_m),
@@ -243,7 +314,7 @@ pub fn run(args: LaunchArgs) -> Result<(), Failure> {
         model.libration_frequency(),
         model.rotation_rate_rad_s() * model.libration_frequency()
     ));
-    for l in &libration {
+    for l in libration {
         out.push_str(&format!(
             "  {:<14e} {:<14.3} {:<11.2} {:.3e}\n",
             l["alpha_res_rad"].as_f64().unwrap_or(0.0),
@@ -252,7 +323,7 @@ pub fn run(args: LaunchArgs) -> Result<(), Failure> {
             l["eccentricity"].as_f64().unwrap_or(0.0)
         ));
     }
-    emit(&out)
+    out
 }
 
 fn plot(
@@ -265,137 +336,173 @@ fn plot(
         let root = SVGBackend::with_string(&mut svg, (900, 1100)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let panels = root.split_evenly((4, 1));
-        let r = earth.radius_m;
-        let lowest = lowest_release_altitude_m(earth, 100e3);
-        let top = parabolic_release_altitude_m(earth).min(length) * 0.995;
-        let alts: Vec<f64> = (0..=200)
-            .map(|k| lowest + (top - lowest) * k as f64 / 200.0)
-            .collect();
-        let orbits: Vec<Orbit> = alts.iter().map(|&d| static_release(earth, d)).collect();
-        let amax = orbits
-            .iter()
-            .map(|o| o.semi_major_axis_m / r)
-            .fold(0.0, f64::max)
-            .min(40.0);
-        let mut c = ChartBuilder::on(&panels[0])
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(60)
-            .caption(
-                "Fig. 6.1 (a): semi-major axis / R against release altitude / R",
-                ("sans-serif", 15),
-            )
-            .build_cartesian_2d(lowest / r..top / r, 0.0..amax)
-            .map_err(|e| e.to_string())?;
-        c.configure_mesh()
-            .x_desc("d0 / R")
-            .y_desc("a / R")
-            .draw()
-            .map_err(|e| e.to_string())?;
-        c.draw_series(LineSeries::new(
-            alts.iter()
-                .zip(&orbits)
-                .map(|(d, o)| (d / r, (o.semi_major_axis_m / r).min(amax))),
-            BLUE,
-        ))
-        .map_err(|e| e.to_string())?;
-        let mut c = ChartBuilder::on(&panels[1])
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(60)
-            .caption(
-                "Fig. 6.1 (b): eccentricity against release altitude / R",
-                ("sans-serif", 15),
-            )
-            .build_cartesian_2d(lowest / r..top / r, 0.0..1.0)
-            .map_err(|e| e.to_string())?;
-        c.configure_mesh()
-            .x_desc("d0 / R")
-            .y_desc("e")
-            .draw()
-            .map_err(|e| e.to_string())?;
-        c.draw_series(LineSeries::new(
-            alts.iter()
-                .zip(&orbits)
-                .map(|(d, o)| (d / r, o.eccentricity.min(1.0))),
-            BLUE,
-        ))
-        .map_err(|e| e.to_string())?;
-        let radii: Vec<f64> = (0..=200)
-            .map(|k| (r + 300e3) + (60_000e3 - r - 300e3) * k as f64 / 200.0)
-            .collect();
-        let circ: Vec<Circularisation> = radii
-            .iter()
-            .map(|&rc| circularise(earth, rc, length))
-            .collect();
-        let vmax = circ
-            .iter()
-            .map(|c| c.delta_v_at_release_m_s)
-            .fold(0.0, f64::max);
-        let mut c = ChartBuilder::on(&panels[2])
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(60)
-            .caption(
-                "Figs. 6.3-6.4: impulse to circularise (blue: opposite apsis; red: at release)",
-                ("sans-serif", 15),
-            )
-            .build_cartesian_2d(radii[0] / 1e3..radii[200] / 1e3, 0.0..vmax)
-            .map_err(|e| e.to_string())?;
-        c.configure_mesh()
-            .x_desc("r_c (km)")
-            .y_desc("dv (m/s)")
-            .draw()
-            .map_err(|e| e.to_string())?;
-        c.draw_series(LineSeries::new(
-            radii
-                .iter()
-                .zip(&circ)
-                .map(|(x, c)| (x / 1e3, c.delta_v_opposite_apsis_m_s)),
-            BLUE,
-        ))
-        .map_err(|e| e.to_string())?;
-        c.draw_series(LineSeries::new(
-            radii
-                .iter()
-                .zip(&circ)
-                .map(|(x, c)| (x / 1e3, c.delta_v_at_release_m_s)),
-            RED,
-        ))
-        .map_err(|e| e.to_string())?;
-        let geo = earth.geosynchronous_radius_m() - r;
-        let still = static_release(earth, geo);
-        let alphas: Vec<f64> = (0..=50).map(|k| 5e-3 * k as f64 / 50.0).collect();
-        let da: Vec<f64> = alphas
-            .iter()
-            .map(|&a| {
-                (vertical_release_with_libration(model, a, geo).semi_major_axis_m
-                    - still.semi_major_axis_m)
-                    / 1e3
-            })
-            .collect();
-        let dmax = da.iter().cloned().fold(0.0, f64::max).max(1e-9);
-        let mut c = ChartBuilder::on(&panels[3])
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(60)
-            .caption(
-                "Fig. 6.5 (a): change of semi-major axis, vertical release at GEO",
-                ("sans-serif", 15),
-            )
-            .build_cartesian_2d(0.0..5.0, 0.0..dmax)
-            .map_err(|e| e.to_string())?;
-        c.configure_mesh()
-            .x_desc("alpha_res (mrad)")
-            .y_desc("delta a (km)")
-            .draw()
-            .map_err(|e| e.to_string())?;
-        c.draw_series(LineSeries::new(
-            alphas.iter().zip(&da).map(|(a, d)| (a * 1e3, *d)),
-            BLUE,
-        ))
-        .map_err(|e| e.to_string())?;
+        plot_releases(&panels[0], &panels[1], earth, length)?;
+        plot_circularisation(&panels[2], earth, length)?;
+        plot_libration(&panels[3], earth, model)?;
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(svg)
+}
+
+/// Fig. 6.1 (a) and (b): the semi-major axis and the eccentricity of static releases against
+/// the release altitude, on the panels `a` and `b`.
+fn plot_releases<DB: DrawingBackend>(
+    a: &DrawingArea<DB, Shift>,
+    b: &DrawingArea<DB, Shift>,
+    earth: &space_elevator::earth::Earth,
+    length: f64,
+) -> Result<(), String> {
+    let r = earth.radius_m;
+    let lowest = lowest_release_altitude_m(earth, 100e3);
+    let top = parabolic_release_altitude_m(earth).min(length) * 0.995;
+    let alts: Vec<f64> = (0..=200)
+        .map(|k| lowest + (top - lowest) * k as f64 / 200.0)
+        .collect();
+    let orbits: Vec<Orbit> = alts.iter().map(|&d| static_release(earth, d)).collect();
+    let amax = orbits
+        .iter()
+        .map(|o| o.semi_major_axis_m / r)
+        .fold(0.0, f64::max)
+        .min(40.0);
+    let mut c = ChartBuilder::on(a)
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(60)
+        .caption(
+            "Fig. 6.1 (a): semi-major axis / R against release altitude / R",
+            ("sans-serif", 15),
+        )
+        .build_cartesian_2d(lowest / r..top / r, 0.0..amax)
+        .map_err(|e| e.to_string())?;
+    c.configure_mesh()
+        .x_desc("d0 / R")
+        .y_desc("a / R")
+        .draw()
+        .map_err(|e| e.to_string())?;
+    c.draw_series(LineSeries::new(
+        alts.iter()
+            .zip(&orbits)
+            .map(|(d, o)| (d / r, (o.semi_major_axis_m / r).min(amax))),
+        BLUE,
+    ))
+    .map_err(|e| e.to_string())?;
+    let mut c = ChartBuilder::on(b)
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(60)
+        .caption(
+            "Fig. 6.1 (b): eccentricity against release altitude / R",
+            ("sans-serif", 15),
+        )
+        .build_cartesian_2d(lowest / r..top / r, 0.0..1.0)
+        .map_err(|e| e.to_string())?;
+    c.configure_mesh()
+        .x_desc("d0 / R")
+        .y_desc("e")
+        .draw()
+        .map_err(|e| e.to_string())?;
+    c.draw_series(LineSeries::new(
+        alts.iter()
+            .zip(&orbits)
+            .map(|(d, o)| (d / r, o.eccentricity.min(1.0))),
+        BLUE,
+    ))
+    .map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// Figs. 6.3–6.4: the impulses that circularise an orbit, at the opposite apsis and at
+/// release, against the target radius.
+fn plot_circularisation<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    earth: &space_elevator::earth::Earth,
+    length: f64,
+) -> Result<(), String> {
+    let r = earth.radius_m;
+    let radii: Vec<f64> = (0..=200)
+        .map(|k| (r + 300e3) + (60_000e3 - r - 300e3) * k as f64 / 200.0)
+        .collect();
+    let circ: Vec<Circularisation> = radii
+        .iter()
+        .map(|&rc| circularise(earth, rc, length))
+        .collect();
+    let vmax = circ
+        .iter()
+        .map(|c| c.delta_v_at_release_m_s)
+        .fold(0.0, f64::max);
+    let mut c = ChartBuilder::on(area)
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(60)
+        .caption(
+            "Figs. 6.3-6.4: impulse to circularise (blue: opposite apsis; red: at release)",
+            ("sans-serif", 15),
+        )
+        .build_cartesian_2d(radii[0] / 1e3..radii[200] / 1e3, 0.0..vmax)
+        .map_err(|e| e.to_string())?;
+    c.configure_mesh()
+        .x_desc("r_c (km)")
+        .y_desc("dv (m/s)")
+        .draw()
+        .map_err(|e| e.to_string())?;
+    c.draw_series(LineSeries::new(
+        radii
+            .iter()
+            .zip(&circ)
+            .map(|(x, c)| (x / 1e3, c.delta_v_opposite_apsis_m_s)),
+        BLUE,
+    ))
+    .map_err(|e| e.to_string())?;
+    c.draw_series(LineSeries::new(
+        radii
+            .iter()
+            .zip(&circ)
+            .map(|(x, c)| (x / 1e3, c.delta_v_at_release_m_s)),
+        RED,
+    ))
+    .map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// Fig. 6.5 (a): the change of semi-major axis of a vertical release at GEO from a librating
+/// ribbon against the libration amplitude.
+fn plot_libration<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    earth: &space_elevator::earth::Earth,
+    model: &dyn LibratingRibbon,
+) -> Result<(), String> {
+    let r = earth.radius_m;
+    let geo = earth.geosynchronous_radius_m() - r;
+    let still = static_release(earth, geo);
+    let alphas: Vec<f64> = (0..=50).map(|k| 5e-3 * k as f64 / 50.0).collect();
+    let da: Vec<f64> = alphas
+        .iter()
+        .map(|&a| {
+            (vertical_release_with_libration(model, a, geo).semi_major_axis_m
+                - still.semi_major_axis_m)
+                / 1e3
+        })
+        .collect();
+    let dmax = da.iter().cloned().fold(0.0, f64::max).max(1e-9);
+    let mut c = ChartBuilder::on(area)
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(60)
+        .caption(
+            "Fig. 6.5 (a): change of semi-major axis, vertical release at GEO",
+            ("sans-serif", 15),
+        )
+        .build_cartesian_2d(0.0..5.0, 0.0..dmax)
+        .map_err(|e| e.to_string())?;
+    c.configure_mesh()
+        .x_desc("alpha_res (mrad)")
+        .y_desc("delta a (km)")
+        .draw()
+        .map_err(|e| e.to_string())?;
+    c.draw_series(LineSeries::new(
+        alphas.iter().zip(&da).map(|(a, d)| (a * 1e3, *d)),
+        BLUE,
+    ))
+    .map_err(|e| e.to_string())?;
+    Ok(())
 }
