@@ -93,8 +93,6 @@ pub fn run(args: DesignArgs) -> Result<(), Failure> {
 
 fn table(r: &DesignReport) -> String {
     let km = |m: f64| m / 1e3;
-    let t = |kg: f64| kg / 1e3;
-    let mj = |j: f64| j / 1e6;
     let e = &r.earth;
     let mut out = String::new();
     out.push_str("Space-elevator design (thesis Ch. 2)\n");
@@ -115,6 +113,15 @@ fn table(r: &DesignReport) -> String {
     let mut line = |label: &str, value: String, eq: &str| {
         out.push_str(&format!("  {label:<50} {value:>18}   {eq}\n").replace("   \n", "\n"));
     };
+    shape_lines(r, &mut line);
+    mass_lines(r, &mut line);
+    energy_lines(r, &mut line);
+    out
+}
+
+/// The table's lines on the ribbon's lengths and taper (Eqs. 2.3–2.22).
+fn shape_lines(r: &DesignReport, line: &mut impl FnMut(&str, String, &str)) {
+    let km = |m: f64| m / 1e3;
     line(
         "geosynchronous radius R_G",
         format!("{} km", show_fixed(km(r.geosynchronous_radius_m), 1)),
@@ -155,6 +162,11 @@ fn table(r: &DesignReport) -> String {
         show_fixed(r.taper_ratio_pearson, 4),
         "",
     );
+}
+
+/// The table's lines on the masses and the climber limit (Eqs. 2.25–2.29).
+fn mass_lines(r: &DesignReport, line: &mut impl FnMut(&str, String, &str)) {
+    let t = |kg: f64| kg / 1e3;
     line(
         "base cross-section A0",
         format!("{} mm²", show_fixed(r.base_area_m2 * 1e6, 4)),
@@ -203,6 +215,11 @@ fn table(r: &DesignReport) -> String {
             "Eq. (2.28)",
         );
     }
+}
+
+/// The table's lines on the energy and cost of a climb to GEO (Eqs. 2.32–2.35).
+fn energy_lines(r: &DesignReport, line: &mut impl FnMut(&str, String, &str)) {
+    let mj = |j: f64| j / 1e6;
     line(
         "work to GEO per kg",
         format!("{} MJ/kg", show_fixed(mj(r.work_to_geo_j_per_kg), 2)),
@@ -226,5 +243,4 @@ fn table(r: &DesignReport) -> String {
         format!("{} USD/kg", show_fixed(r.cost_to_geo_usd_per_kg, 2)),
         "Eq. (2.35)",
     );
-    out
 }
