@@ -107,6 +107,11 @@ impl Default for FiniteElementParams {
     }
 }
 
+/// A key of the section: `finite_element.k`.
+fn key(k: &str) -> String {
+    format!("finite_element.{k}")
+}
+
 impl FiniteElementParams {
     /// Range checks of the section for a scenario of model `model`, ribbon length `length_m`
     /// (m), nominal stress `stress_pa` and modulus `modulus_pa` (the ribbon's, already
@@ -118,7 +123,6 @@ impl FiniteElementParams {
         stress_pa: f64,
         modulus_pa: f64,
     ) -> Result<(), KeyError> {
-        let key = |k: &str| format!("finite_element.{k}");
         if model != ModelKind::FiniteElement {
             if self.out_of_plane {
                 return Err((
@@ -131,6 +135,48 @@ impl FiniteElementParams {
             }
             return Ok(());
         }
+        self.check_mesh(length_m)?;
+        self.check_damping()?;
+        if let Some(r) = self.rupture_stress_pa {
+            if !(r.is_finite() && r >= stress_pa) {
+                return Err((
+                    key("rupture_stress_pa"),
+                    format!(
+                        "must be finite and ≥ ribbon.stress_pa = {} Pa (the design stress σ0), found {} Pa",
+                        check::show(stress_pa),
+                        check::show(r)
+                    ),
+                ));
+            }
+        }
+        if self.tension_stride == 0 || self.tension_stride > self.elements {
+            return Err((
+                key("tension_stride"),
+                format!(
+                    "must be in [1, {}] (elements, at most finite_element.elements), found {}",
+                    self.elements, self.tension_stride
+                ),
+            ));
+        }
+        self.check_kernel(length_m, stress_pa, modulus_pa)?;
+        check::tolerance(
+            &key("radial_atol"),
+            self.radial_atol,
+            1e-2,
+            "dimensionless, over L0",
+        )?;
+        if self.snapshots > 20 {
+            return Err((
+                key("snapshots"),
+                format!("must be in [0, 20] (shapes), found {}", self.snapshots),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The mesh's checks: the element count, the grading of a graded mesh (ratio, refinement
+    /// length within the ribbon length `length_m`, m), and no grading keys on a uniform one.
+    fn check_mesh(&self, length_m: f64) -> Result<(), KeyError> {
         if !(MIN_ELEMENTS..=MAX_ELEMENTS).contains(&self.elements) {
             return Err((
                 key("elements"),
@@ -171,12 +217,18 @@ impl FiniteElementParams {
                     return Err((
                         key(k),
                         "applies to mesh = \"graded\" only; a uniform mesh would ignore it: \
-                         remove it or set finite_element.mesh = \"graded\""
+                     remove it or set finite_element.mesh = \"graded\""
                             .into(),
                     ));
                 }
             }
         }
+        Ok(())
+    }
+
+    /// The Kelvin–Voigt damping's checks: a damping ratio in [0, 1), or a time constant,
+    /// not both.
+    fn check_damping(&self) -> Result<(), KeyError> {
         if !(self.damping_ratio.is_finite() && (0.0..1.0).contains(&self.damping_ratio)) {
             return Err((
                 key("damping_ratio"),
@@ -201,27 +253,13 @@ impl FiniteElementParams {
                 ));
             }
         }
-        if let Some(r) = self.rupture_stress_pa {
-            if !(r.is_finite() && r >= stress_pa) {
-                return Err((
-                    key("rupture_stress_pa"),
-                    format!(
-                        "must be finite and ≥ ribbon.stress_pa = {} Pa (the design stress σ0), found {} Pa",
-                        check::show(stress_pa),
-                        check::show(r)
-                    ),
-                ));
-            }
-        }
-        if self.tension_stride == 0 || self.tension_stride > self.elements {
-            return Err((
-                key("tension_stride"),
-                format!(
-                    "must be in [1, {}] (elements, at most finite_element.elements), found {}",
-                    self.elements, self.tension_stride
-                ),
-            ));
-        }
+        Ok(())
+    }
+
+    /// The climber kernel's check: a uniform mesh, and a knot spacing of at most
+    /// [`MAX_KERNEL_SPACING`] and a quarter of the elements on the mesh of the ribbon
+    /// (length `length_m`, m, nominal stress `stress_pa` and modulus `modulus_pa`).
+    fn check_kernel(&self, length_m: f64, stress_pa: f64, modulus_pa: f64) -> Result<(), KeyError> {
         if let Some(l) = self.climber_kernel_length_m {
             let k = key("climber_kernel_length_m");
             check::positive(&k, l, "m")?;
@@ -241,26 +279,14 @@ impl FiniteElementParams {
                     k,
                     format!(
                         "must round to at most {most} elements of {} m (at most \
-                         {MAX_KERNEL_SPACING} and a quarter of the elements), found {} m = {} \
-                         elements",
+                     {MAX_KERNEL_SPACING} and a quarter of the elements), found {} m = {} \
+                     elements",
                         check::show_sig(h, 6),
                         check::show(l),
                         check::show_sig(m, 6)
                     ),
                 ));
             }
-        }
-        check::tolerance(
-            &key("radial_atol"),
-            self.radial_atol,
-            1e-2,
-            "dimensionless, over L0",
-        )?;
-        if self.snapshots > 20 {
-            return Err((
-                key("snapshots"),
-                format!("must be in [0, 20] (shapes), found {}", self.snapshots),
-            ));
         }
         Ok(())
     }
