@@ -6,7 +6,7 @@
 //! run's three-panel figure takes (the drawing itself, through a backend that writes
 //! nothing, is 0.1 ms). Here numbers and colours are formatted straight into the document
 //! and only text (labels, font families) is escaped. The test `svg_matches_plotters_svg`
-//! (in output.rs) draws the same figures on both backends and compares the documents.
+//! (in figure.rs) draws the same figures on both backends and compares the documents.
 use plotters_backend::text_anchor::{HPos, VPos};
 use plotters_backend::{BackendColor, BackendCoord, BackendStyle, BackendTextStyle};
 use plotters_backend::{DrawingBackend, DrawingErrorKind, FontStyle, FontTransform};
