@@ -544,8 +544,14 @@ fn signals_during_reproduce_leave_no_temporary_folder() {
         };
         send(signal, child.id());
         let status = child.wait().unwrap();
+        // A signal that lands before the process has installed its handlers (the first
+        // milliseconds, before anything is written) ends it by the signal's default action.
+        let killed_at_start = {
+            use std::os::unix::process::ExitStatusExt;
+            matches!(status.signal(), Some(2) | Some(15))
+        };
         assert!(
-            matches!(status.code(), Some(0)) || status.code() == Some(code),
+            matches!(status.code(), Some(0)) || status.code() == Some(code) || killed_at_start,
             "try {k}: {status:?}"
         );
         assert_eq!(names(dir.path()), ["o"], "try {k}: nothing beside --out");
