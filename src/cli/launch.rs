@@ -59,6 +59,10 @@ fn km(m: f64) -> String {
 
 pub fn run(args: LaunchArgs) -> Result<(), Failure> {
     let scenario = args.scenario.load(Vec::new())?;
+    // The figure's place is checked before anything is computed (bad input: exit 2).
+    if let Some(path) = &args.plot {
+        super::check_output_file("--plot", path)?;
+    }
     let earth = scenario.earth;
     let length = scenario.ribbon.length_m;
     let rg = earth.geosynchronous_radius_m();

@@ -156,7 +156,9 @@ pub fn is_usage_error(e: &std::io::Error) -> bool {
 /// does not write removed. `manifest` names the set's file (one of `files`, JSON) whose
 /// `"files"` array lists the set's names; the previous one is read before it is replaced
 /// (without a manifest nothing is removed).
-/// Only plain names of regular files are ever removed. Returns the names removed.
+/// Only a manifest that names the version of this tool that wrote it counts, and only plain
+/// names of regular files of the kinds the tool writes (`.csv`, `.svg`, `.json`, `.png`) are
+/// ever removed. Returns the names removed.
 ///
 /// A signal ([`catch_signals`](super::catch_signals)) before the renames leaves the previous
 /// set as it was and nothing temporary; from the first rename on, the commit is finished.
@@ -167,9 +169,14 @@ pub fn write_folder_set(
 ) -> std::io::Result<Vec<String>> {
     let _phase = WritePhase::enter();
     let _lock = FolderLock::acquire(dir, true)?;
+    // Only a manifest this tool wrote (it names the version that wrote it) lists anything.
     let listed = |bytes: &[u8]| -> Vec<String> {
         serde_json::from_slice::<serde_json::Value>(bytes)
             .ok()
+            .filter(|v| {
+                v.get("space_elevator_version")
+                    .is_some_and(|v| v.is_string())
+            })
             .and_then(|v| {
                 v.get("files")?
                     .as_array()?
@@ -194,8 +201,17 @@ pub fn write_folder_set(
         .map(|(p, (_, b))| (p.as_path(), *b))
         .collect();
     write_set_atomic(&set)?;
-    let plain =
-        |n: &str| !n.is_empty() && !n.starts_with('.') && !n.contains('/') && !n.contains('\0');
+    // Plain names of the kinds of file the tool writes (tables, figures, JSON): a manifest
+    // that lists anything else (a user's notes) removes nothing of it.
+    let plain = |n: &str| {
+        !n.is_empty()
+            && !n.starts_with('.')
+            && !n.contains('/')
+            && !n.contains('\0')
+            && [".csv", ".svg", ".json", ".png"]
+                .iter()
+                .any(|e| n.ends_with(e))
+    };
     let mut removed = Vec::new();
     for stale in previous
         .iter()
@@ -291,9 +307,13 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let d = dir.path().join("d");
         std::fs::create_dir(&d).unwrap();
-        let manifest =
-            |names: &[&str]| serde_json::to_vec(&serde_json::json!({ "files": names })).unwrap();
-        let first = manifest(&["a.csv", "b.csv", "m.json", "../x", ".hidden"]);
+        let manifest = |names: &[&str]| {
+            serde_json::to_vec(
+                &serde_json::json!({ "files": names, "space_elevator_version": "0" }),
+            )
+            .unwrap()
+        };
+        let first = manifest(&["a.csv", "b.csv", "m.json", "../x", ".hidden", "notes.txt"]);
         let set: [(&str, &[u8]); 3] = [("a.csv", b"1"), ("b.csv", b"2"), ("m.json", &first)];
         assert!(write_folder_set(&d, &set, Some("m.json"))
             .unwrap()
@@ -301,6 +321,8 @@ mod tests {
         std::fs::write(d.join(".hidden"), "h").unwrap();
         std::fs::write(dir.path().join("x"), "outside").unwrap();
         std::fs::write(d.join("mine.txt"), "user").unwrap();
+        // A name of a kind the tool never writes stays, though its manifest lists it.
+        std::fs::write(d.join("notes.txt"), "user").unwrap();
         let second = manifest(&["a.csv", "m.json"]);
         let set: [(&str, &[u8]); 2] = [("a.csv", b"3"), ("m.json", &second)];
         let removed = write_folder_set(&d, &set, Some("m.json")).unwrap();
@@ -310,7 +332,20 @@ mod tests {
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
             .collect();
         left.sort();
-        assert_eq!(left, [".hidden", "a.csv", "m.json", "mine.txt"]);
+        assert_eq!(
+            left,
+            [".hidden", "a.csv", "m.json", "mine.txt", "notes.txt"]
+        );
+        // A manifest this tool did not write lists nothing.
+        std::fs::write(d.join("c.csv"), "user").unwrap();
+        let foreign = serde_json::to_vec(&serde_json::json!({ "files": ["c.csv"] })).unwrap();
+        std::fs::write(d.join("m.json"), &foreign).unwrap();
+        let set: [(&str, &[u8]); 2] = [("a.csv", b"4"), ("m.json", &second)];
+        assert!(write_folder_set(&d, &set, Some("m.json"))
+            .unwrap()
+            .is_empty());
+        assert!(d.join("c.csv").exists());
+        std::fs::remove_file(d.join("c.csv")).unwrap();
         assert!(dir.path().join("x").exists());
         let mut beside: Vec<String> = std::fs::read_dir(dir.path())
             .unwrap()
