@@ -804,7 +804,12 @@ fn peaks(model: &mut dyn Model, seg: &mut Segmented, layout: RootLayout) -> Peak
     }
     if let Some(extrema) = model.extrema().filter(|_| layout.extrema > 0) {
         let keys = extrema.extremum_keys();
-        let mut max = vec![0.0f64; keys.len()];
+        // A `min_…` key keeps the least value, every other the largest magnitude.
+        let least = |k: &str| k.starts_with("min_");
+        let mut max: Vec<f64> = keys
+            .iter()
+            .map(|k| if least(k) { f64::INFINITY } else { 0.0 })
+            .collect();
         let mut q = vec![0.0; keys.len()];
         let states = seg.states.iter().map(|(t, y)| (*t, y));
         let marks = seg.marks.iter().map(|(_, t, y)| (*t, y));
@@ -815,8 +820,8 @@ fn peaks(model: &mut dyn Model, seg: &mut Segmented, layout: RootLayout) -> Peak
             .map(|e| (e.t, &e.y));
         for (tau, y) in states.chain(marks).chain(roots) {
             extrema.extremum_values(tau, y, &mut q);
-            for (m, v) in max.iter_mut().zip(&q) {
-                *m = m.max(v.abs());
+            for ((m, v), k) in max.iter_mut().zip(&q).zip(keys) {
+                *m = if least(k) { m.min(*v) } else { m.max(v.abs()) };
             }
         }
         extrema.record_maxima(&max);

@@ -442,6 +442,19 @@ mod runs {
         for (a, b) in pairs {
             assert!((a - b).abs() < 1e-4 * b.abs(), "{a} vs {b}");
         }
+        // The tip extension and the base tension's extremes too (the tension's least value
+        // moved by 0.42 % with the rows alone).
+        for key in [
+            "max_abs_tip_extension_m",
+            "max_tension_base_n",
+            "min_tension_base_n",
+        ] {
+            let (a, b) = (
+                fine.detail_f64(key).unwrap(),
+                coarse.detail_f64(key).unwrap(),
+            );
+            assert!((a - b).abs() < 1e-4 * b.abs(), "{key}: {a} vs {b}");
+        }
         let short = run(&["run.duration_s=86400"]);
         assert_eq!(short.last_arrival_days, None);
         assert_eq!(short.post_arrival_max_abs_libration_rad, None);

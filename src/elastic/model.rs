@@ -424,6 +424,28 @@ impl ElasticModel {
         [p.x - xi, p.y, us, vs]
     }
 
+    /// (U, V, U_ξ, V_ξ) at ξ for coordinates q and their rates of change along q' (per τ),
+    /// exactly, by a dual number carrying q'.
+    pub fn field_and_rate_at(&self, xi: f64, q: &[f64], qp: &[f64]) -> [num_dual::Dual64; 4] {
+        use num_dual::Dual64;
+        let mut b = PointBasis::new(&self.modes);
+        b.fill(&self.modes, xi, self.l0_over_h);
+        let qd: Vec<Dual64> = q.iter().zip(qp).map(|(a, r)| Dual64::new(*a, *r)).collect();
+        let zeros_d = vec![Dual64::from(0.0); self.n];
+        let zeros = vec![0.0; self.n];
+        let (p, us, vs, _, _) = self.point(&b, &qd, &zeros_d, &zeros, xi, 0.0, 0.0);
+        [p.x - xi, p.y, us, vs]
+    }
+
+    /// The rate of change of the tension at ξ along q' (N per τ), exactly.
+    pub fn tension_rate_n(&self, xi: f64, q: &[f64], qp: &[f64]) -> f64 {
+        let [_, _, us, vs] = self.field_and_rate_at(xi, q, qp);
+        use num_dual::DualNum;
+        let one = num_dual::Dual64::from(1.0);
+        let eps = ((one + us) * (one + us) + vs * vs).sqrt() - one;
+        self.ribbon.params.modulus_pa * self.ribbon.area_m2(xi * self.l0) * eps.eps
+    }
+
     /// Tension E A(s) ε at material coordinate ξ (N).
     pub fn tension_n(&self, xi: f64, q: &[f64]) -> f64 {
         let [_, _, us, vs] = self.field_at(xi, q);

@@ -8,7 +8,7 @@ use super::{ElasticModel, ModeSet};
 use crate::aero::AeroParams;
 use crate::climber::Climber;
 use crate::design::Ribbon;
-use crate::model::{LibrationMode, Model, PanelSpec, PayloadState};
+use crate::model::{Extrema, LibrationMode, Model, PanelSpec, PayloadState};
 use crate::rigid::RigidModel;
 use crate::run::Table;
 use crate::scenario::{ModelKind, RunParams};
@@ -226,9 +226,40 @@ impl ElasticModel {
     }
 }
 
+/// The tip extension and the base tension are functions of the modal coordinates q alone:
+/// their rates are their derivatives along q' (exact, by a dual number), whose roots are the
+/// quantities' extrema on the integrator's solution.
+impl Extrema for ElasticModel {
+    fn extremum_keys(&self) -> &'static [&'static str] {
+        &[
+            "max_abs_tip_extension_m",
+            "max_tension_base_n",
+            "min_tension_base_n",
+        ]
+    }
+
+    fn extremum_values(&mut self, _tau: f64, y: &[f64], q: &mut [f64]) {
+        let modal = &y[..self.n];
+        q[0] = (self.field_at(1.0, modal)[0] - self.eps0) * self.l0;
+        q[1] = self.tension_n(0.0, modal);
+        q[2] = q[1];
+    }
+
+    fn extremum_rates(&mut self, _tau: f64, y: &[f64], rate: &mut [f64]) {
+        let (q, qp) = y.split_at(self.n);
+        rate[0] = self.field_and_rate_at(1.0, q, qp)[0].eps * self.l0;
+        rate[1] = self.tension_rate_n(0.0, q, qp);
+        rate[2] = rate[1];
+    }
+}
+
 impl Model for ElasticModel {
     fn name(&self) -> &'static str {
         "elastic"
+    }
+
+    fn extrema(&mut self) -> Option<&mut dyn Extrema> {
+        Some(self)
     }
 
     fn residual_form(&mut self) -> Option<&mut dyn crate::solver::DaeSystem> {

@@ -282,8 +282,9 @@ pub trait EventRoots {
 
 /// Quantities of a model whose maxima over a run come from the solution ([`Model::extrema`]):
 /// each quantity's rate is a root function of the run, and the quantity at its roots (its
-/// extrema), at the output rows and at the scheduled events gives the maximum. The number of
-/// quantities is read once, when a run starts.
+/// extrema), at the output rows and at the scheduled events gives the maximum (its largest
+/// magnitude; for a key that starts with `min_`, its least value). The number of quantities is
+/// read once, when a run starts.
 pub trait Extrema {
     /// The summary key (SI) of each quantity's largest magnitude, e.g.
     /// `max_abs_base_displacement_m`; it replaces the model's own entry of that name.
