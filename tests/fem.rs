@@ -963,6 +963,15 @@ fn maxima_come_from_the_solution_not_the_output_rows() {
             fine.detail_f64("max_stress_pa").unwrap(),
             coarse.detail_f64("max_stress_pa").unwrap(),
         ),
+        // The least stress and the tip extension (over the rows 1.8 % and 1.1 % apart).
+        (
+            fine.detail_f64("min_stress_pa").unwrap(),
+            coarse.detail_f64("min_stress_pa").unwrap(),
+        ),
+        (
+            fine.detail_f64("max_abs_tip_extension_m").unwrap(),
+            coarse.detail_f64("max_abs_tip_extension_m").unwrap(),
+        ),
     ];
     for (a, b) in pairs {
         assert!((a - b).abs() < 1e-4 * b.abs(), "{a} vs {b}");

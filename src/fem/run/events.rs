@@ -6,37 +6,52 @@ use crate::fem::FemModel;
 use crate::model::{EventRoots, Extrema, ModelEvent};
 use crate::solver::ModelError;
 
-/// The base displacement, whose maximum comes from the roots of the base velocity, and
-/// without damping the largest stress, from the roots of the stress rate of the element
-/// that carries it (a change of that element is a jump of the rate, found as a root too, so
-/// the maxima at the crossings are among them). With damping the tension depends on the
-/// strain rate, whose rate needs the accelerations: `max_stress_pa` stays the rows' maximum.
+/// The base displacement, whose maximum comes from the roots of the base velocity; the tip
+/// extension (|r_tip| − |r_tip,eq|), from the roots of its rate r·v/|r|; and without damping
+/// the largest and the least stress, from the roots of the stress rate of the element that
+/// carries it (a change of that element is a jump of the rate, found as a root too, so the
+/// extremes at the crossings are among them). With damping the tension depends on the
+/// strain rate, whose rate needs the accelerations: the stresses stay the rows' extremes.
 /// `rupture_margin` is computed from the same largest stress.
 impl Extrema for FemModel {
     fn extremum_keys(&self) -> &'static [&'static str] {
         if self.eta == 0.0 {
-            &["max_abs_base_displacement_m", "max_stress_pa"]
+            &[
+                "max_abs_base_displacement_m",
+                "max_abs_tip_extension_m",
+                "max_stress_pa",
+                "min_stress_pa",
+            ]
         } else {
-            &["max_abs_base_displacement_m"]
+            &["max_abs_base_displacement_m", "max_abs_tip_extension_m"]
         }
     }
 
     fn extremum_values(&mut self, _tau: f64, y: &[f64], q: &mut [f64]) {
         q[0] = y[1] * self.l0;
-        if let Some(s) = q.get_mut(1) {
-            *s = self.largest_stress(y).0;
+        q[1] = self.tip_extension_m(y);
+        if q.len() > 2 {
+            q[2] = self.largest_stress(y).0;
+            q[3] = self.least_stress(y).0;
         }
     }
 
     fn record_maxima(&mut self, maxima: &[f64]) {
-        self.run.solution_max_stress_pa = maxima.get(1).copied();
+        self.run.solution_max_stress_pa = maxima.get(2).copied();
     }
 
     fn extremum_rates(&mut self, _tau: f64, y: &[f64], rate: &mut [f64]) {
         rate[0] = y[self.d + 1];
-        if rate.len() > 1 {
+        rate[1] = self.tip_extension_rate(y);
+        if rate.len() > 2 {
+            // A slack element's stress rate is exactly zero for as long as it stays slack: a
+            // root function that rests on zero makes SUNDIALS's root check fail ("root found
+            // at and very near t"), so an exact zero counts as just above.
+            let off_zero = |r: f64| if r == 0.0 { f64::MIN_POSITIVE } else { r };
             let (_, e) = self.largest_stress(y);
-            rate[1] = self.undamped_stress_rate(e, y);
+            rate[2] = off_zero(self.undamped_stress_rate(e, y));
+            let (_, e) = self.least_stress(y);
+            rate[3] = off_zero(self.undamped_stress_rate(e, y));
         }
     }
 }
@@ -152,6 +167,40 @@ impl FemModel {
         }
         self.work.tension = t;
         best
+    }
+
+    /// The least element stress (Pa) and its element.
+    pub(super) fn least_stress(&mut self, y: &[f64]) -> (f64, usize) {
+        let mut t = std::mem::take(&mut self.work.tension);
+        self.tensions(y, &mut t);
+        let scale = self.tension_scale_n();
+        let mut best = (f64::INFINITY, 0);
+        for (e, te) in t.iter().enumerate() {
+            let s = te * scale / self.area_e[e];
+            if s < best.0 {
+                best = (s, e);
+            }
+        }
+        self.work.tension = t;
+        best
+    }
+
+    /// The tip's radial extension from its equilibrium (m): |r_tip| − |r_tip,eq|, the
+    /// `tip_extension_m` column.
+    pub(super) fn tip_extension_m(&self, y: &[f64]) -> f64 {
+        let (d, b, ne) = (self.d, self.block(), self.elements());
+        let norm = |p: &[f64]| p.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let eq = &self.run.equilibrium;
+        (norm(&y[ne * b..ne * b + d]) - norm(&eq[ne * b..ne * b + d])) * self.l0
+    }
+
+    /// d/dτ of [`tip_extension_m`](Self::tip_extension_m): r·v/|r| at the tip (m per τ).
+    pub(super) fn tip_extension_rate(&self, y: &[f64]) -> f64 {
+        let (d, b, ne) = (self.d, self.block(), self.elements());
+        let r = &y[ne * b..ne * b + d];
+        let v = &y[ne * b + d..ne * b + 2 * d];
+        let rn = r.iter().map(|x| x * x).sum::<f64>().sqrt();
+        r.iter().zip(v).map(|(a, b)| a * b).sum::<f64>() / rn * self.l0
     }
 
     /// Altitude (m) of element `e`'s midpoint in state `y`.
