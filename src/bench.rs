@@ -220,7 +220,9 @@ pub struct BenchRow {
     pub method: &'static str,
     pub rtol: f64,
     pub error_alpha_rad: f64,
-    pub error_modal: f64,
+    /// None (and no `error_modal` column) for a model without modal outputs (the rigid one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error_modal: Option<f64>,
     pub wall_median_s: f64,
     pub wall_min_s: f64,
     pub wall_max_s: f64,
@@ -245,8 +247,10 @@ pub struct BenchReport {
     pub reference_rtol: f64,
     /// max |Δα| between the reference and its check: the reference's own accuracy.
     pub reference_check_alpha_rad: f64,
-    /// The same for the modal coordinates (the finite-element ribbon's positions, m).
-    pub reference_check_modal: f64,
+    /// The same for the modal coordinates (the finite-element ribbon's positions, m); None
+    /// for a model without modal outputs (the rigid one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference_check_modal: Option<f64>,
     /// Cost of one exact Jacobian in right-hand sides (timed at the initial state).
     pub jacobian_cost_rhs: f64,
     pub rows: Vec<BenchRow>,
@@ -289,7 +293,7 @@ pub fn best_implicit_over_explicit(rows: &[BenchRow], rtols: &[f64]) -> Vec<Head
                     .filter(|e| {
                         explicit(e)
                             && e.error_alpha_rad <= imp.error_alpha_rad
-                            && e.error_modal <= imp.error_modal
+                            && e.error_modal.unwrap_or(0.0) <= imp.error_modal.unwrap_or(0.0)
                     })
                     .min_by(|a, b| a.wall_median_s.total_cmp(&b.wall_median_s));
                 if let Some(e) = cheapest {
@@ -423,6 +427,10 @@ pub fn run_bench(
     progress(&format!("reference check ({})", check_variant.name()));
     let check = trajectory(&check_variant.configure(base, reference_rtol))?;
     let (reference_check_alpha_rad, reference_check_modal) = errors(&check, &reference);
+    // A model without modal outputs (the rigid one) has no modal error to report.
+    let has_modal = reference.modal.iter().any(|q| !q.is_empty());
+    let modal = |e: f64| has_modal.then_some(e);
+    let reference_check_modal = modal(reference_check_modal);
     let jacobian_cost_rhs = jacobian_cost(base)?;
     let mut rows = Vec::new();
     for &v in variants {
@@ -432,8 +440,9 @@ pub fn run_bench(
             let mut last = None;
             for k in 0..repeat.max(1) {
                 progress(&format!(
-                    "{} rtol {tol:e} ({}/{})",
+                    "{} rtol {} ({}/{})",
                     v.name(),
+                    crate::check::show(tol),
                     k + 1,
                     repeat.max(1)
                 ));
@@ -462,7 +471,7 @@ pub fn run_bench(
                 method: v.name(),
                 rtol: tol,
                 error_alpha_rad: ea,
-                error_modal: eq,
+                error_modal: modal(eq),
                 wall_median_s: median(&mut times),
                 wall_min_s: lo,
                 wall_max_s: hi,
@@ -514,7 +523,7 @@ mod tests {
             method,
             rtol,
             error_alpha_rad: ea,
-            error_modal: eq,
+            error_modal: Some(eq),
             wall_median_s: wall,
             wall_min_s: wall,
             wall_max_s: wall,

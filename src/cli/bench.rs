@@ -55,6 +55,18 @@ fn check_inputs(args: &BenchArgs) -> Result<(), Failure> {
     }
     let (lo, hi) = RTOL_RANGE;
     super::check_all("--rtol", &args.rtol, lo, hi, "dimensionless")?;
+    // Each cell once: a tolerance given twice would run twice and write duplicate rows.
+    if let Some((_, r)) = args
+        .rtol
+        .iter()
+        .enumerate()
+        .find(|(k, r)| args.rtol[..*k].contains(r))
+    {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--rtol {} is given twice: give each relative tolerance once (dimensionless)",
+            space_elevator::check::show(*r)
+        )));
+    }
     if let Some(r) = args.reference_rtol {
         // The reference must be at least as tight as the tolerances it judges.
         let smallest = args.rtol.iter().cloned().fold(hi, f64::min);
@@ -118,8 +130,21 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
                     names()
                 ))),
             })
-            .collect::<Result<_, _>>()?
+            .collect::<Result<Vec<_>, _>>()?
     };
+    // Each method once (as `sweep --param` takes each key once): a method given twice would
+    // run twice and write duplicate rows.
+    if let Some((k, v)) = variants
+        .iter()
+        .enumerate()
+        .find(|(k, v)| variants[..*k].contains(v))
+    {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--methods {} is given twice (as {:?}): give each method once",
+            v.name(),
+            args.methods[k]
+        )));
+    }
     let reference = reference_rtol(&args);
     let report = run_bench(
         &scenario,
@@ -162,43 +187,72 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
             Failure::run(e)
         }
     })?;
-    emit(&table(&report, &title, &args.out))
+    emit(&table(
+        &report,
+        &title,
+        &args.out,
+        args.reference_rtol.is_some(),
+    ))
 }
 
-fn table(r: &BenchReport, title: &str, out: &std::path::Path) -> String {
+/// The printed report; `reference_given`: the reference's rtol is --reference-rtol's (shown as
+/// given), not computed from --rtol (shown to 6 significant digits).
+fn table(r: &BenchReport, title: &str, out: &std::path::Path, reference_given: bool) -> String {
+    use space_elevator::check::{show, show_sig};
+    let sig = |v: f64| show_sig(v, 3);
+    let reference_rtol = if reference_given {
+        show(r.reference_rtol)
+    } else {
+        show_sig(r.reference_rtol, 6)
+    };
+    let modal_check = r
+        .reference_check_modal
+        .map_or(String::new(), |m| format!(" (modal {})", sig(m)));
     let mut s = format!(
-        "{title}\n  reference: {} at rtol {:e}, checked by {} to {:.2e} rad (modal {:.2e}); one Jacobian costs {:.1} RHS\n{}\n",
-        r.reference_method, r.reference_rtol, r.reference_check_method, r.reference_check_alpha_rad,
-        r.reference_check_modal, r.jacobian_cost_rhs,
+        "{title}\n  reference: {} at rtol {reference_rtol}, checked by {} to {} rad{modal_check}; one Jacobian costs {} RHS\n{}\n",
+        r.reference_method, r.reference_check_method, sig(r.reference_check_alpha_rad),
+        show_sig(r.jacobian_cost_rhs, 3),
         registry::entry(r.model).bench_modal_legend().map_or(String::new(), |l| format!("  error_modal: {l}\n"))
     );
     s.push_str("  best implicit over best explicit (the cheapest explicit run at least as accurate in α and the modal coordinates):\n");
     for h in &r.headline {
         s.push_str(&format!(
-            "    rtol {:e}: {}\n",
-            h.rtol,
+            "    rtol {}: {}\n",
+            show(h.rtol),
             match (h.ratio, h.implicit, h.explicit, h.explicit_rtol) {
                 (Some(v), Some(i), Some(e), Some(et)) =>
-                    format!("{v:.2}× ({i} against {e} at rtol {et:e})"),
+                    format!("{v:.2}× ({i} against {e} at rtol {})", show(et)),
                 _ => "no explicit run is as accurate as any implicit one".into(),
             }
         ));
     }
     s.push('\n');
-    s.push_str("  method       rtol     error_alpha_rad  error_modal  wall_s (min–max)         steps    rhs       rhs_jac   jac    setups  netf   ncf   rhs_equiv\n");
+    // A model without modal outputs (the rigid one) has no error_modal column.
+    let has_modal = r.rows.iter().any(|x| x.error_modal.is_some());
+    s.push_str(&format!(
+        "  method       rtol     error_alpha_rad  {}wall_s (min–max)         steps    rhs       rhs_jac   jac    setups  netf   ncf   rhs_equiv\n",
+        if has_modal { "error_modal  " } else { "" }
+    ));
     for x in &r.rows {
+        let modal = x
+            .error_modal
+            .map_or(String::new(), |e| format!("{e:<12.3e} "));
         s.push_str(&format!(
-            "  {:<12} {:<8.0e} {:<16.3e} {:<12.3e} {:<8.3} ({:.3}–{:.3})   {:<8} {:<9} {:<9} {:<6} {:<7} {:<6} {:<5} {:.0}\n",
-            x.method, x.rtol, x.error_alpha_rad, x.error_modal, x.wall_median_s, x.wall_min_s, x.wall_max_s,
+            "  {:<12} {:<8} {:<16.3e} {modal}{:<8.3} ({:.3}–{:.3})   {:<8} {:<9} {:<9} {:<6} {:<7} {:<6} {:<5} {:.0}\n",
+            x.method, show(x.rtol), x.error_alpha_rad, x.wall_median_s, x.wall_min_s, x.wall_max_s,
             x.steps, x.rhs_evals, x.rhs_evals_jacobian, x.jac_evals, x.lin_setups, x.err_test_fails, x.nonlin_conv_fails, x.rhs_equivalent_work
         ));
     }
-    s.push_str(
-        "\n  explicit RK's wall time over CVODE BDF's at BDF's error (log-log interpolation):\n",
-    );
+    // Only when an explicit method ran (and BDF did): otherwise the section has no line.
+    if !r.ratios.is_empty() {
+        s.push_str(
+            "\n  explicit RK's wall time over CVODE BDF's at BDF's error (log-log interpolation):\n",
+        );
+    }
     for (name, tol, ratio) in &r.ratios {
         s.push_str(&format!(
-            "    {name:<18} at BDF rtol {tol:e}: {}\n",
+            "    {name:<18} at BDF rtol {}: {}\n",
+            show(*tol),
             ratio.map_or("outside the explicit curve".into(), |v| format!("{v:.2}×"))
         ));
     }
