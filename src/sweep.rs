@@ -189,9 +189,16 @@ impl Design {
     /// Every case's parameter values as override literals, case i at index i: a pure function
     /// of the design (and, for a sample, its seed).
     pub fn cases(&self) -> Vec<Vec<String>> {
+        self.cases_at(&(0..self.len()).collect::<Vec<_>>())
+    }
+
+    /// The parameter values of the cases `indices` (each below [`Design::len`]), as
+    /// [`Design::cases`] has them.
+    pub fn cases_at(&self, indices: &[usize]) -> Vec<Vec<String>> {
         match self {
-            Design::Grid(axes) => (0..self.len())
-                .map(|i| {
+            Design::Grid(axes) => indices
+                .iter()
+                .map(|&i| {
                     let mut rest = i;
                     let mut values = vec![String::new(); axes.len()];
                     for (j, (_, v)) in axes.iter().enumerate().rev() {
@@ -213,8 +220,9 @@ impl Design {
                         .map(|j| permutation(*n, mix(*seed, u64::MAX, j as u64)))
                         .collect(),
                 };
-                (0..*n)
-                    .map(|i| {
+                indices
+                    .iter()
+                    .map(|&i| {
                         ranges
                             .iter()
                             .enumerate()
@@ -233,6 +241,81 @@ impl Design {
                     .collect()
             }
         }
+    }
+
+    /// The design as `--param` texts and the sample (sampling, n, seed), which
+    /// [`Design::parse`] reads back into this design: real bounds as `{:e}` writes them (the
+    /// shortest text that reads back as the same number).
+    fn params(&self) -> (Vec<String>, Option<(Sampling, usize, u64)>) {
+        match self {
+            Design::Grid(axes) => (
+                axes.iter()
+                    .map(|(k, v)| format!("{k}={}", v.join(",")))
+                    .collect(),
+                None,
+            ),
+            Design::Sample {
+                sampling,
+                n,
+                seed,
+                ranges,
+            } => (
+                ranges
+                    .iter()
+                    .map(|r| {
+                        if r.integer {
+                            format!("{}={}..={}", r.key, r.lo as i64, r.hi as i64)
+                        } else {
+                            format!("{}={:e}..{:e}", r.key, r.lo, r.hi)
+                        }
+                    })
+                    .collect(),
+                Some((*sampling, *n, *seed)),
+            ),
+        }
+    }
+
+    /// The design as one line of JSON, recorded in a part file's first line so that
+    /// `sweep merge` regenerates every case's parameter values ([`Design::from_json`]).
+    pub fn to_json(&self) -> String {
+        let (params, sample) = self.params();
+        let sample = sample.map(|(sampling, n, seed)| {
+            serde_json::json!({
+                "sampling": match sampling {
+                    Sampling::Random => "random",
+                    Sampling::LatinHypercube => "latin-hypercube",
+                },
+                "n": n,
+                "seed": seed,
+            })
+        });
+        serde_json::json!({ "params": params, "sample": sample }).to_string()
+    }
+
+    /// The design [`Design::to_json`] wrote, checked as `--param` is (None: not one).
+    pub fn from_json(text: &str) -> Option<Self> {
+        let v: serde_json::Value = serde_json::from_str(text).ok()?;
+        let params: Vec<String> = v
+            .get("params")?
+            .as_array()?
+            .iter()
+            .map(|p| p.as_str().map(str::to_string))
+            .collect::<Option<_>>()?;
+        let sample = match v.get("sample")? {
+            serde_json::Value::Null => None,
+            s => {
+                let sampling = match s.get("sampling")?.as_str()? {
+                    "random" => Sampling::Random,
+                    "latin-hypercube" => Sampling::LatinHypercube,
+                    _ => return None,
+                };
+                let n = usize::try_from(s.get("n")?.as_u64()?).ok()?;
+                Some((sampling, n, s.get("seed")?.as_u64()?))
+            }
+        };
+        let d = Design::parse(&params, sample).ok()?;
+        // Only a design's own text: what reads back must write the same.
+        (d.params() == (params, sample)).then_some(d)
     }
 
     /// The design as one line of text (part of the study's fingerprint).
@@ -655,18 +738,24 @@ pub fn rows(
     }
 }
 
-/// The first line of a part file: `# space-elevator sweep part: grid FP, cases TOTAL, shard k/N`.
+/// The first line of a part file:
+/// `# space-elevator sweep part: grid FP, cases TOTAL, shard k/N, design JSON`
+/// ([`Design::to_json`]).
 const PART_TAG: &str = "# space-elevator sweep part: grid ";
 
 /// A CSV of rows (case index, parameter values, summary values), rows in the order given;
-/// with `part` = (fingerprint, total cases, shard) the first line records them.
-pub fn to_csv(header: &[String], rows: &[Row], part: Option<(&str, usize, Shard)>) -> Vec<u8> {
+/// with `part` = (fingerprint, design, shard) the first line records them (and the design's
+/// case count), so that a merge regenerates each case's parameter values.
+pub fn to_csv(header: &[String], rows: &[Row], part: Option<(&str, &Design, Shard)>) -> Vec<u8> {
     let mut out = Vec::new();
-    if let Some((fp, total, shard)) = part {
+    if let Some((fp, design, shard)) = part {
         out.extend_from_slice(
             format!(
-                "{PART_TAG}{fp}, cases {total}, shard {}/{}\n",
-                shard.index, shard.count
+                "{PART_TAG}{fp}, cases {}, shard {}/{}, design {}\n",
+                design.len(),
+                shard.index,
+                shard.count,
+                design.to_json()
             )
             .as_bytes(),
         );
@@ -694,10 +783,8 @@ pub const PART_HEAD_BYTES: usize = 4096;
 /// the part tag), so that a file that is not one (`/dev/zero`, a data file) is refused before
 /// the rest of it is read.
 pub fn check_part_head(name: &str, head: &[u8]) -> Result<(), SweepError> {
-    let line = head.split(|&b| b == b'\n').next().unwrap_or_default();
-    if line.starts_with(PART_TAG.as_bytes())
-        && (head.contains(&b'\n') || head.len() < PART_HEAD_BYTES)
-    {
+    // The first line records the study's design and may be longer than the head.
+    if head.starts_with(PART_TAG.as_bytes()) {
         return Ok(());
     }
     Err(bad(format!(
@@ -710,6 +797,8 @@ pub fn check_part_head(name: &str, head: &[u8]) -> Result<(), SweepError> {
 struct Part {
     fingerprint: String,
     total: usize,
+    /// The design's JSON as the first line records it.
+    design: String,
     header: csv::StringRecord,
     rows: Vec<(usize, csv::StringRecord)>,
 }
@@ -762,24 +851,45 @@ fn read_part(name: &str, bytes: &[u8]) -> Result<Part, SweepError> {
         .ok_or_else(not_part)?;
     let first = std::str::from_utf8(&bytes[..first_end]).map_err(|_| not_part())?;
     let rest = first.strip_prefix(PART_TAG).ok_or_else(not_part)?;
-    let fields: Vec<&str> = rest.split(", ").collect();
-    let (fingerprint, total) = match fields.as_slice() {
-        [fp, cases, shard]
-            if fp.len() == 16
-                && fp.bytes().all(|b| b.is_ascii_hexdigit())
-                && shard.starts_with("shard ") =>
+    let fields: Vec<&str> = rest.splitn(4, ", ").collect();
+    let (fingerprint, total, shard, design_text) = match fields.as_slice() {
+        [fp, cases, shard, design]
+            if fp.len() == 16 && fp.bytes().all(|b| b.is_ascii_hexdigit()) =>
         {
             let total = cases
                 .strip_prefix("cases ")
                 .and_then(case_index)
                 .ok_or_else(not_part)?;
-            (fp.to_string(), total)
+            let shard = shard
+                .strip_prefix("shard ")
+                .and_then(|s| Shard::parse(s).ok())
+                .ok_or_else(not_part)?;
+            let design = design.strip_prefix("design ").ok_or_else(|| {
+                bad(format!(
+                    "{name}, line 1: the part does not record its study's design (written by an \
+                     older space-elevator?): write the part again with `sweep --shard`"
+                ))
+            })?;
+            (fp.to_string(), total, shard, design)
         }
         _ => return Err(not_part()),
     };
     if !(1..=MAX_CASES).contains(&total) {
         return Err(bad(format!(
             "{name}, line 1: a study has 1 to {MAX_CASES} cases, found {total}"
+        )));
+    }
+    let design = Design::from_json(design_text).ok_or_else(|| {
+        bad(format!(
+            "{name}, line 1: the study's design is not one `sweep` writes (the part was edited \
+             or cut?): write the part again with `sweep --shard`"
+        ))
+    })?;
+    if design.len() != total {
+        return Err(bad(format!(
+            "{name}, line 1: the part's study has {} cases by its design, but the line says \
+             cases {total}",
+            design.len()
         )));
     }
     let body = std::str::from_utf8(&bytes[first_end + 1..])
@@ -811,6 +921,14 @@ fn read_part(name: &str, bytes: &[u8]) -> Result<Part, SweepError> {
             )))
         }
     };
+    let keys = design.keys();
+    if start != keys.len() + 1 || header.iter().skip(1).take(keys.len()).ne(keys.iter()) {
+        return Err(bad(format!(
+            "{name}, line 2: the header's parameter columns are not the study's parameters \
+             ({})",
+            keys.join(", ")
+        )));
+    }
     let mut seen = std::collections::BTreeSet::new();
     if let Some(dup) = header.iter().find(|c| !seen.insert(*c)) {
         return Err(bad(format!(
@@ -839,12 +957,31 @@ fn read_part(name: &str, bytes: &[u8]) -> Result<Part, SweepError> {
             ))
         };
         let i = case_index(&r[0]).ok_or_else(|| at(0, "expected a case index (0, 1, 2, …)"))?;
-        for j in 1..start {
-            let literal = format!("{}={}", &header[j], &r[j]);
-            if r[j].is_empty() || crate::scenario::Override::parse(&literal).is_err() {
+        if i >= total {
+            return Err(at(
+                0,
+                &format!(
+                    "expected a case of the study's {total} (0 to {})",
+                    total - 1
+                ),
+            ));
+        }
+        if !shard.has(i) {
+            return Err(at(
+                0,
+                &format!(
+                    "expected a case of shard {}/{} (i ≡ {} mod {})",
+                    shard.index, shard.count, shard.index, shard.count
+                ),
+            ));
+        }
+        // The case's parameter values regenerated from the study: exactly these, as written.
+        let values = design.cases_at(&[i]).pop().expect("one case");
+        for (j, v) in (1..start).zip(&values) {
+            if &r[j] != v {
                 return Err(at(
                     j,
-                    "expected a parameter value (an override value of its key)",
+                    &format!("expected case {i}'s value of the study, {v:?}"),
                 ));
             }
         }
@@ -861,6 +998,7 @@ fn read_part(name: &str, bytes: &[u8]) -> Result<Part, SweepError> {
     Ok(Part {
         fingerprint,
         total,
+        design: design.to_json(),
         header,
         rows,
     })
@@ -878,7 +1016,11 @@ pub fn merge(parts: &[(String, Vec<u8>)]) -> Result<Vec<u8>, SweepError> {
         .collect::<Result<_, _>>()?;
     let (name0, p0) = (&parts[0].0, &read[0]);
     for ((name, _), p) in parts.iter().zip(&read).skip(1) {
-        if p.fingerprint != p0.fingerprint || p.total != p0.total || p.header != p0.header {
+        if p.fingerprint != p0.fingerprint
+            || p.total != p0.total
+            || p.header != p0.header
+            || p.design != p0.design
+        {
             return Err(bad(format!(
                 "sweep merge: {name} is from another study than {name0} (grid {} with {} cases, \
                  against grid {} with {} cases): merge the parts of one sweep only",
@@ -966,6 +1108,14 @@ mod tests {
         let r = Design::parse(&params(&["a=2..4"]), Some((Sampling::Random, n, 11))).unwrap();
         let other = Design::parse(&params(&["a=2..4"]), Some((Sampling::Random, n, 12))).unwrap();
         assert_ne!(r.cases(), other.cases(), "the seed matters");
+        // A part file's record of the design reads back as the design, case for case.
+        for design in [&d, &r] {
+            let back = Design::from_json(&design.to_json()).unwrap();
+            assert_eq!(&back, design);
+            assert_eq!(back.cases(), design.cases());
+        }
+        let g = Design::parse(&params(&["a=1,2", "b=x,y,z"]), None).unwrap();
+        assert_eq!(Design::from_json(&g.to_json()), Some(g));
     }
 
     #[test]
@@ -986,15 +1136,16 @@ mod tests {
         let mut h: Vec<String> = params(&["case", "a"]);
         h.extend(DEFAULT_COLUMNS.iter().map(|c| c.to_string()));
         let shard = |k| Shard { index: k, count: 2 };
+        let design = Design::parse(&params(&["a=1,2"]), None).unwrap();
         let p0 = to_csv(
             &h,
             &[(0, params(&["1"]), vec![1.0; 10])],
-            Some(("000000000000000f", 2, shard(0))),
+            Some(("000000000000000f", &design, shard(0))),
         );
         let p1 = to_csv(
             &h,
             &[(1, params(&["2"]), vec![2.0; 10])],
-            Some(("000000000000000f", 2, shard(1))),
+            Some(("000000000000000f", &design, shard(1))),
         );
         let whole = to_csv(
             &h,
@@ -1013,7 +1164,7 @@ mod tests {
         let foreign = to_csv(
             &h,
             &[(1, params(&["2"]), vec![2.0; 10])],
-            Some(("000000000000000a", 2, shard(1))),
+            Some(("000000000000000a", &design, shard(1))),
         );
         let e = merge(&[part("a", &p0), part("c", &foreign)]).unwrap_err();
         assert!(e.0.contains("another study"), "{e}");
@@ -1028,16 +1179,17 @@ mod tests {
         let row = |v: f64| vec![v; DEFAULT_COLUMNS.len()];
         let shard = |k| Shard { index: k, count: 2 };
         let fp = "0123456789abcdef";
+        let design = Design::parse(&params(&["climbers[0].mass_kg=600,700"]), None).unwrap();
         (
             to_csv(
                 &h,
                 &[(0, params(&["600"]), row(1.0665e4))],
-                Some((fp, 2, shard(0))),
+                Some((fp, &design, shard(0))),
             ),
             to_csv(
                 &h,
                 &[(1, params(&["700"]), row(f64::NAN))],
-                Some((fp, 2, shard(1))),
+                Some((fp, &design, shard(1))),
             ),
         )
     }
@@ -1073,6 +1225,18 @@ mod tests {
                 "line 1: a study has 1 to 100000 cases",
             ),
             ("case,", "kase,", "line 2: not a sweep part's header"),
+            // Parameter values are the study's, exactly: another value, another spelling of
+            // the same number or a case of another shard is refused.
+            (
+                "0,600,",
+                "0,abc,",
+                "line 3, column 2 (climbers[0].mass_kg): expected case 0's value of the study, \"600\", found \"abc\"",
+            ),
+            ("0,600,", "0,601,", "found \"601\""),
+            ("0,600,", "0,6e2,", "found \"6e2\""),
+            ("0,600,", "0,inf,", "found \"inf\""),
+            ("\n0,600,", "\n1,700,", "column 1 (case): expected a case of shard 0/2"),
+            ("\"params\"", "\"parms\"", "line 1: the study's design is not one"),
         ] {
             let bad = text.replacen(from, to, 1);
             assert_ne!(bad, text, "{from}");

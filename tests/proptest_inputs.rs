@@ -783,7 +783,7 @@ proptest! {
 /// Two parts of a study of `rows` cases (even cases in part 0, odd in part 1) and the CSV an
 /// unsharded run writes.
 fn study_parts(values: &[f64]) -> (Vec<u8>, Vec<u8>, Vec<u8>) {
-    use space_elevator::sweep::{to_csv, Shard, DEFAULT_COLUMNS};
+    use space_elevator::sweep::{to_csv, Design, Shard, DEFAULT_COLUMNS};
     let mut header = vec!["case".to_string(), "climbers[0].mass_kg".to_string()];
     header.extend(DEFAULT_COLUMNS.iter().map(|c| c.to_string()));
     let rows: Vec<_> = values
@@ -797,13 +797,15 @@ fn study_parts(values: &[f64]) -> (Vec<u8>, Vec<u8>, Vec<u8>) {
             )
         })
         .collect();
-    let n = rows.len();
+    // The study's design: the parameter values of the rows, case i at index i.
+    let grid: Vec<String> = rows.iter().map(|r| r.1[0].clone()).collect();
+    let design = Design::parse(&[format!("climbers[0].mass_kg={}", grid.join(","))], None).unwrap();
     let part = |k: usize| {
         let mine: Vec<_> = rows.iter().filter(|r| r.0 % 2 == k).cloned().collect();
         to_csv(
             &header,
             &mine,
-            Some(("00000000deadbeef", n, Shard { index: k, count: 2 })),
+            Some(("00000000deadbeef", &design, Shard { index: k, count: 2 })),
         )
     };
     (part(0), part(1), to_csv(&header, &rows, None))

@@ -159,7 +159,7 @@ pub fn run(args: SweepArgs) -> Result<(), Failure> {
     let bytes = sweep::to_csv(
         &header,
         &rows,
-        shard.map(|s| (fingerprint.as_str(), total, s)),
+        shard.map(|s| (fingerprint.as_str(), &study.design, s)),
     );
     super::write_output(&out, &bytes)?;
     let mut table = header.join("  ") + "\n";
