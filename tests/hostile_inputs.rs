@@ -529,3 +529,117 @@ fn errors_name_the_range_and_the_key_given() {
         &["real", "link"],
     );
 }
+
+// ---------------------------------------------------------------------------------------------
+// `sweep merge` regenerates each case's parameter values from the study the part records.
+
+#[test]
+fn merge_refuses_parameter_values_and_cases_that_are_not_the_studys() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let (_, p1) = parts(d);
+    let text = std::fs::read_to_string(&p1).unwrap();
+    assert!(text.contains("\n1,550,"), "{text}");
+    let keep = ["part-0.csv", "part-1.csv", "bad.csv"];
+    let merge_bad = ["sweep", "merge", "part-0.csv", "bad.csv", "--out", "m.csv"];
+    for (to, needles) in [
+        (
+            "\n1,abc,",
+            &[
+                "bad.csv, line 3, column 2 (climbers[0].mass_kg)",
+                "expected case 1's value of the study, \"550\", found \"abc\"",
+            ][..],
+        ),
+        ("\n1,551,", &["column 2", "found \"551\""][..]),
+        ("\n1,inf,", &["column 2", "found \"inf\""][..]),
+        ("\n1,5.5e2,", &["column 2", "found \"5.5e2\""][..]),
+        (
+            "\n3,550,",
+            &["line 3, column 1 (case): expected a case of the study's 2"][..],
+        ),
+        (
+            "\n0,500,",
+            &["line 3, column 1 (case): expected a case of shard 1/2"][..],
+        ),
+    ] {
+        std::fs::write(d.join("bad.csv"), text.replacen("\n1,550,", to, 1)).unwrap();
+        refused_in(d, &merge_bad, needles, &keep);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// bench: each method and tolerance once; the rigid model's report has no modal column.
+
+#[test]
+fn bench_refuses_a_method_or_rtol_given_twice() {
+    let bench = scenario("bench/rigid-fig4-2.toml");
+    refused(
+        &[
+            "bench",
+            &bench,
+            "--methods",
+            "bdf,bdf",
+            "--rtol",
+            "1e-5",
+            "--out",
+            "b",
+        ],
+        &["--methods bdf is given twice"],
+    );
+    refused(
+        &[
+            "bench",
+            &bench,
+            "--methods",
+            "bdf",
+            "--rtol",
+            "1e-4,1e-4",
+            "--out",
+            "b",
+        ],
+        &["--rtol 1e-4 is given twice"],
+    );
+}
+
+#[test]
+fn bench_rigid_report_shows_figures_and_leaves_out_what_it_lacks() {
+    let dir = tempfile::tempdir().unwrap();
+    let bench = scenario("bench/rigid-fig4-2.toml");
+    let out = bin()
+        .current_dir(dir.path())
+        .args([
+            "bench",
+            &bench,
+            "--methods",
+            "bdf",
+            "--rtol",
+            "1e-4",
+            "--repeat",
+            "1",
+            "--out",
+            "b",
+        ])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The computed reference tolerance (1e-4 × 1e-3) to 6 significant digits.
+    assert!(stdout.contains("reference: bdf at rtol 1e-7,"), "{stdout}");
+    assert!(!stdout.contains("00000001"), "{stdout}");
+    // No modal coordinates, no explicit method: no column or section for them.
+    for absent in ["error_modal", "(modal", "explicit RK's wall time"] {
+        assert!(!stdout.contains(absent), "{absent}: {stdout}");
+    }
+    let csv = std::fs::read_to_string(dir.path().join("b/bench.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.starts_with("method,rtol,error_alpha_rad,wall_median_s"),
+        "{header}"
+    );
+    assert_eq!(csv.lines().count(), 2, "{csv}");
+}

@@ -214,7 +214,10 @@ fn table(r: &BenchReport, title: &str, out: &std::path::Path, reference_given: b
         show_sig(r.jacobian_cost_rhs, 3),
         registry::entry(r.model).bench_modal_legend().map_or(String::new(), |l| format!("  error_modal: {l}\n"))
     );
-    s.push_str("  best implicit over best explicit (the cheapest explicit run at least as accurate in α and the modal coordinates):\n");
+    s.push_str(&format!(
+        "  best implicit over best explicit (the cheapest explicit run at least as accurate in α{}):\n",
+        if r.reference_check_modal.is_some() { " and the modal coordinates" } else { "" }
+    ));
     for h in &r.headline {
         s.push_str(&format!(
             "    rtol {}: {}\n",
