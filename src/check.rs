@@ -13,7 +13,7 @@ pub const POSITIONAL_MAX: f64 = 1e7;
 /// The one formatter of printed numbers: the shortest digits that parse back to `v` exactly
 /// (Rust's round-trip algorithm; `1.0000001` stays `1.0000001`, `200.0001` stays `200.0001`),
 /// written positionally in [1e-3, 1e7) and in exponent form outside (`1e300`, `-2.5e-9`,
-/// `3.5e10`), `NaN`, `inf` and `-inf` spelled out. At most 24 characters for any f64
+/// `3.5e10`), `NaN`, `inf` and `-inf` spelled out, −0 as `0`. At most 24 characters for any f64
 /// (`-1.2345678901234567e-308`), never the 300 digits of `format!("{}", 1e300)`.
 pub fn show(v: f64) -> String {
     if v.is_nan() {
@@ -23,11 +23,22 @@ pub fn show(v: f64) -> String {
         return if v > 0.0 { "inf".into() } else { "-inf".into() };
     }
     let a = v.abs();
-    if v == 0.0 || (POSITIONAL_MIN..POSITIONAL_MAX).contains(&a) {
-        // -0 prints as "-0", which parses back to -0.
+    if v == 0.0 {
+        // −0 prints as "0": a person reads no sign on zero.
+        "0".into()
+    } else if (POSITIONAL_MIN..POSITIONAL_MAX).contains(&a) {
         format!("{v}")
     } else {
         format!("{v:e}")
+    }
+}
+
+/// `s`, a number printed from a value that is zero or rounds to zero at the printed digits
+/// (`-0.000` of −1e-9 at 3 decimals, `-0` of −0), without its sign; any other text as is.
+pub fn unsigned_zero(s: String) -> String {
+    match s.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => s,
     }
 }
 
@@ -52,7 +63,7 @@ pub fn show_fixed(v: f64, decimals: usize) -> String {
     }
     let a = v.abs();
     if v == 0.0 || (POSITIONAL_MIN..POSITIONAL_MAX).contains(&a) {
-        format!("{v:.decimals$}")
+        unsigned_zero(format!("{v:.decimals$}"))
     } else {
         let s = format!("{v:.decimals$e}");
         let (m, e) = s.split_once('e').expect("exponent form");
@@ -104,6 +115,37 @@ pub fn tolerance(key: &str, v: f64, max: f64, unit: &str) -> Result<(), KeyError
     }
 }
 
+/// `v` must be finite and in (lo, hi]: one range in one message for a quantity that must be
+/// positive and bounded ("must be in (0, 1e6] (kg)" for 1e300 and for −0 alike).
+pub fn above_within(key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), KeyError> {
+    if v.is_finite() && v > lo && v <= hi {
+        Ok(())
+    } else {
+        Err((
+            key.into(),
+            format!(
+                "must be in ({}, {}] ({unit}), {}",
+                show(lo),
+                show(hi),
+                found(v)
+            ),
+        ))
+    }
+}
+
+/// `v` must be finite and ≥ `lo` (a lower bound only: the quantity's upper limit is a
+/// computed one, checked where it is known).
+pub fn at_least(key: &str, v: f64, lo: f64, unit: &str) -> Result<(), KeyError> {
+    if v.is_finite() && v >= lo {
+        Ok(())
+    } else {
+        Err((
+            key.into(),
+            format!("must be ≥ {} ({unit}), {}", show(lo), found(v)),
+        ))
+    }
+}
+
 /// `v` must be finite and in [lo, hi].
 pub fn within(key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), KeyError> {
     if v.is_finite() && v >= lo && v <= hi {
@@ -136,7 +178,11 @@ mod tests {
         assert_eq!(show(53999.99999999999), "53999.99999999999");
         assert_eq!(show(1e7), "1e7");
         assert_eq!(show(9999999.0), "9999999");
-        assert_eq!(show(-0.0), "-0");
+        assert_eq!(show(-0.0), "0");
+        assert_eq!(show_fixed(-0.0, 2), "0.00");
+        assert_eq!(show_fixed(-1e-6, 3), "0.000");
+        assert_eq!(show_fixed(-0.5, 1), "-0.5");
+        assert_eq!(show_sig(-0.0, 6), "0");
         assert_eq!(show(5e-324), "5e-324");
         assert_eq!(show(f64::MAX), "1.7976931348623157e308");
         assert_eq!(show(f64::NEG_INFINITY), "-inf");
@@ -178,6 +224,8 @@ mod tests {
             })?;
             if v.is_nan() {
                 proptest::prop_assert!(back.is_nan());
+            } else if v == 0.0 {
+                proptest::prop_assert_eq!(back.to_bits(), 0u64, "{}", s);
             } else {
                 proptest::prop_assert_eq!(back.to_bits(), v.to_bits(), "{}", s);
             }

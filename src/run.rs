@@ -1002,7 +1002,7 @@ fn check_size(duration_s: f64, run: &RunParams, width: usize) -> Result<(), RunE
              run.output_interval_s or shorten run.duration_s",
             show(duration_s),
             show(run.output_interval_s),
-            show(rows.ceil())
+            crate::check::show_sig(rows.ceil(), 6)
         )));
     }
     Ok(())

@@ -38,6 +38,9 @@ pub struct BubbleArgs {
     pub json: bool,
 }
 
+/// Narrowest effective width `--width-m` accepts (m).
+const MIN_WIDTH_M: f64 = 1e-6;
+
 pub fn run(args: BubbleArgs) -> Result<(), Failure> {
     let s = args.scenario.load(args.flags.overrides())?;
     let mut aero = s.aerodynamics.clone().unwrap_or_else(|| AeroParams {
@@ -45,7 +48,14 @@ pub fn run(args: BubbleArgs) -> Result<(), Failure> {
         ..AeroParams::default()
     });
     if let Some(b) = args.width_m {
-        super::check_flag(check::positive("--width-m", b, "m, effective width b_eff"))?;
+        // A micrometre: narrower is no ribbon (1e-320 m gave a bubble of exactly 0); the
+        // upper limit is the model's range of validity, checked per wind below.
+        super::check_flag(check::at_least(
+            "--width-m",
+            b,
+            MIN_WIDTH_M,
+            "m, effective width b_eff",
+        ))?;
         aero.effective_width_m = b;
     }
     let winds: Vec<f64> = if args.wind_m_s.is_empty() {

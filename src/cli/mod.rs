@@ -187,6 +187,7 @@ impl From<ScenarioError> for Failure {
 }
 
 pub fn run(cli: Cli) -> Result<(), Failure> {
+    space_elevator::scenario::forget_inputs();
     match cli.command {
         Some(Command::Design(args)) => design::run(*args),
         Some(Command::Selftest) => selftest::run(),
@@ -309,6 +310,7 @@ pub fn emit(text: &str) -> Result<(), Failure> {
 /// path is not a regular file (a directory, a device such as /dev/null, a fifo: the user chose
 /// it, and it is never replaced), exit 1 when writing fails.
 pub fn write_output(path: &std::path::Path, bytes: &[u8]) -> Result<(), Failure> {
+    not_an_input("the output", path)?;
     space_elevator::output::write_atomic(path, bytes).map_err(|e| {
         if e.kind() == std::io::ErrorKind::InvalidInput {
             Failure::input(anyhow::Error::new(e))
@@ -316,6 +318,21 @@ pub fn write_output(path: &std::path::Path, bytes: &[u8]) -> Result<(), Failure>
             Failure::run(anyhow::Error::new(e).context(format!("cannot write {}", path.display())))
         }
     })
+}
+
+/// Refuses (exit 2) an output path that is a file this process read as input, compared by
+/// device and inode (so a link or another spelling of it is caught too): "--out X.toml is the
+/// scenario file X.toml".
+pub fn not_an_input(flag: &str, path: &std::path::Path) -> Result<(), Failure> {
+    match space_elevator::scenario::input_read_at(path) {
+        Some(input) => Err(Failure::input(anyhow::anyhow!(
+            "{flag} {} is the scenario file {}: writing it would destroy an input; choose \
+             another path",
+            path.display(),
+            input.display()
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// Creates an output folder, naming it in the error (exit 2: the user chose the path).
@@ -335,6 +352,7 @@ pub fn create_output_dir(dir: &std::path::Path) -> Result<(), Failure> {
 /// directory or device (as [`write_output`] refuses), in a folder that exists and takes a
 /// new file. Bad input (exit 2) naming `flag` otherwise.
 pub fn check_output_file(flag: &str, path: &std::path::Path) -> Result<(), Failure> {
+    not_an_input(flag, path)?;
     space_elevator::output::check_replaceable(path)
         .map_err(|e| Failure::input(anyhow::anyhow!("{flag}: {e}")))?;
     let folder = folder_of(path);

@@ -54,6 +54,9 @@ impl BasisArg {
 /// The scenario's model's own report (its registry entry's `modes_report`).
 pub fn run(args: ModesArgs) -> Result<(), Failure> {
     let s = args.scenario.load(args.flags.overrides())?;
+    if let Some(path) = &args.shapes_csv {
+        super::check_output_file("--shapes-csv", path)?;
+    }
     let request = ModesRequest {
         longitudinal_modes: args.longitudinal_modes,
         lateral_modes: args.lateral_modes,

@@ -45,12 +45,14 @@ pub fn stability(args: StabilityArgs) -> Result<(), Failure> {
         .climber_kg
         .or(scenario.climbers.first().map(|c| c.mass_kg))
         .unwrap_or(800.0);
-    if !(m_e.is_finite() && m_e > 0.0) {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--climber-kg must be > 0 (kg), found {}",
-            check::show(m_e)
-        )));
-    }
+    // The bounds of a scenario's climbers[].mass_kg.
+    super::check_flag(check::within(
+        "--climber-kg",
+        m_e,
+        space_elevator::scenario::MIN_CLIMBER_MASS_KG,
+        space_elevator::scenario::MAX_CLIMBER_MASS_KG,
+        "kg",
+    ))?;
     let model = bare_model(&scenario)?;
     let st = model.stability(m_e);
     let w = model.libration_frequency();
@@ -246,6 +248,17 @@ fn check_line(c: &Check, of: f64, what: &str) -> String {
     )
 }
 
+impl PlanOutput {
+    /// Refuses a --write path that cannot be written (or is the scenario read) before the
+    /// plan is computed (exit 2).
+    fn check(&self) -> Result<(), Failure> {
+        match &self.write {
+            Some(path) => super::check_output_file("--write", path),
+            None => Ok(()),
+        }
+    }
+}
+
 /// Writes the plan (validated: loaded back and built) if asked, and prints its text.
 fn finish_plan(mut text: String, scenario: &Scenario, output: &PlanOutput) -> Result<(), Failure> {
     validated(scenario)?;
@@ -373,6 +386,9 @@ fn correct_cancel(
     Ok((best.0, best.1, runs))
 }
 
+/// Smallest libration amplitude `plan cancel` takes (rad).
+const MIN_CANCEL_AMPLITUDE_RAD: f64 = 1e-9;
+
 /// The flags of `plan cancel` in their ranges (exit 2 naming the flag otherwise).
 fn check_cancel_flags(alpha_res_rad: f64, from: f64, to: f64, n: u32) -> Result<(), Failure> {
     if !(0.0..=1.0).contains(&from) || !(0.0..=1.0).contains(&to) || from == to {
@@ -387,11 +403,14 @@ fn check_cancel_flags(alpha_res_rad: f64, from: f64, to: f64, n: u32) -> Result<
             "--n must be ≥ 1 (libration periods in transit), found 0"
         )));
     }
-    // One range, in one message: (0, max] (0 has no libration to cancel).
-    if !(alpha_res_rad > 0.0 && alpha_res_rad <= MAX_LIBRATION_AMPLITUDE_RAD) {
+    // One range, in one message: [1e-9, max] (a smaller amplitude needs a climber of less
+    // than a gram: 1e-320 rad gave m_e = 0.00 kg).
+    if !(alpha_res_rad >= MIN_CANCEL_AMPLITUDE_RAD && alpha_res_rad <= MAX_LIBRATION_AMPLITUDE_RAD)
+    {
         return Err(Failure::input(anyhow::anyhow!(
-            "--alpha-res-rad must be in (0, {}] (rad, a libration amplitude to cancel: \
+            "--alpha-res-rad must be in [{}, {}] (rad, a libration amplitude to cancel: \
              Eqs. 4.32–4.34 are small-angle), found {}",
+            check::show(MIN_CANCEL_AMPLITUDE_RAD),
             check::show(MAX_LIBRATION_AMPLITUDE_RAD),
             check::show(alpha_res_rad)
         )));
@@ -406,6 +425,7 @@ fn plan_cancel(
     output: PlanOutput,
 ) -> Result<(), Failure> {
     let s = scenario.load(Vec::new())?;
+    output.check()?;
     check_cancel_flags(alpha_res_rad, from, to, n)?;
     let rigid = bare_model(&s)?;
     let l = rigid.l0;
@@ -542,6 +562,7 @@ fn plan_phase(
     output: PlanOutput,
 ) -> Result<(), Failure> {
     let s = scenario.load(Vec::new())?;
+    output.check()?;
     if !(1..=MAX_PHASED_CLIMBERS).contains(&climbers) {
         return Err(Failure::input(anyhow::anyhow!(
             "--climbers must be in [1, {MAX_PHASED_CLIMBERS}], found {climbers}"

@@ -118,10 +118,12 @@ pub fn run(args: SweepArgs) -> Result<(), Failure> {
         Some(s) => PathBuf::from(format!("sweep-part-{}-of-{}.csv", s.index, s.count)),
         None => PathBuf::from("sweep.csv"),
     });
-    check_out(&out)?;
     let origin = path.display().to_string();
     let text =
         space_elevator::scenario::without_keys(&read_scenario(&path)?, &origin, &args.unset)?;
+    // After the scenario is read: an --out that is the scenario file is refused too.
+    space_elevator::scenario::record_input(&path);
+    check_out(&out)?;
     let study = Study {
         scenario_text: text,
         origin,

@@ -33,6 +33,11 @@ pub use ribbon::Ribbon;
 /// linear elastic energy of Ch. 5).
 pub const MAX_NOMINAL_STRAIN: f64 = 0.1;
 
+/// Largest maximum cross-section A_m accepted (m²), `ribbon.max_area_m2`: 1 m², 100,000
+/// times the thesis's 10 mm²; the ribbon would weigh about 1e8 t (the thesis's 990 t scaled),
+/// beyond anything that can be built or lifted. 1e300 m² gave a ribbon mass of 9.9e301 t.
+pub const MAX_AREA_M2: f64 = 1.0;
+
 /// The least mass a design must be able to carry (kg): m_e,max/ν = σ0 A0/(μ/R² − Ω²R) of
 /// Eq. (2.29) with the whole nominal stress as margin. Below a kilogram the ribbon carries no
 /// climber (the thesis's carries 5.9 t); every model and `design` refuse it.

@@ -1,10 +1,10 @@
 //! The ribbon of a design (Ch. 2): radius, taper, section, masses and the climber limit.
 
 use super::{
-    calc, err, positive, validate_earth, DesignError, RibbonParams, MAX_NOMINAL_STRAIN,
-    MIN_CARRIED_MASS_KG, NEGLIGIBLE_TAPER_EXPONENT,
+    calc, err, positive, validate_earth, DesignError, RibbonParams, MAX_AREA_M2,
+    MAX_NOMINAL_STRAIN, MIN_CARRIED_MASS_KG, NEGLIGIBLE_TAPER_EXPONENT,
 };
-use crate::check::show;
+use crate::check::{self, show};
 use crate::earth::Earth;
 use crate::quadrature::GaussLegendre;
 
@@ -142,11 +142,14 @@ impl Ribbon {
             p.modulus_pa,
             "Pa, modulus of elasticity E",
         )?;
-        positive(
+        check::above_within(
             "ribbon.max_area_m2",
             p.max_area_m2,
+            0.0,
+            MAX_AREA_M2,
             "m², maximum cross-section A_m",
-        )?;
+        )
+        .map_err(|(key, message)| DesignError { key, message })?;
         let strain = p.stress_pa / p.modulus_pa;
         if strain > MAX_NOMINAL_STRAIN {
             return Err(err(
@@ -169,7 +172,7 @@ impl Ribbon {
                     "= {} km is too short: the ribbon must reach beyond the geosynchronous \
                      radius (L + R > R_G, i.e. L > {} km), or no counterweight can balance it",
                     show(p.length_m / 1e3),
-                    show((rg - earth.radius_m) / 1e3)
+                    calc((rg - earth.radius_m) / 1e3)
                 ),
             ));
         }

@@ -22,8 +22,12 @@ pub struct WriteError {
     pub message: String,
 }
 
-/// Checks that `dir` may be written (absent, an empty folder, or any folder with
-/// [`Existing::Replace`]) before anything is computed.
+/// The files every report folder holds ([`report_files`]): a folder without them is not a
+/// previous report, and `--force` does not replace it.
+pub const REPORT_MARKERS: [&str; 2] = ["report.md", "report.json"];
+
+/// Checks that `dir` may be written (absent, an empty folder, or with [`Existing::Replace`]
+/// a folder holding a previous report, [`REPORT_MARKERS`]) before anything is computed.
 pub fn check_out_dir(dir: &Path, existing: Existing) -> Result<(), WriteError> {
     let usage = |m: String| WriteError {
         usage: true,
@@ -50,8 +54,16 @@ pub fn check_out_dir(dir: &Path, existing: Existing) -> Result<(), WriteError> {
                 .map_err(|e| usage(format!("--out {}: {e}", dir.display())))?
                 .next()
                 .is_none();
-            if empty || existing == Existing::Replace {
+            let previous_report = REPORT_MARKERS.iter().all(|f| dir.join(f).is_file());
+            if empty || (existing == Existing::Replace && previous_report) {
                 Ok(())
+            } else if existing == Existing::Replace {
+                Err(usage(format!(
+                    "--out {} holds no previous report (no {}): --force replaces only a folder \
+                     a report was written into, or an empty one; choose a new folder",
+                    dir.display(),
+                    REPORT_MARKERS.join(" and ")
+                )))
             } else {
                 Err(usage(format!(
                     "--out {} is a folder that is not empty; choose a new folder or pass --force to replace it whole",
@@ -144,6 +156,11 @@ mod tests {
         std::fs::write(out.join("a"), "x").unwrap();
         let e = check_out_dir(&out, Existing::Refuse).unwrap_err();
         assert!(e.usage && e.message.contains("--force"), "{e}");
+        let e = check_out_dir(&out, Existing::Replace).unwrap_err();
+        assert!(e.usage && e.message.contains("no previous report"), "{e}");
+        for f in REPORT_MARKERS {
+            std::fs::write(out.join(f), "x").unwrap();
+        }
         assert!(check_out_dir(&out, Existing::Replace).is_ok());
         let e = check_out_dir(&out.join("a"), Existing::Replace).unwrap_err();
         assert!(e.usage && e.message.contains("not a folder"), "{e}");

@@ -340,6 +340,15 @@ pub const MAX_CLIMBER_SPEED_KM_H: f64 = 36_000.0;
 /// (1e300 kg) only make the integration fail.
 pub const MAX_CLIMBER_MASS_KG: f64 = 1.0e6;
 
+/// Lightest climber accepted (kg): 1 kg. A subnormal mass (1e-320 kg) gives a thrust of 0 and
+/// a climber that moves nothing; lighter than a kilogram is no climber of a ribbon.
+pub const MIN_CLIMBER_MASS_KG: f64 = 1.0;
+
+/// Range of `run.output_interval_s` and `run.max_step_s` (s): from 1 µs (below it a time in
+/// model units τ = Ωt, Ω ≈ 7.3e-5 rad/s, is a subnormal or 0 and the solver has no step) to
+/// 1e12 s, about 32,000 years.
+pub const TIME_STEP_RANGE_S: (f64, f64) = (1e-6, 1e12);
+
 /// The smallest absolute tolerance accepted, as a fraction of the key's ceiling (e.g.
 /// `run.atol_alpha_rad` in [1e-21, 0.1] rad): twenty orders of magnitude of error control, and
 /// error weights that stay finite.
@@ -460,7 +469,7 @@ fn check_row_count(duration_s: f64, output_interval_s: f64) -> Result<(), SpecEr
                 "= {} s at run.output_interval_s = {} s gives {} output rows; the limit is {MAX_OUTPUT_ROWS} rows: shorten the run or raise run.output_interval_s",
                 check::show(duration_s),
                 check::show(output_interval_s),
-                check::show(rows.ceil())
+                check::show_sig(rows.ceil(), 6)
             ),
         ));
     }
@@ -471,8 +480,13 @@ impl ClimberSpec {
     /// The climber in model units (τ = Ωt, fractions of L0), or the key and reason of an error
     /// (keys relative to this climber).
     pub fn to_climber(&self, omega: f64, length_m: f64) -> Result<Climber, SpecError> {
-        check::positive("mass_kg", self.mass_kg, "kg")?;
-        check::within("mass_kg", self.mass_kg, 0.0, MAX_CLIMBER_MASS_KG, "kg")?;
+        check::within(
+            "mass_kg",
+            self.mass_kg,
+            MIN_CLIMBER_MASS_KG,
+            MAX_CLIMBER_MASS_KG,
+            "kg",
+        )?;
         check::non_negative("start_s", self.start_s, "s")?;
         let inline = self.to_fraction.is_some()
             || self.to_altitude_m.is_some()
@@ -537,7 +551,7 @@ impl ClimberSpec {
                         format!(
                             "= {} s overlaps the previous leg, which ends (with dwell) at {} s",
                             check::show(s),
-                            check::show(t + l.dwell_s)
+                            check::show_sig(t + l.dwell_s, 6)
                         ),
                     ))
                 }
@@ -568,7 +582,14 @@ impl RunParams {
     /// at most [`MAX_OUTPUT_ROWS`] output rows, max_order 1–5 (BDF) or 1–12 (Adams).
     pub fn validate(&self) -> Result<(), SpecError> {
         let key = |k: &str| format!("run.{k}");
-        check::positive(&key("output_interval_s"), self.output_interval_s, "s")?;
+        let (step_lo, step_hi) = TIME_STEP_RANGE_S;
+        check::within(
+            &key("output_interval_s"),
+            self.output_interval_s,
+            step_lo,
+            step_hi,
+            "s",
+        )?;
         if let Some(d) = self.duration_s {
             check::positive(&key("duration_s"), d, "s")?;
             check_row_count(d, self.output_interval_s)?;
@@ -624,7 +645,7 @@ impl RunParams {
             }
         }
         if let Some(h) = self.max_step_s {
-            check::positive(&key("max_step_s"), h, "s")?;
+            check::within(&key("max_step_s"), h, step_lo, step_hi, "s")?;
         }
         if self.max_steps == 0 {
             return Err((
