@@ -529,3 +529,188 @@ fn errors_name_the_range_and_the_key_given() {
         &["real", "link"],
     );
 }
+
+#[test]
+fn inputs_absurd_values_are_refused_with_one_range() {
+    let fig = scenario("thesis-fig4-2.toml");
+    let pendulum = scenario("pendulum.toml");
+    let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
+        (
+            vec!["stability", &fig, "--climber-kg", "1e300"],
+            vec!["--climber-kg", "[1, 1e6] (kg)", "found 1e300"],
+        ),
+        (
+            vec!["stability", &fig, "--climber-kg", "1e30"],
+            vec!["--climber-kg", "[1, 1e6] (kg)"],
+        ),
+        (
+            vec!["design", "--max-area-mm2", "1e300"],
+            vec!["ribbon.max_area_m2", "(0, 1] (m²"],
+        ),
+        (
+            vec!["run", &pendulum, "--set", "pendulum.tip_mass_kg=1e300"],
+            vec!["pendulum.tip_mass_kg", "[1, 1e12] (kg)"],
+        ),
+        (
+            vec!["run", &pendulum, "--set", "pendulum.tip_mass_kg=1e-320"],
+            vec!["pendulum.tip_mass_kg", "[1, 1e12] (kg)"],
+        ),
+        (
+            vec!["run", &fig, "--set", "climbers[0].mass_kg=1e-320"],
+            vec!["climbers[0].mass_kg", "[1, 1e6] (kg)"],
+        ),
+        (
+            vec!["run", &fig, "--set", "climbers[0].mass_kg=-0"],
+            vec!["climbers[0].mass_kg", "[1, 1e6] (kg)", "found 0"],
+        ),
+        (
+            vec!["bubble", "--width-m", "1e-320"],
+            vec!["--width-m", "≥ 1e-6 (m"],
+        ),
+        (
+            vec!["plan", "cancel", &fig, "--alpha-res-rad", "1e-320"],
+            vec!["--alpha-res-rad", "[1e-9, "],
+        ),
+        (
+            vec!["run", &fig, "--set", "run.output_interval_s=1e-320"],
+            vec!["run.output_interval_s", "[1e-6, 1e12] (s)"],
+        ),
+        (
+            vec!["run", &fig, "--set", "run.max_step_s=1e-320"],
+            vec!["run.max_step_s", "[1e-6, 1e12] (s)"],
+        ),
+    ];
+    for (args, needles) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        let mut args = args.clone();
+        if args[0] == "run" {
+            args.extend(["--out", "o"]);
+        }
+        refused_in(dir.path(), &args, &needles, &[]);
+        let (_, err) = run_in(dir.path(), &args);
+        assert!(!err.contains("must be > 0"), "{args:?}: two ranges: {err}");
+    }
+}
+
+#[test]
+fn inputs_computed_numbers_in_messages_have_six_digits() {
+    let fig = scenario("thesis-fig4-2.toml");
+    refused(&["design", "--length-km", "1e-320"], &["L > 35786 km"]);
+    refused(
+        &["run", &fig, "--set", "run.duration_s=1e300", "--out", "o"],
+        &["2.77778e296 output rows"],
+    );
+}
+
+#[test]
+fn inputs_negative_zero_is_printed_as_zero() {
+    let out = bin().args(["bubble", "--wind-m-s", "0"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(!text.contains("-0.0"), "{text}");
+}
+
+#[test]
+fn inputs_output_folders_are_checked_before_computing() {
+    refused(
+        &[
+            "plan",
+            "cancel",
+            &scenario("thesis-fig4-2.toml"),
+            "--alpha-res-rad",
+            "5e-4",
+            "--write",
+            "nodir/p.toml",
+        ],
+        &["--write nodir/p.toml", "create it first"],
+    );
+    refused(
+        &[
+            "modes",
+            &scenario("fem-fig4-2.toml"),
+            "--set",
+            "finite_element.elements=20",
+            "--shapes-csv",
+            "nodir/s.csv",
+        ],
+        &["--shapes-csv nodir/s.csv", "create it first"],
+    );
+}
+
+#[test]
+fn inputs_an_output_that_is_an_input_is_refused() {
+    let cases: [(&str, &[&str]); 4] = [
+        (
+            "thesis-fig4-2.toml",
+            &[
+                "sweep",
+                "X.toml",
+                "--param",
+                "climbers[0].mass_kg=500,600",
+                "--out",
+                "X.toml",
+            ],
+        ),
+        (
+            "fem-fig4-2.toml",
+            &[
+                "modes",
+                "X.toml",
+                "--set",
+                "finite_element.elements=20",
+                "--shapes-csv",
+                "X.toml",
+            ],
+        ),
+        (
+            "thesis-fig4-2.toml",
+            &[
+                "plan",
+                "cancel",
+                "X.toml",
+                "--alpha-res-rad",
+                "5e-4",
+                "--write",
+                "./X.toml",
+            ],
+        ),
+        (
+            "thesis-fig4-2.toml",
+            &["launch", "X.toml", "--plot", "X.toml"],
+        ),
+    ];
+    for (name, args) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        let x = dir.path().join("X.toml");
+        std::fs::copy(scenario(name), &x).unwrap();
+        let before = std::fs::read(&x).unwrap();
+        refused_in(
+            dir.path(),
+            args,
+            &["is the scenario file X.toml"],
+            &["X.toml"],
+        );
+        assert_eq!(
+            std::fs::read(&x).unwrap(),
+            before,
+            "{args:?} changed X.toml"
+        );
+    }
+}
+
+#[test]
+fn inputs_force_replaces_only_a_previous_report() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("d")).unwrap();
+    std::fs::write(dir.path().join("d/notes.txt"), "mine").unwrap();
+    let (code, err) = run_in(
+        dir.path(),
+        &["reproduce", "--only", "ch2", "--out", "d", "--force"],
+    );
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("no previous report"), "{err}");
+    assert_eq!(
+        std::fs::read(dir.path().join("d/notes.txt")).unwrap(),
+        b"mine"
+    );
+}
