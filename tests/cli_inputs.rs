@@ -80,7 +80,7 @@ fn speeds_and_winds_beyond_physical_limits_are_refused() {
             "--set",
             "climbers[0].mass_kg=1e300",
         ],
-        &["climbers[0].mass_kg", "[0, 1000000] (kg)", "1e300"],
+        &["climbers[0].mass_kg", "[1, 1000000] (kg)", "1e300"],
     );
     // Too slow, or all ramp: no finite leg times in model units.
     refused(

@@ -508,11 +508,11 @@ fn errors_name_the_range_and_the_key_given() {
         ],
         &["--column residual_libration_rad: a default column"],
     );
-    // One range for --alpha-res-rad, 0 included.
+    // One range for --alpha-res-rad, 0 below it.
     for bad in ["0", "1"] {
         refused(
             &["plan", "cancel", "--alpha-res-rad", bad, "--n", "3"],
-            &["--alpha-res-rad must be in (0, 0.1] (rad"],
+            &["--alpha-res-rad must be in [1e-9, 0.1] (rad"],
         );
     }
     // A symbolic link to a folder as reproduce's --out says what it is.
@@ -537,11 +537,11 @@ fn inputs_absurd_values_are_refused_with_one_range() {
     let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
         (
             vec!["stability", &fig, "--climber-kg", "1e300"],
-            vec!["--climber-kg", "[1, 1e6] (kg)", "found 1e300"],
+            vec!["--climber-kg", "[1, 1000000] (kg)", "found 1e300"],
         ),
         (
             vec!["stability", &fig, "--climber-kg", "1e30"],
-            vec!["--climber-kg", "[1, 1e6] (kg)"],
+            vec!["--climber-kg", "[1, 1000000] (kg)"],
         ),
         (
             vec!["design", "--max-area-mm2", "1e300"],
@@ -557,11 +557,11 @@ fn inputs_absurd_values_are_refused_with_one_range() {
         ),
         (
             vec!["run", &fig, "--set", "climbers[0].mass_kg=1e-320"],
-            vec!["climbers[0].mass_kg", "[1, 1e6] (kg)"],
+            vec!["climbers[0].mass_kg", "[1, 1000000] (kg)"],
         ),
         (
             vec!["run", &fig, "--set", "climbers[0].mass_kg=-0"],
-            vec!["climbers[0].mass_kg", "[1, 1e6] (kg)", "found 0"],
+            vec!["climbers[0].mass_kg", "[1, 1000000] (kg)", "found 0"],
         ),
         (
             vec!["bubble", "--width-m", "1e-320"],

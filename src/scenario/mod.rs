@@ -693,8 +693,8 @@ impl Scenario {
                 message: format!(
                     "must be in [{}, {}] (rad/s, |α̇| ≤ 0.5 Ω: a faster start swings the ribbon \
                      beyond the model's |α| ≤ 0.5 rad), found {}",
-                    crate::check::show(-rate_max),
-                    crate::check::show(rate_max),
+                    crate::check::show_sig(-rate_max, 6),
+                    crate::check::show_sig(rate_max, 6),
                     crate::check::show(i.alpha_rate_rad_s)
                 ),
             });
