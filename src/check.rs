@@ -180,7 +180,7 @@ mod tests {
         assert_eq!(show(9999999.0), "9999999");
         assert_eq!(show(-0.0), "0");
         assert_eq!(show_fixed(-0.0, 2), "0.00");
-        assert_eq!(show_fixed(-1e-6, 3), "0.000");
+        assert_eq!(show_fixed(-0.002, 2), "0.00");
         assert_eq!(show_fixed(-0.5, 1), "-0.5");
         assert_eq!(show_sig(-0.0, 6), "0");
         assert_eq!(show(5e-324), "5e-324");

@@ -266,9 +266,9 @@ fn plan_cancel_advice_follows_eq_4_34() {
         .stderr(predicate::str::contains("--climbers must be in [1, 1000]"));
     for (bad, needle) in [
         // One range in every message (issue 20, item 12).
-        ("1e300", "(0, 0.1] (rad"),
+        ("1e300", "[1e-9, 0.1] (rad"),
         ("NaN", "found NaN"),
-        ("0", "(0, 0.1] (rad"),
+        ("0", "[1e-9, 0.1] (rad"),
     ] {
         bin()
             .args(["plan", "cancel", "--alpha-res-rad", bad])

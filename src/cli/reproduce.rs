@@ -44,8 +44,8 @@ pub fn run(args: ReproduceArgs) -> Result<(), Failure> {
         }
     };
     // The folder is checked before anything is computed.
-    check_out_dir(&args.out, existing).map_err(write_failure)?;
     check_replaceable_folder(&args.out)?;
+    check_out_dir(&args.out, existing).map_err(write_failure)?;
     let threads = args
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
