@@ -405,8 +405,7 @@ fn check_cancel_flags(alpha_res_rad: f64, from: f64, to: f64, n: u32) -> Result<
     }
     // One range, in one message: [1e-9, max] (a smaller amplitude needs a climber of less
     // than a gram: 1e-320 rad gave m_e = 0.00 kg).
-    if !(alpha_res_rad >= MIN_CANCEL_AMPLITUDE_RAD && alpha_res_rad <= MAX_LIBRATION_AMPLITUDE_RAD)
-    {
+    if !(MIN_CANCEL_AMPLITUDE_RAD..=MAX_LIBRATION_AMPLITUDE_RAD).contains(&alpha_res_rad) {
         return Err(Failure::input(anyhow::anyhow!(
             "--alpha-res-rad must be in [{}, {}] (rad, a libration amplitude to cancel: \
              Eqs. 4.32–4.34 are small-angle), found {}",
