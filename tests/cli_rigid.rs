@@ -207,7 +207,7 @@ fn bad_climbers_and_winds_exit_2_naming_the_key() {
     let climber = |extra: &str| format!("{BASE}[[climbers]]\n{extra}\n");
     let cases: Vec<(String, Vec<&str>)> = vec![
         (climber("mass_kg = 800.0\nto_fraction = 1.0\nspeed_km_h = 280.0\ntime_ratio = 0.1"), vec!["climbers[0].mass_kg", "m_e,max", "1.350", "accept_overstress"]),
-        (climber("mass_kg = -1.0\nto_fraction = 1.0\nspeed_km_h = 280.0\ntime_ratio = 0.1"), vec!["climbers[0].mass_kg", "> 0"]),
+        (climber("mass_kg = -1.0\nto_fraction = 1.0\nspeed_km_h = 280.0\ntime_ratio = 0.1"), vec!["climbers[0].mass_kg", "[1, 1000000] (kg)"]),
         (climber("mass_kg = 500.0\nto_fraction = 1.2\nspeed_km_h = 280.0\ntime_ratio = 0.1"), vec!["climbers[0].to_fraction", "[0, 1]"]),
         (climber("mass_kg = 500.0\nfrom_altitude_m = -5.0\nto_fraction = 1.0\nspeed_km_h = 280.0\ntime_ratio = 0.1"), vec!["climbers[0].from_altitude_m"]),
         (climber("mass_kg = 500.0\nto_fraction = 1.0\nspeed_km_h = 0.0\ntime_ratio = 0.1"), vec!["climbers[0].speed_km_h", "km/h"]),
