@@ -51,7 +51,7 @@ pub struct LaunchArgs {
 
 fn km(m: f64) -> String {
     if m.is_finite() {
-        format!("{:.1}", m / 1e3)
+        check::show_fixed(m / 1e3, 1)
     } else {
         "inf".into()
     }
@@ -208,7 +208,7 @@ fn circular_radii(
                 "--circular-radius-km must be in ({}, {}) km (above the Earth's radius, below \
                  twice the highest release radius of this ribbon), found {}",
                 check::show(earth.radius_m / 1e3),
-                check::show(2.0 * top / 1e3),
+                check::show_sig(2.0 * top / 1e3, 6),
                 check::show(r / 1e3)
             )));
         }

@@ -375,7 +375,7 @@ pub(super) fn check_size(duration_s: f64, run: &RunParams, width: usize) -> Resu
              run.output_interval_s or shorten run.duration_s",
             show(duration_s),
             show(run.output_interval_s),
-            show(rows.ceil())
+            crate::check::show_sig(rows.ceil(), 6)
         )));
     }
     Ok(())
