@@ -987,3 +987,36 @@ fn maxima_come_from_the_solution_not_the_output_rows() {
     assert_eq!(short.last_arrival_days, None);
     assert_eq!(short.post_arrival_max_abs_libration_rad, None);
 }
+
+/// A ribbon that starts at rest has root functions (α', the base velocity, the tip's radial
+/// rate) that are exactly zero at t = 0; SUNDIALS reported a root there again and again
+/// without advancing (the undamped 20-element ribbon under an ESDIRK at rtol 1e-8: 360,000
+/// roots at t = 0 and 16 GB before it was stopped). The run's root functions are never
+/// exactly zero now (nor below 1e-150 in magnitude), and a root reported at one time over and over is an error, not a hang.
+#[test]
+fn a_ribbon_starting_at_rest_under_an_esdirk_does_not_stall_on_roots_at_t0() {
+    let overrides = [
+        "finite_element.elements=20",
+        "run.method=ARKODE_ESDIRK436L2SA_6_3_4",
+        "run.rtol=1e-8",
+        "run.atol_modal=1e-11",
+    ];
+    let edits = space_elevator::scenario::Edits {
+        unset: vec!["run.max_order".into()],
+        overrides: overrides
+            .iter()
+            .map(|o| Override::parse(o).unwrap())
+            .collect(),
+        method: None,
+    };
+    let path = std::path::Path::new("scenarios/bench/fem-fig4-2-1000.toml");
+    let (s, _) = Scenario::load_edited(Some(path), &edits).unwrap();
+    let r = space_elevator::run::run_scenario(&s, &mut |_| {}).unwrap();
+    let steps = r.summary.solver.steps;
+    assert!((1..2_000).contains(&steps), "{steps} steps");
+    let last = *r.table.column("t_s").unwrap().last().unwrap();
+    assert!(
+        (last - 86_400.0).abs() < 1e-6,
+        "ended at {last} s (the file runs 1 day)"
+    );
+}

@@ -104,18 +104,10 @@ impl<'a> WithRoots<'a> {
                 } => {
                     let p = self.model.payload_state(climber, tau, y).position_m;
                     // km, so that the root function is of order one.
-                    let g = ((p[0] * p[0] + p[1] * p[1]).sqrt() - self.radius_m - altitude_m) / 1e3;
                     // The distance from Earth's centre is rounded to about 1 nm (an ulp of
                     // 6,400 km): a slow climber (low in its first ramp) stays at exactly the
-                    // root's altitude for longer than SUNDIALS's root tolerance, whose check
-                    // after the root then fails ("Root found at and very near t"). An exact
-                    // zero counts as just above: the root is where the altitude is first
-                    // reached (within that rounding) and no value is ever exactly zero.
-                    if g == 0.0 {
-                        f64::MIN_POSITIVE
-                    } else {
-                        g
-                    }
+                    // root's altitude for a while, a zero that `floor_roots` below moves off.
+                    ((p[0] * p[0] + p[1] * p[1]).sqrt() - self.radius_m - altitude_m) / 1e3
                 }
             };
         }
@@ -167,9 +159,43 @@ impl<'a> WithRoots<'a> {
             }
             self.model.validity_margins(y, &mut g[first..first + nv]);
         }
-        Ok(())
+        floor_roots(tau, g)
     }
 }
+
+/// No root function is ever exactly zero, nor smaller in magnitude than [`ROOT_FLOOR`]: a value
+/// below it counts as ±`ROOT_FLOOR` (an exact zero as +), and a NaN is an error. A run's root
+/// functions rest on zero in several ways — α' and every rate of a ribbon that starts at rest,
+/// a slack element's stress rate, the altitude of a slow climber rounded to an ulp of Earth's
+/// radius — and SUNDIALS's check after a root treats a zero at the root's time specially: a
+/// zero there and at a nearby time fails the run ("Root found at and very near t"), and a zero
+/// there with another function zero at the nearby time reports a root at the same time again,
+/// forever (the undamped 20-element ribbon under an ESDIRK at rtol 1e-8 returned 360,000
+/// roots at t = 0 and grew to 16 GB). SUNDIALS 6.4 also tests a sign change by the product of
+/// two values (its issue 57), which underflows to zero for tiny values (1e-308 × 1e-20): a
+/// change seen in one test and not the next returned roots with no function named, again at
+/// one time. With the floor, no product of two values underflows (1e-300 at least) and a root
+/// is where a function first changes sign, which is what every root of a run means. The floor
+/// keeps every sign, so it moves no root (the search brackets a sign change to SUNDIALS's time
+/// tolerance, whatever the values). A NaN would keep that search from ever ending (SUNDIALS's
+/// issue 258).
+fn floor_roots(tau: f64, g: &mut [f64]) -> Result<(), ModelError> {
+    for (k, v) in g.iter_mut().enumerate() {
+        if v.is_nan() {
+            return Err(ModelError::fatal(format!(
+                "root function {k} is not a number at τ = {}",
+                crate::check::show(tau)
+            )));
+        }
+        if v.abs() < ROOT_FLOOR {
+            *v = if *v < 0.0 { -ROOT_FLOOR } else { ROOT_FLOOR };
+        }
+    }
+    Ok(())
+}
+
+/// The smallest magnitude of a run's root function: see [`floor_roots`].
+const ROOT_FLOOR: f64 = 1e-150;
 
 /// Where each kind of root function sits among a run's root functions.
 #[derive(Debug, Clone, Copy)]
@@ -336,5 +362,45 @@ impl Roots for WithRoots<'_> {
     }
     fn root_values(&mut self, tau: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
         self.values(tau, y, g)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{floor_roots, ROOT_FLOOR};
+
+    #[test]
+    fn root_values_keep_their_sign_above_the_floor_and_a_nan_is_an_error() {
+        let mut g = [
+            0.0,
+            -0.0,
+            1e-300,
+            -1e-300,
+            f64::MIN_POSITIVE,
+            1e-20,
+            -3.5,
+            5e-324,
+        ];
+        floor_roots(1.0, &mut g).unwrap();
+        assert_eq!(
+            g,
+            [
+                ROOT_FLOOR,
+                ROOT_FLOOR,
+                ROOT_FLOOR,
+                -ROOT_FLOOR,
+                ROOT_FLOOR,
+                1e-20,
+                -3.5,
+                ROOT_FLOOR
+            ]
+        );
+        // No product of two floored values underflows to zero (SUNDIALS's sign test).
+        assert!(g.iter().all(|a| g.iter().all(|b| a * b != 0.0)));
+        let e = floor_roots(2.0, &mut [1.0, f64::NAN]).unwrap_err();
+        assert!(
+            format!("{e}").contains("root function 1 is not a number"),
+            "{e}"
+        );
     }
 }

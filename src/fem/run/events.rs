@@ -44,14 +44,12 @@ impl Extrema for FemModel {
         rate[0] = y[self.d + 1];
         rate[1] = self.tip_extension_rate(y);
         if rate.len() > 2 {
-            // A slack element's stress rate is exactly zero for as long as it stays slack: a
-            // root function that rests on zero makes SUNDIALS's root check fail ("root found
-            // at and very near t"), so an exact zero counts as just above.
-            let off_zero = |r: f64| if r == 0.0 { f64::MIN_POSITIVE } else { r };
+            // A slack element's stress rate is exactly zero for as long as it stays slack; the
+            // run's root functions count an exact zero as just above (run::roots::floor_roots).
             let (_, e) = self.largest_stress(y);
-            rate[2] = off_zero(self.undamped_stress_rate(e, y));
+            rate[2] = self.undamped_stress_rate(e, y);
             let (_, e) = self.least_stress(y);
-            rate[3] = off_zero(self.undamped_stress_rate(e, y));
+            rate[3] = self.undamped_stress_rate(e, y);
         }
     }
 }

@@ -45,6 +45,9 @@ pub(super) fn drive<'a, S: Stepper<'a>>(
         stopped_at_root: false,
     };
     let mut t = t0;
+    // Root returns at one time, in a row: a guard against root functions that SUNDIALS reports
+    // at the same time again and again without advancing (see run::roots::floor_roots).
+    let mut same_time = (f64::NAN, 0usize);
     for &tout in output_times {
         if t == t0 && too_close(t0, tout) {
             let y = session.state();
@@ -61,6 +64,34 @@ pub(super) fn drive<'a, S: Stepper<'a>>(
                 break;
             }
             let fired = session.root_info(t)?;
+            same_time = if t == same_time.0 {
+                (t, same_time.1 + 1)
+            } else {
+                (t, 1)
+            };
+            if same_time.1 > MAX_ROOTS_AT_ONE_TIME {
+                let which: Vec<String> = fired
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, &f)| f != 0)
+                    .map(|(k, _)| k.to_string())
+                    .collect();
+                return Err(SolverError::Sundials {
+                    function: S::NAME,
+                    flag: S::ROOT_RETURN,
+                    flag_name: "a root return".into(),
+                    t,
+                    message: Some(format!(
+                        "{} reported {MAX_ROOTS_AT_ONE_TIME} times at this time without the \
+                         solution advancing",
+                        if which.is_empty() {
+                            "a root of no named root function was".to_string()
+                        } else {
+                            format!("roots of root functions {} were", which.join(", "))
+                        }
+                    )),
+                });
+            }
             let data = session.data().get();
             let stops = fired
                 .iter()
@@ -89,6 +120,10 @@ pub(super) fn drive<'a, S: Stepper<'a>>(
     solution.warnings = std::mem::take(&mut session.data().get().warnings);
     Ok(solution)
 }
+
+/// Root returns at one time accepted in a row (several functions with roots at the same time
+/// are returned together, once).
+const MAX_ROOTS_AT_ONE_TIME: usize = 100;
 
 fn push_derivative<'a, S: Stepper<'a>>(solution: &mut Solution, session: &S) {
     if let Some(yp) = session.derivative() {
