@@ -125,6 +125,34 @@ fn a_stderr_that_cannot_be_written_changes_nothing() {
     assert_eq!(full.status.code(), Some(2));
 }
 
+/// A stdout that cannot be written fails the command (exit 1, the reason on stderr), `--help`
+/// and `--version` too (they exited 0 with nothing printed); a usage error stays exit 2.
+#[test]
+fn a_stdout_that_cannot_be_written_fails_every_command_with_exit_1() {
+    for args in [
+        vec!["--help"],
+        vec!["--version"],
+        vec!["run", "--help"],
+        vec!["design"],
+        vec!["stability", "scenarios/thesis-fig4-2.toml"],
+    ] {
+        let out = bin().args(&args).stdout(dev_full()).output().unwrap();
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("cannot write to stdout"), "{args:?}: {err}");
+        let ok = bin().args(&args).output().unwrap();
+        assert_eq!(ok.status.code(), Some(0), "{args:?}");
+        assert!(!ok.stdout.is_empty(), "{args:?}");
+    }
+    let usage = bin()
+        .args(["run", "--no-such-flag"])
+        .stdout(dev_full())
+        .stderr(dev_full())
+        .output()
+        .unwrap();
+    assert_eq!(usage.status.code(), Some(2));
+}
+
 /// A small deterministic generator (xorshift64*) for the delays.
 struct Rng(u64);
 

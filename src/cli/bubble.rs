@@ -42,7 +42,7 @@ pub struct BubbleArgs {
 const MIN_WIDTH_M: f64 = 1e-6;
 
 pub fn run(args: BubbleArgs) -> Result<(), Failure> {
-    let s = args.scenario.load(args.flags.overrides())?;
+    let s = args.scenario.load(args.flags.overrides()?)?;
     let mut aero = s.aerodynamics.clone().unwrap_or_else(|| AeroParams {
         wind_eastward_m_s: Some(-30.0),
         ..AeroParams::default()

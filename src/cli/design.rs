@@ -54,33 +54,78 @@ pub struct DesignFlags {
 }
 
 impl DesignFlags {
-    /// The flags as scenario overrides in SI.
-    pub fn overrides(&self) -> Vec<Override> {
+    /// The flags as scenario overrides in SI; a flag whose value in SI is beyond the range of
+    /// a number (`--stress-gpa 1e300`) is an input error naming the flag.
+    pub fn overrides(&self) -> Result<Vec<Override>, Failure> {
         let conversions = [
-            ("ribbon.length_m", self.length_km, 1e3),
-            ("ribbon.stress_pa", self.stress_gpa, 1e9),
-            ("ribbon.density_kg_m3", self.density_kg_m3, 1.0),
-            ("ribbon.modulus_pa", self.modulus_gpa, 1e9),
-            ("ribbon.max_area_m2", self.max_area_mm2, 1e-6),
-            ("operations.climber_mass_kg", self.climber_kg, 1.0),
-            ("operations.max_stress_increase_fraction", self.nu, 1.0),
+            ("--length-km", "ribbon.length_m", self.length_km, 1e3),
+            ("--stress-gpa", "ribbon.stress_pa", self.stress_gpa, 1e9),
             (
+                "--density-kg-m3",
+                "ribbon.density_kg_m3",
+                self.density_kg_m3,
+                1.0,
+            ),
+            ("--modulus-gpa", "ribbon.modulus_pa", self.modulus_gpa, 1e9),
+            (
+                "--max-area-mm2",
+                "ribbon.max_area_m2",
+                self.max_area_mm2,
+                1e-6,
+            ),
+            (
+                "--climber-kg",
+                "operations.climber_mass_kg",
+                self.climber_kg,
+                1.0,
+            ),
+            (
+                "--nu",
+                "operations.max_stress_increase_fraction",
+                self.nu,
+                1.0,
+            ),
+            (
+                "--electricity-usd-per-mj",
                 "operations.electricity_usd_per_mj",
                 self.electricity_usd_per_mj,
                 1.0,
             ),
-            ("operations.efficiency", self.efficiency, 1.0),
-            ("operations.payload_fraction", self.payload_fraction, 1.0),
+            (
+                "--efficiency",
+                "operations.efficiency",
+                self.efficiency,
+                1.0,
+            ),
+            (
+                "--payload-fraction",
+                "operations.payload_fraction",
+                self.payload_fraction,
+                1.0,
+            ),
         ];
-        conversions
-            .into_iter()
-            .filter_map(|(key, v, factor)| v.map(|v| Override::number(key, v * factor)))
-            .collect()
+        let mut out = Vec::new();
+        for (flag, key, v, factor) in conversions {
+            let Some(v) = v else { continue };
+            let si = v * factor;
+            if v.is_finite() && !si.is_finite() {
+                return Err(Failure::input(anyhow::anyhow!(
+                    "{flag} {} is beyond the range of a number once converted to SI ({key} \
+                     = {} × {}: at most {})",
+                    show(v),
+                    show(v),
+                    show(factor),
+                    show(f64::MAX)
+                )));
+            }
+            out.push(Override::number(key, si));
+        }
+        Ok(out)
     }
 }
 
 pub fn run(args: DesignArgs) -> Result<(), Failure> {
-    let scenario = args.scenario.load(args.flags.overrides())?;
+    let scenario = args.scenario.load(args.flags.overrides()?)?;
     let report = DesignReport::new(scenario.earth, scenario.ribbon, scenario.operations)
         .map_err(Failure::input)?;
     if args.json {

@@ -52,9 +52,9 @@ enum Command {
     /// Design properties of Chapter 2: self-balanced length, taper, masses, climber limit,
     /// energy and cost (the default command: with no arguments it prints the thesis baseline).
     Design(Box<design::DesignArgs>),
-    /// Integrate a scenario — the rigid ribbon with mobile base (Chs. 3–4) or the elastic ribbon
-    /// (Ch. 5, `model = "elastic"`) — and write timeseries.csv, summary.json, manifest.json and
-    /// plot.svg.
+    /// Integrate a scenario on its model (`model` key: the rigid ribbon with mobile base of
+    /// Chs. 3–4, the elastic ribbon of Ch. 5, the finite element, the tethered pendulum) and
+    /// write timeseries.csv, summary.json, manifest.json and plot.svg.
     Run(Box<run::RunArgs>),
     /// Libration frequency W, M̄e, Eq. (4.10)'s coefficients and the eigenvalues of the
     /// linearised climber–ribbon system (Ch. 4.1).
@@ -70,8 +70,9 @@ enum Command {
     /// Orbits of payloads released from the ribbon (Ch. 6): free orbits by altitude, the
     /// parabolic and lowest useful release, circularisation costs, the effect of libration.
     Launch(Box<launch::LaunchArgs>),
-    /// Modes of the elastic ribbon (Ch. 5): longitudinal and lateral frequencies and shapes,
-    /// the linearised time-domain model with and without gyroscopic coupling, convergence.
+    /// Modes of the scenario's model: the elastic ribbon's longitudinal and lateral frequencies
+    /// and shapes (Ch. 5), its linearised model with and without gyroscopic coupling and their
+    /// convergence; the finite element's modes about its equilibrium.
     Modes(Box<modes::ModesArgs>),
     /// The wind bubble of the elastic ribbon (§5.5.4): steady lateral displacement of the
     /// aerodynamic mode against wind speed (Fig. 5.4).
@@ -97,7 +98,10 @@ pub fn main() -> std::process::ExitCode {
             "warning: SIGINT and SIGTERM are not caught: {e}"
         ));
     }
-    let args = Cli::parse();
+    let args = match Cli::try_parse() {
+        Ok(args) => args,
+        Err(e) => return clap_exit(&e),
+    };
     let result = run(args);
     if let Err(failure) = &result {
         note(format_args!("error: {}", describe(&failure.error)));
@@ -113,6 +117,23 @@ pub fn main() -> std::process::ExitCode {
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(failure) => std::process::ExitCode::from(failure.exit_code()),
+    }
+}
+
+/// Prints clap's message (help and version on stdout, usage errors on stderr) and returns its
+/// exit code (0 for help and version, 2 for usage); a stdout that cannot be written makes it
+/// exit 1 with the reason, as every command does (`--help >/dev/full` exited 0).
+fn clap_exit(e: &clap::Error) -> std::process::ExitCode {
+    use std::io::Write;
+    let printed = e.print().and_then(|()| std::io::stdout().flush());
+    match printed {
+        Ok(()) => std::process::ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2)),
+        // A usage error whose message cannot reach stderr is still a usage error.
+        Err(_) if e.use_stderr() => std::process::ExitCode::from(2),
+        Err(io) => {
+            note(format_args!("error: cannot write to stdout: {io}"));
+            std::process::ExitCode::from(1)
+        }
     }
 }
 

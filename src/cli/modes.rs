@@ -53,7 +53,7 @@ impl BasisArg {
 
 /// The scenario's model's own report (its registry entry's `modes_report`).
 pub fn run(args: ModesArgs) -> Result<(), Failure> {
-    let s = args.scenario.load(args.flags.overrides())?;
+    let s = args.scenario.load(args.flags.overrides()?)?;
     if let Some(path) = &args.shapes_csv {
         super::check_output_file("--shapes-csv", path)?;
     }

@@ -151,6 +151,15 @@ impl Default for OperationsParams {
     }
 }
 
+/// Heaviest climber accepted (kg), even with `run.accept_overstress`: 1,000 t, about the
+/// mass of the whole thesis ribbon (990 t) and 1,700 times its m_e,max; far heavier climbers
+/// (1e300 kg) only make the integration fail.
+pub const MAX_CLIMBER_MASS_KG: f64 = 1.0e6;
+
+/// Lightest climber accepted (kg): 1 kg. A subnormal mass (1e-320 kg) gives a thrust of 0 and
+/// a climber that moves nothing; lighter than a kilogram is no climber of a ribbon.
+pub const MIN_CLIMBER_MASS_KG: f64 = 1.0;
+
 impl OperationsParams {
     pub fn validate(&self) -> Result<(), DesignError> {
         fraction(
@@ -159,7 +168,14 @@ impl OperationsParams {
             "ν, fraction of the nominal stress",
         )?;
         if let Some(m) = self.climber_mass_kg {
-            positive("operations.climber_mass_kg", m, "kg")?;
+            check::within(
+                "operations.climber_mass_kg",
+                m,
+                MIN_CLIMBER_MASS_KG,
+                MAX_CLIMBER_MASS_KG,
+                "kg",
+            )
+            .map_err(|(key, message)| DesignError { key, message })?;
         }
         check::non_negative(
             "operations.electricity_usd_per_mj",

@@ -191,7 +191,15 @@ impl DesignReport {
             (
                 "the largest climber mass m_e,max (kg)",
                 self.max_climber_mass_kg,
-                design_keys,
+                // m_e,max is ν times its value per unit ν: when that is a positive number,
+                // ν is the cause (ν = 1e-320 underflows it to 0).
+                if self.max_climber_mass_per_nu_kg.is_finite()
+                    && self.max_climber_mass_per_nu_kg > 0.0
+                {
+                    "operations.max_stress_increase_fraction"
+                } else {
+                    design_keys
+                },
             ),
             (
                 "the work to GEO (J/kg)",

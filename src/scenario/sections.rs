@@ -335,14 +335,9 @@ pub use crate::run::MAX_OUTPUT_ROWS;
 /// climber concept and beyond which a "climber" would be a projectile (escape speed 11.2 km/s).
 pub const MAX_CLIMBER_SPEED_KM_H: f64 = 36_000.0;
 
-/// Heaviest climber accepted (kg), even with `run.accept_overstress`: 1,000 t, about the
-/// mass of the whole thesis ribbon (990 t) and 1,700 times its m_e,max; far heavier climbers
-/// (1e300 kg) only make the integration fail.
-pub const MAX_CLIMBER_MASS_KG: f64 = 1.0e6;
-
-/// Lightest climber accepted (kg): 1 kg. A subnormal mass (1e-320 kg) gives a thrust of 0 and
-/// a climber that moves nothing; lighter than a kilogram is no climber of a ribbon.
-pub const MIN_CLIMBER_MASS_KG: f64 = 1.0;
+/// The climber-mass bounds of `climbers[].mass_kg`, the design's `operations.climber_mass_kg`
+/// and `stability --climber-kg`: one range, [1, 1e6] kg.
+pub use crate::design::{MAX_CLIMBER_MASS_KG, MIN_CLIMBER_MASS_KG};
 
 /// Range of `run.output_interval_s` and `run.max_step_s` (s): from 1 µs (below it a time in
 /// model units τ = Ωt, Ω ≈ 7.3e-5 rad/s, is a subnormal or 0 and the solver has no step) to
