@@ -29,12 +29,13 @@ const ALLOWED: [(&str, &str); 10] = [
     ),
     (
         "src/cli/rigid_tools.rs",
-        "`stability` and `plan` on the rigid ribbon's closed forms of Ch. 4 (issue 19 item 2 \
-         moves `plan` onto every model)",
+        "`stability` on the rigid ribbon's closed forms of Ch. 4, and `plan`'s first guess from \
+         them (Eqs. 4.40, 4.48), corrected on the scenario's own model",
     ),
     (
-        "src/run.rs",
-        "Eq. (4.23)'s residual from the rigid closed forms (issue 19 item 3)",
+        "src/run/mod.rs",
+        "`residual_eq4_23_rad`: Eq. (4.23)'s one-frequency residual from the rigid closed forms, \
+         reported beside the modal residual",
     ),
 ];
 
