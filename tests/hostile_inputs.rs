@@ -828,3 +828,31 @@ fn inputs_force_replaces_only_a_previous_report() {
         b"mine"
     );
 }
+
+/// A number key given a boolean, a string or a table states its range and unit, as for a
+/// number out of range (it said toml's "invalid type: boolean `true`, expected f64").
+#[test]
+fn a_number_key_given_another_type_states_its_range_and_unit() {
+    let fig = scenario("thesis-fig4-2.toml");
+    for (set, needles) in [
+        (
+            "run.rtol=true",
+            vec!["`run.rtol`", "[1e-14, 0.1]", "found boolean `true`"],
+        ),
+        (
+            "climbers[0].mass_kg=\"abc\"",
+            vec!["`climbers[0].mass_kg`", "[1, 1000000] (kg)", "found string"],
+        ),
+        (
+            "ribbon.length_m={a=1}",
+            vec!["`ribbon.length_m`", "> 0 (m", "found map"],
+        ),
+    ] {
+        refused(&["run", &fig, "--set", set], &needles);
+        let (_, err) = run_in(
+            tempfile::tempdir().unwrap().path(),
+            &["run", &fig, "--set", set],
+        );
+        assert!(!err.contains("expected f64"), "{set}: {err}");
+    }
+}

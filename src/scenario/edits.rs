@@ -118,6 +118,37 @@ pub(super) fn expected_names(mut probe: toml::Table, key: &str) -> Option<String
         .then(|| format!("must be a quoted name, {names}"))
 }
 
+/// For a number key given something else than a number ("invalid type: boolean `true`,
+/// expected f64"), its range and unit: the scenario's table with NaN at `key` makes the key's
+/// own check (the model-free checks and the climbers') say them. `None` when no check
+/// names the key; the caller then says "must be a number".
+pub(super) fn expected_number(mut probe: toml::Table, key: &str, found: &str) -> Option<String> {
+    let nan = Override {
+        key: key.into(),
+        value: toml::Value::Float(f64::NAN),
+    };
+    nan.apply(&mut probe).ok()?;
+    let scenario: Scenario = toml::Value::Table(probe).try_into().ok()?;
+    let e = scenario
+        .validate()
+        .and_then(|()| scenario.climbers_in_model_units().map(|_| ()))
+        .err()?;
+    let message = match e {
+        ScenarioError::Key { key: k, message } if k == key => message,
+        ScenarioError::Design(d) if d.key == key => d.message,
+        _ => return None,
+    };
+    let rule = message.split(", found").next().unwrap_or(&message);
+    Some(format!("{rule}, found {found}"))
+}
+
+/// What toml's "invalid type" message says a number key was given (`boolean `true``,
+/// `string "abc"`, `map`), if it is that message.
+pub(super) fn not_a_number(message: &str) -> Option<&str> {
+    let given = message.strip_prefix("invalid type: ")?;
+    given.strip_suffix(", expected f64")
+}
+
 /// Whether toml's message says a name key got something else than a string: its words for a
 /// scalar or an array, and for a table.
 pub(super) fn not_a_name(message: &str) -> bool {

@@ -17,7 +17,10 @@ mod inputs;
 mod sections;
 /// The finite-element ribbon's section, its own (src/fem/scenario.rs).
 pub use crate::fem::scenario::*;
-use edits::{expected_names, fit_to_method, integer_message, not_a_name, readable_floats, unset};
+use edits::{
+    expected_names, expected_number, fit_to_method, integer_message, not_a_name, not_a_number,
+    readable_floats, unset,
+};
 pub use edits::{without_keys, Edits, Override};
 pub use inputs::*;
 pub use sections::*;
@@ -194,9 +197,15 @@ impl Scenario {
                 .then(|| table(&mut Vec::new()))
                 .and_then(Result::ok)
                 .and_then(|t| expected_names(t, &key));
+            let number = not_a_number(&message).map(|found| {
+                table(&mut Vec::new())
+                    .ok()
+                    .and_then(|t| expected_number(t, &key, found))
+                    .unwrap_or_else(|| format!("must be a number, found {found}"))
+            });
             ScenarioError::Key {
                 key,
-                message: names.unwrap_or(message),
+                message: names.or(number).unwrap_or(message),
             }
         })?;
         scenario.validate()?;
