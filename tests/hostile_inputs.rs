@@ -856,3 +856,32 @@ fn a_number_key_given_another_type_states_its_range_and_unit() {
         assert!(!err.contains("expected f64"), "{set}: {err}");
     }
 }
+
+/// `[elastic]` keys on a model that never reads them (finite element, pendulum) are refused
+/// like the other models' own sections; a rigid scenario keeps them (`modes` reports the
+/// elastic ribbon of its design with them).
+#[test]
+fn elastic_keys_on_a_model_that_ignores_them_are_refused() {
+    for (file, set) in [
+        ("fem-fig4-2.toml", "elastic.longitudinal_modes=4"),
+        ("pendulum.toml", "elastic.damping_ratio=0.1"),
+    ] {
+        refused(
+            &["run", &scenario(file), "--set", set],
+            &[
+                "applies to model = \"rigid\" or \"elastic\" only",
+                "would ignore [elastic]",
+            ],
+        );
+    }
+    let (code, err) = run_in(
+        tempfile::tempdir().unwrap().path(),
+        &[
+            "modes",
+            &scenario("thesis-fig4-2.toml"),
+            "--set",
+            "elastic.lateral_modes=4",
+        ],
+    );
+    assert_eq!(code, Some(0), "{err}");
+}

@@ -17,6 +17,10 @@ fn mrad(v: Option<f64>) -> String {
 }
 
 impl ModelPolicy for ElasticPolicy {
+    fn own_sections(&self) -> &'static [&'static str] {
+        &["elastic"]
+    }
+
     fn name(&self) -> &'static str {
         "elastic"
     }

@@ -154,7 +154,8 @@ pub trait ModelPolicy: Sync {
     /// The model of a scenario.
     fn build(&self, scenario: &Scenario) -> Result<Box<dyn Model>, ScenarioError>;
 
-    /// The scenario sections only this model reads (`"finite_element"`, `"pendulum"`): a
+    /// The scenario sections only this model reads (`"elastic"`, `"finite_element"`,
+    /// `"pendulum"`): a
     /// scenario of another model that sets one of their keys is refused, since it would be
     /// ignored.
     fn own_sections(&self) -> &'static [&'static str] {

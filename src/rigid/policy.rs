@@ -22,6 +22,12 @@ impl ModelPolicy for RigidPolicy {
         "rigid"
     }
 
+    /// `modes` on a rigid scenario reports the elastic ribbon of the same design
+    /// ([`Self::modes_report`]), with the modes and basis of its `[elastic]` section.
+    fn own_sections(&self) -> &'static [&'static str] {
+        &["elastic"]
+    }
+
     fn build(&self, scenario: &Scenario) -> Result<Box<dyn Model>, ScenarioError> {
         Ok(Box::new(super::RigidModel::from_scenario(scenario)?))
     }

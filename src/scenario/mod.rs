@@ -320,6 +320,10 @@ impl Scenario {
         let own = crate::model::registry::entry(self.model).own_sections();
         let sections = [
             (
+                "elastic",
+                changed_keys(&self.elastic, &ElasticParams::default()),
+            ),
+            (
                 "finite_element",
                 changed_keys(&self.finite_element, &FiniteElementParams::default()),
             ),
@@ -333,17 +337,23 @@ impl Scenario {
                 continue;
             }
             if let Some(first) = given.first() {
-                let owner = crate::model::registry::MODELS
+                let owners: Vec<String> = crate::model::registry::MODELS
                     .iter()
                     .map(|(_, p)| *p)
-                    .find(|p| p.own_sections().contains(&section))
-                    .map_or("another model", |p| p.name());
+                    .filter(|p| p.own_sections().contains(&section))
+                    .map(|p| format!("\"{}\"", p.name()))
+                    .collect();
+                let owner = if owners.is_empty() {
+                    "another model".to_string()
+                } else {
+                    owners.join(" or ")
+                };
                 return Err((
                     format!("{section}.{first}"),
                     format!(
-                        "applies to model = \"{owner}\" only; this scenario's model is \
+                        "applies to model = {owner} only; this scenario's model is \
                          \"{}\", which would ignore [{section}] ({} set): remove the section or \
-                         set model = \"{owner}\"",
+                         set model = {owner}",
                         self.model.name(),
                         given.join(", ")
                     ),
