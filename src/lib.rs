@@ -10,6 +10,9 @@
 //!
 //! All `unsafe` code lives in the [`native`] module (SUNDIALS's FFI and the SIMD kernels).
 #![deny(unsafe_code)]
+// Outside tests nothing prints directly: a closed or full stdout or stderr makes `println!` and
+// `eprintln!` panic. Commands write through `cli::emit` (stdout) and `cli::note` (stderr).
+#![cfg_attr(not(test), deny(clippy::print_stdout, clippy::print_stderr))]
 
 // The crate's own name for its own paths: src/cli/ says `space_elevator::…` as it did when it
 // was the binary's.

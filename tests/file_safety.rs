@@ -125,6 +125,36 @@ fn a_stderr_that_cannot_be_written_changes_nothing() {
     assert_eq!(full.status.code(), Some(2));
 }
 
+/// The warnings of a command-line method that clears the file's keys went to `eprintln!`,
+/// which panicked (exit 101) on a stderr that cannot be written; they go through the one
+/// tolerant writer now (and clippy's print_stderr lint keeps it so).
+#[test]
+fn a_command_line_methods_warnings_on_a_full_stderr_change_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "run",
+        "scenarios/fem-fig4-2.toml",
+        "--method",
+        "erk-dp",
+        "--set",
+        "finite_element.elements=20",
+        "--set",
+        "run.duration_s=3600",
+        "--out",
+    ];
+    let plain = bin().args(args).arg(dir.path().join("a")).output().unwrap();
+    assert!(String::from_utf8_lossy(&plain.stderr).contains("cleared"));
+    let full = bin()
+        .args(args)
+        .arg(dir.path().join("b"))
+        .stderr(dev_full())
+        .output()
+        .unwrap();
+    assert_eq!(plain.status.code(), Some(0));
+    assert_eq!(full.status.code(), Some(0));
+    assert_eq!(names(&dir.path().join("a")), names(&dir.path().join("b")));
+}
+
 /// A stdout that cannot be written fails the command (exit 1, the reason on stderr), `--help`
 /// and `--version` too (they exited 0 with nothing printed); a usage error stays exit 2.
 #[test]

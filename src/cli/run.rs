@@ -128,7 +128,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     // validated against it (a clash on the command line is bad input).
     let (scenario, cleared) = args.scenario.load_for_method(Vec::new(), args.method)?;
     for w in &cleared {
-        eprintln!("warning: {w}");
+        super::note(format_args!("warning: {w}"));
     }
     let mut model = space_elevator::model::build(&scenario)?;
     for w in model.warnings() {
