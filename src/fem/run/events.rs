@@ -31,8 +31,9 @@ impl Extrema for FemModel {
         q[0] = y[1] * self.l0;
         q[1] = self.tip_extension_m(y);
         if q.len() > 2 {
-            q[2] = self.largest_stress(y).0;
-            q[3] = self.least_stress(y).0;
+            let [most, least] = self.stress_extremes(y);
+            q[2] = most.0;
+            q[3] = least.0;
         }
     }
 
@@ -46,10 +47,9 @@ impl Extrema for FemModel {
         if rate.len() > 2 {
             // A slack element's stress rate is exactly zero for as long as it stays slack; the
             // run's root functions count an exact zero as just above (run::roots::floor_roots).
-            let (_, e) = self.largest_stress(y);
-            rate[2] = self.undamped_stress_rate(e, y);
-            let (_, e) = self.least_stress(y);
-            rate[3] = self.undamped_stress_rate(e, y);
+            let [(_, most), (_, least)] = self.stress_extremes(y);
+            rate[2] = self.undamped_stress_rate(most, y);
+            rate[3] = self.undamped_stress_rate(least, y);
         }
     }
 }
@@ -64,7 +64,7 @@ impl EventRoots for FemModel {
         let (slack, _) = self.least_tension(y);
         g[0] = slack;
         if let Some(sr) = self.params.rupture_stress_pa {
-            let (smax, _) = self.largest_stress(y);
+            let [(smax, _), _] = self.stress_extremes(y);
             g[1] = smax / sr - 1.0;
         }
         Ok(())
@@ -85,7 +85,7 @@ impl EventRoots for FemModel {
         let (kind, e) = match (k, direction > 0) {
             (0, false) => ("slack", self.least_tension(y).1),
             (0, true) => ("taut", self.least_tension(y).1),
-            (1, true) => ("rupture", self.largest_stress(y).1),
+            (1, true) => ("rupture", self.stress_extremes(y)[0].1),
             _ => return None,
         };
         let mut t = std::mem::take(&mut self.work.tension);
@@ -151,36 +151,24 @@ impl FemModel {
         best
     }
 
-    /// The largest element stress (Pa) and its element.
-    pub(super) fn largest_stress(&mut self, y: &[f64]) -> (f64, usize) {
+    /// The largest and the least element stress (Pa), each with its element: one pass over the
+    /// tensions for both (the root functions of a run ask for both at every evaluation).
+    pub(super) fn stress_extremes(&mut self, y: &[f64]) -> [(f64, usize); 2] {
         let mut t = std::mem::take(&mut self.work.tension);
         self.tensions(y, &mut t);
         let scale = self.tension_scale_n();
-        let mut best = (f64::NEG_INFINITY, 0);
+        let (mut most, mut least) = ((f64::NEG_INFINITY, 0), (f64::INFINITY, 0));
         for (e, te) in t.iter().enumerate() {
             let s = te * scale / self.area_e[e];
-            if s > best.0 {
-                best = (s, e);
+            if s > most.0 {
+                most = (s, e);
+            }
+            if s < least.0 {
+                least = (s, e);
             }
         }
         self.work.tension = t;
-        best
-    }
-
-    /// The least element stress (Pa) and its element.
-    pub(super) fn least_stress(&mut self, y: &[f64]) -> (f64, usize) {
-        let mut t = std::mem::take(&mut self.work.tension);
-        self.tensions(y, &mut t);
-        let scale = self.tension_scale_n();
-        let mut best = (f64::INFINITY, 0);
-        for (e, te) in t.iter().enumerate() {
-            let s = te * scale / self.area_e[e];
-            if s < best.0 {
-                best = (s, e);
-            }
-        }
-        self.work.tension = t;
-        best
+        [most, least]
     }
 
     /// The tip's radial extension from its equilibrium (m): |r_tip| − |r_tip,eq|, the
