@@ -154,10 +154,9 @@ pub trait ModelPolicy: Sync {
     /// The model of a scenario.
     fn build(&self, scenario: &Scenario) -> Result<Box<dyn Model>, ScenarioError>;
 
-    /// The scenario sections only this model reads (`"elastic"`, `"finite_element"`,
-    /// `"pendulum"`): a
-    /// scenario of another model that sets one of their keys is refused, since it would be
-    /// ignored.
+    /// The model-specific scenario sections this model reads (`"elastic"`, `"finite_element"`,
+    /// `"pendulum"`; a section may have several owners): a scenario that sets keys of a
+    /// section its model does not own is refused, since the model would ignore them.
     fn own_sections(&self) -> &'static [&'static str] {
         &[]
     }
