@@ -111,7 +111,7 @@ impl DesignFlags {
             if v.is_finite() && !si.is_finite() {
                 return Err(Failure::input(anyhow::anyhow!(
                     "{flag} {} is beyond the range of a number once converted to SI ({key} \
-                     = {} × {}: at most {})",
+                     = {} × {}: its magnitude at most {})",
                     show(v),
                     show(v),
                     show(factor),
