@@ -122,6 +122,7 @@ impl Variant {
             // ARKODE's stage settings do not apply to CVODE or IDA.
             r.implicit_predictor = None;
             r.implicit_deduce_rhs = None;
+            r.implicit_linear = None;
             r.implicit_interpolant = None;
         }
         r.method = match self {

@@ -41,7 +41,8 @@ mod residual;
 mod structured;
 use structured::{Modal, ModalWork, Part};
 
-/// Gauss points per panel of the ribbon quadrature (converged to ~1e-12: see the tests).
+/// Gauss points per panel of the ribbon quadrature (converged to ~1e-12: see the tests; with
+/// six the equilibrium's residual at N = 5, M = 10 with the aerodynamic mode rose to 1.2e-9).
 const DEFAULT_POINTS: usize = 8;
 
 /// Size of the dual-number chunks of the Jacobian.
@@ -92,12 +93,16 @@ impl PointBasis {
             &mut self.dphi,
             &mut self.ddphi,
         );
+        // sin kπξ, cos kπξ by the angle-addition recurrence (rounding grows ~k ε, 1e-14 at
+        // k = 100) instead of a sin_cos per mode.
+        let (s1, c1) = (std::f64::consts::PI * xi).sin_cos();
+        let (mut sn, mut cs) = (s1, c1);
         for k in 0..set.lateral {
             let w = (k + 1) as f64 * std::f64::consts::PI;
-            let (sn, cs) = (w * xi).sin_cos();
             self.s[k] = sn;
             self.ds[k] = w * cs;
             self.dds[k] = -w * w * sn;
+            (sn, cs) = (sn * c1 + cs * s1, cs * c1 - sn * s1);
         }
         self.va = if set.aerodynamic {
             aero_basis(xi, l0_over_h)
@@ -115,7 +120,6 @@ struct Node {
     mass: f64,
     /// Ω̄a² w e^F: its axial stiffness.
     stiffness: f64,
-    basis: PointBasis,
 }
 
 /// A quadrature node of the aerodynamic loads (lowest `top_altitude_m` of the ribbon).
@@ -340,13 +344,10 @@ impl ElasticModel {
             .iter()
             .map(|&(xi, w)| {
                 let ef = w * ribbon.taper_exponent(xi * l0).exp();
-                let mut basis = PointBasis::new(&modes);
-                basis.fill(&modes, xi, l0_over_h);
                 Node {
                     xi,
                     mass: mp * ef,
                     stiffness: omega_a2 * ef,
-                    basis,
                 }
             })
             .collect();
@@ -385,11 +386,11 @@ impl ElasticModel {
             modes,
             ribbon,
         };
-        model.mass_const = model.constant_mass();
         if model.aero.is_some() {
             model.work.aero_cols = DMatrix::zeros(n, 2 * n);
         }
         model.modal = Modal::new(&model);
+        model.mass_const = model.constant_mass();
         model.modal_work = ModalWork::new(
             model.nodes.len() + 1,
             n,
@@ -535,31 +536,15 @@ impl ElasticModel {
         self.nodes.iter().map(|n| n.mass / self.mp * f(n.xi)).sum()
     }
 
-    /// Mass-matrix blocks that do not change: ribbon and counterweight in A, B, C.
+    /// Mass-matrix blocks that do not change: ribbon and counterweight in A, B, C, the
+    /// modal integrals Σ m φ φᵀ and Σ m ψ ψᵀ (GEMMs over the mass points, not a sum of
+    /// outer products per node).
     fn constant_mass(&self) -> DMatrix<f64> {
-        let n = self.n;
+        let (n, na, nl) = (self.n, self.modes.longitudinal, self.nl());
         let mut m = DMatrix::zeros(n, n);
-        let mut add = |b: &PointBasis, mass: f64| {
-            let na = self.modes.longitudinal;
-            for i in 0..na {
-                for k in 0..na {
-                    m[(1 + i, 1 + k)] += mass * b.phi[i] * b.phi[k];
-                }
-            }
-            let mut lat: Vec<f64> = b.s.clone();
-            if self.modes.aerodynamic {
-                lat.push(b.va[0]);
-            }
-            for i in 0..lat.len() {
-                for k in 0..lat.len() {
-                    m[(1 + na + i, 1 + na + k)] += mass * lat[i] * lat[k];
-                }
-            }
-        };
-        for node in &self.nodes {
-            add(&node.basis, node.mass);
-        }
-        add(&self.tip, self.mc);
+        m.view_mut((1, 1), (na, na)).copy_from(&self.modal.m_pp);
+        m.view_mut((1 + na, 1 + na), (nl, nl))
+            .copy_from(&self.modal.m_ss);
         m
     }
 }

@@ -10,7 +10,7 @@
 //! for the thesis's (5.14); [`TensionFactor`] picks one.
 
 use super::ElasticModel;
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use serde::Serialize;
 
 /// Largest N accepted with the thesis's monomial basis ξ^k: its mass matrix is a Hilbert-like
@@ -104,7 +104,10 @@ impl ElasticModel {
         (m, k)
     }
 
-    /// M^B and K^B of Eqs. (5.43)–(5.44): coordinates (α, B_1 … B_M).
+    /// M^B and K^B of Eqs. (5.43)–(5.44): coordinates (α, B_1 … B_M). The B–B blocks come
+    /// from the 2M + 1 weighted sums C(m) = Σ d cos mπξ over the quadrature nodes by the
+    /// product-to-sum identities (sin iπξ sin jπξ = ½[cos (i−j)πξ − cos (i+j)πξ], exact at
+    /// every node): O(nodes × M), not O(nodes × M²).
     pub fn lateral_matrices(&self, tension: TensionFactor) -> (DMatrix<f64>, DMatrix<f64>) {
         let nb = self.modes.lateral;
         let (rl, e0) = (self.r_l, self.eps0);
@@ -115,30 +118,44 @@ impl ElasticModel {
         };
         let nn = nb + 1;
         let (mut m, mut k) = (DMatrix::zeros(nn, nn), DMatrix::zeros(nn, nn));
-        let pi = std::f64::consts::PI;
-        let mut s = vec![0.0; nb];
-        let mut ds = vec![0.0; nb];
-        for (xi, w) in self.quadrature() {
-            let x0 = xi * (1.0 + e0);
+        // The ribbon's nodes: the modal tables' rows but the last (the counterweight).
+        let tables = self.modal_tables();
+        let np = self.ribbon_nodes_len();
+        // Weights per node: mass (for M), mass (G − 1) and stiffness × tension (for K), and
+        // the α row's mass x0 and mass (R_L − λR_L⁴/r³).
+        let mut w = DMatrix::zeros(np, 3);
+        let mut d_x = DVector::zeros(np);
+        let mut d_g = DVector::zeros(np);
+        for p in 0..np {
+            let mass = tables.mass[p];
+            let x0 = tables.xi[p] * (1.0 + e0);
             let r = rl + x0;
             let g = lam * rl.powi(3) / r.powi(3);
-            for i in 0..nb {
-                let wv = (i + 1) as f64 * pi;
-                s[i] = (wv * xi).sin();
-                ds[i] = wv * (wv * xi).cos();
+            w[(p, 0)] = mass;
+            w[(p, 1)] = mass * (g - 1.0);
+            w[(p, 2)] = tables.stiffness[p] * t;
+            d_x[p] = mass * x0;
+            d_g[p] = mass * (rl - lam * rl.powi(4) / r.powi(3));
+            m[(0, 0)] += mass * x0 * x0;
+            k[(0, 0)] += d_g[p] * x0;
+        }
+        let c = tables.cos.rows(0, np).transpose() * &w;
+        let pi = std::f64::consts::PI;
+        for i in 0..nb {
+            for j in 0..nb {
+                let (lo, hi) = (i.abs_diff(j), i + j + 2);
+                let ss = |col: usize| 0.5 * (c[(lo, col)] - c[(hi, col)]);
+                let cc = 0.5 * (c[(lo, 2)] + c[(hi, 2)]);
+                let (wi, wj) = ((i + 1) as f64 * pi, (j + 1) as f64 * pi);
+                m[(1 + i, 1 + j)] = ss(0);
+                k[(1 + i, 1 + j)] = wi * wj * cc + ss(1);
             }
-            let mpw = self.mp * w;
-            m[(0, 0)] += mpw * x0 * x0;
-            k[(0, 0)] += mpw * (rl * x0 - lam * rl.powi(4) * x0 / r.powi(3));
-            for i in 0..nb {
-                m[(0, 1 + i)] += mpw * x0 * s[i];
-                k[(0, 1 + i)] += mpw * (rl * s[i] - lam * rl.powi(4) * s[i] / r.powi(3));
-                for j in 0..nb {
-                    m[(1 + i, 1 + j)] += mpw * s[i] * s[j];
-                    k[(1 + i, 1 + j)] += self.omega_a2 * w * t * ds[i] * ds[j]
-                        + mpw * (g * s[i] * s[j] - s[i] * s[j]);
-                }
-            }
+        }
+        let s = tables.psi.view((0, 0), (np, nb));
+        let (mx, kg) = (s.transpose() * &d_x, s.transpose() * &d_g);
+        for i in 0..nb {
+            m[(0, 1 + i)] = mx[i];
+            k[(0, 1 + i)] = kg[i];
         }
         let rc = rl + 1.0 + e0;
         m[(0, 0)] += self.mc * (1.0 + e0).powi(2);
@@ -198,5 +215,66 @@ impl ElasticModel {
     /// The model's quadrature as (ξ, w e^F) pairs.
     fn quadrature(&self) -> Vec<(f64, f64)> {
         self.ribbon_nodes()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::elastic::basis::LongitudinalBasis;
+    use crate::scenario::Scenario;
+
+    /// M^B and K^B summed node by node, as Eqs. (5.43)–(5.44) read: the reference of the
+    /// product-to-sum assembly.
+    fn lateral_by_nodes(m: &ElasticModel, t: f64) -> (DMatrix<f64>, DMatrix<f64>) {
+        let nb = m.modes.lateral;
+        let (rl, e0, lam) = (m.r_l, m.eps0, m.lambda);
+        let (mut mm, mut kk) = (DMatrix::zeros(nb + 1, nb + 1), DMatrix::zeros(nb + 1, nb + 1));
+        let pi = std::f64::consts::PI;
+        for (xi, w) in m.quadrature() {
+            let x0 = xi * (1.0 + e0);
+            let r = rl + x0;
+            let g = lam * rl.powi(3) / r.powi(3);
+            let s = |i: usize| ((i + 1) as f64 * pi * xi).sin();
+            let ds = |i: usize| (i + 1) as f64 * pi * ((i + 1) as f64 * pi * xi).cos();
+            let mpw = m.mp * w;
+            mm[(0, 0)] += mpw * x0 * x0;
+            kk[(0, 0)] += mpw * (rl * x0 - lam * rl.powi(4) * x0 / r.powi(3));
+            for i in 0..nb {
+                mm[(0, 1 + i)] += mpw * x0 * s(i);
+                kk[(0, 1 + i)] += mpw * (rl * s(i) - lam * rl.powi(4) * s(i) / r.powi(3));
+                for j in 0..nb {
+                    mm[(1 + i, 1 + j)] += mpw * s(i) * s(j);
+                    kk[(1 + i, 1 + j)] +=
+                        m.omega_a2 * w * t * ds(i) * ds(j) + mpw * (g - 1.0) * s(i) * s(j);
+                }
+            }
+        }
+        let rc = rl + 1.0 + e0;
+        mm[(0, 0)] += m.mc * (1.0 + e0).powi(2);
+        kk[(0, 0)] += m.mc * (1.0 + e0) * (rl - lam * rl.powi(4) / rc.powi(3)) + m.kt;
+        for i in 0..nb {
+            mm[(1 + i, 0)] = mm[(0, 1 + i)];
+            kk[(1 + i, 0)] = kk[(0, 1 + i)];
+        }
+        (mm, kk)
+    }
+
+    #[test]
+    fn lateral_matrices_by_trigonometric_sums_match_the_node_sums() {
+        let s = Scenario::from_toml("model = \"elastic\"\n", "bare", &[]).unwrap();
+        for (na, nb) in [(3, 1), (5, 20), (5, 50)] {
+            let m = ElasticModel::for_modes(&s, na, nb, LongitudinalBasis::Legendre).unwrap();
+            for (tension, t) in [
+                (TensionFactor::Exact, m.eps0 / (1.0 + m.eps0)),
+                (TensionFactor::Thesis, m.eps0 - m.eps0 * m.eps0),
+            ] {
+                let (mm, kk) = m.lateral_matrices(tension);
+                let (rm, rk) = lateral_by_nodes(&m, t);
+                let em = (&mm - &rm).amax() / rm.amax();
+                let ek = (&kk - &rk).amax() / rk.amax();
+                assert!(em < 1e-12 && ek < 1e-12, "M = {nb}: mass {em:e}, stiffness {ek:e}");
+            }
+        }
     }
 }

@@ -150,6 +150,10 @@ pub struct RunParams {
     pub implicit_predictor: Option<u32>,
     /// ARKODE only: take a stage's f_I from its Newton solution instead of a new evaluation.
     pub implicit_deduce_rhs: Option<bool>,
+    /// ARKODE only: one Newton iteration per stage on a current Newton matrix
+    /// (`ARKStepSetLinear`), the Jacobian evaluated at every matrix setup unless
+    /// `newton_jacobian_frequency` says otherwise.
+    pub implicit_linear: Option<bool>,
     /// ARKODE only: dense output between internal steps, `"hermite"` (ARKODE's default) or
     /// `"lagrange"`.
     pub implicit_interpolant: Option<Interpolant>,
@@ -186,6 +190,7 @@ impl Default for RunParams {
             newton_delta_gamma_max: None,
             implicit_predictor: None,
             implicit_deduce_rhs: None,
+            implicit_linear: None,
             implicit_interpolant: None,
             linear_solver: LinearSolverChoice::Auto,
         }
@@ -204,6 +209,7 @@ impl RunParams {
             jac_eval_frequency: self.newton_jacobian_frequency,
             delta_gamma_max: self.newton_delta_gamma_max,
             deduce_implicit_rhs: self.implicit_deduce_rhs,
+            linear: self.implicit_linear,
             interpolant: self.implicit_interpolant,
         }
     }
@@ -270,6 +276,7 @@ impl RunParams {
         }
         let arkode_only = self.implicit_predictor.is_some()
             || self.implicit_deduce_rhs.is_some()
+            || self.implicit_linear.is_some()
             || self.implicit_interpolant.is_some();
         let newton = arkode_only
             || self.newton_conv_coef.is_some()
@@ -287,7 +294,7 @@ impl RunParams {
             )),
             MethodName::Bdf | MethodName::Adams if arkode_only => Err((
                 key(arkode_keys.first().copied().unwrap_or("method")),
-                format!("run.implicit_predictor, run.implicit_deduce_rhs and run.implicit_interpolant apply to the ARKODE DIRK and IMEX tables only, not to CVODE's bdf and adams (run.method = \"{method}\"); remove the key or choose an ARKODE table"),
+                format!("run.implicit_predictor, run.implicit_deduce_rhs, run.implicit_linear and run.implicit_interpolant apply to the ARKODE DIRK and IMEX tables only, not to CVODE's bdf and adams (run.method = \"{method}\"); remove the key or choose an ARKODE table"),
             )),
             _ => Ok(()),
         }
@@ -314,6 +321,7 @@ impl RunParams {
         let arkode = [
             ("implicit_predictor", self.implicit_predictor.is_some()),
             ("implicit_deduce_rhs", self.implicit_deduce_rhs.is_some()),
+            ("implicit_linear", self.implicit_linear.is_some()),
             ("implicit_interpolant", self.implicit_interpolant.is_some()),
         ];
         let set = |keys: &[(&'static str, bool)]| {

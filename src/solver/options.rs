@@ -206,6 +206,13 @@ pub struct ImplicitOptions {
     /// (`ARKStepSetDeduceImplicitRhs`; saves one RHS per implicit stage).
     #[serde(default)]
     pub deduce_implicit_rhs: Option<bool>,
+    /// One Newton iteration per stage, accepted without a convergence test
+    /// (`ARKStepSetLinear`, Jacobian time-independent between setups): exact Newton when the
+    /// matrix is current, so with it the Jacobian is evaluated at every setup
+    /// (`jac_eval_frequency` 1) unless that is set. The embedded error estimate sees what the
+    /// single iteration leaves.
+    #[serde(default)]
+    pub linear: Option<bool>,
     /// ARKODE's dense output between steps (`ARKStepSetInterpolantType`).
     #[serde(default)]
     pub interpolant: Option<Interpolant>,
@@ -221,6 +228,7 @@ impl ImplicitOptions {
             Method::Bdf | Method::Adams => Self {
                 predictor: None,
                 deduce_implicit_rhs: None,
+                linear: None,
                 interpolant: None,
                 ..self
             },
@@ -230,7 +238,10 @@ impl ImplicitOptions {
 
     /// Whether an option that only ARKStep has is set.
     fn has_arkstep_only(&self) -> bool {
-        self.predictor.is_some() || self.deduce_implicit_rhs.is_some() || self.interpolant.is_some()
+        self.predictor.is_some()
+            || self.deduce_implicit_rhs.is_some()
+            || self.linear.is_some()
+            || self.interpolant.is_some()
     }
 }
 
@@ -403,7 +414,7 @@ impl SolverOptions {
                 return bad(format!(
                     "{} apply to ARKStep's Dirk and Imex methods only, not to {:?}",
                     if cvode {
-                        "implicit.predictor, implicit.deduce_implicit_rhs and implicit.interpolant"
+                        "implicit.predictor, implicit.deduce_implicit_rhs, implicit.linear and implicit.interpolant"
                     } else {
                         "implicit (Newton) options"
                     },

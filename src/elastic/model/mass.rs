@@ -120,8 +120,10 @@ impl ElasticModel {
             m * (0.5 * (vi * vi + vj * vj) - lr3 / r2.sqrt() - 0.5 * r2)
         };
         let mut e = 0.5 * self.kt * q[0] * q[0];
+        let mut b = PointBasis::new(&self.modes);
         for node in &self.nodes {
-            let (p, us, vs, _, _) = self.point(&node.basis, q, qp, &zeros, node.xi, 0.0, 0.0);
+            b.fill(&self.modes, node.xi, self.l0_over_h);
+            let (p, us, vs, _, _) = self.point(&b, q, qp, &zeros, node.xi, 0.0, 0.0);
             e += energy(&p, node.mass);
             let eps = ((1.0 + us).powi(2) + vs * vs).sqrt() - 1.0;
             e += 0.5 * node.stiffness * eps * eps;

@@ -8,6 +8,7 @@ use nalgebra::DMatrix;
 
 impl ElasticModel {
     /// ∂R/∂y (y = [q, q']) at fixed q'' by forward-mode AD in chunks of 8 directions.
+    #[cfg(test)]
     fn residual_jacobian(&mut self, q: &[f64], qp: &[f64], qpp: &[f64], out: &mut DMatrix<f64>) {
         self.dual_jacobian(Self::residual::<Dual8>, q, qp, qpp, out);
     }
@@ -48,7 +49,9 @@ impl ElasticModel {
     }
 
     /// K = ∂R/∂q at (q, q' = 0, q'' = 0): the stiffness about a static state (with q at
-    /// equilibrium, the linearised model's stiffness; the gyroscopic part is ∂R/∂q').
+    /// equilibrium, the linearised model's stiffness; the gyroscopic part is ∂R/∂q'), from the
+    /// structured Jacobian (a dual-number pass over every node in 2n/8 chunks costs ~20 ms at
+    /// N = 5, M = 50: most of a short run's fixed cost).
     pub fn stiffness_and_gyroscopic(
         &mut self,
         tau: f64,
@@ -58,8 +61,20 @@ impl ElasticModel {
         let n = self.n;
         let mut d = DMatrix::zeros(n, 2 * n);
         let zeros = vec![0.0; n];
-        self.residual_jacobian(q, &zeros, &zeros, &mut d);
+        self.structured_residual_jacobian(q, &zeros, &zeros, Part::All, &mut d);
         (d.columns(0, n).into_owned(), d.columns(n, n).into_owned())
+    }
+
+    /// [`ElasticModel::stiffness_and_gyroscopic`] by dual numbers: the independent route the
+    /// structured one is tested against.
+    #[cfg(test)]
+    fn stiffness_and_gyroscopic_dual(&mut self, tau: f64, q: &[f64]) -> DMatrix<f64> {
+        self.set_time(tau);
+        let n = self.n;
+        let mut d = DMatrix::zeros(n, 2 * n);
+        let zeros = vec![0.0; n];
+        self.residual_jacobian(q, &zeros, &zeros, &mut d);
+        d
     }
 }
 
@@ -225,5 +240,40 @@ impl ElasticModel {
         }
         self.work.cols = cols;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::scenario::Scenario;
+
+    #[test]
+    fn structured_stiffness_and_gyroscopic_match_dual_numbers() {
+        // The linearisation a run's summary uses (structured) against dual numbers over
+        // every node: a climber mid-ribbon, Kelvin–Voigt damping, the aerodynamic mode with
+        // wind, at a state off equilibrium.
+        let s = Scenario::from_toml(
+            "model = \"elastic\"\n[elastic]\nlongitudinal_modes = 4\nlateral_modes = 9\n\
+             aerodynamic_mode = true\ndamping_ratio = 0.05\n[aerodynamics]\n\
+             wind_eastward_m_s = 20.0\n[[climbers]]\nmass_kg = 500.0\nfrom_fraction = 0.0\n\
+             to_fraction = 1.0\nspeed_km_h = 200.0\ntime_ratio = 0.1\n",
+            "windy",
+            &[],
+        )
+        .unwrap();
+        let mut m = super::ElasticModel::from_scenario(&s).unwrap();
+        let tau = 0.3 * m.climbers[0].final_arrival();
+        let mut q = m.equilibrium();
+        for (k, v) in q.iter_mut().enumerate() {
+            *v += 2e-4 * ((k as f64) * 1.7 + 0.4).sin();
+        }
+        let n = m.n;
+        let (k, g) = m.stiffness_and_gyroscopic(tau, &q);
+        let d = m.stiffness_and_gyroscopic_dual(tau, &q);
+        let scale = d.amax();
+        let ek = (&k - d.columns(0, n)).amax() / scale;
+        let eg = (&g - d.columns(n, n)).amax() / scale;
+        assert!(ek < 1e-12 && eg < 1e-12, "stiffness {ek:e}, gyroscopic {eg:e}");
+        assert!(g.amax() > 0.0 && k.amax() > 0.0);
     }
 }

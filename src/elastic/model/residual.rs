@@ -104,7 +104,9 @@ impl ElasticModel {
     }
 
     /// The equations of motion's residual R(q, q', q'') (see the module docs), for the time
-    /// last set; `qpp` is given (f64). Generic so that dual numbers give ∂R/∂(q, q').
+    /// last set; `qpp` is given (f64). Generic so that dual numbers give ∂R/∂(q, q'): the
+    /// independent route the structured evaluation is tested against.
+    #[cfg(test)]
     pub(super) fn residual<D: Real>(&self, q: &[D], qp: &[D], qpp: &[f64], out: &mut [D]) {
         for o in out.iter_mut() {
             *o = D::from(0.0);
@@ -112,17 +114,18 @@ impl ElasticModel {
         let (sa, ca) = q[0].sin_cos();
         let w1 = qp[0] + 1.0;
         let app = qpp[0];
+        let mut b = PointBasis::new(&self.modes);
         for node in &self.nodes {
-            let (p, us, vs, usd, vsd) = self.point(&node.basis, q, qp, qpp, node.xi, 0.0, 0.0);
+            b.fill(&self.modes, node.xi, self.l0_over_h);
+            let (p, us, vs, usd, vsd) = self.point(&b, q, qp, qpp, node.xi, 0.0, 0.0);
             let (ai, aj) = self.accel(&p, ca, sa, w1, app);
-            self.project(&node.basis, &p, ai, aj, node.mass, out);
+            self.project(&b, &p, ai, aj, node.mass, out);
             // Strain, ε = |∂r/∂ξ| − 1, and its rate.
             let e1 = us + 1.0;
             let len = (e1 * e1 + vs * vs).sqrt();
             let eps = len - 1.0;
             let epsd = (e1 * usd + vs * vsd) / len;
             let c = (eps + epsd * self.eta) * node.stiffness / len;
-            let b = &node.basis;
             self.scatter(out, c * e1, c * vs, &b.dphi, &b.ds, b.va[1]);
         }
         let (p, ..) = self.point(&self.tip, q, qp, qpp, 1.0, 0.0, 0.0);

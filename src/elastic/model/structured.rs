@@ -64,6 +64,19 @@ pub(super) struct Modal {
     m_xixi: f64,
 }
 
+/// A view of the modal tables for the modal analyses (points: the quadrature nodes, then
+/// the counterweight).
+pub(in crate::elastic) struct ModalTables<'a> {
+    pub xi: &'a DVector<f64>,
+    /// Mass over m_tot and axial stiffness Ω̄a² w e^F of each point.
+    pub mass: &'a DVector<f64>,
+    pub stiffness: &'a DVector<f64>,
+    /// The lateral basis (sin kπξ, then V_a), points × lateral coordinates.
+    pub psi: &'a DMatrix<f64>,
+    /// cos mπξ, m = 0..=2M, points × (2M + 1).
+    pub cos: &'a DMatrix<f64>,
+}
+
 /// Per-call buffers of the structured evaluation (allocated once).
 #[derive(Debug, Clone, Default)]
 pub(super) struct ModalWork {
@@ -130,25 +143,39 @@ impl Modal {
                 md.dpsi[(i, j)] = ds;
             }
         };
+        // One scratch basis filled node by node (the nodes keep no basis of their own).
+        let mut b = PointBasis::new(&m.modes);
         for (i, node) in m.nodes.iter().enumerate() {
-            put(i, node.xi, node.mass, node.stiffness, &node.basis);
+            b.fill(&m.modes, node.xi, m.l0_over_h);
+            put(i, node.xi, node.mass, node.stiffness, &b);
         }
         put(p - 1, 1.0, m.mc, 0.0, &m.tip);
         md.phi_t = md.phi.transpose();
         md.dphi_t = md.dphi.transpose();
         md.psi_t = md.psi.transpose();
         md.dpsi_t = md.dpsi.transpose();
+        // cos(kπξ) by the angle-addition recurrence from cos πξ, sin πξ (rounding grows ~k ε).
         let nm = 2 * m.modes.lateral + 1;
-        md.cos = DMatrix::from_fn(p, nm, |i, k| {
-            (k as f64 * std::f64::consts::PI * md.xi[i]).cos()
-        });
+        md.cos = DMatrix::zeros(p, nm);
+        for i in 0..p {
+            let (s1, c1) = (std::f64::consts::PI * md.xi[i]).sin_cos();
+            let (mut c, mut s) = (1.0, 0.0);
+            for k in 0..nm {
+                md.cos[(i, k)] = c;
+                (c, s) = (c * c1 - s * s1, s * c1 + c * s1);
+            }
+        }
         let mphi = DMatrix::from_fn(p, na, |i, j| md.mass[i] * md.phi[(i, j)]);
         let mpsi = DMatrix::from_fn(p, nl, |i, j| md.mass[i] * md.psi[(i, j)]);
-        md.m_pp = md.phi.transpose() * &mphi;
-        md.m_ps = mphi.transpose() * &md.psi;
+        // Symmetric to the last bit (the products' rounding is not): the mass matrix's.
+        let sym = |a: DMatrix<f64>| (&a + a.transpose()) * 0.5;
+        // The transposed tables, then GEMM (nalgebra's tr_mul is a dot product per entry).
+        let mphi_t = mphi.transpose();
+        md.m_pp = sym(&md.phi_t * &mphi);
+        md.m_ps = &mphi_t * &md.psi;
         md.m_sp = md.m_ps.transpose();
-        md.m_ss = md.psi.transpose() * &mpsi;
-        md.m_pxi = mphi.transpose() * &md.xi;
+        md.m_ss = sym(&md.psi_t * &mpsi);
+        md.m_pxi = &mphi_t * &md.xi;
         md.m_sxi = mpsi.transpose() * &md.xi;
         md.m_xixi = (0..p).map(|i| md.mass[i] * md.xi[i] * md.xi[i]).sum();
         md
@@ -418,6 +445,24 @@ struct Gravity {
 }
 
 impl ElasticModel {
+    /// The modal tables of the ribbon's mass points (its quadrature nodes, then the
+    /// counterweight).
+    pub(in crate::elastic) fn modal_tables(&self) -> ModalTables<'_> {
+        let md = &self.modal;
+        ModalTables {
+            xi: &md.xi,
+            mass: &md.mass,
+            stiffness: &md.stiffness,
+            psi: &md.psi,
+            cos: &md.cos,
+        }
+    }
+
+    /// Number of the ribbon's quadrature nodes.
+    pub(in crate::elastic) fn ribbon_nodes_len(&self) -> usize {
+        self.nodes.len()
+    }
+
     /// Lateral coordinates: M sines (+ V_a).
     pub(super) fn nl(&self) -> usize {
         self.modes.lateral + usize::from(self.modes.aerodynamic)

@@ -136,7 +136,10 @@ impl<'a> ArkSession<'a> {
         }
         // The linear-solver interface's settings (after ARKStepSetLinearSolver).
         let implicit = &options.implicit;
-        if let Some(k) = implicit.jac_eval_frequency {
+        // A single Newton iteration is exact Newton only on a current Jacobian.
+        let linear = implicit.linear == Some(true);
+        let jac_every = implicit.jac_eval_frequency.or(linear.then_some(1));
+        if let Some(k) = jac_every {
             let k: c_long = c_value("implicit.jac_eval_frequency", k)?;
             call!(d, PKG, t0, ARKStepSetJacEvalFrequency(m, k))?;
         }
@@ -205,6 +208,17 @@ impl<'a> ArkSession<'a> {
         }
         if let Some(g) = implicit.delta_gamma_max {
             call!(d, PKG, t0, ARKStepSetDeltaGammaMax(m, g))?;
+        }
+        if implicit.linear == Some(true) {
+            // The Jacobian "time-independent": ARKODE sets the Newton matrix up when γ = h a_ii
+            // changes (its threshold becomes 100 ε), not at every stage (timedepend = 1
+            // would set up, and with the Jacobian current re-evaluate, at all seven stages
+            // of ARK548's step). ARKODE keeps h when the controller's change is within its
+            // fixed-step bounds ([1, 1.5] by default), which would leave the matrix, and the
+            // one iteration, on an old Jacobian: bounds [1, 1] make every step's h its own,
+            // so each step sets up once on its own Jacobian.
+            call!(d, PKG, t0, ARKStepSetLinear(m, 0))?;
+            call!(d, PKG, t0, ARKStepSetFixedStepBounds(m, 1.0, 1.0))?;
         }
         if let Some(deduce) = implicit.deduce_implicit_rhs {
             call!(
