@@ -16,6 +16,7 @@ use space_elevator::solver::{ModelError, OdeSystem};
 
 /// A libration oscillator α'' = −w²α with one climber (for the schedule) whose release event
 /// kicks α' by `kick`: the smallest model, and one whose events change the state.
+#[derive(Clone)]
 struct Pendulum {
     w: f64,
     kick: f64,

@@ -114,9 +114,23 @@ pub fn libration_margin(alpha_rad: f64) -> f64 {
     1.0 - (alpha_rad / MAX_LIBRATION_RAD).powi(2)
 }
 
+/// A copy of a model in a new box, for a model built once and run many times (`bench`: once
+/// per design, each cell on its own copy of the model as built). Every [`Model`] has it: it is
+/// implemented for each model that is `Clone`.
+pub trait CloneModel {
+    /// A copy of the model in its present state.
+    fn clone_model(&self) -> Box<dyn Model>;
+}
+
+impl<T: Model + Clone + 'static> CloneModel for T {
+    fn clone_model(&self) -> Box<dyn Model> {
+        Box::new(self.clone())
+    }
+}
+
 /// A model a run can integrate. Times are τ = Ωt and states are in model units; everything a
-/// model returns for output is SI.
-pub trait Model: OdeSystem {
+/// model returns for output is SI. A model is `Clone` ([`CloneModel`]).
+pub trait Model: OdeSystem + CloneModel {
     /// `"rigid"`, `"elastic"`: the scenario's `model` key.
     fn name(&self) -> &'static str;
 

@@ -21,6 +21,7 @@ use crate::solver::{
 };
 use serde::Serialize;
 use std::fmt;
+use std::time::Instant;
 
 const DAY_S: f64 = 86_400.0;
 
@@ -211,6 +212,25 @@ pub fn solver_options(model: &mut dyn Model, run: &RunParams) -> SolverOptions {
     }
 }
 
+/// Where a run's wall time went ([`Runner::timing`]), in seconds. What is not in either (the
+/// run's end: its range-of-validity check, peaks, output table, residual libration, releases'
+/// orbits and summary) is the rest of the run's wall time.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RunTiming {
+    /// Everything before the integrator starts: building the model (none when the runner was
+    /// given one), the companion's whole run (when it runs), the method check, the solver
+    /// options and tolerances, the schedule and the initial state (s).
+    pub setup_s: f64,
+    /// The integration: every segment with its output states, scheduled events and roots (s).
+    pub integrate_s: f64,
+}
+
+/// The clock of a timed run: when it started and where its times go.
+struct Clock<'a> {
+    start: Instant,
+    timing: &'a mut RunTiming,
+}
+
 /// Integrates `model` over the run `run` with the payload releases `releases`, and, when
 /// `compare` and the model has one, its companion model beside it; `progress(fraction)` is
 /// called as output rows come.
@@ -220,6 +240,18 @@ pub fn run(
     releases: &[ReleaseSpec],
     compare: bool,
     progress: &mut dyn FnMut(f64),
+) -> Result<RunResult, RunError> {
+    run_clocked(model, run, releases, compare, progress, None)
+}
+
+/// [`run`], its set-up and integration timed on `clock` when given.
+fn run_clocked(
+    model: &mut dyn Model,
+    run: &RunParams,
+    releases: &[ReleaseSpec],
+    compare: bool,
+    progress: &mut dyn FnMut(f64),
+    clock: Option<Clock<'_>>,
 ) -> Result<RunResult, RunError> {
     check_method_fits(model, run)?;
     let companion = match model.companion().filter(|_| compare) {
@@ -249,6 +281,7 @@ pub fn run(
     let (mut seg, layout) = {
         let mut system = WithRoots::new(&mut *model, roots.iter().map(|r| r.1).collect());
         let layout = system.layout();
+        let started = Instant::now();
         let seg = integrate_segmented(
             &mut system,
             &y0,
@@ -260,6 +293,10 @@ pub fn run(
             progress,
             &mut |s: &mut WithRoots<'_>, e, tau, y| s.model.on_event(e, tau, y),
         )?;
+        if let Some(c) = clock {
+            c.timing.setup_s = started.duration_since(c.start).as_secs_f64();
+            c.timing.integrate_s = started.elapsed().as_secs_f64();
+        }
         (seg, layout)
     };
     let left = leave_validity(model, &mut seg, layout, omega);
@@ -343,6 +380,7 @@ pub struct Runner<'a> {
     companion: bool,
     releases: bool,
     progress: Option<&'a mut dyn FnMut(f64)>,
+    timing: Option<&'a mut RunTiming>,
 }
 
 impl std::fmt::Debug for Runner<'_> {
@@ -352,6 +390,7 @@ impl std::fmt::Debug for Runner<'_> {
             .field("prebuilt", &self.model.is_some())
             .field("companion", &self.companion)
             .field("releases", &self.releases)
+            .field("timed", &self.timing.is_some())
             .finish_non_exhaustive()
     }
 }
@@ -365,6 +404,7 @@ impl<'a> Runner<'a> {
             companion: true,
             releases: true,
             progress: None,
+            timing: None,
         }
     }
 
@@ -393,8 +433,17 @@ impl<'a> Runner<'a> {
         self
     }
 
+    /// Times the run into `timing` ([`RunTiming`]: its set-up from this runner's
+    /// [`run`](Self::run) call, its integration), written when the integration ends (left as
+    /// it was when the run fails before).
+    pub fn timing(mut self, timing: &'a mut RunTiming) -> Self {
+        self.timing = Some(timing);
+        self
+    }
+
     /// Builds the model (unless given) and integrates it.
     pub fn run(self) -> Result<RunResult, ScenarioRunError> {
+        let start = Instant::now();
         let s = self.scenario;
         let mut built;
         let model: &mut dyn Model = match self.model {
@@ -407,7 +456,15 @@ impl<'a> Runner<'a> {
         let releases: &[ReleaseSpec] = if self.releases { &s.releases } else { &[] };
         let mut quiet = |_: f64| {};
         let progress = self.progress.unwrap_or(&mut quiet);
-        Ok(run(model, &s.run, releases, self.companion, progress)?)
+        let clock = self.timing.map(|timing| Clock { start, timing });
+        Ok(run_clocked(
+            model,
+            &s.run,
+            releases,
+            self.companion,
+            progress,
+            clock,
+        )?)
     }
 }
 
