@@ -2,9 +2,15 @@
 //! error measured against a reference solution, wall time and the solvers' counts side by side.
 //!
 //! Times are measured here and only here (tests assert on counts and errors).
+//!
+//! The model is built once per design (the scenario as given) and every run, the reference's
+//! and each cell's, integrates its own copy of it: the cells differ only in the integrator's
+//! settings (`Variant::configure`), which no model's construction reads. A cell's wall time
+//! is its copy of the model, its run and the sampling of its outputs; the one construction is
+//! reported apart ([`BenchReport::model_setup_s`]).
 
-use crate::model::registry;
-use crate::run::{RunError, ScenarioRunError};
+use crate::model::{registry, Model};
+use crate::run::{RunError, RunTiming, ScenarioRunError};
 use crate::scenario::{MethodName, ModelKind};
 use crate::scenario::{Scenario, ScenarioError};
 use crate::solver::{JacobianMode, SolverStats};
@@ -91,6 +97,8 @@ impl Variant {
     }
 
     /// The scenario with this integrator and tolerance; absolute tolerances scale with rtol.
+    /// Only `run`'s integrator settings change (tolerances, method, Jacobian, order, step
+    /// limit, Newton and stage settings): the model built from `base` is the model of each.
     fn configure(self, base: &Scenario, rtol: f64) -> Scenario {
         let mut s = base.clone();
         let r = &mut s.run;
@@ -179,9 +187,22 @@ pub enum BenchError {
 
 /// Integrates a scenario (any model, without its companion) and samples it.
 pub fn trajectory(s: &Scenario) -> Result<Trajectory, BenchError> {
+    let mut model = crate::model::build(s)?;
+    trajectory_of(s, model.as_mut(), &mut RunTiming::default())
+}
+
+/// [`trajectory`] on `model`, built from `s` (or a copy of it, unrun); the run's set-up and
+/// integration times go to `timing`.
+pub fn trajectory_of(
+    s: &Scenario,
+    model: &mut dyn Model,
+    timing: &mut RunTiming,
+) -> Result<Trajectory, BenchError> {
     let r = crate::run::Runner::new(s)
+        .model(model)
         .companion(false)
         .releases(false)
+        .timing(timing)
         .run()
         .map_err(|e| match e {
             ScenarioRunError::Scenario(e) => BenchError::Scenario(e),
@@ -223,9 +244,18 @@ pub struct BenchRow {
     /// None (and no `error_modal` column) for a model without modal outputs (the rigid one).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub error_modal: Option<f64>,
+    /// The cell's wall time, median of the repeats: its copy of the model, its run (set-up,
+    /// integration, summary) and the sampling of its outputs.
     pub wall_median_s: f64,
     pub wall_min_s: f64,
     pub wall_max_s: f64,
+    /// The part of the median run's wall time before the integrator starts: the copy of the
+    /// model and the run's set-up (for an even number of repeats, the mean of the two middle
+    /// runs', as the median wall time is).
+    pub setup_s: f64,
+    /// The part of the median run's wall time in the integrator, as `setup_s`:
+    /// `setup_s + integrate_s ≤ wall_median_s`.
+    pub integrate_s: f64,
     pub steps: u64,
     pub rhs_evals: u64,
     pub rhs_evals_jacobian: u64,
@@ -235,6 +265,8 @@ pub struct BenchRow {
     pub nonlin_conv_fails: u64,
     /// RHS evaluations plus Jacobians weighted by their measured cost in RHS evaluations.
     pub rhs_equivalent_work: f64,
+    /// `rhs_equivalent_work / steps` (None for a run of no step).
+    pub rhs_equiv_per_step: Option<f64>,
 }
 
 /// A whole benchmark.
@@ -245,6 +277,8 @@ pub struct BenchReport {
     pub reference_method: &'static str,
     pub reference_check_method: &'static str,
     pub reference_rtol: f64,
+    /// Building the model from the scenario, once per design (s): in no cell's wall time.
+    pub model_setup_s: f64,
     /// max |Δα| between the reference and its check: the reference's own accuracy.
     pub reference_check_alpha_rad: f64,
     /// The same for the modal coordinates (the finite-element ribbon's positions, m); None
@@ -314,18 +348,39 @@ pub fn best_implicit_over_explicit(rows: &[BenchRow], rtols: &[f64]) -> Vec<Head
         .collect()
 }
 
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(|a, b| a.total_cmp(b));
+/// One run of a cell: its wall time and the parts of it before and in the integrator (s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct CellTime {
+    wall_s: f64,
+    setup_s: f64,
+    integrate_s: f64,
+}
+
+/// The run of median wall time (for an even count, the mean of the two middle runs: the parts
+/// still add up to no more than the wall time). `runs` is not empty.
+fn median_run(runs: &[CellTime]) -> CellTime {
+    let mut v = runs.to_vec();
+    v.sort_by(|a, b| a.wall_s.total_cmp(&b.wall_s));
     let n = v.len();
     if n % 2 == 1 {
         v[n / 2]
     } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
+        let (a, b) = (v[n / 2 - 1], v[n / 2]);
+        CellTime {
+            wall_s: 0.5 * (a.wall_s + b.wall_s),
+            setup_s: 0.5 * (a.setup_s + b.setup_s),
+            integrate_s: 0.5 * (a.integrate_s + b.integrate_s),
+        }
     }
 }
 
 /// Cost of one Jacobian in RHS evaluations, timed at the scenario's initial state.
 pub fn jacobian_cost(s: &Scenario) -> Result<f64, BenchError> {
+    jacobian_cost_of(crate::model::build(s)?.as_mut())
+}
+
+/// [`jacobian_cost`] of a model at its initial state.
+fn jacobian_cost_of(model: &mut dyn Model) -> Result<f64, BenchError> {
     use crate::solver::{JacobianMatrix, JacobianStructure, OdeSystem};
     let time = |sys: &mut dyn OdeSystem, y: &[f64]| -> Result<f64, String> {
         let n = sys.dim();
@@ -380,9 +435,8 @@ pub fn jacobian_cost(s: &Scenario) -> Result<f64, BenchError> {
         }
         Ok(jac / rhs)
     };
-    let mut model = crate::model::build(s)?;
     let y = model.initial_state().to_vec();
-    time(model.as_mut(), &y).map_err(BenchError::JacobianCost)
+    time(model, &y).map_err(BenchError::JacobianCost)
 }
 
 /// log-log interpolation of wall time at `error` on a curve of (error, time) points.
@@ -412,6 +466,114 @@ fn time_at_error(curve: &[(f64, f64)], error: f64) -> Option<f64> {
         .fold(None, |m: Option<f64>, t| Some(m.map_or(t, |m| m.min(t))))
 }
 
+/// The model of the design, built once, and what building it took (s).
+struct Design {
+    model: Box<dyn Model>,
+    setup_s: f64,
+}
+
+impl Design {
+    fn build(s: &Scenario) -> Result<Self, BenchError> {
+        let t0 = Instant::now();
+        let model = crate::model::build(s)?;
+        Ok(Self {
+            model,
+            setup_s: t0.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// [`trajectory_of`] a fresh copy of the model, untimed.
+    fn trajectory(&self, s: &Scenario) -> Result<Trajectory, BenchError> {
+        trajectory_of(
+            s,
+            self.model.clone_model().as_mut(),
+            &mut RunTiming::default(),
+        )
+    }
+
+    /// `repeat` timed runs of `s`, each on its own copy of the model (the copy in the run's
+    /// set-up and its wall time); the last run's trajectory. `label(k)` is reported before
+    /// run k.
+    fn cell(
+        &self,
+        s: &Scenario,
+        repeat: usize,
+        progress: &mut dyn FnMut(&str),
+        label: &dyn Fn(usize) -> String,
+    ) -> Result<(Trajectory, Vec<CellTime>), BenchError> {
+        let mut times = Vec::new();
+        let mut last = None;
+        for k in 0..repeat.max(1) {
+            progress(&label(k));
+            let t0 = Instant::now();
+            let mut model = self.model.clone_model();
+            let copied_s = t0.elapsed().as_secs_f64();
+            let mut timing = RunTiming::default();
+            let traj = trajectory_of(s, model.as_mut(), &mut timing)?;
+            drop(model);
+            times.push(CellTime {
+                wall_s: t0.elapsed().as_secs_f64(),
+                setup_s: copied_s + timing.setup_s,
+                integrate_s: timing.integrate_s,
+            });
+            last = Some(traj);
+        }
+        let traj = last.expect("at least one run");
+        Ok((traj, times))
+    }
+}
+
+/// The row of variant `v` at `tol` from its runs' trajectory and times (not empty); errors
+/// against `reference`, Jacobians weighted by `jacobian_cost_rhs`.
+fn bench_row(
+    v: Variant,
+    tol: f64,
+    traj: &Trajectory,
+    reference: &Trajectory,
+    times: &[CellTime],
+    jacobian_cost_rhs: f64,
+    has_modal: bool,
+) -> BenchRow {
+    let (ea, eq) = errors(traj, reference);
+    let st = &traj.stats;
+    let walls = times.iter().map(|t| t.wall_s);
+    let (lo, hi) = (
+        walls.clone().fold(f64::INFINITY, f64::min),
+        walls.fold(0.0, f64::max),
+    );
+    let median = median_run(times);
+    // Every variant but bdf-dq evaluates the model's exact Jacobian (`configure`), and
+    // `auto` resolves to one of them; bdf-dq's difference quotients are already counted
+    // in `rhs_evals_jacobian`, and explicit methods take none. IDA's iteration matrix
+    // needs no M⁻¹ product, so this weight overstates its Jacobians a little.
+    let jac_work = if v == Variant::BdfDq {
+        0.0
+    } else {
+        st.jac_evals as f64 * jacobian_cost_rhs
+    };
+    let work = (st.rhs_evals + st.rhs_evals_jacobian) as f64 + jac_work;
+    BenchRow {
+        method: v.name(),
+        rtol: tol,
+        error_alpha_rad: ea,
+        error_modal: has_modal.then_some(eq),
+        wall_median_s: median.wall_s,
+        wall_min_s: lo,
+        wall_max_s: hi,
+        setup_s: median.setup_s,
+        integrate_s: median.integrate_s,
+        steps: st.steps,
+        rhs_evals: st.rhs_evals,
+        rhs_evals_jacobian: st.rhs_evals_jacobian,
+        jac_evals: st.jac_evals,
+        lin_setups: st.lin_setups,
+        err_test_fails: st.err_test_fails,
+        nonlin_conv_fails: st.nonlin_conv_fails,
+        rhs_equivalent_work: work,
+        rhs_equiv_per_step: (st.steps > 0).then(|| work / st.steps as f64),
+    }
+}
+
 /// Runs the benchmark; `progress(message)` reports each run.
 pub fn run_bench(
     base: &Scenario,
@@ -421,69 +583,40 @@ pub fn run_bench(
     reference_rtol: f64,
     progress: &mut dyn FnMut(&str),
 ) -> Result<BenchReport, BenchError> {
+    let design = Design::build(base)?;
     let (ref_variant, check_variant) = Variant::reference_pair(base.model);
     progress(&format!("reference ({})", ref_variant.name()));
-    let reference = trajectory(&ref_variant.configure(base, reference_rtol))?;
+    let reference = design.trajectory(&ref_variant.configure(base, reference_rtol))?;
     progress(&format!("reference check ({})", check_variant.name()));
-    let check = trajectory(&check_variant.configure(base, reference_rtol))?;
+    let check = design.trajectory(&check_variant.configure(base, reference_rtol))?;
     let (reference_check_alpha_rad, reference_check_modal) = errors(&check, &reference);
     // A model without modal outputs (the rigid one) has no modal error to report.
     let has_modal = reference.modal.iter().any(|q| !q.is_empty());
-    let modal = |e: f64| has_modal.then_some(e);
-    let reference_check_modal = modal(reference_check_modal);
-    let jacobian_cost_rhs = jacobian_cost(base)?;
+    let reference_check_modal = has_modal.then_some(reference_check_modal);
+    let jacobian_cost_rhs = jacobian_cost_of(design.model.clone_model().as_mut())?;
     let mut rows = Vec::new();
     for &v in variants {
         for &tol in rtols {
-            let s = v.configure(base, tol);
-            let mut times = Vec::new();
-            let mut last = None;
-            for k in 0..repeat.max(1) {
-                progress(&format!(
+            let label = |k: usize| {
+                format!(
                     "{} rtol {} ({}/{})",
                     v.name(),
                     crate::check::show(tol),
                     k + 1,
                     repeat.max(1)
-                ));
-                let t0 = Instant::now();
-                let traj = trajectory(&s)?;
-                times.push(t0.elapsed().as_secs_f64());
-                last = Some(traj);
-            }
-            let traj = last.expect("at least one run");
-            let (ea, eq) = errors(&traj, &reference);
-            let st = &traj.stats;
-            let (lo, hi) = (
-                times.iter().cloned().fold(f64::INFINITY, f64::min),
-                times.iter().cloned().fold(0.0, f64::max),
-            );
-            // Every variant but bdf-dq evaluates the model's exact Jacobian (`configure`), and
-            // `auto` resolves to one of them; bdf-dq's difference quotients are already counted
-            // in `rhs_evals_jacobian`, and explicit methods take none. IDA's iteration matrix
-            // needs no M⁻¹ product, so this weight overstates its Jacobians a little.
-            let jac_work = if v == Variant::BdfDq {
-                0.0
-            } else {
-                st.jac_evals as f64 * jacobian_cost_rhs
+                )
             };
-            rows.push(BenchRow {
-                method: v.name(),
-                rtol: tol,
-                error_alpha_rad: ea,
-                error_modal: modal(eq),
-                wall_median_s: median(&mut times),
-                wall_min_s: lo,
-                wall_max_s: hi,
-                steps: st.steps,
-                rhs_evals: st.rhs_evals,
-                rhs_evals_jacobian: st.rhs_evals_jacobian,
-                jac_evals: st.jac_evals,
-                lin_setups: st.lin_setups,
-                err_test_fails: st.err_test_fails,
-                nonlin_conv_fails: st.nonlin_conv_fails,
-                rhs_equivalent_work: (st.rhs_evals + st.rhs_evals_jacobian) as f64 + jac_work,
-            });
+            let s = v.configure(base, tol);
+            let (traj, times) = design.cell(&s, repeat, progress, &label)?;
+            rows.push(bench_row(
+                v,
+                tol,
+                &traj,
+                &reference,
+                &times,
+                jacobian_cost_rhs,
+                has_modal,
+            ));
         }
     }
     let mut ratios = Vec::new();
@@ -505,6 +638,7 @@ pub fn run_bench(
         reference_method: ref_variant.name(),
         reference_check_method: check_variant.name(),
         reference_rtol,
+        model_setup_s: design.setup_s,
         reference_check_modal,
         reference_check_alpha_rad,
         jacobian_cost_rhs,
@@ -527,6 +661,8 @@ mod tests {
             wall_median_s: wall,
             wall_min_s: wall,
             wall_max_s: wall,
+            setup_s: 0.0,
+            integrate_s: wall,
             steps: 0,
             rhs_evals: 0,
             rhs_evals_jacobian: 0,
@@ -535,6 +671,7 @@ mod tests {
             err_test_fails: 0,
             nonlin_conv_fails: 0,
             rhs_equivalent_work: 0.0,
+            rhs_equiv_per_step: None,
         }
     }
 
@@ -554,6 +691,30 @@ mod tests {
         assert_eq!(h[0].explicit_rtol, Some(1e-6));
         assert!((h[0].ratio.unwrap() - 7.2 / 2.4).abs() < 1e-12);
         assert!(h[1].ratio.is_none());
+    }
+
+    /// The median run's parts: the middle run's for an odd count, the mean of the two middle
+    /// runs' for an even one, within the median wall time either way.
+    #[test]
+    fn median_run_keeps_the_parts_within_the_wall_time() {
+        let t = |wall_s, setup_s, integrate_s| CellTime {
+            wall_s,
+            setup_s,
+            integrate_s,
+        };
+        // Medians taken part by part (0.5 and 1.8) would add up to more than the wall (2.0).
+        let odd = [t(3.0, 0.6, 2.3), t(1.0, 0.5, 0.4), t(2.0, 0.1, 1.8)];
+        assert_eq!(median_run(&odd), t(2.0, 0.1, 1.8));
+        let even = [
+            t(4.0, 0.5, 3.4),
+            t(1.0, 0.5, 0.4),
+            t(2.0, 0.1, 1.8),
+            t(3.0, 0.6, 2.3),
+        ];
+        let m = median_run(&even);
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        assert!(close(m.wall_s, 2.5) && close(m.setup_s, 0.35) && close(m.integrate_s, 2.05));
+        assert!(m.setup_s + m.integrate_s <= m.wall_s);
     }
 
     #[test]

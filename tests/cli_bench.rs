@@ -151,3 +151,99 @@ fn bench_runs_on_the_finite_element_ribbon() {
         assert!(r["steps"].as_u64().unwrap() > 10);
     }
 }
+
+/// The columns of the time's split and of the work per step, in the printed table, bench.csv
+/// and bench.json: `rhs_equiv_per_step` is `rhs_equivalent_work / steps`, and the setup and
+/// the integration are parts of the cell's wall time (two repeats: the median is the mean of
+/// both runs, parts included). Consistency only, no time asserted.
+#[test]
+fn bench_splits_setup_from_integration_and_reports_work_per_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s");
+    let assert = Command::cargo_bin("space-elevator")
+        .unwrap()
+        .args([
+            "bench",
+            "scenarios/bench/rigid-fig4-2.toml",
+            "--rtol",
+            "1e-5",
+            "--methods",
+            "bdf,erk-dp",
+            "--repeat",
+            "2",
+            "--reference-rtol",
+            "1e-9",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success();
+    let stdout = String::from_utf8(assert.get_output().stdout.clone()).unwrap();
+    assert!(stdout.contains("  model setup: "), "{stdout}");
+    assert!(stdout.contains(" ms, once per design"), "{stdout}");
+    let header = stdout
+        .lines()
+        .find(|l| l.trim_start().starts_with("method "))
+        .unwrap();
+    for c in [
+        "wall_s",
+        "setup_s",
+        "integrate_s",
+        "rhs_equiv",
+        "rhs_equiv_per_step",
+    ] {
+        assert!(header.split_whitespace().any(|h| h == c), "{c}: {header}");
+    }
+    let csv = std::fs::read_to_string(out.join("bench.csv")).unwrap();
+    let mut rdr = csv::Reader::from_reader(csv.as_bytes());
+    let headers = rdr.headers().unwrap().clone();
+    let col = |name: &str| {
+        headers
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("no column {name} in {headers:?}"))
+    };
+    let rows: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 2);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("bench.json")).unwrap()).unwrap();
+    let model_setup = json["model_setup_s"].as_f64().unwrap();
+    assert!(model_setup > 0.0, "{model_setup}");
+    let json_rows = json["rows"].as_array().unwrap();
+    assert_eq!(json_rows.len(), rows.len());
+    for (r, j) in rows.iter().zip(json_rows) {
+        let f = |c: &str| -> f64 { r[col(c)].parse().unwrap() };
+        let method = &r[col("method")];
+        assert_eq!(j["method"], method);
+        let (steps, work, per_step) = (
+            f("steps"),
+            f("rhs_equivalent_work"),
+            f("rhs_equiv_per_step"),
+        );
+        assert!(steps > 0.0, "{method}");
+        let expected = work / steps;
+        assert!(
+            (per_step - expected).abs() <= 1e-12 * expected,
+            "{method}: rhs_equiv_per_step {per_step} vs {work} / {steps}"
+        );
+        // (serde_json's parser may round the last digit differently from csv's)
+        let same = |json: &serde_json::Value, v: f64| {
+            (json.as_f64().unwrap() - v).abs() <= 1e-12 * v.abs()
+        };
+        assert!(same(&j["rhs_equiv_per_step"], per_step), "{method}");
+        let (wall, setup, integrate) = (f("wall_median_s"), f("setup_s"), f("integrate_s"));
+        assert!(
+            setup > 0.0 && integrate > 0.0,
+            "{method}: {setup} {integrate}"
+        );
+        assert!(
+            setup + integrate <= wall * (1.0 + 1e-12),
+            "{method}: setup {setup} + integrate {integrate} > wall {wall}"
+        );
+        assert!(
+            f("wall_min_s") <= wall && wall <= f("wall_max_s"),
+            "{method}"
+        );
+        assert!(same(&j["setup_s"], setup) && same(&j["integrate_s"], integrate));
+    }
+}

@@ -1,7 +1,7 @@
 //! `space-elevator bench`: work–precision of every integrator on a scenario.
 use super::{emit, Failure};
 use plotters::prelude::*;
-use space_elevator::bench::{run_bench, BenchReport, Variant};
+use space_elevator::bench::{run_bench, BenchReport, BenchRow, Variant};
 use space_elevator::model::registry;
 use space_elevator::scenario::{Override, Scenario};
 use std::path::PathBuf;
@@ -209,9 +209,10 @@ fn table(r: &BenchReport, title: &str, out: &std::path::Path, reference_given: b
         .reference_check_modal
         .map_or(String::new(), |m| format!(" (modal {})", sig(m)));
     let mut s = format!(
-        "{title}\n  reference: {} at rtol {reference_rtol}, checked by {} to {} rad{modal_check}; one Jacobian costs {} RHS\n{}\n",
+        "{title}\n  reference: {} at rtol {reference_rtol}, checked by {} to {} rad{modal_check}; one Jacobian costs {} RHS\n  model setup: {} ms, once per design (in no cell's wall_s: a cell copies the model)\n{}\n",
         r.reference_method, r.reference_check_method, sig(r.reference_check_alpha_rad),
         show_sig(r.jacobian_cost_rhs, 3),
+        show_sig(r.model_setup_s * 1e3, 3),
         registry::entry(r.model).bench_modal_legend().map_or(String::new(), |l| format!("  error_modal: {l}\n"))
     );
     s.push_str(&format!(
@@ -230,22 +231,7 @@ fn table(r: &BenchReport, title: &str, out: &std::path::Path, reference_given: b
         ));
     }
     s.push('\n');
-    // A model without modal outputs (the rigid one) has no error_modal column.
-    let has_modal = r.rows.iter().any(|x| x.error_modal.is_some());
-    s.push_str(&format!(
-        "  method       rtol     error_alpha_rad  {}wall_s (min–max)         steps    rhs       rhs_jac   jac    setups  netf   ncf   rhs_equiv\n",
-        if has_modal { "error_modal  " } else { "" }
-    ));
-    for x in &r.rows {
-        let modal = x
-            .error_modal
-            .map_or(String::new(), |e| format!("{e:<12.3e} "));
-        s.push_str(&format!(
-            "  {:<12} {:<8} {:<16.3e} {modal}{:<8.3} ({:.3}–{:.3})   {:<8} {:<9} {:<9} {:<6} {:<7} {:<6} {:<5} {:.0}\n",
-            x.method, show(x.rtol), x.error_alpha_rad, x.wall_median_s, x.wall_min_s, x.wall_max_s,
-            x.steps, x.rhs_evals, x.rhs_evals_jacobian, x.jac_evals, x.lin_setups, x.err_test_fails, x.nonlin_conv_fails, x.rhs_equivalent_work
-        ));
-    }
+    rows(&mut s, &r.rows);
     // Only when an explicit method ran (and BDF did): otherwise the section has no line.
     if !r.ratios.is_empty() {
         s.push_str(
@@ -264,6 +250,36 @@ fn table(r: &BenchReport, title: &str, out: &std::path::Path, reference_given: b
         out.display()
     ));
     s
+}
+
+/// The table's rows under their header; the method column as wide as the longest name.
+fn rows(s: &mut String, rows: &[BenchRow]) {
+    use space_elevator::check::show;
+    // A model without modal outputs (the rigid one) has no error_modal column.
+    let has_modal = rows.iter().any(|x| x.error_modal.is_some());
+    let w = rows.iter().map(|x| x.method.len()).fold(12, usize::max);
+    s.push_str(&format!(
+        "  {:<w$} rtol     error_alpha_rad  {}wall_s (min–max)         setup_s   integrate_s  steps    rhs       rhs_jac   jac    setups  netf   ncf   rhs_equiv  rhs_equiv_per_step\n",
+        "method",
+        if has_modal { "error_modal  " } else { "" }
+    ));
+    for x in rows {
+        let modal = x
+            .error_modal
+            .map_or(String::new(), |e| format!("{e:<12.3e} "));
+        let wall = format!(
+            "{:.3} ({:.3}–{:.3})",
+            x.wall_median_s, x.wall_min_s, x.wall_max_s
+        );
+        let per_step = x
+            .rhs_equiv_per_step
+            .map_or("-".to_string(), |p| format!("{p:.2}"));
+        s.push_str(&format!(
+            "  {:<w$} {:<8} {:<16.3e} {modal}{wall:<24} {:<9.2e} {:<12.3} {:<8} {:<9} {:<9} {:<6} {:<7} {:<6} {:<5} {:<10.0} {per_step}\n",
+            x.method, show(x.rtol), x.error_alpha_rad, x.setup_s, x.integrate_s,
+            x.steps, x.rhs_evals, x.rhs_evals_jacobian, x.jac_evals, x.lin_setups, x.err_test_fails, x.nonlin_conv_fails, x.rhs_equivalent_work
+        ));
+    }
 }
 
 fn plot(r: &BenchReport, title: &str) -> Result<String, String> {
