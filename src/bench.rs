@@ -476,7 +476,9 @@ struct Design {
 impl Design {
     fn build(s: &Scenario) -> Result<Self, BenchError> {
         let t0 = Instant::now();
-        let model = crate::model::build(s)?;
+        let mut model = crate::model::build(s)?;
+        // The design's linearisations once, not in every cell's summary.
+        model.precompute_design();
         Ok(Self {
             model,
             setup_s: t0.elapsed().as_secs_f64(),

@@ -229,7 +229,10 @@ mod tests {
     fn lateral_by_nodes(m: &ElasticModel, t: f64) -> (DMatrix<f64>, DMatrix<f64>) {
         let nb = m.modes.lateral;
         let (rl, e0, lam) = (m.r_l, m.eps0, m.lambda);
-        let (mut mm, mut kk) = (DMatrix::zeros(nb + 1, nb + 1), DMatrix::zeros(nb + 1, nb + 1));
+        let (mut mm, mut kk) = (
+            DMatrix::zeros(nb + 1, nb + 1),
+            DMatrix::zeros(nb + 1, nb + 1),
+        );
         let pi = std::f64::consts::PI;
         for (xi, w) in m.quadrature() {
             let x0 = xi * (1.0 + e0);
@@ -273,7 +276,10 @@ mod tests {
                 let (rm, rk) = lateral_by_nodes(&m, t);
                 let em = (&mm - &rm).amax() / rm.amax();
                 let ek = (&kk - &rk).amax() / rk.amax();
-                assert!(em < 1e-12 && ek < 1e-12, "M = {nb}: mass {em:e}, stiffness {ek:e}");
+                assert!(
+                    em < 1e-12 && ek < 1e-12,
+                    "M = {nb}: mass {em:e}, stiffness {ek:e}"
+                );
             }
         }
     }

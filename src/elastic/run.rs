@@ -28,6 +28,18 @@ pub struct RunInputs {
     pub(super) output_altitudes_m: Vec<f64>,
     /// The rigid fixed-base model of the same scenario, for comparison.
     pub(super) companion: Option<Box<RigidModel>>,
+    /// The design's linearisations, computed once (a run's summary needs them; a benchmark's
+    /// copies of one model share them): the libration mode, the libration frequency and the
+    /// pendulum frequency of (5.43).
+    pub(super) cache: DesignCache,
+}
+
+/// What depends on the design alone, not on the integration, computed on first use.
+#[derive(Debug, Clone, Default)]
+pub(super) struct DesignCache {
+    mode: Option<Option<LibrationMode>>,
+    frequency: Option<(f64, String)>,
+    pendulum: Option<f64>,
 }
 
 fn key(k: &str, m: String) -> ScenarioError {
@@ -179,6 +191,7 @@ impl ElasticModel {
             damping_ratio: e.damping_ratio,
             output_altitudes_m: e.output_altitudes_m.clone(),
             companion: Some(Box::new(rigid)),
+            cache: DesignCache::default(),
         };
         Ok(model)
     }
@@ -190,7 +203,16 @@ impl ElasticModel {
 
     /// The zeroth lateral (pendulum) mode of the modal problem (5.43), without gyroscopic
     /// coupling.
-    fn pendulum_frequency(&self) -> f64 {
+    fn pendulum_frequency(&mut self) -> f64 {
+        if let Some(w) = self.run.cache.pendulum {
+            return w;
+        }
+        let w = self.pendulum_frequency_uncached();
+        self.run.cache.pendulum = Some(w);
+        w
+    }
+
+    fn pendulum_frequency_uncached(&self) -> f64 {
         let (mb, kb) = self.lateral_matrices(TensionFactor::Exact);
         generalized_eigen(&mb, &kb)
             .and_then(|m| m.frequencies.first().copied())
@@ -302,47 +324,28 @@ impl Model for ElasticModel {
     }
 
     fn libration_frequency(&mut self) -> (f64, String) {
-        // Parked: after every climber's last arrival.
-        let parked = self
-            .climbers
-            .iter()
-            .map(|c| c.final_arrival())
-            .fold(0.0, f64::max)
-            + 1.0;
-        let coupled = self
-            .linearised_frequencies_at(parked, true)
-            .and_then(|f| f.into_iter().find(|w| *w > 0.0));
-        match coupled {
-            Some(w) => (
-                w,
-                "lowest frequency of the linearisation about the equilibrium (5.36) with the \
-                 climbers parked at their final positions, gyroscopic (Coriolis) coupling \
-                 included"
-                    .into(),
-            ),
-            None => (
-                self.pendulum_frequency(),
-                "pendulum mode of the modal problem (5.43) without gyroscopic coupling (the \
-                 coupled linearisation failed)"
-                    .into(),
-            ),
+        if let Some(f) = &self.run.cache.frequency {
+            return f.clone();
         }
+        let f = self.libration_frequency_uncached();
+        self.run.cache.frequency = Some(f.clone());
+        f
     }
 
-    /// The linearisation of the whole first-order state [q, q'] about the equilibrium with the
-    /// climbers parked (Newton's method on the right-hand side from the initial state):
-    /// gyroscopic (Coriolis) coupling, the climbers' masses and damping included.
+    fn precompute_design(&mut self) {
+        if self.libration_mode().is_none() {
+            self.libration_frequency();
+        }
+        self.pendulum_frequency();
+    }
+
     fn libration_mode(&mut self) -> Option<LibrationMode> {
-        let tau = crate::model::libration::parked_tau(&self.climbers);
-        let guess = self.run.y0.clone();
-        LibrationMode::from_linearisation(
-            self,
-            tau,
-            &guess,
-            "lowest mode of the elastic model linearised about its equilibrium with the \
-             climbers parked, gyroscopic (Coriolis) coupling included"
-                .into(),
-        )
+        if let Some(m) = &self.run.cache.mode {
+            return m.clone();
+        }
+        let m = self.libration_mode_uncached();
+        self.run.cache.mode = Some(m.clone());
+        m
     }
 
     fn payload_state(&mut self, k: usize, tau: f64, y: &[f64]) -> PayloadState {
@@ -506,5 +509,52 @@ impl Model for ElasticModel {
             .companion
             .as_ref()
             .map(|r| Box::new((**r).clone()) as Box<dyn Model>)
+    }
+}
+
+impl ElasticModel {
+    /// The libration frequency (see [`Model::libration_frequency`]), computed anew.
+    fn libration_frequency_uncached(&mut self) -> (f64, String) {
+        // Parked: after every climber's last arrival.
+        let parked = self
+            .climbers
+            .iter()
+            .map(|c| c.final_arrival())
+            .fold(0.0, f64::max)
+            + 1.0;
+        let coupled = self
+            .linearised_frequencies_at(parked, true)
+            .and_then(|f| f.into_iter().find(|w| *w > 0.0));
+        match coupled {
+            Some(w) => (
+                w,
+                "lowest frequency of the linearisation about the equilibrium (5.36) with the \
+                 climbers parked at their final positions, gyroscopic (Coriolis) coupling \
+                 included"
+                    .into(),
+            ),
+            None => (
+                self.pendulum_frequency(),
+                "pendulum mode of the modal problem (5.43) without gyroscopic coupling (the \
+                 coupled linearisation failed)"
+                    .into(),
+            ),
+        }
+    }
+
+    /// The linearisation of the whole first-order state [q, q'] about the equilibrium with the
+    /// climbers parked (Newton's method on the right-hand side from the initial state):
+    /// gyroscopic (Coriolis) coupling, the climbers' masses and damping included.
+    fn libration_mode_uncached(&mut self) -> Option<LibrationMode> {
+        let tau = crate::model::libration::parked_tau(&self.climbers);
+        let guess = self.run.y0.clone();
+        LibrationMode::from_linearisation(
+            self,
+            tau,
+            &guess,
+            "lowest mode of the elastic model linearised about its equilibrium with the \
+             climbers parked, gyroscopic (Coriolis) coupling included"
+                .into(),
+        )
     }
 }

@@ -166,6 +166,11 @@ pub trait Model: OdeSystem + CloneModel {
         None
     }
 
+    /// Computes and keeps what depends on the design alone and every run's summary needs (the
+    /// libration mode and frequencies), so that copies of the model made afterwards share it:
+    /// a benchmark calls it once before its cells. Models that keep nothing do nothing.
+    fn precompute_design(&mut self) {}
+
     /// Where the payload on climber `k` is at (τ, y).
     fn payload_state(&mut self, k: usize, tau: f64, y: &[f64]) -> PayloadState;
 

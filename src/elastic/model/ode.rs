@@ -273,7 +273,10 @@ mod tests {
         let scale = d.amax();
         let ek = (&k - d.columns(0, n)).amax() / scale;
         let eg = (&g - d.columns(n, n)).amax() / scale;
-        assert!(ek < 1e-12 && eg < 1e-12, "stiffness {ek:e}, gyroscopic {eg:e}");
+        assert!(
+            ek < 1e-12 && eg < 1e-12,
+            "stiffness {ek:e}, gyroscopic {eg:e}"
+        );
         assert!(g.amax() > 0.0 && k.amax() > 0.0);
     }
 }
