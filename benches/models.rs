@@ -53,6 +53,28 @@ fn models(c: &mut Criterion) {
         y[0] = -3e-4;
         per_call(c, name, &mut model, &y, 30.0);
     }
+    // Issue 21 item 2: the elastic right-hand side's cost over N × M (the n5-m50 design and
+    // climber, its modes changed): `cargo bench --bench models -- elastic-rhs-grid`.
+    let mut g = c.benchmark_group("elastic-rhs-grid");
+    for n in [3, 5, 10, 20] {
+        for m in [10, 50, 100] {
+            let s = scenario(
+                "elastic-n5-m50",
+                &[
+                    &format!("elastic.longitudinal_modes={n}"),
+                    &format!("elastic.lateral_modes={m}"),
+                ],
+            );
+            let mut model = space_elevator::elastic::ElasticModel::from_scenario(&s).unwrap();
+            let mut y = space_elevator::model::Model::initial_state(&model).to_vec();
+            y[0] = -3e-4;
+            let mut f = vec![0.0; y.len()];
+            g.bench_function(format!("n{n}-m{m}/rhs"), |b| {
+                b.iter(|| model.rhs(black_box(30.0), black_box(&y), &mut f).unwrap())
+            });
+        }
+    }
+    g.finish();
     let mut g = c.benchmark_group("full-run");
     g.sample_size(10);
     let short = scenario("rigid-fig4-2", &["run.duration_s=2.6e5"]);

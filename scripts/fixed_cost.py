@@ -4,7 +4,8 @@
     python3 scripts/fixed_cost.py [--runs 30] BINARY [BINARY ...]
 
 For each binary: `--version`, the Fig. 4.2 run cut to one hour (start-up, parsing, a few
-steps, the whole output set) and the whole Fig. 4.2 run at rtol 1e-6, plus `/bin/true` (a C
+steps, the whole output set), the whole Fig. 4.2 run at rtol 1e-6 and the elastic N = 5, M = 50
+benchmark design cut to 60 s (issue 21: model set-up and summary), plus `/bin/true` (a C
 program on libc alone: the floor of any process on this machine). The commands are run in
 turn, interleaved (binary after binary, repeat after repeat), so that the machine's drift
 falls on all of them alike. Each repeat is one `perf stat` (the wall time it prints, fork to
@@ -20,6 +21,7 @@ import sys
 import tempfile
 
 SCENARIO = "scenarios/thesis-fig4-2.toml"
+ELASTIC = "scenarios/bench/elastic-n5-m50.toml"
 
 
 def commands(binary, out):
@@ -28,6 +30,8 @@ def commands(binary, out):
         ("1-hour run", [binary, "run", SCENARIO, "--set", "run.rtol=1e-6",
                         "--set", "run.duration_s=3600", "--out", out + "-1h"]),
         ("full run", [binary, "run", SCENARIO, "--set", "run.rtol=1e-6", "--out", out + "-full"]),
+        ("elastic n5-m50 60 s", [binary, "run", ELASTIC, "--set", "run.duration_s=60",
+                                 "--out", out + "-elastic"]),
     ]
 
 
@@ -73,6 +77,17 @@ def main():
     for i, (b, name, _) in enumerate(rows):
         w, t, f = (statistics.median(s) for s in samples[i])
         print(f"| {b} | {name} | {w:.2f} ms | {t:.2f} ms | {f:.0f} |")
+    # Each command over the same binary's `--version` (issue 21's ratios), medians of the
+    # per-repeat ratios (interleaved: the machine's drift cancels).
+    print()
+    print("| binary | command | wall over `--version` (median of per-repeat ratios) |")
+    print("| --- | --- | --- |")
+    for i, (b, name, _) in enumerate(rows):
+        base = next((j for j, r in enumerate(rows) if r[0] == b and r[1] == "--version"), None)
+        if base is None or name == "--version":
+            continue
+        ratios = [a / v for a, v in zip(samples[i][0], samples[base][0])]
+        print(f"| {b} | {name} | {statistics.median(ratios):.2f}× |")
     shutil.rmtree(tmp, ignore_errors=True)
 
 

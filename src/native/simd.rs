@@ -72,3 +72,152 @@ unsafe fn dots4_lanes_avx(a: &[f64], b: [&[f64]; 4]) -> [[f64; 4]; 4] {
     }
     out
 }
+
+/// a += α x (elementwise multiply, then add: the same result with or without AVX).
+pub(crate) fn axpy(a: &mut [f64], x: &[f64], alpha: f64) {
+    let n = a.len().min(x.len());
+    let (a, x) = (&mut a[..n], &x[..n]);
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the processor has AVX (checked just now); `a` and `x` have length n.
+        return unsafe { axpy_avx(a, x, alpha) };
+    }
+    for (a, x) in a.iter_mut().zip(x) {
+        *a += alpha * x;
+    }
+}
+
+/// a += α x and b += β x in one pass over x (multiply, then add, elementwise).
+pub(crate) fn axpy2_to(a: &mut [f64], b: &mut [f64], x: &[f64], alpha: f64, beta: f64) {
+    let n = a.len().min(b.len()).min(x.len());
+    let (a, b, x) = (&mut a[..n], &mut b[..n], &x[..n]);
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the processor has AVX (checked just now); `a`, `b` and `x` have length n.
+        return unsafe { axpy2_to_avx(a, b, x, alpha, beta) };
+    }
+    for ((a, b), x) in a.iter_mut().zip(b.iter_mut()).zip(x) {
+        *a += alpha * x;
+        *b += beta * x;
+    }
+}
+
+/// a·x + b·y: lane l of four accumulates the elements 4i + l (each element's two products
+/// added, then accumulated), the lanes summed as (s₀ + s₂) + (s₁ + s₃), then the tail: the
+/// same result with or without AVX.
+pub(crate) fn dot_pair(a: &[f64], x: &[f64], b: &[f64], y: &[f64]) -> f64 {
+    let n = a.len().min(x.len()).min(b.len()).min(y.len());
+    let whole = n - n % 4;
+    let s = {
+        let (a, x, b, y) = (&a[..whole], &x[..whole], &b[..whole], &y[..whole]);
+        #[cfg(target_arch = "x86_64")]
+        let avx = std::arch::is_x86_feature_detected!("avx");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx = false;
+        if avx {
+            // SAFETY: the processor has AVX (checked just now); the four slices have length
+            // `whole`, a multiple of four.
+            #[cfg(target_arch = "x86_64")]
+            {
+                unsafe { dot_pair_avx(a, x, b, y) }
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            unreachable!()
+        } else {
+            let mut acc = [0.0; 4];
+            for i in (0..whole).step_by(4) {
+                for k in 0..4 {
+                    acc[k] += a[i + k] * x[i + k] + b[i + k] * y[i + k];
+                }
+            }
+            acc
+        }
+    };
+    let mut t = (s[0] + s[2]) + (s[1] + s[3]);
+    for i in whole..n {
+        t += a[i] * x[i] + b[i] * y[i];
+    }
+    t
+}
+
+/// # Safety
+/// The processor must have AVX; `x` at least as long as `a`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn axpy_avx(a: &mut [f64], x: &[f64], alpha: f64) {
+    use std::arch::x86_64::{_mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd};
+    use std::arch::x86_64::_mm256_storeu_pd;
+    let n = a.len();
+    let whole = n - n % 4;
+    let al = _mm256_set1_pd(alpha);
+    let mut i = 0;
+    while i < whole {
+        // SAFETY: i + 4 ≤ whole ≤ the lengths of `a` and `x` (caller); unaligned loads and
+        // stores.
+        unsafe {
+            let v = _mm256_loadu_pd(a.as_ptr().add(i));
+            let w = _mm256_mul_pd(al, _mm256_loadu_pd(x.as_ptr().add(i)));
+            _mm256_storeu_pd(a.as_mut_ptr().add(i), _mm256_add_pd(v, w));
+        }
+        i += 4;
+    }
+    for i in whole..n {
+        a[i] += alpha * x[i];
+    }
+}
+
+/// # Safety
+/// The processor must have AVX; `b` and `x` at least as long as `a`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn axpy2_to_avx(a: &mut [f64], b: &mut [f64], x: &[f64], alpha: f64, beta: f64) {
+    use std::arch::x86_64::{_mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd};
+    use std::arch::x86_64::_mm256_storeu_pd;
+    let n = a.len();
+    let whole = n - n % 4;
+    let (al, be) = (_mm256_set1_pd(alpha), _mm256_set1_pd(beta));
+    let mut i = 0;
+    while i < whole {
+        // SAFETY: i + 4 ≤ whole ≤ the lengths of `a`, `b` and `x` (caller); unaligned loads
+        // and stores.
+        unsafe {
+            let xv = _mm256_loadu_pd(x.as_ptr().add(i));
+            let va = _mm256_add_pd(_mm256_loadu_pd(a.as_ptr().add(i)), _mm256_mul_pd(al, xv));
+            let vb = _mm256_add_pd(_mm256_loadu_pd(b.as_ptr().add(i)), _mm256_mul_pd(be, xv));
+            _mm256_storeu_pd(a.as_mut_ptr().add(i), va);
+            _mm256_storeu_pd(b.as_mut_ptr().add(i), vb);
+        }
+        i += 4;
+    }
+    for i in whole..n {
+        a[i] += alpha * x[i];
+        b[i] += beta * x[i];
+    }
+}
+
+/// # Safety
+/// The processor must have AVX; the four slices of one length, a multiple of four.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn dot_pair_avx(a: &[f64], x: &[f64], b: &[f64], y: &[f64]) -> [f64; 4] {
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_setzero_pd, _mm256_storeu_pd,
+    };
+    let n = a.len();
+    debug_assert!(n.is_multiple_of(4) && x.len() >= n && b.len() >= n && y.len() >= n);
+    let mut acc = _mm256_setzero_pd();
+    let mut i = 0;
+    while i < n {
+        // SAFETY: i + 4 ≤ n ≤ every slice's length (caller); unaligned loads.
+        unsafe {
+            let p = _mm256_mul_pd(_mm256_loadu_pd(a.as_ptr().add(i)), _mm256_loadu_pd(x.as_ptr().add(i)));
+            let q = _mm256_mul_pd(_mm256_loadu_pd(b.as_ptr().add(i)), _mm256_loadu_pd(y.as_ptr().add(i)));
+            acc = _mm256_add_pd(acc, _mm256_add_pd(p, q));
+        }
+        i += 4;
+    }
+    let mut out = [0.0; 4];
+    // SAFETY: `out` holds four f64, the store is an unaligned one.
+    unsafe { _mm256_storeu_pd(out.as_mut_ptr(), acc) };
+    out
+}

@@ -218,18 +218,22 @@ impl MethodName {
 
     /// `auto`'s choice for a model with (or without) a split, `dim` states, the run's rtol
     /// and its BDF-only settings (max_order, stability-limit detection keep BDF). The rule and
-    /// its measurements are in docs/benchmarks.md: BDF for the rigid model, small elastic
-    /// models and tight tolerances; the L-stable ESDIRK 5(4) ARKODE_ESDIRK547L2SA2_7_4_5 for
-    /// the stiff elastic ribbons (≥ 40 states) at rtol ≥ 1e-5, where it takes 127 steps to
-    /// BDF's 2,539 over the 3-day N = 5, M = 50 window, 17× more accurately.
+    /// its measurements are in docs/benchmarks.md ("`auto`: the rule"): BDF for the rigid
+    /// model, small elastic models and rtol below 1e-7; the L-stable ESDIRK 4(3)
+    /// ARKODE_ESDIRK436L2SA_6_3_4 for the stiff elastic ribbons (≥ 40 states) from rtol 1e-7.
+    /// It steps over the axial modes BDF follows: the undamped Fig. 5.5 transit at rtol 1e-6
+    /// takes 773 steps against BDF's 38,558 at N = 5, M = 50 and 1,633 against 204,732 at
+    /// N = 20, the same amplitude after arrival to 1e-4. Over the 3-day window (E × 1, × 100,
+    /// × 1000) at rtol 1e-4 and 1e-6 it is within 1.0–1.7× of the fastest method at least as
+    /// accurate in α and the modal coordinates, where the ESDIRK 5(4) and BDF were 1.0–7.6×.
     pub fn resolve(self, has_split: bool, dim: usize, rtol: f64, bdf_settings: bool) -> Self {
         if self != Self::Auto {
             return self;
         }
-        if bdf_settings || !has_split || dim < 40 || rtol < 1e-5 {
+        if bdf_settings || !has_split || dim < 40 || rtol < ELASTIC_ESDIRK_RTOL {
             Self::Bdf
         } else {
-            Self::Dirk(DirkTable::Esdirk547L2sa2745)
+            Self::Dirk(DirkTable::Esdirk436L2sa634)
         }
     }
 
@@ -245,6 +249,9 @@ impl MethodName {
         self.row().explicit
     }
 }
+
+/// The rtol from which `auto` takes the ESDIRK 4(3) on the stiff elastic ribbons.
+pub const ELASTIC_ESDIRK_RTOL: f64 = 1e-7;
 
 impl std::str::FromStr for MethodName {
     type Err = String;

@@ -46,11 +46,6 @@ pub(super) struct Modal {
     dphi: DMatrix<f64>,
     psi: DMatrix<f64>,
     dpsi: DMatrix<f64>,
-    /// Transposes of Φ, Φ', Ψ and Ψ' (mode × point: each point's basis values contiguous).
-    phi_t: DMatrix<f64>,
-    dphi_t: DMatrix<f64>,
-    psi_t: DMatrix<f64>,
-    dpsi_t: DMatrix<f64>,
     /// cos(mπξ_p), m = 0..=2M, as points × (2M + 1).
     cos: DMatrix<f64>,
     /// Σ m φ φᵀ, Σ m φ ψᵀ, its transpose, Σ m ψ ψᵀ.
@@ -150,10 +145,6 @@ impl Modal {
             put(i, node.xi, node.mass, node.stiffness, &b);
         }
         put(p - 1, 1.0, m.mc, 0.0, &m.tip);
-        md.phi_t = md.phi.transpose();
-        md.dphi_t = md.dphi.transpose();
-        md.psi_t = md.psi.transpose();
-        md.dpsi_t = md.dpsi.transpose();
         // cos(kπξ) by the angle-addition recurrence from cos πξ, sin πξ (rounding grows ~k ε).
         let nm = 2 * m.modes.lateral + 1;
         md.cos = DMatrix::zeros(p, nm);
@@ -169,12 +160,12 @@ impl Modal {
         let mpsi = DMatrix::from_fn(p, nl, |i, j| md.mass[i] * md.psi[(i, j)]);
         // Symmetric to the last bit (the products' rounding is not): the mass matrix's.
         let sym = |a: DMatrix<f64>| (&a + a.transpose()) * 0.5;
-        // The transposed tables, then GEMM (nalgebra's tr_mul is a dot product per entry).
+        // Transposed copies, then GEMM (nalgebra's tr_mul is a dot product per entry).
         let mphi_t = mphi.transpose();
-        md.m_pp = sym(&md.phi_t * &mphi);
+        md.m_pp = sym(md.phi.transpose() * &mphi);
         md.m_ps = &mphi_t * &md.psi;
         md.m_sp = md.m_ps.transpose();
-        md.m_ss = sym(&md.psi_t * &mpsi);
+        md.m_ss = sym(md.psi.transpose() * &mpsi);
         md.m_pxi = &mphi_t * &md.xi;
         md.m_sxi = mpsi.transpose() * &md.xi;
         md.m_xixi = (0..p).map(|i| md.mass[i] * md.xi[i] * md.xi[i]).sum();
@@ -202,36 +193,6 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     }
     s += ((acc[0] + acc[4]) + (acc[2] + acc[6])) + ((acc[1] + acc[5]) + (acc[3] + acc[7]));
     s
-}
-
-/// (a·b, a·c) in one pass over a.
-#[inline]
-fn dot2(a: &[f64], b: &[f64], c: &[f64]) -> (f64, f64) {
-    let n = a.len().min(b.len()).min(c.len());
-    let (ca, cb, cc) = (
-        a[..n].chunks_exact(8),
-        b[..n].chunks_exact(8),
-        c[..n].chunks_exact(8),
-    );
-    let (mut tb, mut tc) = (0.0, 0.0);
-    for ((x, y), z) in ca
-        .remainder()
-        .iter()
-        .zip(cb.remainder())
-        .zip(cc.remainder())
-    {
-        tb += x * y;
-        tc += x * z;
-    }
-    let (mut sb, mut sc) = ([0.0; 8], [0.0; 8]);
-    for ((x, y), z) in ca.zip(cb).zip(cc) {
-        for k in 0..8 {
-            sb[k] += x[k] * y[k];
-            sc[k] += x[k] * z[k];
-        }
-    }
-    let sum = |v: [f64; 8]| ((v[0] + v[4]) + (v[2] + v[6])) + ((v[1] + v[5]) + (v[3] + v[7]));
-    (tb + sum(sb), tc + sum(sc))
 }
 
 /// Four dot products a·b_k in one pass over a (16 independent accumulators in registers, a
@@ -354,30 +315,18 @@ pub(super) fn cholesky_solve_columns(
 /// out += α x.
 #[inline]
 fn axpy(out: &mut [f64], x: &[f64], alpha: f64) {
-    for (o, v) in out.iter_mut().zip(x) {
-        *o += alpha * v;
-    }
+    crate::native::simd::axpy(out, x, alpha);
 }
 
-/// out += α x + β y.
+
+/// Rows lo..hi of column k of a column-major matrix with np rows.
 #[inline]
-fn axpy2(out: &mut [f64], x: &[f64], alpha: f64, y: &[f64], beta: f64) {
-    for ((o, u), v) in out.iter_mut().zip(x).zip(y) {
-        *o += alpha * u + beta * v;
-    }
+fn column_block(m: &DMatrix<f64>, np: usize, k: usize, lo: usize, hi: usize) -> &[f64] {
+    &m.as_slice()[k * np + lo..k * np + hi]
 }
 
-impl Modal {
-    /// Point p's basis rows φ, φ', ψ, ψ' (contiguous slices).
-    fn rows(&self, p: usize, na: usize, nl: usize) -> (&[f64], &[f64], &[f64], &[f64]) {
-        (
-            &self.phi_t.as_slice()[p * na..(p + 1) * na],
-            &self.dphi_t.as_slice()[p * na..(p + 1) * na],
-            &self.psi_t.as_slice()[p * nl..(p + 1) * nl],
-            &self.dpsi_t.as_slice()[p * nl..(p + 1) * nl],
-        )
-    }
-}
+use crate::native::simd::{axpy2_to, dot_pair};
+
 
 /// Lateral basis function j (sines, then V_a) and its ξ-derivative at a point.
 fn lateral(b: &PointBasis, j: usize) -> (f64, f64) {
@@ -486,32 +435,67 @@ impl ElasticModel {
         }
     }
 
-    /// U, V, U_ξ, V_ξ (and their rates when damped) at every mass point: dot products of
-    /// each point's contiguous basis rows.
+    /// U, V, U_ξ, V_ξ (and their rates when damped) at every mass point.
     fn fields(&self, w: &mut ModalWork, q: &[f64], qp: &[f64], geometry: bool) {
+        self.fields_in(w, q, qp, geometry, 0..self.modal.xi.len());
+    }
+
+    /// [`Self::fields`] at the points `r`: column by column of the (column-major) bases,
+    /// U_ξ += A_k φ'_k and so on, long contiguous streams that vectorise, each basis column's
+    /// block read once for its two or three fields.
+    fn fields_in(
+        &self,
+        w: &mut ModalWork,
+        q: &[f64],
+        qp: &[f64],
+        geometry: bool,
+        r: std::ops::Range<usize>,
+    ) {
         let (na, nl) = (self.modes.longitudinal, self.nl());
         let md = &self.modal;
+        let np = md.xi.len();
         let damped = self.eta != 0.0;
         let (a, b) = (&q[1..1 + na], &q[1 + na..1 + na + nl]);
         let (ap, bp) = (&qp[1..1 + na], &qp[1 + na..1 + na + nl]);
-        for p in 0..md.xi.len() {
-            let (phi, dphi, psi, dpsi) = md.rows(p, na, nl);
-            w.us[p] = dot(dphi, a);
+        let (lo, hi) = (r.start, r.end);
+        let us = &mut w.us.as_mut_slice()[r.clone()];
+        let vs = &mut w.vs.as_mut_slice()[r.clone()];
+        let usd = &mut w.usd.as_mut_slice()[r.clone()];
+        let vsd = &mut w.vsd.as_mut_slice()[r.clone()];
+        let u = &mut w.u.as_mut_slice()[r.clone()];
+        let v = &mut w.v.as_mut_slice()[r.clone()];
+        for x in [&mut *us, &mut *vs, &mut *usd, &mut *vsd, &mut *u, &mut *v] {
+            x.fill(0.0);
+        }
+        for k in 0..na {
+            let d = column_block(&md.dphi, np, k, lo, hi);
             if damped {
-                (w.vs[p], w.vsd[p]) = dot2(dpsi, b, bp);
-                w.usd[p] = dot(dphi, ap);
+                axpy2_to(us, usd, d, a[k], ap[k]);
             } else {
-                w.vs[p] = dot(dpsi, b);
+                axpy(us, d, a[k]);
             }
             if geometry {
-                w.u[p] = dot(phi, a);
-                w.v[p] = dot(psi, b);
+                axpy(u, column_block(&md.phi, np, k, lo, hi), a[k]);
+            }
+        }
+        for k in 0..nl {
+            let d = column_block(&md.dpsi, np, k, lo, hi);
+            if damped {
+                axpy2_to(vs, vsd, d, b[k], bp[k]);
+            } else {
+                axpy(vs, d, b[k]);
+            }
+            if geometry {
+                axpy(v, column_block(&md.psi, np, k, lo, hi), b[k]);
             }
         }
     }
 
     /// Adds R(q, q', 0) of the ribbon and counterweight (`Part::All`), or its stiff elastic
-    /// terms alone (`Part::Stiff`), to `out`.
+    /// terms alone (`Part::Stiff`), to `out`: the fields at every point, the local loads,
+    /// their projections back on the bases, each a long stream over one basis column (blocks
+    /// of 64 to 512 points, to keep a column's block in cache between the fields and the
+    /// projection, were slower at N = 5, M = 50: 62–68 µs against 56 µs, per-call overhead).
     pub(super) fn add_ribbon_residual(
         &self,
         w: &mut ModalWork,
@@ -523,66 +507,16 @@ impl ElasticModel {
         let (na, nl) = (self.modes.longitudinal, self.nl());
         let md = &self.modal;
         let all = part != Part::Stiff;
-        let elastic = part != Part::Explicit;
-        let damped = self.eta != 0.0;
-        let (sa, ca) = q[0].sin_cos();
         let w1 = qp[0] + 1.0;
-        let rl = self.r_l;
         let (a, b) = (&q[1..1 + na], &q[1 + na..1 + na + nl]);
         let (ap, bp) = (&qp[1..1 + na], &qp[1 + na..1 + na + nl]);
         let mut mom = 0.0;
         w.t_na.fill(0.0);
         w.t_nl.fill(0.0);
-        let np = md.xi.len();
-        // Pass 1: the fields at every point.
-        self.fields(w, q, qp, all);
-        // Pass 2: the local loads, elementwise over the points (branch-free: vectorises).
-        if elastic {
-            let eta = self.eta;
-            let (us, vs) = (w.us.as_slice(), w.vs.as_slice());
-            let (usd, vsd) = (w.usd.as_slice(), w.vsd.as_slice());
-            let k = md.stiffness.as_slice();
-            for p in 0..np {
-                let e1 = 1.0 + us[p];
-                let len = (e1 * e1 + vs[p] * vs[p]).sqrt();
-                let (ud, vd) = if damped { (usd[p], vsd[p]) } else { (0.0, 0.0) };
-                let epsd = (e1 * ud + vs[p] * vd) / len;
-                let c = (len - 1.0 + eta * epsd) * k[p] / len;
-                w.fi[p] = c * e1;
-                w.fj[p] = c * vs[p];
-            }
-        } else {
-            w.fi.fill(0.0);
-            w.fj.fill(0.0);
-        }
-        if all {
-            let (lr3, w2) = (self.lambda * rl.powi(3), w1 * w1);
-            let (xi, m) = (md.xi.as_slice(), md.mass.as_slice());
-            let (u, v) = (w.u.as_slice(), w.v.as_slice());
-            for p in 0..np {
-                let x = xi[p] + u[p];
-                let y = v[p];
-                let rx = ca * rl + x;
-                let ry = y - sa * rl;
-                let r2 = rx * rx + ry * ry;
-                let g = lr3 / (r2 * r2.sqrt());
-                w.gi[p] = m[p] * (-w2 * x - ca * rl + g * rx);
-                w.gj[p] = m[p] * (-w2 * y + sa * rl + g * ry);
-                w.d_xx[p] = m[p] * rl * (1.0 - g) * (sa * x + ca * y);
-            }
-            mom = w.d_xx.sum();
-        }
-        // Pass 3: the projections back (axpys into the L1-resident sums).
-        for p in 0..np {
-            let (phi, dphi, psi, dpsi) = md.rows(p, na, nl);
-            if all {
-                axpy2(w.t_na.as_mut_slice(), phi, w.gi[p], dphi, w.fi[p]);
-                axpy2(w.t_nl.as_mut_slice(), psi, w.gj[p], dpsi, w.fj[p]);
-            } else {
-                axpy(w.t_na.as_mut_slice(), dphi, w.fi[p]);
-                axpy(w.t_nl.as_mut_slice(), dpsi, w.fj[p]);
-            }
-        }
+        let all_points = 0..md.xi.len();
+        self.fields_in(w, q, qp, all, all_points.clone());
+        mom += self.point_loads(w, q, qp, part, all_points.clone());
+        self.project_loads(w, all, all_points);
         for k in 0..na {
             out[1 + k] += w.t_na[k];
         }
@@ -607,6 +541,89 @@ impl ElasticModel {
         w.t_nl.gemv(1.0, &md.m_ss, &bp, 0.0);
         let xv = md.m_pxi.dot(&ap) + a.dot(&w.t_na) + b.dot(&w.t_nl);
         r0[0] += mom + 2.0 * w1 * xv + self.kt * q[0];
+    }
+
+    /// The local loads at the points `r` (elementwise, branch-free: vectorises): the strain
+    /// force (fi, fj) with Kelvin–Voigt damping, and with `Part::All` or `Part::Explicit`
+    /// gravity and centrifugal loads (gi, gj); returns the points' moment about the base.
+    fn point_loads(
+        &self,
+        w: &mut ModalWork,
+        q: &[f64],
+        qp: &[f64],
+        part: Part,
+        r: std::ops::Range<usize>,
+    ) -> f64 {
+        let md = &self.modal;
+        let (all, elastic) = (part != Part::Stiff, part != Part::Explicit);
+        let damped = self.eta != 0.0;
+        let (fi, fj) = (&mut w.fi.as_mut_slice()[r.clone()], &mut w.fj.as_mut_slice()[r.clone()]);
+        if elastic {
+            let eta = self.eta;
+            let (us, vs) = (&w.us.as_slice()[r.clone()], &w.vs.as_slice()[r.clone()]);
+            let (usd, vsd) = (&w.usd.as_slice()[r.clone()], &w.vsd.as_slice()[r.clone()]);
+            let k = &md.stiffness.as_slice()[r.clone()];
+            for p in 0..k.len() {
+                let e1 = 1.0 + us[p];
+                let len = (e1 * e1 + vs[p] * vs[p]).sqrt();
+                let (ud, vd) = if damped { (usd[p], vsd[p]) } else { (0.0, 0.0) };
+                let epsd = (e1 * ud + vs[p] * vd) / len;
+                let c = (len - 1.0 + eta * epsd) * k[p] / len;
+                fi[p] = c * e1;
+                fj[p] = c * vs[p];
+            }
+        } else {
+            fi.fill(0.0);
+            fj.fill(0.0);
+        }
+        if !all {
+            return 0.0;
+        }
+        let (sa, ca) = q[0].sin_cos();
+        let w1 = qp[0] + 1.0;
+        let rl = self.r_l;
+        let (lr3, w2) = (self.lambda * rl.powi(3), w1 * w1);
+        let (xi, m) = (&md.xi.as_slice()[r.clone()], &md.mass.as_slice()[r.clone()]);
+        let (u, v) = (&w.u.as_slice()[r.clone()], &w.v.as_slice()[r.clone()]);
+        let (gi, gj) = (&mut w.gi.as_mut_slice()[r.clone()], &mut w.gj.as_mut_slice()[r.clone()]);
+        let d_xx = &mut w.d_xx.as_mut_slice()[r];
+        for p in 0..m.len() {
+            let x = xi[p] + u[p];
+            let y = v[p];
+            let rx = ca * rl + x;
+            let ry = y - sa * rl;
+            let r2 = rx * rx + ry * ry;
+            let g = lr3 / (r2 * r2.sqrt());
+            gi[p] = m[p] * (-w2 * x - ca * rl + g * rx);
+            gj[p] = m[p] * (-w2 * y + sa * rl + g * ry);
+            d_xx[p] = m[p] * rl * (1.0 - g) * (sa * x + ca * y);
+        }
+        d_xx.iter().sum()
+    }
+
+    /// Adds the loads at the points `r` projected on the bases into `w.t_na` and `w.t_nl`:
+    /// Σ (g φ_k + f φ'_k) and Σ (g ψ_k + f ψ'_k), one dot product per basis column's block.
+    fn project_loads(&self, w: &mut ModalWork, all: bool, r: std::ops::Range<usize>) {
+        let (na, nl) = (self.modes.longitudinal, self.nl());
+        let md = &self.modal;
+        let np = md.xi.len();
+        let (lo, hi) = (r.start, r.end);
+        let (fi, fj) = (&w.fi.as_slice()[r.clone()], &w.fj.as_slice()[r.clone()]);
+        let (gi, gj) = (&w.gi.as_slice()[r.clone()], &w.gj.as_slice()[r.clone()]);
+        for k in 0..na {
+            w.t_na[k] += if all {
+                dot_pair(gi, column_block(&md.phi, np, k, lo, hi), fi, column_block(&md.dphi, np, k, lo, hi))
+            } else {
+                dot(fi, column_block(&md.dphi, np, k, lo, hi))
+            };
+        }
+        for k in 0..nl {
+            w.t_nl[k] += if all {
+                dot_pair(gj, column_block(&md.psi, np, k, lo, hi), fj, column_block(&md.dpsi, np, k, lo, hi))
+            } else {
+                dot(fj, column_block(&md.dpsi, np, k, lo, hi))
+            };
+        }
     }
 
     /// The α row of the mass matrix from the constant integrals (ribbon and counterweight):
