@@ -270,7 +270,8 @@ fn auto_on_the_elastic_ribbon_resolves_by_the_measured_rule_and_never_to_ida() {
     // docs/benchmarks.md, "IDA and `auto`": IDA was faster than CVODE BDF at the same rtol
     // (1.3–1.7× over the 30-day transit at 1e-6) but less accurate in α there (1.6–105×), and
     // slower than the ESDIRK 5(4) at 1e-4 over the transit in three of four cases; so `auto`
-    // keeps BDF below rtol 1e-5 and the ESDIRK from there up (≥ 40 states), IDA by name only.
+    // keeps BDF below rtol 1e-7 and the ESDIRK 4(3) from there up (≥ 40 states: issue 21's
+    // measurements, docs/benchmarks.md "`auto`: the rule"), IDA by name only.
     use space_elevator::run::{integrator, resolved_method, Integrator};
     use space_elevator::scenario::{MethodName, Override, Scenario};
     let scenario = |sets: &[&str]| {
@@ -288,18 +289,24 @@ fn auto_on_the_elastic_ribbon_resolves_by_the_measured_rule_and_never_to_ida() {
         let dae = matches!(integrator(model.as_mut(), &s.run), Integrator::Dae(_));
         (resolved_method(model.as_mut(), &s.run).name(), dae)
     };
-    let esdirk = "ARKODE_ESDIRK547L2SA2_7_4_5";
+    let esdirk = "ARKODE_ESDIRK436L2SA_6_3_4";
     assert_eq!(resolve(&["run.rtol=1e-4"]), (esdirk, false));
-    assert_eq!(resolve(&["run.rtol=1e-6"]), ("bdf", false));
+    assert_eq!(resolve(&["run.rtol=1e-6"]), (esdirk, false));
+    assert_eq!(resolve(&["run.rtol=1e-7"]), (esdirk, false));
     assert_eq!(resolve(&["run.rtol=1e-8"]), ("bdf", false));
-    // BDF-only settings and Newton keys given with `auto` keep it on CVODE.
+    // BDF-only settings given with `auto` keep it on CVODE; the Newton keys fit CVODE and
+    // ARKODE alike and leave the rule as it is.
     assert_eq!(
         resolve(&["run.rtol=1e-4", "run.max_order=2"]),
         ("bdf", false)
     );
     assert_eq!(
-        resolve(&["run.rtol=1e-6", "run.newton_setup_frequency=3"]),
+        resolve(&["run.rtol=1e-8", "run.newton_setup_frequency=3"]),
         ("bdf", false)
+    );
+    assert_eq!(
+        resolve(&["run.rtol=1e-6", "run.newton_setup_frequency=3"]),
+        (esdirk, false)
     );
     // Every method by name, IDA on the residual form.
     assert_eq!(resolve(&["run.method=\"ida\""]), ("ida", true));
@@ -328,10 +335,10 @@ fn auto_on_the_elastic_ribbon_runs_exactly_as_the_method_it_names() {
         ])
     };
     for (rtol, name, integrator) in [
-        ("run.rtol=1e-6", "bdf", "CVODE BDF"),
+        ("run.rtol=1e-8", "bdf", "CVODE BDF"),
         (
             "run.rtol=1e-4",
-            "ARKODE_ESDIRK547L2SA2_7_4_5",
+            "ARKODE_ESDIRK436L2SA_6_3_4",
             "ARKODE ARKStep, implicit",
         ),
     ] {

@@ -8,7 +8,11 @@ use space_elevator::bench::{errors, trajectory, Trajectory};
 fn window(extra: &[&str]) -> Trajectory {
     let mut o = vec!["run.duration_s=2.6e5"];
     o.extend_from_slice(extra);
-    trajectory(&common::load_scenario("scenarios/bench/elastic-n5-m50.toml", &o)).unwrap()
+    trajectory(&common::load_scenario(
+        "scenarios/bench/elastic-n5-m50.toml",
+        &o,
+    ))
+    .unwrap()
 }
 
 #[test]
@@ -20,11 +24,17 @@ fn one_newton_iteration_per_stage_on_a_current_jacobian() {
     let (s, d) = (&linear.stats, &default.stats);
     // ARK548L2SA's DIRK has seven implicit stages: exactly one iteration each, every attempt.
     assert_eq!(s.nonlin_iters, 7 * s.step_attempts, "{s:?}");
-    assert!(d.nonlin_iters > 7 * d.step_attempts, "default Newton iterates more: {d:?}");
+    assert!(
+        d.nonlin_iters > 7 * d.step_attempts,
+        "default Newton iterates more: {d:?}"
+    );
     // A setup, with its own Jacobian, at every step (fixed-step bounds [1, 1]).
     assert_eq!(s.jac_evals, s.lin_setups, "{s:?}");
     assert!(s.lin_setups >= s.steps, "{s:?}");
-    assert!(d.jac_evals < d.steps / 10, "default Newton keeps its Jacobian: {d:?}");
+    assert!(
+        d.jac_evals < d.steps / 10,
+        "default Newton keeps its Jacobian: {d:?}"
+    );
     // Accuracy: the single iteration leaves what the embedded estimate sees. Measured at this
     // rtol: α 1.7e-10 against default Newton's 0.8–0.9e-10, the modal coordinates 1.5e-9
     // against 1.7–4.6e-10 (default Newton's modal error moves by 3× with rounding-level

@@ -36,6 +36,7 @@ use num_dual::DualSVec64;
 
 mod dae;
 mod mass;
+mod mass_solve;
 mod ode;
 mod residual;
 mod structured;
@@ -135,6 +136,8 @@ struct AeroNode {
 #[derive(Debug, Clone)]
 struct Work {
     mass: Option<DMatrix<f64>>,
+    /// The mass matrix's α column (scratch of its assembly).
+    alpha_col: Vec<f64>,
     rhs: DVector<f64>,
     res: Vec<f64>,
     /// Basis values at each climber's material point, filled by `set_time`.
@@ -182,6 +185,8 @@ pub struct ElasticModel {
     tip: PointBasis,
     /// Mass-matrix blocks of ribbon and counterweight in the A, B, C coordinates.
     mass_const: DMatrix<f64>,
+    /// The accelerations' mass solve by constant factors (None: a factorisation per call).
+    mass_solver: Option<mass_solve::MassSolver>,
     /// Time (s) of the last `set_time`, for the wind table.
     work_time: f64,
     work: Work,
@@ -254,6 +259,7 @@ impl Work {
     fn new(n: usize, modes: &ModeSet, climbers: usize) -> Self {
         Self {
             mass: Some(DMatrix::zeros(n, n)),
+            alpha_col: vec![0.0; n],
             rhs: DVector::zeros(n),
             res: vec![0.0; n],
             climbers: vec![PointBasis::new(modes); climbers],
@@ -379,6 +385,7 @@ impl ElasticModel {
             aero_nodes,
             tip,
             mass_const: DMatrix::zeros(n, n),
+            mass_solver: None,
             work_time: 0.0,
             modal: Modal::default(),
             modal_work: ModalWork::default(),
@@ -391,6 +398,7 @@ impl ElasticModel {
         }
         model.modal = Modal::new(&model);
         model.mass_const = model.constant_mass();
+        model.mass_solver = mass_solve::MassSolver::new(&model);
         model.modal_work = ModalWork::new(
             model.nodes.len() + 1,
             n,

@@ -145,8 +145,8 @@ pub(crate) fn dot_pair(a: &[f64], x: &[f64], b: &[f64], y: &[f64]) -> f64 {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 unsafe fn axpy_avx(a: &mut [f64], x: &[f64], alpha: f64) {
-    use std::arch::x86_64::{_mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd};
     use std::arch::x86_64::_mm256_storeu_pd;
+    use std::arch::x86_64::{_mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd};
     let n = a.len();
     let whole = n - n % 4;
     let al = _mm256_set1_pd(alpha);
@@ -171,8 +171,8 @@ unsafe fn axpy_avx(a: &mut [f64], x: &[f64], alpha: f64) {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 unsafe fn axpy2_to_avx(a: &mut [f64], b: &mut [f64], x: &[f64], alpha: f64, beta: f64) {
-    use std::arch::x86_64::{_mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd};
     use std::arch::x86_64::_mm256_storeu_pd;
+    use std::arch::x86_64::{_mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd};
     let n = a.len();
     let whole = n - n % 4;
     let (al, be) = (_mm256_set1_pd(alpha), _mm256_set1_pd(beta));
@@ -210,8 +210,14 @@ unsafe fn dot_pair_avx(a: &[f64], x: &[f64], b: &[f64], y: &[f64]) -> [f64; 4] {
     while i < n {
         // SAFETY: i + 4 ≤ n ≤ every slice's length (caller); unaligned loads.
         unsafe {
-            let p = _mm256_mul_pd(_mm256_loadu_pd(a.as_ptr().add(i)), _mm256_loadu_pd(x.as_ptr().add(i)));
-            let q = _mm256_mul_pd(_mm256_loadu_pd(b.as_ptr().add(i)), _mm256_loadu_pd(y.as_ptr().add(i)));
+            let p = _mm256_mul_pd(
+                _mm256_loadu_pd(a.as_ptr().add(i)),
+                _mm256_loadu_pd(x.as_ptr().add(i)),
+            );
+            let q = _mm256_mul_pd(
+                _mm256_loadu_pd(b.as_ptr().add(i)),
+                _mm256_loadu_pd(y.as_ptr().add(i)),
+            );
             acc = _mm256_add_pd(acc, _mm256_add_pd(p, q));
         }
         i += 4;

@@ -1,64 +1,64 @@
 //! The mass matrix Σ m Jᵀ J (assembly and factorisation) and the Jacobi integral.
 
 use super::{ElasticModel, ModalWork, Point, PointBasis};
+
+/// Lateral basis function j (sines, then V_a) at a point.
+pub(super) fn lateral_value(b: &PointBasis, j: usize) -> f64 {
+    if j < b.s.len() {
+        b.s[j]
+    } else {
+        b.va[0]
+    }
+}
 use crate::solver::ModelError;
 use nalgebra::{Cholesky, DMatrix};
 
 impl ElasticModel {
-    /// The mass matrix Σ m Jᵀ J at q (time last set) into `m`.
-    /// The ribbon's and counterweight's α row comes from the constant modal integrals.
-    fn mass_into(&self, w: &mut ModalWork, q: &[f64], m: &mut DMatrix<f64>) {
-        let (na, nb) = (self.modes.longitudinal, self.modes.lateral);
+    /// The mass matrix Σ m Jᵀ J at q (time last set) into `m`: the constant A and B blocks,
+    /// the climbers' terms in them, and the α row and column ([`Self::alpha_column`]).
+    fn mass_into(&self, w: &mut ModalWork, q: &[f64], col: &mut [f64], m: &mut DMatrix<f64>) {
+        let na = self.modes.longitudinal;
+        let nl = self.nl();
         m.copy_from(&self.mass_const);
-        self.mass_alpha_row(w, q, m);
-        let row = |b: &PointBasis, x: f64, y: f64, mass: f64, m: &mut DMatrix<f64>| {
-            m[(0, 0)] += mass * (x * x + y * y);
-            for k in 0..na {
-                let v = -mass * y * b.phi[k];
-                m[(0, 1 + k)] += v;
-                m[(1 + k, 0)] += v;
-            }
-            for k in 0..nb {
-                let v = mass * x * b.s[k];
-                m[(0, 1 + na + k)] += v;
-                m[(1 + na + k, 0)] += v;
-            }
-            if self.modes.aerodynamic {
-                let v = mass * x * b.va[0];
-                m[(0, 1 + na + nb)] += v;
-                m[(1 + na + nb, 0)] += v;
-            }
-        };
-        let disp = |b: &PointBasis| {
-            let mut u = 0.0;
-            for k in 0..na {
-                u += q[1 + k] * b.phi[k];
-            }
-            let mut v = 0.0;
-            for k in 0..nb {
-                v += q[1 + na + k] * b.s[k];
-            }
-            if self.modes.aerodynamic {
-                v += q[1 + na + nb] * b.va[0];
-            }
-            (u, v)
-        };
         for (k, &me) in self.me.iter().enumerate() {
-            let xi = self.work.kin[k][0];
             let b = &self.work.climbers[k];
-            let (u, v) = disp(b);
-            row(b, xi + u, v, me, m);
             for i in 0..na {
                 for j in 0..na {
                     m[(1 + i, 1 + j)] += me * b.phi[i] * b.phi[j];
                 }
             }
-            let nl = nb + usize::from(self.modes.aerodynamic);
-            let lat = |i: usize| if i < nb { b.s[i] } else { b.va[0] };
+            let lat = |i: usize| lateral_value(b, i);
             for i in 0..nl {
                 for j in 0..nl {
                     m[(1 + na + i, 1 + na + j)] += me * lat(i) * lat(j);
                 }
+            }
+        }
+        self.alpha_column(w, q, col);
+        for (i, &v) in col.iter().enumerate() {
+            m[(0, i)] = v;
+            m[(i, 0)] = v;
+        }
+    }
+
+    /// The mass matrix's α column [m_αα, c] at q (time last set) into `col` (length n): the
+    /// ribbon's and counterweight's from the constant modal integrals, then each climber's
+    /// m_e Jᵀ J terms with its α column (−y, x).
+    pub(super) fn alpha_column(&self, w: &mut ModalWork, q: &[f64], col: &mut [f64]) {
+        let (na, nl) = (self.modes.longitudinal, self.nl());
+        self.ribbon_alpha_column(w, q, col);
+        for (k, &me) in self.me.iter().enumerate() {
+            let xi = self.work.kin[k][0];
+            let b = &self.work.climbers[k];
+            let u: f64 = (0..na).map(|i| q[1 + i] * b.phi[i]).sum();
+            let v: f64 = (0..nl).map(|j| q[1 + na + j] * lateral_value(b, j)).sum();
+            let (x, y) = (xi + u, v);
+            col[0] += me * (x * x + y * y);
+            for i in 0..na {
+                col[1 + i] += -me * y * b.phi[i];
+            }
+            for j in 0..nl {
+                col[1 + na + j] += me * x * lateral_value(b, j);
             }
         }
     }
@@ -68,7 +68,9 @@ impl ElasticModel {
         self.set_time(tau);
         let mut m = DMatrix::zeros(self.n, self.n);
         let mut w = std::mem::take(&mut self.modal_work);
-        self.mass_into(&mut w, q, &mut m);
+        let mut col = std::mem::take(&mut self.work.alpha_col);
+        self.mass_into(&mut w, q, &mut col, &mut m);
+        self.work.alpha_col = col;
         self.modal_work = w;
         m
     }
@@ -83,7 +85,9 @@ impl ElasticModel {
             .take()
             .unwrap_or_else(|| DMatrix::zeros(n, n));
         let mut w = std::mem::take(&mut self.modal_work);
-        self.mass_into(&mut w, q, &mut m);
+        let mut col = std::mem::take(&mut self.work.alpha_col);
+        self.mass_into(&mut w, q, &mut col, &mut m);
+        self.work.alpha_col = col;
         self.modal_work = w;
         m
     }

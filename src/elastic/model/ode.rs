@@ -165,9 +165,10 @@ impl ElasticModel {
             self.work.rhs[i] = -res[i];
         }
         self.work.res = res;
-        let chol = self.factor_mass(q)?;
-        chol.solve_mut(&mut self.work.rhs);
-        self.work.mass = Some(chol.unpack());
+        let mut rhs = std::mem::replace(&mut self.work.rhs, nalgebra::DVector::zeros(0));
+        let solved = self.solve_mass(q, rhs.as_mut_slice());
+        self.work.rhs = rhs;
+        solved?;
         qpp.copy_from_slice(self.work.rhs.as_slice());
         if qpp.iter().any(|v| !v.is_finite()) {
             return Err(ModelError::recoverable(format!(

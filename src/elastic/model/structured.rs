@@ -318,7 +318,6 @@ fn axpy(out: &mut [f64], x: &[f64], alpha: f64) {
     crate::native::simd::axpy(out, x, alpha);
 }
 
-
 /// Rows lo..hi of column k of a column-major matrix with np rows.
 #[inline]
 fn column_block(m: &DMatrix<f64>, np: usize, k: usize, lo: usize, hi: usize) -> &[f64] {
@@ -326,7 +325,6 @@ fn column_block(m: &DMatrix<f64>, np: usize, k: usize, lo: usize, hi: usize) -> 
 }
 
 use crate::native::simd::{axpy2_to, dot_pair};
-
 
 /// Lateral basis function j (sines, then V_a) and its ξ-derivative at a point.
 fn lateral(b: &PointBasis, j: usize) -> (f64, f64) {
@@ -557,7 +555,10 @@ impl ElasticModel {
         let md = &self.modal;
         let (all, elastic) = (part != Part::Stiff, part != Part::Explicit);
         let damped = self.eta != 0.0;
-        let (fi, fj) = (&mut w.fi.as_mut_slice()[r.clone()], &mut w.fj.as_mut_slice()[r.clone()]);
+        let (fi, fj) = (
+            &mut w.fi.as_mut_slice()[r.clone()],
+            &mut w.fj.as_mut_slice()[r.clone()],
+        );
         if elastic {
             let eta = self.eta;
             let (us, vs) = (&w.us.as_slice()[r.clone()], &w.vs.as_slice()[r.clone()]);
@@ -585,7 +586,10 @@ impl ElasticModel {
         let (lr3, w2) = (self.lambda * rl.powi(3), w1 * w1);
         let (xi, m) = (&md.xi.as_slice()[r.clone()], &md.mass.as_slice()[r.clone()]);
         let (u, v) = (&w.u.as_slice()[r.clone()], &w.v.as_slice()[r.clone()]);
-        let (gi, gj) = (&mut w.gi.as_mut_slice()[r.clone()], &mut w.gj.as_mut_slice()[r.clone()]);
+        let (gi, gj) = (
+            &mut w.gi.as_mut_slice()[r.clone()],
+            &mut w.gj.as_mut_slice()[r.clone()],
+        );
         let d_xx = &mut w.d_xx.as_mut_slice()[r];
         for p in 0..m.len() {
             let x = xi[p] + u[p];
@@ -612,41 +616,45 @@ impl ElasticModel {
         let (gi, gj) = (&w.gi.as_slice()[r.clone()], &w.gj.as_slice()[r.clone()]);
         for k in 0..na {
             w.t_na[k] += if all {
-                dot_pair(gi, column_block(&md.phi, np, k, lo, hi), fi, column_block(&md.dphi, np, k, lo, hi))
+                dot_pair(
+                    gi,
+                    column_block(&md.phi, np, k, lo, hi),
+                    fi,
+                    column_block(&md.dphi, np, k, lo, hi),
+                )
             } else {
                 dot(fi, column_block(&md.dphi, np, k, lo, hi))
             };
         }
         for k in 0..nl {
             w.t_nl[k] += if all {
-                dot_pair(gj, column_block(&md.psi, np, k, lo, hi), fj, column_block(&md.dpsi, np, k, lo, hi))
+                dot_pair(
+                    gj,
+                    column_block(&md.psi, np, k, lo, hi),
+                    fj,
+                    column_block(&md.dpsi, np, k, lo, hi),
+                )
             } else {
                 dot(fj, column_block(&md.dpsi, np, k, lo, hi))
             };
         }
     }
 
-    /// The α row of the mass matrix from the constant integrals (ribbon and counterweight):
-    /// (m_αα, m_αA, m_αB) into `m`'s row and column 0.
-    pub(super) fn mass_alpha_row(&self, w: &mut ModalWork, q: &[f64], m: &mut DMatrix<f64>) {
+    /// The α column of the mass matrix from the constant integrals (ribbon and
+    /// counterweight): [m_αα, m_αA, m_αB] into `col` (set, not added).
+    pub(super) fn ribbon_alpha_column(&self, w: &mut ModalWork, q: &[f64], col: &mut [f64]) {
         let (na, nl) = (self.modes.longitudinal, self.nl());
         let md = &self.modal;
         let a = DVectorView::from_slice(&q[1..1 + na], na);
         let b = DVectorView::from_slice(&q[1 + na..1 + na + nl], nl);
         w.t_na.gemv(1.0, &md.m_pp, &a, 0.0);
         w.t_nl.gemv(1.0, &md.m_ss, &b, 0.0);
-        m[(0, 0)] += md.m_xixi + 2.0 * md.m_pxi.dot(&a) + a.dot(&w.t_na) + b.dot(&w.t_nl);
+        col[0] = md.m_xixi + 2.0 * md.m_pxi.dot(&a) + a.dot(&w.t_na) + b.dot(&w.t_nl);
         w.t_na.gemv(-1.0, &md.m_ps, &b, 0.0);
-        for k in 0..na {
-            m[(0, 1 + k)] += w.t_na[k];
-            m[(1 + k, 0)] += w.t_na[k];
-        }
+        col[1..1 + na].copy_from_slice(w.t_na.as_slice());
         w.t_nl.copy_from(&md.m_sxi);
         w.t_nl.gemv(1.0, &md.m_sp, &a, 1.0);
-        for k in 0..nl {
-            m[(0, 1 + na + k)] += w.t_nl[k];
-            m[(1 + na + k, 0)] += w.t_nl[k];
-        }
+        col[1 + na..1 + na + nl].copy_from_slice(w.t_nl.as_slice());
     }
 }
 
