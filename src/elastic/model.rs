@@ -557,6 +557,28 @@ impl ElasticModel {
     }
 }
 
+/// A windy elastic test model for the unit tests of the evaluation's parts: N = `na`,
+/// M = `nb`, the aerodynamic mode with 20 m/s of wind, Kelvin–Voigt damping, a 500 kg climber
+/// over the whole ribbon and, with `second`, a 300 kg one descending from 0.6 to 0.2 L.
+#[cfg(test)]
+pub(super) fn windy_test_model(na: usize, nb: usize, second: bool) -> ElasticModel {
+    let mut text = format!(
+        "model = \"elastic\"\n[elastic]\nlongitudinal_modes = {na}\nlateral_modes = {nb}\n\
+         aerodynamic_mode = true\ndamping_ratio = 0.05\n[aerodynamics]\n\
+         wind_eastward_m_s = 20.0\n[run]\naccept_overstress = true\n[[climbers]]\n\
+         mass_kg = 500.0\nfrom_fraction = 0.0\nto_fraction = 1.0\nspeed_km_h = 200.0\n\
+         time_ratio = 0.1\n"
+    );
+    if second {
+        text.push_str(
+            "[[climbers]]\nmass_kg = 300.0\nfrom_fraction = 0.6\nto_fraction = 0.2\n\
+             speed_km_h = 150.0\ntime_ratio = 0.1\n",
+        );
+    }
+    let s = crate::scenario::Scenario::from_toml(&text, "windy", &[]).expect("test scenario");
+    ElasticModel::from_scenario(&s).expect("test model")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -163,24 +163,11 @@ impl ElasticModel {
 
 #[cfg(test)]
 mod tests {
-    use crate::scenario::Scenario;
-
     #[test]
     fn structured_mass_solve_matches_the_factorised_mass_matrix() {
         // Two climbers on the ribbon, the aerodynamic mode, a state off equilibrium: the
         // Woodbury and Schur-complement solve against a Cholesky factorisation of M(q).
-        let s = Scenario::from_toml(
-            "model = \"elastic\"\n[elastic]\nlongitudinal_modes = 5\nlateral_modes = 12\n\
-             aerodynamic_mode = true\ndamping_ratio = 0.02\n[aerodynamics]\n\
-             wind_eastward_m_s = 20.0\n[[climbers]]\nmass_kg = 500.0\nfrom_fraction = 0.0\n\
-             to_fraction = 1.0\nspeed_km_h = 200.0\ntime_ratio = 0.1\n[[climbers]]\n\
-             mass_kg = 300.0\nfrom_fraction = 0.6\nto_fraction = 0.2\nspeed_km_h = 150.0\n\
-             time_ratio = 0.1\n[run]\naccept_overstress = true\n",
-            "two climbers",
-            &[],
-        )
-        .unwrap();
-        let mut m = super::ElasticModel::from_scenario(&s).unwrap();
+        let mut m = super::super::windy_test_model(5, 12, true);
         assert!(m.mass_solver.is_some());
         let n = m.n;
         for (tau, scale) in [(0.0, 0.0), (4.0, 3e-4), (17.0, 2e-3)] {

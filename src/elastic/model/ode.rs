@@ -246,23 +246,12 @@ impl ElasticModel {
 
 #[cfg(test)]
 mod tests {
-    use crate::scenario::Scenario;
-
     #[test]
     fn structured_stiffness_and_gyroscopic_match_dual_numbers() {
         // The linearisation a run's summary uses (structured) against dual numbers over
         // every node: a climber mid-ribbon, Kelvin–Voigt damping, the aerodynamic mode with
         // wind, at a state off equilibrium.
-        let s = Scenario::from_toml(
-            "model = \"elastic\"\n[elastic]\nlongitudinal_modes = 4\nlateral_modes = 9\n\
-             aerodynamic_mode = true\ndamping_ratio = 0.05\n[aerodynamics]\n\
-             wind_eastward_m_s = 20.0\n[[climbers]]\nmass_kg = 500.0\nfrom_fraction = 0.0\n\
-             to_fraction = 1.0\nspeed_km_h = 200.0\ntime_ratio = 0.1\n",
-            "windy",
-            &[],
-        )
-        .unwrap();
-        let mut m = super::ElasticModel::from_scenario(&s).unwrap();
+        let mut m = super::super::windy_test_model(4, 9, false);
         let tau = 0.3 * m.climbers[0].final_arrival();
         let mut q = m.equilibrium();
         for (k, v) in q.iter_mut().enumerate() {

@@ -608,36 +608,22 @@ impl ElasticModel {
     /// Adds the loads at the points `r` projected on the bases into `w.t_na` and `w.t_nl`:
     /// Σ (g φ_k + f φ'_k) and Σ (g ψ_k + f ψ'_k), one dot product per basis column's block.
     fn project_loads(&self, w: &mut ModalWork, all: bool, r: std::ops::Range<usize>) {
-        let (na, nl) = (self.modes.longitudinal, self.nl());
         let md = &self.modal;
         let np = md.xi.len();
-        let (lo, hi) = (r.start, r.end);
-        let (fi, fj) = (&w.fi.as_slice()[r.clone()], &w.fj.as_slice()[r.clone()]);
-        let (gi, gj) = (&w.gi.as_slice()[r.clone()], &w.gj.as_slice()[r.clone()]);
-        for k in 0..na {
-            w.t_na[k] += if all {
-                dot_pair(
-                    gi,
-                    column_block(&md.phi, np, k, lo, hi),
-                    fi,
-                    column_block(&md.dphi, np, k, lo, hi),
-                )
-            } else {
-                dot(fi, column_block(&md.dphi, np, k, lo, hi))
-            };
-        }
-        for k in 0..nl {
-            w.t_nl[k] += if all {
-                dot_pair(
-                    gj,
-                    column_block(&md.psi, np, k, lo, hi),
-                    fj,
-                    column_block(&md.dpsi, np, k, lo, hi),
-                )
-            } else {
-                dot(fj, column_block(&md.dpsi, np, k, lo, hi))
-            };
-        }
+        // out_k += Σ (g b_k + f b'_k) over the points r (Σ f b'_k alone without `all`).
+        let project = |out: &mut DVector<f64>, g: &DVector<f64>, f: &DVector<f64>, b, db| {
+            let (g, f) = (&g.as_slice()[r.clone()], &f.as_slice()[r.clone()]);
+            for k in 0..out.len() {
+                let d = column_block(db, np, k, r.start, r.end);
+                out[k] += if all {
+                    dot_pair(g, column_block(b, np, k, r.start, r.end), f, d)
+                } else {
+                    dot(f, d)
+                };
+            }
+        };
+        project(&mut w.t_na, &w.gi, &w.fi, &md.phi, &md.dphi);
+        project(&mut w.t_nl, &w.gj, &w.fj, &md.psi, &md.dpsi);
     }
 
     /// The α column of the mass matrix from the constant integrals (ribbon and
