@@ -48,6 +48,9 @@ const CORE_TYPES: &[&str] = &[
 const SUNDIALS_HEADER_DIRS: &[&str] = &[
     "arkode",
     "cvode",
+    "cvodes",
+    "ida",
+    "idas",
     "nvector",
     "sundials",
     "sunlinsol",
