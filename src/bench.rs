@@ -99,7 +99,7 @@ impl Variant {
     /// The scenario with this integrator and tolerance; absolute tolerances scale with rtol.
     /// Only `run`'s integrator settings change (tolerances, method, Jacobian, order, step
     /// limit, Newton and stage settings): the model built from `base` is the model of each.
-    fn configure(self, base: &Scenario, rtol: f64) -> Scenario {
+    pub fn configure(self, base: &Scenario, rtol: f64) -> Scenario {
         let mut s = base.clone();
         let r = &mut s.run;
         let factor = rtol / r.rtol;
