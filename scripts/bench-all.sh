@@ -13,7 +13,7 @@ mkdir -p bench-out
 for s in rigid-fig4-2 rigid-stiff-anchor elastic-n3-m3; do
   "$bin" bench "scenarios/bench/$s.toml" --repeat 3 --out "bench-out/$s" | tee "bench-out/$s.txt"
 done
-for s in elastic-n5-m20 elastic-n5-m50 elastic-n5-m100 elastic-n5-m50-e10 elastic-n5-m50-e100 elastic-n5-m50-undamped; do
+for s in elastic-n5-m20 elastic-n5-m50 elastic-n5-m100 elastic-n5-m50-e10 elastic-n5-m50-e100 elastic-n5-m50-e1000 elastic-n5-m50-undamped; do
   "$bin" bench "scenarios/bench/$s.toml" --repeat 1 --set run.duration_s=2.6e5 --out "bench-out/$s" | tee "bench-out/$s.txt"
 done
 # Finite-element ribbon, 1,000 elements, first day of the Fig. 4.2 transit (docs/benchmarks.md).
