@@ -1,6 +1,8 @@
 //! Four dot products at once with AVX where the processor has it, for the elastic model's
 //! structured Jacobian (`elastic::model::structured`: its column products and the mass
-//! matrix's multi-column Cholesky solve: three quarters of a Jacobian's instructions before).
+//! matrix's multi-column Cholesky solve: three quarters of a Jacobian's instructions before),
+//! and the right-hand side's column streams (`axpy`, `axpy2_to`, `dot_pair`: the fields over
+//! the quadrature points and the loads' projections, issue 21).
 //!
 //! Same arithmetic on every machine: each of the four lanes of a product accumulates its own
 //! elements (lane l the elements 4i + l) by a separate multiply and add in the same order as
@@ -226,4 +228,57 @@ unsafe fn dot_pair_avx(a: &[f64], x: &[f64], b: &[f64], y: &[f64]) -> [f64; 4] {
     // SAFETY: `out` holds four f64, the store is an unaligned one.
     unsafe { _mm256_storeu_pd(out.as_mut_ptr(), acc) };
     out
+}
+
+#[cfg(test)]
+mod tests {
+    /// Every length's remainder, values of mixed signs and magnitudes.
+    fn data(n: usize, seed: f64) -> Vec<f64> {
+        (0..n)
+            .map(|i| (i as f64 * 0.731 + seed).sin() * 10f64.powi((i % 7) as i32 - 3))
+            .collect()
+    }
+
+    #[test]
+    fn stream_kernels_give_the_portable_arithmetic_bit_for_bit() {
+        for n in [0, 1, 3, 4, 5, 8, 13, 64, 897] {
+            let (x, y, a0, b0) = (data(n, 0.1), data(n, 0.7), data(n, 1.3), data(n, 2.9));
+            let (al, be) = (-0.37, 1.9e3);
+            let mut a = a0.clone();
+            super::axpy(&mut a, &x, al);
+            let want: Vec<f64> = a0.iter().zip(&x).map(|(a, x)| a + al * x).collect();
+            assert!(
+                a.iter().zip(&want).all(|(u, v)| u.to_bits() == v.to_bits()),
+                "axpy {n}"
+            );
+            let (mut a, mut b) = (a0.clone(), b0.clone());
+            super::axpy2_to(&mut a, &mut b, &x, al, be);
+            let wb: Vec<f64> = b0.iter().zip(&x).map(|(b, x)| b + be * x).collect();
+            assert!(
+                a.iter().zip(&want).all(|(u, v)| u.to_bits() == v.to_bits()),
+                "axpy2 {n}"
+            );
+            assert!(
+                b.iter().zip(&wb).all(|(u, v)| u.to_bits() == v.to_bits()),
+                "axpy2 {n}"
+            );
+            // The documented order: lane l takes the elements 4i + l, (s0 + s2) + (s1 + s3),
+            // then the tail.
+            let whole = n - n % 4;
+            let mut lanes = [0.0; 4];
+            for i in 0..whole {
+                lanes[i % 4] += a0[i] * x[i] + b0[i] * y[i];
+            }
+            let mut want = (lanes[0] + lanes[2]) + (lanes[1] + lanes[3]);
+            for i in whole..n {
+                want += a0[i] * x[i] + b0[i] * y[i];
+            }
+            let got = super::dot_pair(&a0, &x, &b0, &y);
+            assert_eq!(
+                got.to_bits(),
+                want.to_bits(),
+                "dot_pair {n}: {got:e} vs {want:e}"
+            );
+        }
+    }
 }
