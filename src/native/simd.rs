@@ -110,36 +110,29 @@ pub(crate) fn axpy2_to(a: &mut [f64], b: &mut [f64], x: &[f64], alpha: f64, beta
 pub(crate) fn dot_pair(a: &[f64], x: &[f64], b: &[f64], y: &[f64]) -> f64 {
     let n = a.len().min(x.len()).min(b.len()).min(y.len());
     let whole = n - n % 4;
-    let s = {
-        let (a, x, b, y) = (&a[..whole], &x[..whole], &b[..whole], &y[..whole]);
-        #[cfg(target_arch = "x86_64")]
-        let avx = std::arch::is_x86_feature_detected!("avx");
-        #[cfg(not(target_arch = "x86_64"))]
-        let avx = false;
-        if avx {
-            // SAFETY: the processor has AVX (checked just now); the four slices have length
-            // `whole`, a multiple of four.
-            #[cfg(target_arch = "x86_64")]
-            {
-                unsafe { dot_pair_avx(a, x, b, y) }
-            }
-            #[cfg(not(target_arch = "x86_64"))]
-            unreachable!()
-        } else {
-            let mut acc = [0.0; 4];
-            for i in (0..whole).step_by(4) {
-                for k in 0..4 {
-                    acc[k] += a[i + k] * x[i + k] + b[i + k] * y[i + k];
-                }
-            }
-            acc
-        }
-    };
+    let s = dot_pair_lanes(&a[..whole], &x[..whole], &b[..whole], &y[..whole]);
     let mut t = (s[0] + s[2]) + (s[1] + s[3]);
     for i in whole..n {
         t += a[i] * x[i] + b[i] * y[i];
     }
     t
+}
+
+/// The four lane sums of [`dot_pair`] over slices of one length, a multiple of four.
+fn dot_pair_lanes(a: &[f64], x: &[f64], b: &[f64], y: &[f64]) -> [f64; 4] {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the processor has AVX (checked just now); the four slices have one length,
+        // a multiple of four (the caller slices them so).
+        return unsafe { dot_pair_avx(a, x, b, y) };
+    }
+    let mut acc = [0.0; 4];
+    for i in (0..a.len()).step_by(4) {
+        for k in 0..4 {
+            acc[k] += a[i + k] * x[i + k] + b[i + k] * y[i + k];
+        }
+    }
+    acc
 }
 
 /// # Safety

@@ -1,15 +1,7 @@
 //! The mass matrix Σ m Jᵀ J (assembly and factorisation) and the Jacobi integral.
 
+use super::structured::lateral;
 use super::{ElasticModel, ModalWork, Point, PointBasis};
-
-/// Lateral basis function j (sines, then V_a) at a point.
-pub(super) fn lateral_value(b: &PointBasis, j: usize) -> f64 {
-    if j < b.s.len() {
-        b.s[j]
-    } else {
-        b.va[0]
-    }
-}
 use crate::solver::ModelError;
 use nalgebra::{Cholesky, DMatrix};
 
@@ -27,7 +19,7 @@ impl ElasticModel {
                     m[(1 + i, 1 + j)] += me * b.phi[i] * b.phi[j];
                 }
             }
-            let lat = |i: usize| lateral_value(b, i);
+            let lat = |i: usize| lateral(b, i).0;
             for i in 0..nl {
                 for j in 0..nl {
                     m[(1 + na + i, 1 + na + j)] += me * lat(i) * lat(j);
@@ -51,14 +43,14 @@ impl ElasticModel {
             let xi = self.work.kin[k][0];
             let b = &self.work.climbers[k];
             let u: f64 = (0..na).map(|i| q[1 + i] * b.phi[i]).sum();
-            let v: f64 = (0..nl).map(|j| q[1 + na + j] * lateral_value(b, j)).sum();
+            let v: f64 = (0..nl).map(|j| q[1 + na + j] * lateral(b, j).0).sum();
             let (x, y) = (xi + u, v);
             col[0] += me * (x * x + y * y);
             for i in 0..na {
                 col[1 + i] += -me * y * b.phi[i];
             }
             for j in 0..nl {
-                col[1 + na + j] += me * x * lateral_value(b, j);
+                col[1 + na + j] += me * x * lateral(b, j).0;
             }
         }
     }

@@ -10,7 +10,7 @@
 //! a Cholesky factorisation of M is O(n³/3) (at N = 5, M = 100, n = 106: the largest single
 //! cost of the right-hand side).
 
-use super::mass::lateral_value;
+use super::structured::lateral;
 use super::ElasticModel;
 use crate::solver::ModelError;
 use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
@@ -104,13 +104,22 @@ impl ElasticModel {
                 ms.u[(i, 2 * k)] = sq * b.phi[i];
             }
             for j in 0..nl {
-                ms.u[(na + j, 2 * k + 1)] = sq * lateral_value(b, j);
+                ms.u[(na + j, 2 * k + 1)] = sq * lateral(b, j).0;
             }
         }
+        // Z = K₀⁻¹ U: each climber's φ column lives in the A block, its ψ column in the B
+        // block, so each is one block's solve.
         ms.z.copy_from(&ms.u);
         for j in 0..c2 {
             let col = &mut ms.z.as_mut_slice()[j * (na + nl)..(j + 1) * (na + nl)];
-            k0_solve(&ms.ka, &ms.kb, col);
+            let (a, b) = col.split_at_mut(na);
+            if j % 2 == 0 {
+                ms.ka
+                    .solve_mut(&mut nalgebra::DVectorViewMut::from_slice(a, na));
+            } else {
+                ms.kb
+                    .solve_mut(&mut nalgebra::DVectorViewMut::from_slice(b, nl));
+            }
         }
         let mut s = ms.s.take().unwrap_or_else(|| DMatrix::zeros(c2, c2));
         s.gemm_tr(1.0, &ms.u, &ms.z, 0.0);

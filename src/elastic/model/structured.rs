@@ -318,16 +318,16 @@ fn axpy(out: &mut [f64], x: &[f64], alpha: f64) {
     crate::native::simd::axpy(out, x, alpha);
 }
 
-/// Rows lo..hi of column k of a column-major matrix with np rows.
+/// Column k of a column-major matrix with np rows.
 #[inline]
-fn column_block(m: &DMatrix<f64>, np: usize, k: usize, lo: usize, hi: usize) -> &[f64] {
-    &m.as_slice()[k * np + lo..k * np + hi]
+fn column(m: &DMatrix<f64>, np: usize, k: usize) -> &[f64] {
+    &m.as_slice()[k * np..(k + 1) * np]
 }
 
 use crate::native::simd::{axpy2_to, dot_pair};
 
 /// Lateral basis function j (sines, then V_a) and its ξ-derivative at a point.
-fn lateral(b: &PointBasis, j: usize) -> (f64, f64) {
+pub(super) fn lateral(b: &PointBasis, j: usize) -> (f64, f64) {
     if j < b.s.len() {
         (b.s[j], b.ds[j])
     } else {
@@ -433,67 +433,63 @@ impl ElasticModel {
         }
     }
 
-    /// U, V, U_ξ, V_ξ (and their rates when damped) at every mass point.
+    /// U, V, U_ξ, V_ξ (and their rates when damped) at every mass point, column by column of
+    /// the (column-major) bases, U_ξ += A_k φ'_k and so on: long contiguous streams that
+    /// vectorise, each basis column read once for its two or three fields.
     fn fields(&self, w: &mut ModalWork, q: &[f64], qp: &[f64], geometry: bool) {
-        self.fields_in(w, q, qp, geometry, 0..self.modal.xi.len());
-    }
-
-    /// [`Self::fields`] at the points `r`: column by column of the (column-major) bases,
-    /// U_ξ += A_k φ'_k and so on, long contiguous streams that vectorise, each basis column's
-    /// block read once for its two or three fields.
-    fn fields_in(
-        &self,
-        w: &mut ModalWork,
-        q: &[f64],
-        qp: &[f64],
-        geometry: bool,
-        r: std::ops::Range<usize>,
-    ) {
         let (na, nl) = (self.modes.longitudinal, self.nl());
         let md = &self.modal;
         let np = md.xi.len();
         let damped = self.eta != 0.0;
         let (a, b) = (&q[1..1 + na], &q[1 + na..1 + na + nl]);
         let (ap, bp) = (&qp[1..1 + na], &qp[1 + na..1 + na + nl]);
-        let (lo, hi) = (r.start, r.end);
-        let us = &mut w.us.as_mut_slice()[r.clone()];
-        let vs = &mut w.vs.as_mut_slice()[r.clone()];
-        let usd = &mut w.usd.as_mut_slice()[r.clone()];
-        let vsd = &mut w.vsd.as_mut_slice()[r.clone()];
-        let u = &mut w.u.as_mut_slice()[r.clone()];
-        let v = &mut w.v.as_mut_slice()[r.clone()];
-        for x in [&mut *us, &mut *vs, &mut *usd, &mut *vsd, &mut *u, &mut *v] {
-            x.fill(0.0);
-        }
-        for k in 0..na {
-            let d = column_block(&md.dphi, np, k, lo, hi);
+        // slope += c_k t'_k (and its rate += c'_k t'_k when damped), value += c_k t_k when
+        // `geometry`, over the columns of one basis (t, t').
+        let sum = |slope: &mut [f64],
+                   rate: &mut [f64],
+                   value: &mut [f64],
+                   t,
+                   dt,
+                   c: &[f64],
+                   cp: &[f64]| {
+            slope.fill(0.0);
             if damped {
-                axpy2_to(us, usd, d, a[k], ap[k]);
-            } else {
-                axpy(us, d, a[k]);
+                rate.fill(0.0);
             }
             if geometry {
-                axpy(u, column_block(&md.phi, np, k, lo, hi), a[k]);
+                value.fill(0.0);
             }
-        }
-        for k in 0..nl {
-            let d = column_block(&md.dpsi, np, k, lo, hi);
-            if damped {
-                axpy2_to(vs, vsd, d, b[k], bp[k]);
-            } else {
-                axpy(vs, d, b[k]);
+            for k in 0..c.len() {
+                let d = column(dt, np, k);
+                if damped {
+                    axpy2_to(slope, rate, d, c[k], cp[k]);
+                } else {
+                    axpy(slope, d, c[k]);
+                }
+                if geometry {
+                    axpy(value, column(t, np, k), c[k]);
+                }
             }
-            if geometry {
-                axpy(v, column_block(&md.psi, np, k, lo, hi), b[k]);
-            }
-        }
+        };
+        let (us, usd, u) = (
+            w.us.as_mut_slice(),
+            w.usd.as_mut_slice(),
+            w.u.as_mut_slice(),
+        );
+        sum(us, usd, u, &md.phi, &md.dphi, a, ap);
+        let (vs, vsd, v) = (
+            w.vs.as_mut_slice(),
+            w.vsd.as_mut_slice(),
+            w.v.as_mut_slice(),
+        );
+        sum(vs, vsd, v, &md.psi, &md.dpsi, b, bp);
     }
 
     /// Adds R(q, q', 0) of the ribbon and counterweight (`Part::All`), or its stiff elastic
     /// terms alone (`Part::Stiff`), to `out`: the fields at every point, the local loads,
     /// their projections back on the bases, each a long stream over one basis column (blocks
-    /// of 64 to 512 points, to keep a column's block in cache between the fields and the
-    /// projection, were slower at N = 5, M = 50: 62–68 µs against 56 µs, per-call overhead).
+    /// of 64 to 512 points, to keep a column in cache between the fields and the projection,
+    /// were slower at N = 5, M = 50: 62–68 µs against 56 µs, per-call overhead).
     pub(super) fn add_ribbon_residual(
         &self,
         w: &mut ModalWork,
@@ -508,13 +504,11 @@ impl ElasticModel {
         let w1 = qp[0] + 1.0;
         let (a, b) = (&q[1..1 + na], &q[1 + na..1 + na + nl]);
         let (ap, bp) = (&qp[1..1 + na], &qp[1 + na..1 + na + nl]);
-        let mut mom = 0.0;
         w.t_na.fill(0.0);
         w.t_nl.fill(0.0);
-        let all_points = 0..md.xi.len();
-        self.fields_in(w, q, qp, all, all_points.clone());
-        mom += self.point_loads(w, q, qp, part, all_points.clone());
-        self.project_loads(w, all, all_points);
+        self.fields(w, q, qp, all);
+        let mom = self.point_loads(w, q, qp, part);
+        self.project_loads(w, all);
         for k in 0..na {
             out[1 + k] += w.t_na[k];
         }
@@ -541,29 +535,19 @@ impl ElasticModel {
         r0[0] += mom + 2.0 * w1 * xv + self.kt * q[0];
     }
 
-    /// The local loads at the points `r` (elementwise, branch-free: vectorises): the strain
+    /// The local loads at every point (elementwise, branch-free: vectorises): the strain
     /// force (fi, fj) with Kelvin–Voigt damping, and with `Part::All` or `Part::Explicit`
     /// gravity and centrifugal loads (gi, gj); returns the points' moment about the base.
-    fn point_loads(
-        &self,
-        w: &mut ModalWork,
-        q: &[f64],
-        qp: &[f64],
-        part: Part,
-        r: std::ops::Range<usize>,
-    ) -> f64 {
+    fn point_loads(&self, w: &mut ModalWork, q: &[f64], qp: &[f64], part: Part) -> f64 {
         let md = &self.modal;
         let (all, elastic) = (part != Part::Stiff, part != Part::Explicit);
         let damped = self.eta != 0.0;
-        let (fi, fj) = (
-            &mut w.fi.as_mut_slice()[r.clone()],
-            &mut w.fj.as_mut_slice()[r.clone()],
-        );
+        let (fi, fj) = (w.fi.as_mut_slice(), w.fj.as_mut_slice());
         if elastic {
             let eta = self.eta;
-            let (us, vs) = (&w.us.as_slice()[r.clone()], &w.vs.as_slice()[r.clone()]);
-            let (usd, vsd) = (&w.usd.as_slice()[r.clone()], &w.vsd.as_slice()[r.clone()]);
-            let k = &md.stiffness.as_slice()[r.clone()];
+            let (us, vs) = (w.us.as_slice(), w.vs.as_slice());
+            let (usd, vsd) = (w.usd.as_slice(), w.vsd.as_slice());
+            let k = md.stiffness.as_slice();
             for p in 0..k.len() {
                 let e1 = 1.0 + us[p];
                 let len = (e1 * e1 + vs[p] * vs[p]).sqrt();
@@ -584,13 +568,10 @@ impl ElasticModel {
         let w1 = qp[0] + 1.0;
         let rl = self.r_l;
         let (lr3, w2) = (self.lambda * rl.powi(3), w1 * w1);
-        let (xi, m) = (&md.xi.as_slice()[r.clone()], &md.mass.as_slice()[r.clone()]);
-        let (u, v) = (&w.u.as_slice()[r.clone()], &w.v.as_slice()[r.clone()]);
-        let (gi, gj) = (
-            &mut w.gi.as_mut_slice()[r.clone()],
-            &mut w.gj.as_mut_slice()[r.clone()],
-        );
-        let d_xx = &mut w.d_xx.as_mut_slice()[r];
+        let (xi, m) = (md.xi.as_slice(), md.mass.as_slice());
+        let (u, v) = (w.u.as_slice(), w.v.as_slice());
+        let (gi, gj) = (w.gi.as_mut_slice(), w.gj.as_mut_slice());
+        let d_xx = w.d_xx.as_mut_slice();
         for p in 0..m.len() {
             let x = xi[p] + u[p];
             let y = v[p];
@@ -605,18 +586,18 @@ impl ElasticModel {
         d_xx.iter().sum()
     }
 
-    /// Adds the loads at the points `r` projected on the bases into `w.t_na` and `w.t_nl`:
-    /// Σ (g φ_k + f φ'_k) and Σ (g ψ_k + f ψ'_k), one dot product per basis column's block.
-    fn project_loads(&self, w: &mut ModalWork, all: bool, r: std::ops::Range<usize>) {
+    /// Adds the loads projected on the bases into `w.t_na` and `w.t_nl`: Σ (g φ_k + f φ'_k)
+    /// and Σ (g ψ_k + f ψ'_k) over the points, one dot product per basis column.
+    fn project_loads(&self, w: &mut ModalWork, all: bool) {
         let md = &self.modal;
         let np = md.xi.len();
-        // out_k += Σ (g b_k + f b'_k) over the points r (Σ f b'_k alone without `all`).
+        // out_k += Σ (g b_k + f b'_k) (Σ f b'_k alone without `all`).
         let project = |out: &mut DVector<f64>, g: &DVector<f64>, f: &DVector<f64>, b, db| {
-            let (g, f) = (&g.as_slice()[r.clone()], &f.as_slice()[r.clone()]);
+            let (g, f) = (g.as_slice(), f.as_slice());
             for k in 0..out.len() {
-                let d = column_block(db, np, k, r.start, r.end);
+                let d = column(db, np, k);
                 out[k] += if all {
-                    dot_pair(g, column_block(b, np, k, r.start, r.end), f, d)
+                    dot_pair(g, column(b, np, k), f, d)
                 } else {
                     dot(f, d)
                 };
