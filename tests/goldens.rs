@@ -265,3 +265,52 @@ fn kin_fertron_dns_matches_sundials_output() {
         assert_eq!(s.linear_solver, "dense");
     }
 }
+
+/// cvsRoberts_FSA_dns, simultaneous and staggered-1 with full error control: every printed
+/// number of the 12 output blocks (T, Q, H, NST, y, three sensitivities) and of the final
+/// statistics, against Debian's `.out` files, where they differ from the C example built on
+/// this library (the final times' 6th digits, three last sensitivities' 5th) against that
+/// build, whose every printed digit we reproduce.
+#[test]
+fn cvs_roberts_fsa_matches_sundials_output_simultaneous_and_staggered1() {
+    let cases = roberts_fsa_cases();
+    for (method, rows, counts, times, c_build) in cases {
+        let runs: Vec<_> = (1..=rows.len())
+            .map(|k| run_roberts_fsa(method, k).expect("Robertson's sensitivities integrate"))
+            .collect();
+        let bad = roberts_fsa_mismatches(rows, counts, times, c_build, &runs);
+        assert!(
+            bad.is_empty(),
+            "{method:?}: {} mismatches:\n{}",
+            bad.len(),
+            bad.join("\n")
+        );
+        // Against the .out alone, exactly the C build's differences remain, each in the last
+        // printed digits (relative 1e-4).
+        let bad = roberts_fsa_mismatches(rows, counts, times, &[], &runs);
+        assert_eq!(bad.len(), c_build.len(), "{method:?}: {bad:?}");
+        let sens = runs[11].sensitivities.as_ref().unwrap();
+        for (name, _) in c_build {
+            assert!(bad.iter().any(|b| b.starts_with(name)), "{name} in {bad:?}");
+        }
+        let last = &rows[11];
+        for i in 0..3 {
+            for c in 0..3 {
+                let v = sens.at_outputs[11][i][c];
+                assert!((v - last.s[i][c]).abs() <= 1e-4 * last.s[i][c].abs(), "{v}");
+            }
+        }
+        for ((_, v), (_, out)) in roberts_fsa_times(&runs[11].stats).iter().zip(times) {
+            assert!((v - out).abs() <= 1e-5 * out.abs(), "{v} vs {out}");
+        }
+        // The sensitivities' own counters add up: staggered-1's per-sensitivity iterations
+        // sum to its total.
+        let z = &sens.stats;
+        if method == space_elevator::solver::SensitivityMethod::Staggered1 {
+            assert_eq!(
+                z.staggered1_nonlin_iters.iter().sum::<u64>(),
+                z.nonlin_iters
+            );
+        }
+    }
+}

@@ -165,6 +165,27 @@ fn kin_fertron() -> Result<Check, SolverError> {
     })
 }
 
+fn cvs_roberts_fsa() -> Result<Check, SolverError> {
+    let cases = roberts_fsa_cases();
+    let (mut bad, mut steps) = (0, Vec::new());
+    for (method, rows, counts, times, c_build) in cases {
+        let runs = (1..=rows.len())
+            .map(|k| run_roberts_fsa(method, k))
+            .collect::<Result<Vec<_>, _>>()?;
+        bad += roberts_fsa_mismatches(rows, counts, times, c_build, &runs).len();
+        steps.push(runs.last().map_or(0, |s| s.stats.steps));
+    }
+    Ok(Check {
+        problem: "cvsRoberts_FSA_dns",
+        method: "CVODES BDF + 3 sensitivities, simultaneous, stg1",
+        ok: bad == 0,
+        detail: format!(
+            "steps {}/{} (golden {}/{}), {bad} printed numbers differ",
+            steps[0], steps[1], ROBERTS_FSA_SIM_COUNTS[0].1, ROBERTS_FSA_STG1_COUNTS[0].1
+        ),
+    })
+}
+
 pub fn run() -> Result<(), Failure> {
     let mut text = format!(
         "SUNDIALS {SUNDIALS_VERSION} (Debian libsundials-dev), against its example outputs:\n"
@@ -172,6 +193,7 @@ pub fn run() -> Result<(), Failure> {
     let mut all_ok = true;
     for check in [
         roberts,
+        cvs_roberts_fsa,
         analytic,
         adv_diff,
         ark_robertson,

@@ -342,6 +342,9 @@ impl OdeSystem for WithRoots<'_> {
     fn roots(&mut self) -> Option<&mut dyn Roots> {
         Some(self)
     }
+    fn parameters(&mut self) -> Option<&mut dyn crate::solver::Parameters> {
+        self.model.parameters()
+    }
 }
 
 impl Roots for WithRoots<'_> {

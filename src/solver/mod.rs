@@ -14,6 +14,7 @@ mod nonlinear;
 mod options;
 #[cfg(any(test, feature = "selftest"))]
 pub mod problems;
+mod sensitivity;
 
 pub use dae::{solve_dae, solve_dae_observed, DaeJacobian, DaeOptions, DaeRoots, DaeSystem};
 pub use error::{ModelError, SolverError};
@@ -26,6 +27,11 @@ pub use nonlinear::{
 pub use options::{
     DirkTable, ErkTable, ImexTable, ImplicitOptions, Interpolant, JacobianMode, LinearSolverChoice,
     Method, SolverOptions, Tolerance,
+};
+pub(crate) use sensitivity::SensitivitySetup;
+pub use sensitivity::{
+    solve_sensitivities, Parameters, Sensitivities, SensitivityMethod, SensitivityOptions,
+    SensitivityRhs, SensitivityRhsMode, SensitivityStats, SensitivityTolerances,
 };
 
 use serde::Serialize;
@@ -72,6 +78,11 @@ pub trait OdeSystem {
 
     /// Root (event) functions.
     fn roots(&mut self) -> Option<&mut dyn Roots> {
+        None
+    }
+
+    /// Parameters `p` of `f(t, y; p)` for forward sensitivities ([`solve_sensitivities`]).
+    fn parameters(&mut self) -> Option<&mut dyn Parameters> {
         None
     }
 }
@@ -280,6 +291,9 @@ pub struct Solution {
     pub warnings: Vec<String>,
     /// A root that stops the integration fired (the last event); later outputs are missing.
     pub stopped_at_root: bool,
+    /// The forward sensitivities at each output time and event ([`solve_sensitivities`]
+    /// only).
+    pub sensitivities: Option<Sensitivities>,
 }
 
 /// Integrates `system` from `(t0, y0)` and returns the states at each of `output_times`

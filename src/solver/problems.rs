@@ -4,6 +4,7 @@
 
 use super::{DaeJacobian, DaeRoots, DaeSystem, ImplicitJacobian, Jacobian, JacobianMatrix};
 use super::{JacobianStructure, ModelError, OdeSystem, Roots, SplitRhs};
+use super::{Parameters, SensitivityRhs};
 
 /// Robertson's three-species kinetics (SUNDIALS `cvRoberts_dns.c`):
 /// y1' = −0.04 y1 + 1e4 y2 y3, y2' = 0.04 y1 − 1e4 y2 y3 − 3e7 y2², y3' = 3e7 y2²,
@@ -16,13 +17,8 @@ impl OdeSystem for Robertson {
         3
     }
 
-    fn rhs(&mut self, _t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
-        let yd1 = -0.04 * y[0] + 1.0e4 * y[1] * y[2];
-        let yd3 = 3.0e7 * y[1] * y[1];
-        ydot[0] = yd1;
-        ydot[1] = -yd1 - yd3;
-        ydot[2] = yd3;
-        Ok(())
+    fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        RobertsonParams::default().rhs(t, y, ydot)
     }
 
     fn analytic_jacobian(&mut self) -> Option<&mut dyn Jacobian> {
@@ -37,21 +33,12 @@ impl OdeSystem for Robertson {
 impl Jacobian for Robertson {
     fn jacobian(
         &mut self,
-        _t: f64,
+        t: f64,
         y: &[f64],
-        _fy: &[f64],
+        fy: &[f64],
         j: &mut JacobianMatrix<'_>,
     ) -> Result<(), ModelError> {
-        j.set(0, 0, -0.04);
-        j.set(0, 1, 1.0e4 * y[2]);
-        j.set(0, 2, 1.0e4 * y[1]);
-        j.set(1, 0, 0.04);
-        j.set(1, 1, -1.0e4 * y[2] - 6.0e7 * y[1]);
-        j.set(1, 2, -1.0e4 * y[1]);
-        j.set(2, 0, 0.0);
-        j.set(2, 1, 6.0e7 * y[1]);
-        j.set(2, 2, 0.0);
-        Ok(())
+        RobertsonParams::default().jacobian(t, y, fy, j)
     }
 }
 
@@ -63,6 +50,118 @@ impl Roots for Robertson {
     fn root_values(&mut self, _t: f64, y: &[f64], g: &mut [f64]) -> Result<(), ModelError> {
         g[0] = y[0] - 1.0e-4;
         g[1] = y[2] - 0.01;
+        Ok(())
+    }
+}
+
+/// Robertson's kinetics with its three rate constants as parameters p = (0.04, 1e4, 3e7)
+/// and no roots (SUNDIALS `cvsRoberts_FSA_dns.c`): y1' = −p1 y1 + p2 y2 y3,
+/// y3' = p3 y2², y2' = −y1' − y3'; the exact sensitivity right-hand side as in the example.
+#[derive(Debug, Clone)]
+pub struct RobertsonParams {
+    pub p: [f64; 3],
+}
+
+impl Default for RobertsonParams {
+    fn default() -> Self {
+        Self {
+            p: [0.04, 1.0e4, 3.0e7],
+        }
+    }
+}
+
+impl OdeSystem for RobertsonParams {
+    fn dim(&self) -> usize {
+        3
+    }
+
+    fn rhs(&mut self, _t: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), ModelError> {
+        let [p1, p2, p3] = self.p;
+        let yd1 = -p1 * y[0] + p2 * y[1] * y[2];
+        let yd3 = p3 * y[1] * y[1];
+        ydot[0] = yd1;
+        ydot[1] = -yd1 - yd3;
+        ydot[2] = yd3;
+        Ok(())
+    }
+
+    fn analytic_jacobian(&mut self) -> Option<&mut dyn Jacobian> {
+        Some(self)
+    }
+
+    fn parameters(&mut self) -> Option<&mut dyn Parameters> {
+        Some(self)
+    }
+}
+
+impl Jacobian for RobertsonParams {
+    fn jacobian(
+        &mut self,
+        _t: f64,
+        y: &[f64],
+        _fy: &[f64],
+        j: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        let [p1, p2, p3] = self.p;
+        j.set(0, 0, -p1);
+        j.set(0, 1, p2 * y[2]);
+        j.set(0, 2, p2 * y[1]);
+        j.set(1, 0, p1);
+        j.set(1, 1, -p2 * y[2] - 2.0 * p3 * y[1]);
+        j.set(1, 2, -p2 * y[1]);
+        j.set(2, 1, 2.0 * p3 * y[1]);
+        Ok(())
+    }
+}
+
+impl Parameters for RobertsonParams {
+    fn param_count(&self) -> usize {
+        3
+    }
+
+    fn param_values(&self, p: &mut [f64]) {
+        p.copy_from_slice(&self.p);
+    }
+
+    fn set_param_values(&mut self, p: &[f64]) -> Result<(), ModelError> {
+        self.p.copy_from_slice(p);
+        Ok(())
+    }
+
+    fn exact_rhs(&mut self) -> Option<&mut dyn SensitivityRhs> {
+        Some(self)
+    }
+}
+
+impl SensitivityRhs for RobertsonParams {
+    fn sensitivity_rhs(
+        &mut self,
+        _t: f64,
+        y: &[f64],
+        _fy: &[f64],
+        i: usize,
+        s: &[f64],
+        sdot: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let [p1, p2, p3] = self.p;
+        let mut sd1 = -p1 * s[0] + p2 * y[2] * s[1] + p2 * y[1] * s[2];
+        let mut sd3 = 2.0 * p3 * y[1] * s[1];
+        let mut sd2 = -sd1 - sd3;
+        match i {
+            0 => {
+                sd1 += -y[0];
+                sd2 += y[0];
+            }
+            1 => {
+                sd1 += y[1] * y[2];
+                sd2 += -y[1] * y[2];
+            }
+            _ => {
+                sd2 += -y[1] * y[1];
+                sd3 += y[1] * y[1];
+            }
+        }
+        sdot.copy_from_slice(&[sd1, sd2, sd3]);
         Ok(())
     }
 }

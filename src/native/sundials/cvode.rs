@@ -8,7 +8,7 @@ use super::trampolines::{self, CallbackData, System};
 use crate::solver::Shape;
 use crate::solver::SolverError;
 use crate::solver::{JacobianMode, JacobianStructure, LinearSolverChoice, Method, OdeSystem};
-use crate::solver::{SolverOptions, SolverStats};
+use crate::solver::{SensitivityStats, SolverOptions, SolverStats};
 use std::ffi::{c_int, c_long};
 use sundials_sys as sys;
 
@@ -19,13 +19,15 @@ const PKG: Package = Package::Cvode;
 /// the memory pointed to), context last.
 #[derive(Debug)]
 pub(super) struct CvodeSession<'a> {
-    mem: CvodeMemory,
+    pub(super) mem: CvodeMemory,
+    /// CVODES's forward sensitivities, when asked for.
+    pub(super) sens: Option<super::cvodes::ForwardSensitivity>,
     linear_solver: Option<LinearSolver>,
     matrix: Option<Matrix>,
     y: Vector,
     atol: AbsTolerance,
-    data: UserData<'a>,
-    ctx: Context,
+    pub(super) data: UserData<'a>,
+    pub(super) ctx: Context,
     nroots: usize,
 }
 
@@ -56,6 +58,7 @@ impl<'a> CvodeSession<'a> {
         // is a field, so an early return frees them in field order, like a normal end.
         let mut session = Self {
             mem,
+            sens: None,
             linear_solver: None,
             matrix: None,
             y,
@@ -205,6 +208,14 @@ impl<'a> Stepper<'a> for CvodeSession<'a> {
         &mut self.data
     }
 
+    fn sensitivities(&mut self, t: f64) -> Result<Option<Vec<Vec<f64>>>, SolverError> {
+        self.read_sensitivities(t)
+    }
+
+    fn sensitivity_stats(&mut self) -> Result<Option<SensitivityStats>, SolverError> {
+        self.finish_sensitivities()
+    }
+
     fn stats(&mut self) -> Result<SolverStats, SolverError> {
         use sys::*;
         let m = self.mem.as_ptr();
@@ -242,8 +253,10 @@ impl<'a> Stepper<'a> for CvodeSession<'a> {
         if let Some(ls) = &self.linear_solver {
             ls.add_newton_counts(&mut s);
         }
-        s.step_attempts = s.steps + s.err_test_fails + s.nonlin_conv_fails;
-        s.nonlin_step_fails = s.nonlin_conv_fails;
+        // A failed attempt failed its error test or its nonlinear solve ("NLS step fails",
+        // not the solver's convergence failures "NLS fails", of which a step may have several).
+        s.nonlin_step_fails = count(CVodeGetNumStepSolveFails, "CVodeGetNumStepSolveFails")?;
+        s.step_attempts = s.steps + s.err_test_fails + s.nonlin_step_fails;
         let d = &mut self.data;
         call!(d, PKG, t, CVodeGetLastOrder(m, &mut s.last_order))?;
         call!(d, PKG, t, CVodeGetLastStep(m, &mut s.last_step))?;

@@ -2,7 +2,8 @@
 
 use super::check::{check, Package};
 use super::owners::UserData;
-use crate::solver::{RootEvent, Solution, SolverError, SolverStats};
+use crate::solver::SolverStats;
+use crate::solver::{RootEvent, Sensitivities, SensitivityStats, Solution, SolverError};
 use std::ffi::c_int;
 
 /// Operations the output loop needs from each integrator's session.
@@ -23,6 +24,14 @@ pub(super) trait Stepper<'a> {
     }
     fn data(&mut self) -> &mut UserData<'a>;
     fn stats(&mut self) -> Result<SolverStats, SolverError>;
+    /// The forward sensitivities at the time last returned, where the session has them.
+    fn sensitivities(&mut self, _t: f64) -> Result<Option<Vec<Vec<f64>>>, SolverError> {
+        Ok(None)
+    }
+    /// The sensitivities' counters, read at the end.
+    fn sensitivity_stats(&mut self) -> Result<Option<SensitivityStats>, SolverError> {
+        Ok(None)
+    }
 }
 
 /// Integrates from `t0` through `output_times`, recording the state at each and every root
@@ -43,7 +52,9 @@ pub(super) fn drive<'a, S: Stepper<'a>>(
         stats: SolverStats::default(),
         warnings: Vec::new(),
         stopped_at_root: false,
+        sensitivities: None,
     };
+    let mut sens = Sensitivities::default();
     let mut t = t0;
     // Root returns at one time, in a row: a guard against root functions that SUNDIALS reports
     // at the same time again and again without advancing (see run::roots::floor_roots).
@@ -55,6 +66,7 @@ pub(super) fn drive<'a, S: Stepper<'a>>(
             solution.t.push(tout);
             solution.y.push(y.to_vec());
             push_derivative(&mut solution, session);
+            push_sensitivities(&mut sens.at_outputs, session, t)?;
             continue;
         }
         loop {
@@ -102,6 +114,7 @@ pub(super) fn drive<'a, S: Stepper<'a>>(
                 y: session.state().to_vec(),
                 fired,
             });
+            push_sensitivities(&mut sens.at_events, session, t)?;
             if stops {
                 solution.stopped_at_root = true;
                 break;
@@ -115,8 +128,13 @@ pub(super) fn drive<'a, S: Stepper<'a>>(
         solution.t.push(t);
         solution.y.push(y.to_vec());
         push_derivative(&mut solution, session);
+        push_sensitivities(&mut sens.at_outputs, session, t)?;
     }
     solution.stats = session.stats()?;
+    if let Some(stats) = session.sensitivity_stats()? {
+        sens.stats = stats;
+        solution.sensitivities = Some(sens);
+    }
     solution.warnings = std::mem::take(&mut session.data().get().warnings);
     Ok(solution)
 }
@@ -124,6 +142,17 @@ pub(super) fn drive<'a, S: Stepper<'a>>(
 /// Root returns at one time accepted in a row (several functions with roots at the same time
 /// are returned together, once).
 const MAX_ROOTS_AT_ONE_TIME: usize = 100;
+
+fn push_sensitivities<'a, S: Stepper<'a>>(
+    to: &mut Vec<Vec<Vec<f64>>>,
+    session: &mut S,
+    t: f64,
+) -> Result<(), SolverError> {
+    if let Some(s) = session.sensitivities(t)? {
+        to.push(s);
+    }
+    Ok(())
+}
 
 fn push_derivative<'a, S: Stepper<'a>>(solution: &mut Solution, session: &S) {
     if let Some(yp) = session.derivative() {

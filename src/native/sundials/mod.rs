@@ -9,6 +9,7 @@
 //! * `check`: the return-code chokepoint. Every SUNDIALS return code passes `check`, which
 //!   builds a [`SolverError`](crate::solver::SolverError) with the function, the flag's name,
 //!   the time reached and SUNDIALS's own message (or the callback's failure that caused it).
+//! * `cvodes`: CVODES's forward sensitivities on a CVODE session.
 //! * `cvode`, `erkstep`, `arkstep`, `ida`, `kinsol`: one session per integrator (and KINSOL), owning everything it uses, with fields
 //!   declared in the order SUNDIALS frees them (Rust drops fields in declaration order).
 //! * `drive`: the output loop the integrators share.
@@ -19,6 +20,7 @@
 mod arkstep;
 mod check;
 mod cvode;
+mod cvodes;
 mod dense_lu;
 mod drive;
 mod erkstep;
@@ -33,7 +35,7 @@ mod vector_ops;
 
 use crate::solver::{DaeOptions, DaeSystem, Method, OdeSystem, Solution, SolverError};
 use crate::solver::{NonlinearOptions, NonlinearStats, NonlinearSystem};
-use crate::solver::{Shape, SolverOptions};
+use crate::solver::{SensitivityOptions, SensitivitySetup, Shape, SolverOptions};
 
 /// The SUNDIALS version the crate was bound against (read from Debian's headers).
 pub const SUNDIALS_VERSION: &str = env!("SPACE_ELEVATOR_SUNDIALS_VERSION");
@@ -70,6 +72,29 @@ pub(crate) fn integrate(
             drive::drive(&mut s, t0, output_times, observer)
         }
     }
+}
+
+/// Runs CVODES with forward sensitivities (see [`crate::solver::solve_sensitivities`], which
+/// validates the arguments and reads the setup first).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn integrate_sensitivities(
+    system: &mut dyn OdeSystem,
+    shape: Shape,
+    t0: f64,
+    y0: &[f64],
+    output_times: &[f64],
+    options: &SolverOptions,
+    sensitivity: &SensitivityOptions,
+    setup: SensitivitySetup,
+) -> Result<Solution, SolverError> {
+    let params = setup.params.clone();
+    let mut s = cvode::CvodeSession::new(system, shape, t0, y0, options)?;
+    s.init_sensitivities(t0, sensitivity, setup)?;
+    let mut solution = drive::drive(&mut s, t0, output_times, &mut |_, _| {})?;
+    if let Some(sens) = solution.sensitivities.as_mut() {
+        sens.params = params;
+    }
+    Ok(solution)
 }
 
 /// Runs IDA on a DAE (see [`crate::solver::solve_dae`], which validates the arguments first).

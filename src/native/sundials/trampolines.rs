@@ -31,7 +31,7 @@ pub(super) enum System<'a> {
 impl System<'_> {
     /// The ODE system (a DAE session never registers the ODE callbacks), checked to still
     /// have the dimension `n` the integration started with.
-    fn ode(&mut self, n: usize) -> Result<&mut dyn OdeSystem, ModelError> {
+    pub(super) fn ode(&mut self, n: usize) -> Result<&mut dyn OdeSystem, ModelError> {
         match self {
             System::Ode(s) => {
                 same_size("dim()", s.dim(), n)?;
@@ -81,7 +81,7 @@ fn same_size(what: &str, now: usize, start: usize) -> Result<(), ModelError> {
 }
 
 /// A capability the integration registered at its start and the system no longer offers.
-fn gone(what: &str) -> ModelError {
+pub(super) fn gone(what: &str) -> ModelError {
     ModelError::fatal(format!(
         "the system no longer offers {what}, which it had when the integration started"
     ))
@@ -98,6 +98,8 @@ pub(super) struct CallbackData<'a> {
     pub(super) message: Option<String>,
     /// SUNDIALS's warnings (at most [`MAX_WARNINGS`]).
     pub(super) warnings: Vec<String>,
+    /// Forward sensitivities' parameters, when CVODES integrates them.
+    pub(super) sens: Option<super::cvodes::SensData>,
 }
 
 const MAX_WARNINGS: usize = 20;
@@ -139,6 +141,7 @@ impl<'a> CallbackData<'a> {
             failure: None,
             message: None,
             warnings: Vec::new(),
+            sens: None,
         }
     }
 
@@ -146,15 +149,21 @@ impl<'a> CallbackData<'a> {
     /// panic into a return code (0 success, 1 recoverable, −1 fatal) and recording its cause.
     /// A success of the callback that last failed recoverably clears that failure: SUNDIALS
     /// recovered from it, so it must not be blamed for a later, different failure.
-    fn guard(
+    pub(super) fn guard(
         &mut self,
         callback: &'static str,
         t: f64,
         body: impl FnOnce(&mut System<'a>, usize, usize) -> Result<(), ModelError>,
     ) -> c_int {
         let (n, nroots) = (self.n, self.nroots);
-        let system = &mut self.system;
-        let (code, failure) = match catch_unwind(AssertUnwindSafe(|| body(system, n, nroots))) {
+        let (system, sens) = (&mut self.system, &mut self.sens);
+        // CVODES's difference quotients perturb the parameters in place: every callback
+        // sees the values of the moment.
+        let run = || {
+            super::cvodes::push_parameters(sens, system, n)?;
+            body(system, n, nroots)
+        };
+        let (code, failure) = match catch_unwind(AssertUnwindSafe(run)) {
             Ok(Ok(())) => {
                 if self
                     .failure
@@ -206,7 +215,7 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 /// `user_data` must be NULL or the pointer of a live [`UserData`](super::owners::UserData),
 /// with no other reference to its data while `f` runs (true inside a SUNDIALS callback: the
 /// owner holds none across the C call).
-unsafe fn with_data<R>(
+pub(super) unsafe fn with_data<R>(
     user_data: *mut c_void,
     missing: R,
     f: impl FnOnce(&mut CallbackData<'_>) -> R,
@@ -249,7 +258,11 @@ unsafe fn vector_data(v: sys::N_Vector, n: usize, name: &str) -> Result<*mut f64
 ///
 /// # Safety
 /// `v` must be NULL or a live serial `N_Vector` whose data nobody writes during `'a`.
-unsafe fn vector<'a>(v: sys::N_Vector, n: usize, name: &str) -> Result<&'a [f64], ModelError> {
+pub(super) unsafe fn vector<'a>(
+    v: sys::N_Vector,
+    n: usize,
+    name: &str,
+) -> Result<&'a [f64], ModelError> {
     // SAFETY: the pointer has `n` elements (checked) and is not written during 'a (caller).
     unsafe { vector_data(v, n, name).map(|p| std::slice::from_raw_parts(p, n)) }
 }
@@ -258,7 +271,7 @@ unsafe fn vector<'a>(v: sys::N_Vector, n: usize, name: &str) -> Result<&'a [f64]
 ///
 /// # Safety
 /// `v` must be NULL or a live serial `N_Vector` that nobody else reads or writes during `'a`.
-unsafe fn vector_mut<'a>(
+pub(super) unsafe fn vector_mut<'a>(
     v: sys::N_Vector,
     n: usize,
     name: &str,

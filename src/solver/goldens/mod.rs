@@ -7,11 +7,13 @@
 
 mod arkode;
 mod cvode;
+mod cvodes;
 mod ida;
 mod kinsol;
 
 pub use arkode::*;
 pub use cvode::*;
+pub use cvodes::*;
 pub use ida::*;
 pub use kinsol::*;
 
