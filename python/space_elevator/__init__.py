@@ -128,19 +128,8 @@ def _literal(value):
     return str(value)
 
 
-def sweep(scenario, params, *, set=None, sample=None, seed=0, sampling="latin-hypercube",
-          columns=(), jobs=None):
-    """Runs a parameter study (``space-elevator sweep``), any model, in parallel.
-
-    ``params`` maps scenario keys to a list of values (a grid: the Cartesian product, the last
-    key varying fastest) or, with ``sample=N``, to a range ``(lo, hi)``: real values uniform
-    in [lo, hi), or integers uniform in lo..=hi when both bounds are ``int``. ``sampling`` is
-    ``"latin-hypercube"`` or ``"random"``; ``seed`` fixes the sample. ``columns`` adds numeric
-    keys of the model's summary.json to the default columns.
-
-    Returns the rows (column ``case``, the parameters, the summary columns) as a DataFrame
-    when pandas is installed, else a dict of NumPy arrays.
-    """
+def _param_texts(params, sample):
+    """``params`` as the CLI's ``--param`` texts."""
     texts = []
     for key, spec in params.items():
         if sample is not None and isinstance(spec, tuple) and len(spec) == 2:
@@ -154,7 +143,12 @@ def sweep(scenario, params, *, set=None, sample=None, seed=0, sampling="latin-hy
         else:
             values = spec if isinstance(spec, (list, tuple)) else [spec]
             texts.append(f"{key}=" + ",".join(_literal(v) for v in values))
-    text = _core.sweep(scenario, texts, set, sample, seed, sampling, list(columns), jobs)
+    return texts
+
+
+def _table(text):
+    """A sweep's CSV text as columns: ``case`` as integers, numbers as floats (each value
+    read back exactly: the CSV writes the shortest text that does), other values as text."""
     reader = _csv.reader(_io.StringIO(text))
     header = next(reader)
     rows = list(reader)
@@ -169,3 +163,47 @@ def sweep(scenario, params, *, set=None, sample=None, seed=0, sampling="latin-hy
         except ValueError:
             out[name] = _np.array(raw)
     return _frame(out)
+
+
+def sweep(scenario, params, *, set=None, sample=None, seed=0, sampling="latin-hypercube",
+          columns=(), jobs=None, client=None, tasks=None, retries=None, progress=False,
+          out=None):
+    """Runs a parameter study (``space-elevator sweep``), any model, in parallel.
+
+    ``params`` maps scenario keys to a list of values (a grid: the Cartesian product, the last
+    key varying fastest) or, with ``sample=N``, to a range ``(lo, hi)``: real values uniform
+    in [lo, hi), or integers uniform in lo..=hi when both bounds are ``int``. ``sampling`` is
+    ``"latin-hypercube"`` or ``"random"``; ``seed`` fixes the sample. ``columns`` adds numeric
+    keys of the model's summary.json to the default columns.
+
+    Without ``client`` the cases run here on ``jobs`` threads (default: all cores). With a
+    ``dask.distributed.Client`` they run as Dask tasks on its cluster (``pip install
+    "space-elevator[dask]"``; docs/sweeps.md): ``tasks`` of them (default one per case, at
+    most 1000), task k computing the cases i ≡ k (mod tasks) as ``sweep --shard k/tasks``
+    does, on ``jobs`` threads (default 1); a task that raises is retried ``retries`` times
+    (default 2), one lost with its worker is rerun by the scheduler; ``progress=True`` shows
+    ``distributed.progress``. The rows are the same either way, byte for byte the CLI's.
+
+    Returns the rows (column ``case``, the parameters, the summary columns) as a DataFrame
+    when pandas is installed, else a dict of NumPy arrays. ``out`` also writes them to that
+    file: the CSV ``space-elevator sweep --out`` writes, byte for byte. Cases that fail raise
+    :class:`RunError` naming each one (index, parameter values, error), as the CLI does.
+    """
+    texts = _param_texts(params, sample)
+    if client is not None:
+        from . import _dask
+
+        text = _dask.sweep(client, scenario, texts, set, sample, seed, sampling, list(columns),
+                           jobs=jobs, tasks=tasks, retries=retries, progress=progress)
+    elif tasks is not None or retries is not None or progress:
+        raise TypeError("sweep: tasks, retries and progress are for a Dask sweep (client=)")
+    else:
+        study = _core.sweep_study(scenario, texts, set, sample, seed, sampling, list(columns),
+                                  False)
+        part = _core.sweep_part(*study[:3], texts, sample, seed, sampling, list(columns), 0, 1,
+                                jobs)
+        text = _core.sweep_gather([part], study[3])
+    if out is not None:
+        with open(out, "w", encoding="utf-8", newline="") as f:
+            f.write(text)
+    return _table(text)

@@ -4,7 +4,10 @@
 //!   and an optional progress callback (called with the GIL held; an exception in it stops the
 //!   run, which is unwound out of the solver layer and freed, and is raised again; so does
 //!   Ctrl-C, checked at the same points).
-//! * `sweep` is [`space_elevator::sweep`] (grid or sample, all models, in parallel).
+//! * `sweep_study`, `sweep_part` and `sweep_gather` are [`space_elevator::sweep`] (grid or
+//!   sample, all models, in parallel): a study read and checked, run in shards (`--shard k/N`;
+//!   0/1 is the whole study) and the shards merged (`sweep merge`), on this machine or as Dask
+//!   tasks (space_elevator/_dask.py).
 //! * `command` runs a command of [`space_elevator::cli`] (the library's `cli` feature) with its
 //!   stdout captured: `design`, `modes`, `launch`, `bench` give the CLI's own results and
 //!   messages.
@@ -20,6 +23,7 @@ use pyo3::types::{PyBool, PyBytes, PyDict, PyFloat, PyInt, PyList, PyString, PyT
 use space_elevator::cli;
 use space_elevator::run::ScenarioRunError;
 use space_elevator::scenario::{Override, Scenario};
+use space_elevator::sweep::{self as sw, Design, Sampling, Shard, Study, StudyFailure};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -337,21 +341,23 @@ fn run<'py>(
     )
 }
 
-/// A sweep (grid or sample) as the CSV text `space-elevator sweep` writes (no shard).
-#[pyfunction]
-#[pyo3(signature = (scenario, params, set=None, sample=None, seed=0, sampling="latin-hypercube", columns=Vec::new(), jobs=None))]
-fn sweep(
+/// An input error naming the flag a message starts with (`--param …`, `--column …`).
+fn input_err(py: Python<'_>, m: String) -> PyErr {
+    let key = m
+        .starts_with("--")
+        .then(|| m.split([' ', '=']).next().unwrap_or("").to_string());
+    error(py, true, m, key)
+}
+
+/// A study from the Python arguments, with the CLI's checks (the design, the columns).
+fn study(
     py: Python<'_>,
-    scenario: &Bound<'_, PyAny>,
-    params: Vec<String>,
-    set: Option<&Bound<'_, PyDict>>,
-    sample: Option<usize>,
-    seed: u64,
-    sampling: &str,
+    (scenario_text, origin): (String, String),
+    set: Vec<String>,
+    params: &[String],
+    (sample, seed, sampling): (Option<usize>, u64, &str),
     columns: Vec<String>,
-    jobs: Option<usize>,
-) -> PyResult<String> {
-    use space_elevator::sweep::{self as sw, Design, Sampling, Study, StudyFailure};
+) -> PyResult<Study> {
     let sampling = match sampling {
         "latin-hypercube" | "lhs" => Sampling::LatinHypercube,
         "random" => Sampling::Random,
@@ -364,50 +370,159 @@ fn sweep(
             ))
         }
     };
-    let input = |m: String| {
-        let key = m
-            .starts_with("--")
-            .then(|| m.split([' ', '=']).next().unwrap_or("").to_string());
-        error(py, true, m, key)
+    let design = Design::parse(params, sample.map(|n| (sampling, n, seed)))
+        .map_err(|e| input_err(py, e.0))?;
+    let study = Study {
+        scenario_text,
+        origin,
+        set,
+        design,
+        columns,
     };
-    let design =
-        Design::parse(&params, sample.map(|n| (sampling, n, seed))).map_err(|e| input(e.0))?;
-    let (text, origin) = match source(Some(scenario))? {
+    study.check_columns().map_err(|e| input_err(py, e.0))?;
+    Ok(study)
+}
+
+/// The scenario's TOML text and the name errors give it.
+fn scenario_text(py: Python<'_>, scenario: &Bound<'_, PyAny>) -> PyResult<(String, String)> {
+    Ok(match source(Some(scenario))? {
         Source::Defaults => (String::new(), "(defaults)".to_string()),
         Source::Text(t) => (t, "(string)".to_string()),
         Source::Path(p) => (
             std::fs::read_to_string(&p)
-                .map_err(|e| input(format!("cannot read scenario {}: {e}", p.display())))?,
+                .map_err(|e| input_err(py, format!("cannot read scenario {}: {e}", p.display())))?,
             p.display().to_string(),
         ),
-    };
-    let study = Study {
-        scenario_text: text,
-        origin,
-        set: set_texts(set)?,
-        design,
-        columns,
-    };
-    let cases: Vec<(usize, Vec<String>)> = study.design.cases().into_iter().enumerate().collect();
-    let scenarios = study.scenarios(&cases).map_err(|e| scenario_err(py, &e))?;
-    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let names = study.summary_columns();
-    let results = py.detach(|| sw::run_cases(&scenarios, &names, jobs.max(1)));
-    let rows = sw::rows(cases, results).map_err(|f| match f {
-        StudyFailure::Column(m) => input(m),
+    })
+}
+
+/// The exception of a study that did not give all its rows (the failed cases named, in case
+/// order, as the CLI names them).
+fn study_err(py: Python<'_>, f: StudyFailure) -> PyErr {
+    match f {
+        StudyFailure::Scenario(e) => scenario_err(py, &e),
+        StudyFailure::Column(m) => input_err(py, m),
         StudyFailure::Runs { failed, total } => error(
             py,
             false,
             format!(
                 "{} of {total} case(s) failed:\n{}",
                 failed.len(),
-                failed.join("\n")
+                sw::named(&failed)
             ),
             None,
         ),
-    })?;
-    String::from_utf8(sw::to_csv(&study.header(), &rows, None))
-        .map_err(|e| error(py, false, e.to_string(), None))
+    }
+}
+
+fn utf8(py: Python<'_>, bytes: Vec<u8>) -> PyResult<String> {
+    String::from_utf8(bytes).map_err(|e| error(py, false, e.to_string(), None))
+}
+
+/// A sweep's study (grid or sample) from the Python arguments, as [`sweep_part`] takes it:
+/// `(scenario_text, origin, set, cases, fingerprint)`, so that workers need no file of the
+/// client's. With `check` every case's scenario is validated and its model built (before any
+/// task of a distributed sweep; a part checks its own cases before it runs them).
+#[pyfunction]
+#[pyo3(signature = (scenario, params, set=None, sample=None, seed=0, sampling="latin-hypercube", columns=Vec::new(), check=true))]
+fn sweep_study(
+    py: Python<'_>,
+    scenario: &Bound<'_, PyAny>,
+    params: Vec<String>,
+    set: Option<&Bound<'_, PyDict>>,
+    sample: Option<usize>,
+    seed: u64,
+    sampling: &str,
+    columns: Vec<String>,
+    check: bool,
+) -> PyResult<(String, String, Vec<String>, usize, String)> {
+    let text = scenario_text(py, scenario)?;
+    let s = study(
+        py,
+        text,
+        set_texts(set)?,
+        &params,
+        (sample, seed, sampling),
+        columns,
+    )?;
+    if check {
+        py.detach(|| s.scenarios(&s.cases(None)))
+            .map_err(|e| scenario_err(py, &e))?;
+    }
+    let fingerprint = s.fingerprint();
+    let total = s.design.len();
+    Ok((s.scenario_text, s.origin, s.set, total, fingerprint))
+}
+
+/// What one shard of a distributed sweep gives: `(part, failed, column)`, one of them set:
+/// the part file's text (`sweep --shard k/N`'s), the failed cases `(i, "case i (values):
+/// error")`, or the message of a column no case's summary has. Failures are returned, not
+/// raised: a case that fails fails again, so a scheduler's retries would only repeat it.
+type Part = (Option<String>, Vec<(usize, String)>, Option<String>);
+
+/// Shard `index`/`count` of a study (as [`sweep_study`] returns it) through the CLI's code
+/// (`sweep --shard k/N`), on `jobs` threads with the GIL released; shard 0/1 is the whole
+/// study (the sweep without Dask).
+#[pyfunction]
+#[pyo3(signature = (scenario_text, origin, set, params, sample, seed, sampling, columns, index, count, jobs=None))]
+fn sweep_part(
+    py: Python<'_>,
+    scenario_text: String,
+    origin: String,
+    set: Vec<String>,
+    params: Vec<String>,
+    sample: Option<usize>,
+    seed: u64,
+    sampling: &str,
+    columns: Vec<String>,
+    index: usize,
+    count: usize,
+    jobs: Option<usize>,
+) -> PyResult<Part> {
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let shard = Shard::parse(&format!("{index}/{count}")).map_err(|e| input_err(py, e.0))?;
+    let study = study(
+        py,
+        (scenario_text, origin),
+        set,
+        &params,
+        (sample, seed, sampling),
+        columns,
+    )?;
+    match py.detach(|| study.run(Some(shard), jobs.max(1))) {
+        Ok(rows) => Ok((
+            Some(utf8(py, study.csv(&rows, Some(shard)))?),
+            Vec::new(),
+            None,
+        )),
+        Err(StudyFailure::Runs { failed, .. }) => Ok((None, failed, None)),
+        Err(StudyFailure::Column(m)) => Ok((None, Vec::new(), Some(m))),
+        Err(f) => Err(study_err(py, f)),
+    }
+}
+
+/// The CSV an unsharded sweep of `total` cases writes, from the shards' results in shard
+/// order (`sweep merge`: every case exactly once, one study), or the error `sweep` raises:
+/// every failed case named, in case order.
+#[pyfunction]
+fn sweep_gather(py: Python<'_>, results: Vec<Part>, total: usize) -> PyResult<String> {
+    let mut parts = Vec::new();
+    let mut failed = Vec::new();
+    for (k, (part, f, column)) in results.into_iter().enumerate() {
+        if let Some(m) = column {
+            return Err(study_err(py, StudyFailure::Column(m)));
+        }
+        failed.extend(f);
+        parts.extend(part.map(|p| (format!("shard {k}"), p.into_bytes())));
+    }
+    if !failed.is_empty() {
+        failed.sort();
+        return Err(study_err(py, StudyFailure::Runs { failed, total }));
+    }
+    let bytes = py
+        .detach(|| sw::merge(&parts))
+        .map_err(|e| error(py, false, format!("sweep: {e}"), None))?;
+    utf8(py, bytes)
 }
 
 /// A unique temporary scenario file for a command given TOML text (removed on drop).
@@ -505,7 +620,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         space_elevator::sundials::SUNDIALS_VERSION,
     )?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_study, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_part, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_gather, m)?)?;
     m.add_function(wrap_pyfunction!(command, m)?)?;
     Ok(())
 }

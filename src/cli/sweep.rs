@@ -133,36 +133,23 @@ pub fn run(args: SweepArgs) -> Result<(), Failure> {
     };
     study.check_columns().map_err(input)?;
     let total = study.design.len();
-    let cases: Vec<(usize, Vec<String>)> = study
-        .design
-        .cases()
-        .into_iter()
-        .enumerate()
-        .filter(|(i, _)| shard.is_none_or(|s| s.has(*i)))
-        .collect();
-    // Every case is validated (and its model built) before any is run.
-    let scenarios = study.scenarios(&cases)?;
     let jobs = args
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let columns = study.summary_columns();
-    let results = sweep::run_cases(&scenarios, &columns, jobs);
-    let rows = sweep::rows(cases, results).map_err(|f| match f {
+    // Every case is validated (and its model built) before any is run.
+    let rows = study.run(shard, jobs).map_err(|f| match f {
+        StudyFailure::Scenario(e) => e.into(),
         StudyFailure::Column(m) => input(m),
         StudyFailure::Runs { failed, total } => Failure::run(anyhow::anyhow!(
             "{} of {total} case(s) failed, so {} was not written:\n{}",
             failed.len(),
             out.display(),
-            failed.join("\n")
+            sweep::named(&failed)
         )),
     })?;
     let header = study.header();
     let fingerprint = study.fingerprint();
-    let bytes = sweep::to_csv(
-        &header,
-        &rows,
-        shard.map(|s| (fingerprint.as_str(), &study.design, s)),
-    );
+    let bytes = study.csv(&rows, shard);
     super::write_output(&out, &bytes)?;
     let mut table = header.join("  ") + "\n";
     for (i, values, row) in &rows {

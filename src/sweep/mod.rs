@@ -180,6 +180,37 @@ impl Study {
         format!("{:016x}", fnv1a(text.as_bytes()))
     }
 
+    /// The cases of `shard` (every case without one) as (index, parameter values), in case
+    /// order.
+    pub fn cases(&self, shard: Option<Shard>) -> Vec<(usize, Vec<String>)> {
+        self.design
+            .cases()
+            .into_iter()
+            .enumerate()
+            .filter(|(i, _)| shard.is_none_or(|s| s.has(*i)))
+            .collect()
+    }
+
+    /// Runs the cases of `shard` (every case without one) on `jobs` threads, each validated and
+    /// its model built before any runs: the rows in case order, or why not all are there.
+    pub fn run(&self, shard: Option<Shard>, jobs: usize) -> Result<Vec<Row>, StudyFailure> {
+        let cases = self.cases(shard);
+        let scenarios = self.scenarios(&cases).map_err(StudyFailure::Scenario)?;
+        let results = run_cases(&scenarios, &self.summary_columns(), jobs);
+        rows(cases, results)
+    }
+
+    /// The CSV of `rows`: the file an unsharded sweep writes, or with `shard` its part file
+    /// (the first line records the study for `sweep merge`).
+    pub fn csv(&self, rows: &[Row], shard: Option<Shard>) -> Vec<u8> {
+        let fingerprint = self.fingerprint();
+        to_csv(
+            &self.header(),
+            rows,
+            shard.map(|s| (fingerprint.as_str(), &self.design, s)),
+        )
+    }
+
     /// The scenario of each case in `cases` (index, parameter values), validated and its model
     /// built, before any is run.
     pub fn scenarios(
@@ -301,12 +332,23 @@ pub fn run_cases(scenarios: &[Scenario], columns: &[String], jobs: usize) -> Vec
 pub type Row = (usize, Vec<String>, Vec<f64>);
 
 /// Why a study's rows are not all there.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug)]
 pub enum StudyFailure {
+    /// A case's scenario is not valid (bad input), found before any case runs.
+    Scenario(ScenarioError),
     /// A requested column is not in the summary (bad input).
     Column(String),
-    /// `failed` of `total` cases failed, each "case i (values): error".
-    Runs { failed: Vec<String>, total: usize },
+    /// `failed` of `total` cases failed, each (i, "case i (values): error") in case order.
+    Runs {
+        failed: Vec<(usize, String)>,
+        total: usize,
+    },
+}
+
+/// The failed cases' messages, one a line, in the order given.
+pub fn named(failed: &[(usize, String)]) -> String {
+    let lines: Vec<&str> = failed.iter().map(|(_, m)| m.as_str()).collect();
+    lines.join("\n")
 }
 
 /// The rows of `cases` from their results (the order of `cases`), or every failure.
@@ -321,7 +363,9 @@ pub fn rows(
         match r {
             Ok(row) => rows.push((i, values, row)),
             Err(CaseError::Column(m)) => return Err(StudyFailure::Column(m)),
-            Err(CaseError::Run(e)) => failed.push(format!("case {i} ({}): {e}", values.join(", "))),
+            Err(CaseError::Run(e)) => {
+                failed.push((i, format!("case {i} ({}): {e}", values.join(", "))))
+            }
         }
     }
     if failed.is_empty() {
