@@ -35,6 +35,7 @@ mod model;
 mod params;
 pub mod policy;
 mod release;
+mod sensitivity;
 pub use release::rigid_point_state;
 
 pub use model::{RigidModel, RIGID_STATE_NAMES};

@@ -58,6 +58,39 @@ pub struct RigidModel {
     pub(super) base_mode: Option<f64>,
 }
 
+/// The mass-normalised coefficients of the equations (M_b, M_c, M_p, M_e, K_b, C_b, K_t, and
+/// the aerodynamic forces' scales), which the differentiable parameters move: the model's own
+/// as constants, or dual numbers for ∂f/∂p ([`super::sensitivity`]).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Coefficients<D> {
+    pub(super) mb: D,
+    pub(super) mc: D,
+    pub(super) mp: D,
+    pub(super) kb: D,
+    pub(super) cb: D,
+    pub(super) kt: D,
+    /// 1/(m_tot Ω² L0²) and 1/(m_tot Ω² h).
+    pub(super) aero_alpha: D,
+    pub(super) aero_base: D,
+    /// M_e of climber k is the model's M_e · `me_scale` (m_tot's change), plus the tangent
+    /// of the one climber whose mass is the parameter.
+    pub(super) me_scale: Option<D>,
+    pub(super) me_own: Option<(usize, D)>,
+}
+
+impl<D: Real> Coefficients<D> {
+    fn me(&self, model: &RigidModel, k: usize) -> D {
+        let own = match self.me_scale {
+            Some(s) => s * model.me[k],
+            None => D::from(model.me[k]),
+        };
+        match self.me_own {
+            Some((j, d)) if j == k => own + d,
+            _ => own,
+        }
+    }
+}
+
 /// Ribbon quadrature: panels graded geometrically towards the base, where the gravity
 /// integrands vary on the scale R_L = R/L0, and 16 Gauss points per panel (converged to
 /// round-off, see the tests).
@@ -109,43 +142,27 @@ impl RigidModel {
             i_hat[1] += w * xi;
             i_hat[2] += w * xi * xi;
         }
-        let m_c = ribbon.counterweight_mass_kg();
-        let m_e_total: f64 = climbers.iter().map(|c| c.mass_kg).sum();
-        let m_tot = base.mass_kg + m_c + m_e_total + rho_m * l0 * i_hat[0];
-        let (kb, cb, kt) = if base.fixed {
-            (
-                0.0,
-                0.0,
-                base.torsional_stiffness_n_m_rad / (m_tot * omega * omega * l0 * l0),
-            )
-        } else {
-            (
-                base.anchor_stiffness_n_m / (m_tot * omega * omega),
-                base.anchor_damping_n_s_m / (m_tot * omega),
-                base.torsional_stiffness_n_m_rad / (m_tot * omega * omega * l0 * l0),
-            )
-        };
         let n = climbers.len();
-        Self {
-            me: climbers.iter().map(|c| c.mass_kg / m_tot).collect(),
+        let mut model = Self {
+            me: vec![0.0; n],
             kin: vec![[0.0; 3]; n],
             climbers,
             aero: aero.map(AeroTable::new),
             omega,
             l0,
             h,
-            m_tot_kg: m_tot,
             rho_m,
             r_l,
             h_l: h / l0,
             lambda: earth.gravitational_parameter_m3_s2 / (omega * omega * earth.radius_m.powi(3)),
-            mb: base.mass_kg / m_tot,
-            mc: m_c / m_tot,
-            mp: rho_m * l0 / m_tot,
+            m_tot_kg: 0.0,
+            mb: 0.0,
+            mc: 0.0,
+            mp: 0.0,
             i_hat,
-            kb,
-            cb,
-            kt,
+            kb: 0.0,
+            cb: 0.0,
+            kt: 0.0,
             nodes,
             weights,
             ribbon,
@@ -154,7 +171,35 @@ impl RigidModel {
             warnings: Vec::new(),
             closed_form: None,
             base_mode: None,
+        };
+        model.normalise();
+        model
+    }
+
+    /// m_tot (Eq. 3.10) and the coefficients it divides (Eqs. 3.11, 3.18), from the base's,
+    /// the climbers' and the ribbon's SI values.
+    pub(super) fn normalise(&mut self) {
+        let (base, omega, l0) = (&self.base, self.omega, self.l0);
+        let m_c = self.ribbon.counterweight_mass_kg();
+        let m_e_total: f64 = self.climbers.iter().map(|c| c.mass_kg).sum();
+        let m_tot = base.mass_kg + m_c + m_e_total + self.rho_m * l0 * self.i_hat[0];
+        let (kb, cb) = if base.fixed {
+            (0.0, 0.0)
+        } else {
+            (
+                base.anchor_stiffness_n_m / (m_tot * omega * omega),
+                base.anchor_damping_n_s_m / (m_tot * omega),
+            )
+        };
+        self.kt = base.torsional_stiffness_n_m_rad / (m_tot * omega * omega * l0 * l0);
+        (self.kb, self.cb) = (kb, cb);
+        self.mb = base.mass_kg / m_tot;
+        self.mc = m_c / m_tot;
+        self.mp = self.rho_m * l0 / m_tot;
+        for (me, c) in self.me.iter_mut().zip(&self.climbers) {
+            *me = c.mass_kg / m_tot;
         }
+        self.m_tot_kg = m_tot;
     }
 
     /// The fastest mode of the free base at rest without climbers' motion (τ = 0, y = 0):
@@ -212,7 +257,7 @@ impl RigidModel {
     }
 
     /// Fills the climbers' kinematics at τ (the workspace every evaluation reads).
-    fn set_time(&mut self, tau: f64) {
+    pub(super) fn set_time(&mut self, tau: f64) {
         for (k, c) in self.climbers.iter().enumerate() {
             self.kin[k] = c.kinematics(tau);
         }
@@ -225,7 +270,7 @@ impl RigidModel {
 
     /// Σ m ρ⁻³ and Σ m ξ ρ⁻³ over the ribbon, counterweight, climbers and base (ρ = |r|/L0),
     /// the two sums the gravity terms need.
-    fn gravity_sums<D: Real>(&self, ca: D, sa: D, hdb: D) -> (D, D) {
+    fn gravity_sums<D: Real>(&self, ca: D, sa: D, hdb: D, c: &Coefficients<D>) -> (D, D) {
         let inv3 = |xi: f64| {
             let rv = ca * xi + self.r_l;
             let rh = sa * xi + hdb;
@@ -235,35 +280,66 @@ impl RigidModel {
         let mut s0 = D::from(0.0);
         let mut s1 = D::from(0.0);
         for (&xi, &w) in self.nodes.iter().zip(&self.weights) {
-            let g = inv3(xi) * (w * self.mp);
+            let g = inv3(xi) * (c.mp * w);
             s0 += g;
             s1 += g * xi;
         }
-        let gc = inv3(1.0) * self.mc;
+        let gc = inv3(1.0) * c.mc;
         s0 += gc;
         s1 += gc;
-        for (k, &me) in self.me.iter().enumerate() {
+        for k in 0..self.me.len() {
             let de = self.kin[k][0];
-            let g = inv3(de) * me;
+            let g = inv3(de) * c.me(self, k);
             s0 += g;
             s1 += g * de;
         }
-        s0 += inv3(0.0) * self.mb;
+        s0 += inv3(0.0) * c.mb;
         (s0, s1)
     }
 
     /// (α'', D_b'') at the time last set, for any scalar type (f64, or dual numbers for the
     /// Jacobian). With a fixed base D_b ≡ 0 and D_b'' is returned as 0.
     pub fn accelerations<D: Real>(&self, tau: f64, y: [D; 4]) -> (D, D) {
+        self.accelerations_with(tau, y, &self.coefficients())
+    }
+
+    /// The model's own [`Coefficients`], as constants of type `D`.
+    pub(super) fn coefficients<D: Real>(&self) -> Coefficients<D> {
+        let w2 = self.omega * self.omega;
+        Coefficients {
+            mb: D::from(self.mb),
+            mc: D::from(self.mc),
+            mp: D::from(self.mp),
+            kb: D::from(self.kb),
+            cb: D::from(self.cb),
+            kt: D::from(self.kt),
+            aero_alpha: D::from(1.0 / (self.m_tot_kg * w2 * self.l0 * self.l0)),
+            aero_base: D::from(1.0 / (self.m_tot_kg * w2 * self.h)),
+            me_scale: None,
+            me_own: None,
+        }
+    }
+
+    /// [`accelerations`](Self::accelerations) with the mass-normalised coefficients `c`
+    /// (the model's own, or dual numbers carrying their derivatives with respect to a
+    /// parameter: [`super::sensitivity`]).
+    pub(super) fn accelerations_with<D: Real>(
+        &self,
+        tau: f64,
+        y: [D; 4],
+        c: &Coefficients<D>,
+    ) -> (D, D) {
         let [alpha, ap, db, dbp] = y;
         let (sa, ca) = alpha.sin_cos();
         let w1 = ap + 1.0;
         let lr3 = self.lambda * self.r_l.powi(3);
         // Sums over masses of ξ (S1) and ξ² (J), Coriolis and climber-acceleration sums.
-        let mut s1 = self.mc + self.mp * self.i_hat[1];
-        let mut j = self.mc + self.mp * self.i_hat[2];
-        let (mut cor, mut acc, mut vel) = (0.0, 0.0, 0.0);
-        for (k, &me) in self.me.iter().enumerate() {
+        let mut s1 = c.mc + c.mp * self.i_hat[1];
+        let mut j = c.mc + c.mp * self.i_hat[2];
+        let zero = D::from(0.0);
+        let (mut cor, mut acc, mut vel) = (zero, zero, zero);
+        for k in 0..self.me.len() {
+            let me = c.me(self, k);
             let [de, dep, depp] = self.kin[k];
             s1 += me * de;
             j += me * de * de;
@@ -272,7 +348,7 @@ impl RigidModel {
             vel += me * dep;
         }
         let hdb = db * self.h_l;
-        let (g0, g1) = self.gravity_sums(ca, sa, hdb);
+        let (g0, g1) = self.gravity_sums(ca, sa, hdb, c);
         // Generalized forces, Table 3.1 (aerodynamics; the thrust term below).
         let (mut qa, mut qb) = (D::from(0.0), D::from(0.0));
         if let Some(table) = &self.aero {
@@ -288,30 +364,30 @@ impl RigidModel {
                 db * self.h,
                 dbp * (self.h * self.omega),
             );
-            let w2 = self.omega * self.omega;
-            qa = fa * (1.0 / (self.m_tot_kg * w2 * self.l0 * self.l0));
-            qb = fb * (1.0 / (self.m_tot_kg * w2 * self.h));
+            qa = fa * c.aero_alpha;
+            qb = fb * c.aero_base;
         }
         // α equation, Eq. (3.17): J α'' + h_L S1 cos α D_b'' = r1.
         let ga = (hdb * ca - sa * self.r_l) * g1 * lr3;
         let r1 = qa
-            - alpha * self.kt
-            - w1 * (2.0 * cor)
+            - alpha * c.kt
+            - w1 * (cor * 2.0)
             - (dbp * sa * (2.0 * self.h_l) - hdb * ca + sa * self.r_l) * s1
             - ga;
         if self.base.fixed {
-            return (r1 * (1.0 / j), D::from(0.0));
+            return (r1 * j.recip(), D::from(0.0));
         }
         // D_b equation, Eq. (3.16): (S1 cos α/h_L) α'' + m22 D_b'' = r2.
         let gb = (db * g0 + sa * (g1 * (1.0 / self.h_l))) * lr3;
-        let mut r2 = qb - db * self.kb - dbp * self.cb + db
-            - ((sa * acc + ca * w1 * (2.0 * vel)) - w1 * w1 * sa * s1) * (1.0 / self.h_l)
+        let mut r2 = qb - db * c.kb - dbp * c.cb + db
+            - ((sa * acc + ca * w1 * (vel * 2.0)) - w1 * w1 * sa * s1) * (1.0 / self.h_l)
             - gb;
         let mut m22 = D::from(1.0);
         if self.base.thrust_reaction == ThrustReaction::ThesisExternal {
             // Q_db = Σ F_T sin α: F_T/(m_tot Ω² h) = (M_e/h_L)(i·A)/(Ω² L0), whose D_b'' part
             // h_L D_b'' sin α moves to the left-hand side.
-            for (k, &me) in self.me.iter().enumerate() {
+            for k in 0..self.me.len() {
+                let me = c.me(self, k);
                 let [de, _, depp] = self.kin[k];
                 let rv = ca * de + self.r_l;
                 let rh = sa * de + hdb;
@@ -324,7 +400,7 @@ impl RigidModel {
                 m22 -= sa * sa * me;
             }
         }
-        let m12 = ca * (self.h_l * s1);
+        let m12 = ca * (s1 * self.h_l);
         let m21 = ca * (s1 / self.h_l);
         let det = m22 * j - m12 * m21;
         let app = (r1 * m22 - m12 * r2) / det;
@@ -448,6 +524,10 @@ impl OdeSystem for RigidModel {
     fn analytic_jacobian(&mut self) -> Option<&mut dyn Jacobian> {
         Some(self)
     }
+
+    fn parameters(&mut self) -> Option<&mut dyn crate::solver::Parameters> {
+        Some(self)
+    }
 }
 
 impl Jacobian for RigidModel {
@@ -490,8 +570,8 @@ mod tests {
         assert!(((a.ribbon_mass_kg() - design) / design).abs() < 1e-12);
         // Gravity sums at a tilted, displaced state.
         let (ca, sa) = (0.01f64.cos(), 0.01f64.sin());
-        let ga = a.gravity_sums(ca, sa, 3e-6);
-        let gb = b.gravity_sums(ca, sa, 3e-6);
+        let ga = a.gravity_sums(ca, sa, 3e-6, &a.coefficients());
+        let gb = b.gravity_sums(ca, sa, 3e-6, &b.coefficients());
         assert!(((ga.0 - gb.0) / gb.0).abs() < 1e-13 && ((ga.1 - gb.1) / gb.1).abs() < 1e-13);
     }
 }
