@@ -10,6 +10,7 @@ mod reproduce;
 mod rigid_tools;
 mod run;
 mod selftest;
+mod sensitivity;
 mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -67,6 +68,10 @@ enum Command {
     /// sample, in parallel, one summary row per case; in shards (--shard k/N) merged by
     /// `sweep merge` (docs/sweeps.md).
     Sweep(Box<sweep::SweepArgs>),
+    /// Derivatives of a run's outputs (residual libration, maxima) with respect to the
+    /// model's parameters, by CVODES's forward sensitivities through the run; a table, or
+    /// JSON with the elasticities (docs/sensitivity.md).
+    Sensitivity(Box<sensitivity::SensitivityArgs>),
     /// Orbits of payloads released from the ribbon (Ch. 6): free orbits by altitude, the
     /// parabolic and lowest useful release, circularisation costs, the effect of libration.
     Launch(Box<launch::LaunchArgs>),
@@ -218,6 +223,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Sweep(args)) => sweep::run(*args),
         Some(Command::Launch(args)) => launch::run(*args),
         Some(Command::Modes(args)) => modes::run(*args),
+        Some(Command::Sensitivity(args)) => sensitivity::run(*args),
         Some(Command::Bubble(args)) => bubble::run(*args),
         Some(Command::Bench(args)) => bench::run(*args),
         Some(Command::Reproduce(args)) => reproduce::run(*args),

@@ -73,6 +73,11 @@ impl LibrationMode {
             .sum()
     }
 
+    /// uᵀ d: the change of the mode's coordinate for a change `d` of the state.
+    pub fn coordinate_of_difference(&self, d: &[f64]) -> C64 {
+        self.left.iter().zip(d).map(|(u, d)| u * d).sum()
+    }
+
     /// Amplitude A (rad of α) and phase ψ (rad) of the libration mode in state `y`: the mode
     /// alone then gives α(τ) = A e^{σ(τ−τ_y)} cos(ω(τ − τ_y) − ψ).
     pub fn project(&self, y: &[f64]) -> (f64, f64) {

@@ -269,6 +269,12 @@ pub trait Model: OdeSystem + CloneModel {
     fn climber_mass_ratio(&self, _k: usize) -> Option<f64> {
         None
     }
+
+    /// The scenario keys of the parameters the model differentiates, in the order of its
+    /// [`OdeSystem::parameters`] (empty: none; `space-elevator sensitivity`).
+    fn parameter_keys(&self) -> Vec<String> {
+        Vec::new()
+    }
 }
 
 /// A model's own state events, found by rootfinding ([`Model::event_roots`]).

@@ -121,6 +121,10 @@ impl Extrema for RigidModel {
 }
 
 impl Model for RigidModel {
+    fn parameter_keys(&self) -> Vec<String> {
+        RigidModel::parameter_keys(self)
+    }
+
     fn name(&self) -> &'static str {
         "rigid"
     }

@@ -19,6 +19,7 @@ use crate::solver::{
     ModelError, NewtonSolver, OdeSystem, RootEvent, Roots, Solution, SolverError, SolverOptions,
     SolverStats, SplitRhs, Tolerance,
 };
+use crate::solver::{solve_sensitivities, SensitivityOptions, SensitivityStats};
 use serde::Serialize;
 use std::fmt;
 use std::time::Instant;
@@ -80,11 +81,13 @@ impl RunError {
 
 mod roots;
 mod segments;
+mod sensitivity;
 mod summary;
 mod table;
 
 pub use roots::*;
 pub use segments::*;
+pub use sensitivity::*;
 pub use summary::*;
 pub use table::*;
 
@@ -267,14 +270,8 @@ fn run_clocked(
         None => None,
     };
     let omega = model.omega();
-    let climbers = model.climbers().to_vec();
-    let t_end = run
-        .duration_s
-        .unwrap_or_else(|| default_duration_s(&climbers, omega));
-    let width = 2 + model.columns().len() + 4 * climbers.len() + model.dim();
-    check_size(t_end, run, width)?;
+    let (t_end, schedule) = span(model, run, releases)?;
     let tau_end = t_end * omega;
-    let schedule = schedule(&climbers, releases, omega, tau_end);
     let roots = release_roots(releases);
     let integrator = integrator(model, run);
     let y0 = model.initial_state().to_vec();
@@ -304,6 +301,22 @@ fn run_clocked(
     let mut result = finish(model, run, releases, &roots, seg, t_end, companion)?;
     result.summary.events.extend(left);
     Ok(result)
+}
+
+/// A run's length t_end (s; checked against the output limits) and its schedule of stops.
+fn span(
+    model: &dyn Model,
+    run: &RunParams,
+    releases: &[ReleaseSpec],
+) -> Result<(f64, Vec<Stop>), RunError> {
+    let omega = model.omega();
+    let climbers = model.climbers();
+    let t_end = run
+        .duration_s
+        .unwrap_or_else(|| default_duration_s(climbers, omega));
+    let width = 2 + model.columns().len() + 4 * climbers.len() + model.dim();
+    check_size(t_end, run, width)?;
+    Ok((t_end, schedule(climbers, releases, omega, t_end * omega)))
 }
 
 /// The run's stop where it leaves the model's range of validity ([`Model::validity`]): the

@@ -3,6 +3,16 @@
 
 use super::*;
 
+fn add_sensitivity_stats(total: &mut SensitivityStats, s: &SensitivityStats) {
+    total.sens_rhs_evals += s.sens_rhs_evals;
+    total.rhs_evals_for_sens += s.rhs_evals_for_sens;
+    total.err_test_fails += s.err_test_fails;
+    total.lin_setups += s.lin_setups;
+    total.nonlin_iters += s.nonlin_iters;
+    total.nonlin_conv_fails += s.nonlin_conv_fails;
+    total.nonlin_step_fails += s.nonlin_step_fails;
+}
+
 pub(super) fn add_stats(total: &mut SolverStats, s: &SolverStats) {
     total.steps += s.steps;
     total.step_attempts += s.step_attempts;
@@ -39,6 +49,37 @@ pub struct Segmented {
     pub stopped: Option<f64>,
     /// The extrema found by rootfinding (filled by [`run`]).
     pub peaks: Peaks,
+    /// Forward sensitivities at the same instants, when asked for ([`SensTrack`]).
+    pub sens: Option<SensTrack>,
+}
+
+/// Forward sensitivities s_i = ∂y/∂p_i carried through a segmented run (CVODES): from one
+/// segment's end to the next one's start, and recorded at every state, mark and root event
+/// of [`Segmented`] (same indices). The parameters must not move the schedule's instants and
+/// the events must not change the state (both refused where they would).
+#[derive(Debug, Clone, Default)]
+pub struct SensTrack {
+    pub options: SensitivityOptions,
+    /// s at the instant reached.
+    pub current: Vec<Vec<f64>>,
+    pub states: Vec<Vec<Vec<f64>>>,
+    pub marks: Vec<Vec<Vec<f64>>>,
+    pub events: Vec<Vec<Vec<f64>>>,
+    pub stats: SensitivityStats,
+    /// s at each state `advance` returned last.
+    pending: Vec<Vec<Vec<f64>>>,
+}
+
+impl SensTrack {
+    /// Sensitivities to the parameters `options.params` of a system of `dim` states, from
+    /// `initial` (one vector per parameter) at τ = 0.
+    pub fn new(options: SensitivityOptions, initial: Vec<Vec<f64>>) -> Self {
+        Self {
+            options,
+            current: initial,
+            ..Self::default()
+        }
+    }
 }
 
 /// The output grid of a run: 0, dt, 2dt, … below τ_end, and τ_end.
@@ -103,6 +144,30 @@ impl Integrator {
     }
 }
 
+impl Integrator {
+    /// One segment with forward sensitivities from the track's current ones (CVODES: the
+    /// ODE form with BDF or Adams only).
+    pub(super) fn solve_sensitivities<S: OdeSystem>(
+        &self,
+        system: &mut S,
+        t0: f64,
+        y0: &[f64],
+        times: &[f64],
+        track: &SensTrack,
+    ) -> Result<Solution, SolverError> {
+        let Self::Ode(options) = self else {
+            return Err(SolverError::Input(
+                "forward sensitivities need CVODES (run.method bdf or adams), not IDA".into(),
+            ));
+        };
+        let sens = SensitivityOptions {
+            initial: Some(track.current.clone()),
+            ..track.options.clone()
+        };
+        solve_sensitivities(system, t0, y0, times, options, &sens)
+    }
+}
+
 /// Times closer than this (relative) are one instant.
 pub(super) fn same_instant(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1.0)
@@ -127,6 +192,20 @@ pub fn integrate_segmented<S: OdeSystem + DaeSystem>(
     schedule: &[Stop],
     integrator: &Integrator,
     omega: f64,
+    progress: &mut dyn FnMut(f64),
+    on_event: &mut EventHook<'_, S>,
+) -> Result<Segmented, RunError> {
+    let (span, plan) = ((tau_end, dt), (schedule, integrator, omega));
+    integrate_segmented_with(system, y0, span, plan, None, progress, on_event)
+}
+
+/// [`integrate_segmented`], with forward sensitivities when `sens` is given.
+pub fn integrate_segmented_with<S: OdeSystem + DaeSystem>(
+    system: &mut S,
+    y0: &[f64],
+    (tau_end, dt): (f64, f64),
+    (schedule, integrator, omega): (&[Stop], &Integrator, f64),
+    sens: Option<SensTrack>,
     progress: &mut dyn FnMut(f64),
     on_event: &mut EventHook<'_, S>,
 ) -> Result<Segmented, RunError> {
@@ -160,12 +239,16 @@ pub fn integrate_segmented<S: OdeSystem + DaeSystem>(
         stats: SolverStats::default(),
         stopped: None,
         peaks: Peaks::default(),
+        sens,
     };
     // Events at the start act on the initial state.
     for s in schedule.iter().filter(|s| s.tau <= 0.0) {
         at_stop(system, *s, 0.0, &mut y, omega, on_event, &mut out)?;
     }
     out.states.push((0.0, y.clone()));
+    if let Some(t) = out.sens.as_mut() {
+        t.states.push(t.current.clone());
+    }
     let (mut t0, mut next) = (0.0, 0);
     for b in ends {
         let count = outputs[next..]
@@ -185,7 +268,14 @@ pub fn integrate_segmented<S: OdeSystem + DaeSystem>(
             progress,
             &mut out,
         )?;
-        for ((t, o), state) in chunk.iter().zip(states) {
+        let pending = out.sens.as_mut().map(|t| std::mem::take(&mut t.pending));
+        for (i, ((t, o), state)) in chunk.iter().zip(states).enumerate() {
+            if let (Some(track), Some(p)) = (out.sens.as_mut(), &pending) {
+                track.current = p[i].clone();
+                if matches!(o, Output::Row) {
+                    track.states.push(p[i].clone());
+                }
+            }
             match o {
                 Output::Row => out.states.push((*t, state)),
                 Output::Stop(s) if s.restart => {
@@ -207,6 +297,9 @@ pub fn integrate_segmented<S: OdeSystem + DaeSystem>(
                         ));
                     }
                     out.marks.push((s.event, *t, seen));
+                    if let Some(track) = out.sens.as_mut() {
+                        track.marks.push(track.current.clone());
+                    }
                 }
             }
         }
@@ -214,6 +307,14 @@ pub fn integrate_segmented<S: OdeSystem + DaeSystem>(
             // A stopping root: the run ends at its state.
             let y = out.events.last().map(|e| e.y.clone()).unwrap_or(y);
             out.states.push((tau, y));
+            if let Some(track) = out.sens.as_mut() {
+                let s = track
+                    .events
+                    .last()
+                    .cloned()
+                    .unwrap_or(track.current.clone());
+                track.states.push(s);
+            }
             break;
         }
         t0 = b;
@@ -231,9 +332,20 @@ pub(super) fn at_stop<S: OdeSystem>(
     on_event: &mut EventHook<'_, S>,
     out: &mut Segmented,
 ) -> Result<(), RunError> {
-    on_event(system, s.event, tau, y).map_err(|m| RunError::model(tau, omega, m))?;
+    let changed = on_event(system, s.event, tau, y).map_err(|m| RunError::model(tau, omega, m))?;
+    if changed && out.sens.is_some() {
+        return Err(RunError::refused(format!(
+            "the model changes the state at {:?} (τ = {}): sensitivities through such an \
+             event are not differentiated yet",
+            s.event,
+            show(tau)
+        )));
+    }
     if s.event != Event::Kink {
         out.marks.push((s.event, tau, y.to_vec()));
+        if let Some(track) = out.sens.as_mut() {
+            track.marks.push(track.current.clone());
+        }
     }
     Ok(())
 }
@@ -261,13 +373,19 @@ pub(super) fn advance<S: OdeSystem + DaeSystem>(
     let sol = if times.is_empty() || same_instant(b, t0) {
         None
     } else {
-        let sol = integrator
-            .solve(system, t0, y, &times, &mut |t, _| progress(t / tau_end))
-            .map_err(|source| {
-                RunError::failed(source.time_reached().unwrap_or(t0) / omega, source)
-            })?;
+        let solved = match out.sens.as_ref() {
+            Some(track) => integrator.solve_sensitivities(system, t0, y, &times, track),
+            None => integrator.solve(system, t0, y, &times, &mut |t, _| progress(t / tau_end)),
+        };
+        let sol = solved.map_err(|source| {
+            RunError::failed(source.time_reached().unwrap_or(t0) / omega, source)
+        })?;
         add_stats(&mut out.stats, &sol.stats);
         out.events.extend(sol.events.iter().cloned());
+        if let (Some(track), Some(s)) = (out.sens.as_mut(), sol.sensitivities.as_ref()) {
+            track.events.extend(s.at_events.iter().cloned());
+            add_sensitivity_stats(&mut track.stats, &s.stats);
+        }
         if sol.stopped_at_root {
             out.stopped = sol.events.last().map(|e| e.t);
         } else if sol.y.len() != times.len() {
@@ -286,6 +404,14 @@ pub(super) fn advance<S: OdeSystem + DaeSystem>(
     // The states of the outputs reached (all, unless a stopping root ended the segment).
     let mut j = 0;
     let mut states = Vec::with_capacity(chunk.len());
+    let mut pending = Vec::new();
+    let track = out.sens.as_mut();
+    let at = |j: usize| {
+        sol.as_ref()
+            .and_then(|s| s.sensitivities.as_ref())
+            .map(|s| s.at_outputs[j].clone())
+    };
+    let current = track.as_ref().map(|t| t.current.clone());
     for (t, _) in chunk {
         match &sol {
             Some(sol) if !same_instant(*t, t0) => {
@@ -296,9 +422,16 @@ pub(super) fn advance<S: OdeSystem + DaeSystem>(
                     break;
                 }
                 states.push(sol.y[j].clone());
+                pending.extend(at(j));
             }
-            _ => states.push(y.to_vec()),
+            _ => {
+                states.push(y.to_vec());
+                pending.extend(current.clone());
+            }
         }
+    }
+    if let Some(track) = track {
+        track.pending = pending;
     }
     Ok(states)
 }
