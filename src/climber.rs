@@ -3,6 +3,7 @@
 //! dwell times between legs. Positions are fractions of the ribbon length L0, time is
 //! τ = Ωt: the non-dimensional form the models use.
 
+use crate::ad::Real;
 use std::f64::consts::PI;
 
 /// One move from `from` to `to` (fractions of L0) starting at `start` (τ).
@@ -39,34 +40,14 @@ impl Leg {
 
     /// (D_e, D_e', D_e'') at τ within or around the leg, Eq. (3.36).
     pub fn kinematics(&self, tau: f64) -> [f64; 3] {
-        let dir = if self.to >= self.from { 1.0 } else { -1.0 };
-        let v = dir * self.cruise_speed;
-        let (ta, tc) = (self.ramp_time(), self.cruise_time());
-        let u = tau - self.start;
-        if u <= 0.0 {
-            return [self.from, 0.0, 0.0];
-        }
-        if u >= 2.0 * ta + tc {
-            return [self.to, 0.0, 0.0];
-        }
-        if u < ta {
-            let w = PI / ta;
-            [
-                self.from + 0.5 * v * (u - (w * u).sin() / w),
-                0.5 * v * (1.0 - (w * u).cos()),
-                0.5 * v * w * (w * u).sin(),
-            ]
-        } else if u <= ta + tc {
-            [self.from + v * (u - 0.5 * ta), v, 0.0]
-        } else {
-            let w = PI / ta;
-            let x = w * (u - tc);
-            [
-                self.from + 0.5 * v * (u + tc - x.sin() / w),
-                0.5 * v * (1.0 - x.cos()),
-                0.5 * v * w * x.sin(),
-            ]
-        }
+        let fields = [
+            self.start,
+            self.from,
+            self.to,
+            self.cruise_speed,
+            self.time_ratio,
+        ];
+        leg_kinematics(fields, tau)
     }
 
     /// Times where the acceleration is not smooth (ends of the ramps).
@@ -77,6 +58,43 @@ impl Leg {
             self.start + ta,
             self.start + ta + tc,
             self.arrival(),
+        ]
+    }
+}
+
+/// (D_e, D_e', D_e'') at τ of the leg whose (start, from, to, V_c, T_R) are `fields`, for
+/// any scalar type: f64, or dual numbers for the derivatives with respect to the leg's own
+/// parameters (the rigid model's sensitivities). The branch is chosen on the values.
+pub fn leg_kinematics<D: Real>(fields: [D; 5], tau: f64) -> [D; 3] {
+    let [start, from, to, cruise_speed, time_ratio] = fields;
+    let dir = if to.re() >= from.re() { 1.0 } else { -1.0 };
+    let v = cruise_speed * dir;
+    let tc = (to - from).abs() / (cruise_speed * (time_ratio + 1.0));
+    let ta = time_ratio * tc;
+    let zero = D::from(0.0);
+    let u = D::from(tau) - start;
+    if u.re() <= 0.0 {
+        return [from, zero, zero];
+    }
+    if u.re() >= (ta * 2.0 + tc).re() {
+        return [to, zero, zero];
+    }
+    if u.re() < ta.re() {
+        let w = D::from(PI) / ta;
+        [
+            from + v * 0.5 * (u - (w * u).sin() / w),
+            v * 0.5 * (-(w * u).cos() + 1.0),
+            v * 0.5 * w * (w * u).sin(),
+        ]
+    } else if u.re() <= (ta + tc).re() {
+        [from + v * (u - ta * 0.5), v, zero]
+    } else {
+        let w = D::from(PI) / ta;
+        let x = w * (u - tc);
+        [
+            from + v * 0.5 * (u + tc - x.sin() / w),
+            v * 0.5 * (-x.cos() + 1.0),
+            v * 0.5 * w * x.sin(),
         ]
     }
 }

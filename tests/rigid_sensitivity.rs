@@ -37,7 +37,17 @@ fn the_sensitivity_rhs_is_the_jacobian_product_plus_central_differences_in_each_
         let mut m = anchored(fixed);
         let n = m.dim();
         assert_eq!(m.parameter_keys().len(), m.param_count());
-        assert_eq!(m.parameter_keys()[4], "climbers[0].mass_kg");
+        assert_eq!(
+            m.parameter_keys()[4..],
+            [
+                "climbers[0].mass_kg",
+                "climbers[0].speed_km_h",
+                "climbers[0].time_ratio",
+                "climbers[0].start_s",
+                "climbers[0].from_fraction",
+                "climbers[0].to_fraction"
+            ]
+        );
         let p0 = values(&m);
         // Mid-climb (τ = 2 days), a tilted, displaced, moving state.
         let tau = 2.0 * 2.0 * std::f64::consts::PI;
@@ -146,7 +156,17 @@ fn forward_sensitivities_of_the_climb_match_central_differences_of_independent_r
         }
         exact = s.clone();
         for i in 0..p0.len() {
-            let h = 1e-3 * p0[i].abs();
+            // The motion's parameters by less (the base's fast mode, ω ≈ 17 per τ, answers a
+            // moved ramp with a phase: 1e-3 of the speed shifts it by 0.14 rad, and the
+            // quotient's truncation error with it): the departure (0 s here) by 60 s, a
+            // fraction at 0 by 1e-4.
+            let key = m.parameter_keys()[i].clone();
+            let motion = i > 4;
+            let h = match (key.ends_with("start_s"), p0[i] == 0.0) {
+                (true, _) => 60.0,
+                (false, true) => 1e-4,
+                (false, false) => (if motion { 1e-4 } else { 1e-3 }) * p0[i].abs(),
+            };
             let run = |d: f64| {
                 let mut q = anchored(false);
                 let mut p = p0.clone();
@@ -183,5 +203,5 @@ fn forward_sensitivities_of_the_climb_match_central_differences_of_independent_r
         }
     }
     // Most (parameter, state) pairs are resolved well above the floor.
-    assert!(resolved >= 6 * 4 * 4, "{resolved}");
+    assert!(resolved >= 6 * 4 * 8, "{resolved}");
 }

@@ -48,6 +48,8 @@ pub struct RigidModel {
     weights: Vec<f64>,
     /// Workspace: (D_e, D_e', D_e'') of each climber at the current τ.
     kin: Vec<[f64; 3]>,
+    /// Each climber's first leg as built: what setting its parameters back restores.
+    pub(super) built_legs: Vec<Option<crate::climber::Leg>>,
     /// The run's inputs, set once by [`RigidModel::from_scenario`]: initial state (model
     /// units), set-up warnings, and the single-leg closed form of Eq. (4.24).
     pub(super) y0: Vec<f64>,
@@ -73,20 +75,34 @@ pub(super) struct Coefficients<D> {
     pub(super) aero_alpha: D,
     pub(super) aero_base: D,
     /// M_e of climber k is the model's M_e · `me_scale` (m_tot's change), plus the tangent
-    /// of the one climber whose mass is the parameter.
-    pub(super) me_scale: Option<D>,
-    pub(super) me_own: Option<(usize, D)>,
+    /// `me_own.1` of the one climber `me_own.0` whose mass is the parameter ([`NONE`] for
+    /// none: plain fields, not options, whose unused payload would be uninitialised memory
+    /// that optimised code may compare before the discriminant).
+    pub(super) me_scale: D,
+    pub(super) me_own: (usize, D),
+    /// (D_e, D_e', D_e'') of the one climber `kin_own.0` whose motion the parameter moves, in
+    /// place of the model's kinematics at the time last set ([`NONE`] for none).
+    pub(super) kin_own: (usize, [D; 3]),
 }
+
+/// No climber, in [`Coefficients`]' `me_own` and `kin_own`.
+pub(super) const NONE: usize = usize::MAX;
 
 impl<D: Real> Coefficients<D> {
     fn me(&self, model: &RigidModel, k: usize) -> D {
-        let own = match self.me_scale {
-            Some(s) => s * model.me[k],
-            None => D::from(model.me[k]),
-        };
-        match self.me_own {
-            Some((j, d)) if j == k => own + d,
-            _ => own,
+        let own = self.me_scale * model.me[k];
+        if self.me_own.0 == k {
+            own + self.me_own.1
+        } else {
+            own
+        }
+    }
+
+    fn kin(&self, model: &RigidModel, k: usize) -> [D; 3] {
+        if self.kin_own.0 == k {
+            self.kin_own.1
+        } else {
+            model.kin[k].map(D::from)
         }
     }
 }
@@ -146,6 +162,7 @@ impl RigidModel {
         let mut model = Self {
             me: vec![0.0; n],
             kin: vec![[0.0; 3]; n],
+            built_legs: climbers.iter().map(|c| c.legs.first().copied()).collect(),
             climbers,
             aero: aero.map(AeroTable::new),
             omega,
@@ -287,9 +304,15 @@ impl RigidModel {
         let gc = inv3(1.0) * c.mc;
         s0 += gc;
         s1 += gc;
+        let inv3_d = |xi: D| {
+            let rv = ca * xi + self.r_l;
+            let rh = sa * xi + hdb;
+            let r2 = rv * rv + rh * rh;
+            (r2 * r2.sqrt()).recip()
+        };
         for k in 0..self.me.len() {
-            let de = self.kin[k][0];
-            let g = inv3(de) * c.me(self, k);
+            let de = c.kin(self, k)[0];
+            let g = inv3_d(de) * c.me(self, k);
             s0 += g;
             s1 += g * de;
         }
@@ -315,8 +338,9 @@ impl RigidModel {
             kt: D::from(self.kt),
             aero_alpha: D::from(1.0 / (self.m_tot_kg * w2 * self.l0 * self.l0)),
             aero_base: D::from(1.0 / (self.m_tot_kg * w2 * self.h)),
-            me_scale: None,
-            me_own: None,
+            me_scale: D::from(1.0),
+            me_own: (NONE, D::from(0.0)),
+            kin_own: (NONE, [D::from(0.0); 3]),
         }
     }
 
@@ -340,7 +364,7 @@ impl RigidModel {
         let (mut cor, mut acc, mut vel) = (zero, zero, zero);
         for k in 0..self.me.len() {
             let me = c.me(self, k);
-            let [de, dep, depp] = self.kin[k];
+            let [de, dep, depp] = c.kin(self, k);
             s1 += me * de;
             j += me * de * de;
             cor += me * de * dep;
@@ -388,7 +412,7 @@ impl RigidModel {
             // h_L D_b'' sin α moves to the left-hand side.
             for k in 0..self.me.len() {
                 let me = c.me(self, k);
-                let [de, _, depp] = self.kin[k];
+                let [de, _, depp] = c.kin(self, k);
                 let rv = ca * de + self.r_l;
                 let rh = sa * de + hdb;
                 let r2e = rv * rv + rh * rh;

@@ -1,103 +1,237 @@
-//! The rigid ribbon's differentiable parameters ([`Parameters`]): the base's mass, anchor
-//! stiffness and damping and torsional stiffness, and each climber's mass, in SI units (the
-//! scenario keys [`RigidModel::parameter_keys`] names). They enter the equations only through
-//! the mass-normalised coefficients ([`Coefficients`]): m_tot = m_b + m_c + Σ m_e + I_1 ρ_m L0
-//! (Eq. 3.10) divides every mass, stiffness and force. ∂f/∂p is exact: the sensitivity
-//! right-hand side `(∂f/∂y) s + ∂f/∂p_i` is one directional derivative of the accelerations
-//! by dual numbers, with y's tangent s and the coefficients' tangents d c/d p_i.
+//! The rigid ribbon's differentiable parameters ([`Parameters`]), in SI units under their
+//! scenario keys ([`RigidModel::parameter_keys`]):
+//!
+//! * the base's mass, anchor stiffness and damping and torsional stiffness, and each
+//!   climber's mass. They enter the equations only through the mass-normalised coefficients
+//!   ([`Coefficients`]): m_tot = m_b + m_c + Σ m_e + I_1 ρ_m L0 (Eq. 3.10) divides every mass,
+//!   stiffness and force;
+//! * the motion of each climber of one leg with ramps (T_R > 0): its speed, time ratio,
+//!   departure time and from/to fractions, which move its kinematics (Eq. 3.36). A leg of
+//!   constant speed (T_R = 0) jumps in speed at instants these parameters move, and a later
+//!   leg starts where an earlier one ends: neither is offered (their jump conditions are not
+//!   built).
+//!
+//! ∂f/∂p is exact: the sensitivity right-hand side `(∂f/∂y) s + ∂f/∂p_i` is one directional
+//! derivative of the accelerations by dual numbers, with y's tangent s and the
+//! coefficients' or the climber's kinematics' tangents.
 
 use super::model::{Coefficients, RigidModel};
+use crate::climber::{leg_kinematics, Leg};
 use crate::solver::{ModelError, Parameters, SensitivityRhs};
 use num_dual::Dual64;
 
-/// The base's parameters, in the order of [`RigidModel::parameter_keys`]; the climbers'
-/// masses follow.
-const BASE_KEYS: [&str; 4] = [
-    "base.mass_kg",
-    "base.anchor_stiffness_n_m",
-    "base.anchor_damping_n_s_m",
-    "base.torsional_stiffness_n_m_rad",
+/// One differentiable parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Param {
+    BaseMass,
+    AnchorStiffness,
+    AnchorDamping,
+    TorsionalStiffness,
+    ClimberMass(usize),
+    /// The fields of climber k's one leg: speed (km/h), time ratio, departure (s), from and
+    /// to fractions.
+    Motion(usize, Motion),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Motion {
+    Speed,
+    TimeRatio,
+    Start,
+    From,
+    To,
+}
+
+const MOTIONS: [(Motion, &str); 5] = [
+    (Motion::Speed, "speed_km_h"),
+    (Motion::TimeRatio, "time_ratio"),
+    (Motion::Start, "start_s"),
+    (Motion::From, "from_fraction"),
+    (Motion::To, "to_fraction"),
 ];
 
 impl RigidModel {
+    /// The parameters, in [`Parameters`]' order: the base's four, then per climber its mass
+    /// and, for a climber of one leg with ramps, its motion's five.
+    pub(super) fn param_layout(&self) -> Vec<Param> {
+        let mut v = vec![
+            Param::BaseMass,
+            Param::AnchorStiffness,
+            Param::AnchorDamping,
+            Param::TorsionalStiffness,
+        ];
+        for (k, c) in self.climbers.iter().enumerate() {
+            v.push(Param::ClimberMass(k));
+            if c.legs.len() == 1 && c.legs[0].time_ratio > 0.0 {
+                v.extend(MOTIONS.iter().map(|(m, _)| Param::Motion(k, *m)));
+            }
+        }
+        v
+    }
+
     /// The scenario keys of the model's parameters, in [`Parameters`]' order.
     pub fn parameter_keys(&self) -> Vec<String> {
-        BASE_KEYS
+        self.param_layout()
             .iter()
-            .map(|k| k.to_string())
-            .chain((0..self.climbers.len()).map(|k| format!("climbers[{k}].mass_kg")))
+            .map(|p| match p {
+                Param::BaseMass => "base.mass_kg".into(),
+                Param::AnchorStiffness => "base.anchor_stiffness_n_m".into(),
+                Param::AnchorDamping => "base.anchor_damping_n_s_m".into(),
+                Param::TorsionalStiffness => "base.torsional_stiffness_n_m_rad".into(),
+                Param::ClimberMass(k) => format!("climbers[{k}].mass_kg"),
+                Param::Motion(k, m) => {
+                    let name = MOTIONS.iter().find(|(q, _)| q == m).map_or("", |q| q.1);
+                    format!("climbers[{k}].{name}")
+                }
+            })
             .collect()
     }
 
-    /// The coefficients as dual numbers whose derivative is d c/d p_i.
-    fn coefficient_tangents(&self, i: usize) -> Coefficients<Dual64> {
+    /// A leg's (start, from, to, V_c, T_R) from its SI values (s, fractions, km/h, −) as the
+    /// scenario builds it ([`crate::scenario::ClimberSpec`]).
+    fn leg_of(&self, si: [f64; 5]) -> Leg {
+        let [start_s, from, to, speed_km_h, time_ratio] = si;
+        Leg {
+            start: start_s * self.omega,
+            from,
+            to,
+            cruise_speed: speed_km_h / 3.6 / (self.l0 * self.omega),
+            time_ratio,
+        }
+    }
+
+    /// The SI values of a leg: the inverse of [`leg_of`](Self::leg_of).
+    fn si_of(&self, leg: &Leg) -> [f64; 5] {
+        [
+            leg.start / self.omega,
+            leg.from,
+            leg.to,
+            leg.cruise_speed * 3.6 * (self.l0 * self.omega),
+            leg.time_ratio,
+        ]
+    }
+
+    /// The coefficients as dual numbers whose derivative is d c/d p for parameter `p`, and
+    /// the moved climber's kinematics at τ (the time last set).
+    fn coefficient_tangents(&self, p: Param, tau: f64) -> Coefficients<Dual64> {
+        let mut c: Coefficients<Dual64> = self.coefficients();
         let m_tot = self.m_tot_kg;
-        // Masses move m_tot; the stiffnesses and the damping do not.
-        let dm_tot = if i == 0 || i >= BASE_KEYS.len() {
-            1.0
-        } else {
-            0.0
-        };
-        let dr = -dm_tot / m_tot;
-        let tangent = |c: f64, own: f64| Dual64::new(c, c * dr + own);
+        let moves_mass = matches!(p, Param::BaseMass | Param::ClimberMass(_));
+        let dr = if moves_mass { -1.0 / m_tot } else { 0.0 };
+        let tangent = |v: f64, own: f64| Dual64::new(v, v * dr + own);
         let w2 = self.omega * self.omega;
         let free = !self.base.fixed;
-        let on = |k: usize| if k == i { 1.0 } else { 0.0 };
-        let mut c: Coefficients<Dual64> = self.coefficients();
-        c.mb = tangent(self.mb, on(0) / m_tot);
+        let on = |q: Param| if p == q { 1.0 } else { 0.0 };
+        c.mb = tangent(self.mb, on(Param::BaseMass) / m_tot);
         c.mc = tangent(self.mc, 0.0);
         c.mp = tangent(self.mp, 0.0);
-        c.kb = tangent(self.kb, if free { on(1) / (m_tot * w2) } else { 0.0 });
-        c.cb = tangent(
-            self.cb,
-            if free {
-                on(2) / (m_tot * self.omega)
-            } else {
-                0.0
-            },
-        );
-        c.kt = tangent(self.kt, on(3) / (m_tot * w2 * self.l0 * self.l0));
+        let kb = on(Param::AnchorStiffness) / (m_tot * w2);
+        c.kb = tangent(self.kb, if free { kb } else { 0.0 });
+        let cb = on(Param::AnchorDamping) / (m_tot * self.omega);
+        c.cb = tangent(self.cb, if free { cb } else { 0.0 });
+        let kt = on(Param::TorsionalStiffness) / (m_tot * w2 * self.l0 * self.l0);
+        c.kt = tangent(self.kt, kt);
         c.aero_alpha = tangent(c.aero_alpha.re, 0.0);
         c.aero_base = tangent(c.aero_base.re, 0.0);
-        c.me_scale = Some(Dual64::new(1.0, dr));
-        c.me_own = i
-            .checked_sub(BASE_KEYS.len())
-            .map(|k| (k, Dual64::new(0.0, 1.0 / m_tot)));
+        c.me_scale = Dual64::new(1.0, dr);
+        if let Param::ClimberMass(k) = p {
+            c.me_own = (k, Dual64::new(0.0, 1.0 / m_tot));
+        }
+        if let Param::Motion(k, m) = p {
+            let leg = &self.climbers[k].legs[0];
+            let [start, from, to, vc, tr] = [
+                leg.start,
+                leg.from,
+                leg.to,
+                leg.cruise_speed,
+                leg.time_ratio,
+            ];
+            let d = |q: Motion, per: f64| if q == m { per } else { 0.0 };
+            let fields = [
+                Dual64::new(start, d(Motion::Start, self.omega)),
+                Dual64::new(from, d(Motion::From, 1.0)),
+                Dual64::new(to, d(Motion::To, 1.0)),
+                Dual64::new(vc, d(Motion::Speed, 1.0 / 3.6 / (self.l0 * self.omega))),
+                Dual64::new(tr, d(Motion::TimeRatio, 1.0)),
+            ];
+            c.kin_own = (k, leg_kinematics(fields, tau));
+        }
         c
     }
 }
 
 impl Parameters for RigidModel {
     fn param_count(&self) -> usize {
-        BASE_KEYS.len() + self.climbers.len()
+        self.param_layout().len()
     }
 
     fn param_values(&self, p: &mut [f64]) {
         let b = &self.base;
-        p[..4].copy_from_slice(&[
-            b.mass_kg,
-            b.anchor_stiffness_n_m,
-            b.anchor_damping_n_s_m,
-            b.torsional_stiffness_n_m_rad,
-        ]);
-        for (v, c) in p[4..].iter_mut().zip(&self.climbers) {
-            *v = c.mass_kg;
+        for (v, q) in p.iter_mut().zip(self.param_layout()) {
+            *v = match q {
+                Param::BaseMass => b.mass_kg,
+                Param::AnchorStiffness => b.anchor_stiffness_n_m,
+                Param::AnchorDamping => b.anchor_damping_n_s_m,
+                Param::TorsionalStiffness => b.torsional_stiffness_n_m_rad,
+                Param::ClimberMass(k) => self.climbers[k].mass_kg,
+                Param::Motion(k, m) => {
+                    let si = self.si_of(&self.climbers[k].legs[0]);
+                    si[match m {
+                        Motion::Start => 0,
+                        Motion::From => 1,
+                        Motion::To => 2,
+                        Motion::Speed => 3,
+                        Motion::TimeRatio => 4,
+                    }]
+                }
+            };
         }
     }
 
     fn set_param_values(&mut self, p: &[f64]) -> Result<(), ModelError> {
-        if p.len() != self.param_count() || p.iter().any(|v| !v.is_finite()) {
+        let layout = self.param_layout();
+        if p.len() != layout.len() || p.iter().any(|v| !v.is_finite()) {
             return Err(ModelError::fatal(format!(
                 "the rigid model takes {} finite parameter values, found {p:?}",
-                self.param_count()
+                layout.len()
             )));
         }
-        self.base.mass_kg = p[0];
-        self.base.anchor_stiffness_n_m = p[1];
-        self.base.anchor_damping_n_s_m = p[2];
-        self.base.torsional_stiffness_n_m_rad = p[3];
-        for (c, v) in self.climbers.iter_mut().zip(&p[4..]) {
-            c.mass_kg = *v;
+        let mut now = vec![0.0; p.len()];
+        self.param_values(&mut now);
+        // A climber's leg is rebuilt from its SI values only where they changed, so that
+        // setting the model's own values back leaves it bit for bit as it was.
+        let mut legs: Vec<Option<[f64; 5]>> = vec![None; self.climbers.len()];
+        for ((q, v), old) in layout.iter().zip(p).zip(&now) {
+            match *q {
+                Param::BaseMass => self.base.mass_kg = *v,
+                Param::AnchorStiffness => self.base.anchor_stiffness_n_m = *v,
+                Param::AnchorDamping => self.base.anchor_damping_n_s_m = *v,
+                Param::TorsionalStiffness => self.base.torsional_stiffness_n_m_rad = *v,
+                Param::ClimberMass(k) => self.climbers[k].mass_kg = *v,
+                Param::Motion(k, m) if v != old => {
+                    let si = legs[k].get_or_insert(self.si_of(&self.climbers[k].legs[0]));
+                    let j = MOTIONS.iter().position(|(q, _)| *q == m).unwrap_or(0);
+                    si[[3, 4, 0, 1, 2][j]] = *v;
+                }
+                Param::Motion(..) => {}
+            }
+        }
+        for (k, si) in legs.into_iter().enumerate() {
+            if let Some(si) = si {
+                let leg = self.leg_of(si);
+                if !(leg.cruise_speed > 0.0 && leg.time_ratio > 0.0 && leg.from != leg.to) {
+                    return Err(ModelError::fatal(format!(
+                        "climbers[{k}]: speed and time ratio must stay positive and the leg \
+                         must move (from {} to {})",
+                        leg.from, leg.to
+                    )));
+                }
+                let built = self.built_legs.get(k).copied().flatten();
+                self.climbers[k].legs[0] = match built {
+                    Some(b) if self.si_of(&b) == si => b,
+                    _ => leg,
+                };
+            }
         }
         self.normalise();
         Ok(())
@@ -118,13 +252,17 @@ impl SensitivityRhs for RigidModel {
         s: &[f64],
         sdot: &mut [f64],
     ) -> Result<(), ModelError> {
+        let p = *self
+            .param_layout()
+            .get(i)
+            .ok_or_else(|| ModelError::fatal(format!("parameter {i} of {}", self.param_count())))?;
         self.set_time(tau);
         let n = self.state_dim();
         let mut d = [Dual64::from(0.0); 4];
         for k in 0..n {
             d[k] = Dual64::new(y[k], s[k]);
         }
-        let (app, dbpp) = self.accelerations_with(tau, d, &self.coefficient_tangents(i));
+        let (app, dbpp) = self.accelerations_with(tau, d, &self.coefficient_tangents(p, tau));
         sdot[0] = s[1];
         sdot[1] = app.eps;
         if n == 4 {

@@ -12,8 +12,12 @@
 //!   solution; at an interior maximum q' = 0, so the maximum's time moving with p changes
 //!   nothing to first order and d max|q|/dp = sign(q) (∂q/∂y) s there.
 //!
-//! Parameters that move the schedule's instants (speeds, departure times) and events that
-//! change the state are refused: their jump conditions are not built yet.
+//! Where a parameter moves the last arrival (a climber's speed, time ratio, departure, from
+//! and to), the residual is taken at the moved arrival: the state there moves by
+//! y'(τ_a) dτ_a/dp besides s (dτ_a/dp by central differences of the closed-form arrival,
+//! Eq. 3.37). The models offer no parameter that moves an instant where the integrator
+//! restarts (a jump in speed), and events that change the state are refused: their jump
+//! conditions are not built yet.
 
 use super::*;
 use crate::model::libration::C64;
@@ -213,15 +217,29 @@ fn residual_sensitivity(
     let c = mode.coordinate(y);
     let amplitude = 2.0 * c.norm();
     let p = all_values(model)?;
+    let tau_a = seg.marks[k].1;
+    // The state's rate at the arrival: where a parameter moves the arrival, the state there
+    // moves by y' dτ_a/dp besides s.
+    let mut rate = vec![0.0; y.len()];
+    model
+        .rhs(tau_a, y, &mut rate)
+        .map_err(|e| RunError::model(tau_a, model.omega(), e))?;
     let mut derivatives = Vec::with_capacity(params.len());
     for (j, &i) in params.iter().enumerate() {
         let h = step(p[i]);
         let mut moved = [C64::new(0.0, 0.0); 2];
-        for (m, d) in moved.iter_mut().zip([h, -h]) {
-            *m = with_parameter(model, i, d, |m| m.libration_mode().map(|q| q.coordinate(y)))?
-                .unwrap_or(c);
+        let mut arrival = [tau_a; 2];
+        for ((m, a), d) in moved.iter_mut().zip(&mut arrival).zip([h, -h]) {
+            let (coordinate, at) = with_parameter(model, i, d, |m| {
+                let c = m.libration_mode().map(|q| q.coordinate(y));
+                (c, last_arrival(m.climbers()))
+            })?;
+            *m = coordinate.unwrap_or(c);
+            *a = at.unwrap_or(tau_a);
         }
-        let dc = mode.coordinate_of_difference(&s[j]) + (moved[0] - moved[1]) / (2.0 * h);
+        let shift = (arrival[0] - arrival[1]) / (2.0 * h);
+        let moved_state: Vec<f64> = s[j].iter().zip(&rate).map(|(s, r)| s + r * shift).collect();
+        let dc = mode.coordinate_of_difference(&moved_state) + (moved[0] - moved[1]) / (2.0 * h);
         derivatives.push(2.0 * (c.conj() * dc).re / c.norm());
     }
     Ok(Some(OutputSensitivity {
