@@ -314,3 +314,45 @@ fn cvs_roberts_fsa_matches_sundials_output_simultaneous_and_staggered1() {
         }
     }
 }
+
+/// idasRoberts_FSA_dns, staggered with full error control: every printed number it
+/// reproduces of `idasRoberts_FSA_dns_-sensi_stg_t.out` (the consistent initial conditions of
+/// the state and the sensitivities, the 12 output blocks, the final counters and times; the
+/// C example built on this library prints the same file), and the simultaneous corrector
+/// against that C build (no `.out` ships for it): every number it prints but the quadrature's.
+#[test]
+fn idas_roberts_fsa_matches_sundials_output_staggered_and_simultaneous() {
+    use space_elevator::solver::SensitivityMethod;
+    let runs: Vec<_> = (1..=IDAS_FSA_STG.len())
+        .map(|k| run_idas_fsa(SensitivityMethod::Staggered, k).expect("the DAE integrates"))
+        .collect();
+    let bad = idas_fsa_mismatches(
+        &IDAS_FSA_STG_IC,
+        &IDAS_FSA_STG,
+        &IDAS_FSA_STG_COUNTS,
+        &IDAS_FSA_STG_TIMES,
+        &runs,
+    );
+    assert!(
+        bad.is_empty(),
+        "staggered: {} mismatches:\n{}",
+        bad.len(),
+        bad.join("\n")
+    );
+    let runs: Vec<_> = (1..=IDAS_FSA_SIM.len())
+        .map(|k| run_idas_fsa(SensitivityMethod::Simultaneous, k).expect("the DAE integrates"))
+        .collect();
+    let bad = idas_fsa_mismatches(
+        &IDAS_FSA_SIM_IC,
+        &IDAS_FSA_SIM,
+        &IDAS_FSA_SIM_COUNTS,
+        &IDAS_FSA_SIM_TIMES,
+        &runs,
+    );
+    assert!(
+        bad.is_empty(),
+        "simultaneous: {} mismatches:\n{}",
+        bad.len(),
+        bad.join("\n")
+    );
+}

@@ -2,8 +2,9 @@
 //! order BDF, Newton with a dense or band direct solver).
 
 use super::{
-    validate_problem, JacobianMatrix, JacobianMode, JacobianStructure, Method, ModelError, Shape,
-    Solution, SolverError, SolverOptions, Tolerance,
+    validate_problem, DaeSensitivityResidual, JacobianMatrix, JacobianMode, JacobianStructure,
+    Method, ModelError, Parameters, SensitivityOptions, SensitivitySetup, Shape, Solution,
+    SolverError, SolverOptions, Tolerance,
 };
 use serde::{Deserialize, Serialize};
 
@@ -36,6 +37,19 @@ pub trait DaeSystem {
     /// Per component, whether it is differential (`true`: y' appears in F) or algebraic
     /// (`false`), IDA's `id` vector. Needed by [`DaeOptions::consistent_initial_conditions`].
     fn differential_components(&self) -> Option<Vec<bool>> {
+        None
+    }
+
+    /// Parameters `p` of `F(t, y, y'; p)` for forward sensitivities
+    /// ([`solve_dae_sensitivities`](super::solve_dae_sensitivities)). Their
+    /// [`exact_rhs`](Parameters::exact_rhs) is the ODEs'; a DAE's own sensitivity equations
+    /// are its [`sensitivity_residual`](Self::sensitivity_residual).
+    fn parameters(&mut self) -> Option<&mut dyn Parameters> {
+        None
+    }
+
+    /// The exact sensitivity residual; without it IDAS uses difference quotients.
+    fn sensitivity_residual(&mut self) -> Option<&mut dyn DaeSensitivityResidual> {
         None
     }
 }
@@ -175,6 +189,47 @@ pub fn solve_dae_observed(
     options: &DaeOptions,
     observer: &mut dyn FnMut(f64, &[f64]),
 ) -> Result<Solution, SolverError> {
+    solve_dae_with(system, t0, y0, yp0, output_times, options, observer, None)
+}
+
+/// The checks, then IDA, with IDAS's forward sensitivities when `sensitivity` has their
+/// options and setup ([`solve_dae_sensitivities`](super::solve_dae_sensitivities)).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn solve_dae_with(
+    system: &mut dyn DaeSystem,
+    t0: f64,
+    y0: &[f64],
+    yp0: &[f64],
+    output_times: &[f64],
+    options: &DaeOptions,
+    observer: &mut dyn FnMut(f64, &[f64]),
+    sensitivity: Option<(&SensitivityOptions, SensitivitySetup)>,
+) -> Result<Solution, SolverError> {
+    let (shape, id) = validate_dae(system, t0, y0, yp0, output_times, options)?;
+    crate::sundials::integrate_dae(
+        system,
+        shape,
+        t0,
+        y0,
+        yp0,
+        id.as_deref(),
+        output_times,
+        options,
+        observer,
+        sensitivity,
+    )
+}
+
+/// The checks of a DAE integration before IDA is called; the system's shape and its
+/// differential components.
+fn validate_dae(
+    system: &mut dyn DaeSystem,
+    t0: f64,
+    y0: &[f64],
+    yp0: &[f64],
+    output_times: &[f64],
+    options: &DaeOptions,
+) -> Result<(Shape, Option<Vec<bool>>), SolverError> {
     let shape = Shape::of_dae(system);
     let n = shape.dim;
     validate_problem(&shape, t0, y0, output_times)?;
@@ -206,15 +261,5 @@ pub fn solve_dae_observed(
             )));
         }
     }
-    crate::sundials::integrate_dae(
-        system,
-        shape,
-        t0,
-        y0,
-        yp0,
-        id.as_deref(),
-        output_times,
-        options,
-        observer,
-    )
+    Ok((shape, id))
 }

@@ -5,6 +5,7 @@
 //! [`crate::sundials`].
 
 mod dae;
+mod dae_sensitivity;
 mod error;
 #[cfg(any(test, feature = "selftest"))]
 pub mod goldens;
@@ -17,6 +18,7 @@ pub mod problems;
 mod sensitivity;
 
 pub use dae::{solve_dae, solve_dae_observed, DaeJacobian, DaeOptions, DaeRoots, DaeSystem};
+pub use dae_sensitivity::{solve_dae_sensitivities, DaeSensitivityResidual};
 pub use error::{ModelError, SolverError};
 pub use matrix::{JacobianMatrix, JacobianStructure};
 pub use methods::MethodName;
@@ -264,6 +266,15 @@ pub struct SolverStats {
     pub initial_step: f64,
     /// The integrator's current internal time at the end.
     pub current_time: f64,
+    /// IDA only (0 for the others), and not in the run summaries: the step size and order
+    /// it would try next (`IDAGetCurrentStep`, `IDAGetCurrentOrder`) and the line-search
+    /// backtracks of its consistent initial conditions (`IDAGetNumBacktrackOps`).
+    #[serde(skip)]
+    pub current_step: f64,
+    #[serde(skip)]
+    pub current_order: i32,
+    #[serde(skip)]
+    pub ic_backtracks: u64,
 }
 
 impl SolverStats {

@@ -3,8 +3,8 @@
 //! named so that its `.out` file can serve as a golden).
 
 use super::{DaeJacobian, DaeRoots, DaeSystem, ImplicitJacobian, Jacobian, JacobianMatrix};
+use super::{DaeSensitivityResidual, Parameters, SensitivityRhs};
 use super::{JacobianStructure, ModelError, OdeSystem, Roots, SplitRhs};
-use super::{Parameters, SensitivityRhs};
 
 /// Robertson's three-species kinetics (SUNDIALS `cvRoberts_dns.c`):
 /// y1' = −0.04 y1 + 1e4 y2 y3, y2' = 0.04 y1 − 1e4 y2 y3 − 3e7 y2², y3' = 3e7 y2²,
@@ -114,24 +114,34 @@ impl Jacobian for RobertsonParams {
     }
 }
 
-impl Parameters for RobertsonParams {
-    fn param_count(&self) -> usize {
-        3
-    }
+/// `impl Parameters for T { … }` for a problem whose parameters are its field `p: [f64; 3]`,
+/// with the further items given.
+macro_rules! parameters_in_p {
+    ($t:ty { $($extra:tt)* }) => {
+        impl Parameters for $t {
+            fn param_count(&self) -> usize {
+                3
+            }
 
-    fn param_values(&self, p: &mut [f64]) {
-        p.copy_from_slice(&self.p);
-    }
+            fn param_values(&self, p: &mut [f64]) {
+                p.copy_from_slice(&self.p);
+            }
 
-    fn set_param_values(&mut self, p: &[f64]) -> Result<(), ModelError> {
-        self.p.copy_from_slice(p);
-        Ok(())
-    }
+            fn set_param_values(&mut self, p: &[f64]) -> Result<(), ModelError> {
+                self.p.copy_from_slice(p);
+                Ok(())
+            }
 
+            $($extra)*
+        }
+    };
+}
+
+parameters_in_p!(RobertsonParams {
     fn exact_rhs(&mut self) -> Option<&mut dyn SensitivityRhs> {
         Some(self)
     }
-}
+});
 
 impl SensitivityRhs for RobertsonParams {
     fn sensitivity_rhs(
@@ -271,6 +281,90 @@ impl DaeRoots for RobertsonDae {
     ) -> Result<(), ModelError> {
         g[0] = y[0] - 0.0001;
         g[1] = y[2] - 0.01;
+        Ok(())
+    }
+}
+
+/// The Robertson DAE of SUNDIALS `idasRoberts_FSA_dns.c`, its three rate constants as
+/// parameters p = (0.04, 1e4, 3e7): F = (y1' + p1 y1 − p2 y2 y3, y2' − p1 y1 + p2 y2 y3 +
+/// p3 y2², y1 + y2 + y3 − 1), no roots, no analytic Jacobian (the example's IDA uses
+/// difference quotients); the exact sensitivity residual as the example's `resS`.
+#[derive(Debug, Clone)]
+pub struct IdaRobertsonParams {
+    pub p: [f64; 3],
+}
+
+impl Default for IdaRobertsonParams {
+    fn default() -> Self {
+        Self {
+            p: RobertsonParams::default().p,
+        }
+    }
+}
+
+impl DaeSystem for IdaRobertsonParams {
+    fn dim(&self) -> usize {
+        3
+    }
+
+    fn residual(
+        &mut self,
+        _t: f64,
+        y: &[f64],
+        yp: &[f64],
+        r: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let [p1, p2, p3] = self.p;
+        r[0] = yp[0] + p1 * y[0] - p2 * y[1] * y[2];
+        r[1] = yp[1] - p1 * y[0] + p2 * y[1] * y[2] + p3 * y[1] * y[1];
+        r[2] = y[0] + y[1] + y[2] - 1.0;
+        Ok(())
+    }
+
+    fn differential_components(&self) -> Option<Vec<bool>> {
+        Some(vec![true, true, false])
+    }
+
+    fn parameters(&mut self) -> Option<&mut dyn Parameters> {
+        Some(self)
+    }
+
+    fn sensitivity_residual(&mut self) -> Option<&mut dyn DaeSensitivityResidual> {
+        Some(self)
+    }
+}
+
+parameters_in_p!(IdaRobertsonParams {});
+
+impl DaeSensitivityResidual for IdaRobertsonParams {
+    fn sensitivity_residual(
+        &mut self,
+        _t: f64,
+        y: &[f64],
+        _yp: &[f64],
+        _r: &[f64],
+        i: usize,
+        s: &[f64],
+        sp: &[f64],
+        rs: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let [p1, p2, p3] = self.p;
+        let mut rs1 = sp[0] + p1 * s[0] - p2 * y[2] * s[1] - p2 * y[1] * s[2];
+        let mut rs2 =
+            sp[1] - p1 * s[0] + p2 * y[2] * s[1] + p2 * y[1] * s[2] + 2.0 * p3 * y[1] * s[1];
+        let rs3 = s[0] + s[1] + s[2];
+        match i {
+            0 => {
+                rs1 += y[0];
+                rs2 -= y[0];
+            }
+            1 => {
+                rs1 -= y[1] * y[2];
+                rs2 += y[1] * y[2];
+            }
+            _ => rs2 += y[1] * y[1],
+        }
+        rs.copy_from_slice(&[rs1, rs2, rs3]);
         Ok(())
     }
 }

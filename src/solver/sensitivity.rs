@@ -94,6 +94,10 @@ pub struct SensitivityOptions {
     pub tolerances: SensitivityTolerances,
     /// `s_i(t0)` of each chosen parameter; None: zero (y0 independent of p).
     pub initial: Option<Vec<Vec<f64>>>,
+    /// `s_i'(t0)` of each chosen parameter, for DAEs ([`solve_dae_sensitivities`](super::solve_dae_sensitivities))
+    /// only; None: zero. IDAS's consistent initial conditions
+    /// ([`DaeOptions::consistent_initial_conditions`](super::DaeOptions)) correct both.
+    pub initial_derivative: Option<Vec<Vec<f64>>>,
 }
 
 /// Counters of the sensitivity integration (CVODES's names in the docs).
@@ -127,6 +131,9 @@ pub struct Sensitivities {
     /// Indices of the system's parameters, in the order of the second index.
     pub params: Vec<usize>,
     pub at_outputs: Vec<Vec<Vec<f64>>>,
+    /// `s_i'` at each output time, for DAEs only (IDAS returns them as IDA returns y' with
+    /// y); empty for ODEs.
+    pub derivatives_at_outputs: Vec<Vec<Vec<f64>>>,
     pub at_events: Vec<Vec<Vec<f64>>>,
     pub stats: SensitivityStats,
 }
@@ -140,6 +147,8 @@ pub(crate) struct SensitivitySetup {
     pub(crate) values: Vec<f64>,
     pub(crate) scales: Vec<f64>,
     pub(crate) initial: Vec<Vec<f64>>,
+    /// `s_i'(t0)` (DAEs; zero unless given).
+    pub(crate) initial_derivative: Vec<Vec<f64>>,
     pub(crate) exact: bool,
 }
 
@@ -181,10 +190,38 @@ fn setup(
     dim: usize,
     options: &SensitivityOptions,
 ) -> Result<SensitivitySetup, SolverError> {
-    let input = |m: String| Err(SolverError::Input(m));
+    if options.initial_derivative.is_some() {
+        return Err(SolverError::Input(
+            "initial sensitivity derivatives s'(t0) are for DAEs (solve_dae_sensitivities)".into(),
+        ));
+    }
     let Some(parameters) = system.parameters() else {
-        return input("the system declares no parameters (OdeSystem::parameters)".into());
+        return Err(SolverError::Input(
+            "the system declares no parameters (OdeSystem::parameters)".into(),
+        ));
     };
+    let exact = parameters.exact_rhs().is_some();
+    setup_of(
+        parameters,
+        exact,
+        "the system has no exact sensitivity right-hand side (Parameters::exact_rhs)",
+        dim,
+        options,
+    )
+}
+
+/// The setup of a system's `parameters` for `options`: the chosen indices, values, scales and
+/// initial sensitivities, checked. `has_exact` tells whether the system has its own
+/// sensitivity equations, `no_exact` the message when [`SensitivityRhsMode::Exact`] asks for
+/// them and it has none.
+pub(crate) fn setup_of(
+    parameters: &mut dyn Parameters,
+    has_exact: bool,
+    no_exact: &str,
+    dim: usize,
+    options: &SensitivityOptions,
+) -> Result<SensitivitySetup, SolverError> {
+    let input = |m: String| Err(SolverError::Input(m));
     let count = parameters.param_count();
     if count == 0 || i32::try_from(count).is_err() {
         return input(format!(
@@ -234,26 +271,16 @@ fn setup(
             })
             .collect(),
     };
-    let initial = match &options.initial {
-        None => vec![vec![0.0; dim]; params.len()],
-        Some(s) if s.len() != params.len() || s.iter().any(|v| v.len() != dim) => {
-            return input(format!(
-                "initial sensitivities: need {} vectors of {dim} components",
-                params.len()
-            ))
-        }
-        Some(s) if s.iter().flatten().any(|v| !v.is_finite()) => {
-            return input("initial sensitivities must be finite".into())
-        }
-        Some(s) => s.clone(),
-    };
+    let initial = initial_vectors(&options.initial, "", params.len(), dim)?;
+    let initial_derivative = initial_vectors(
+        &options.initial_derivative,
+        " derivatives",
+        params.len(),
+        dim,
+    )?;
     let exact = match options.rhs {
-        SensitivityRhsMode::Exact if parameters.exact_rhs().is_none() => {
-            return input(
-                "the system has no exact sensitivity right-hand side \
-                 (Parameters::exact_rhs); ask for difference quotients"
-                    .into(),
-            )
+        SensitivityRhsMode::Exact if !has_exact => {
+            return input(format!("{no_exact}; ask for difference quotients"))
         }
         SensitivityRhsMode::Exact => true,
         SensitivityRhsMode::DifferenceQuotient { rho_max, .. } if !rho_max.is_finite() => {
@@ -278,6 +305,26 @@ fn setup(
         values,
         scales,
         initial,
+        initial_derivative,
         exact,
     })
+}
+
+/// Given initial sensitivities (or their derivatives: `what`), checked, or zero.
+fn initial_vectors(
+    given: &Option<Vec<Vec<f64>>>,
+    what: &str,
+    count: usize,
+    dim: usize,
+) -> Result<Vec<Vec<f64>>, SolverError> {
+    match given {
+        None => Ok(vec![vec![0.0; dim]; count]),
+        Some(s) if s.len() != count || s.iter().any(|v| v.len() != dim) => Err(SolverError::Input(
+            format!("initial sensitivities{what}: need {count} vectors of {dim} components"),
+        )),
+        Some(s) if s.iter().flatten().any(|v| !v.is_finite()) => Err(SolverError::Input(format!(
+            "initial sensitivities{what} must be finite"
+        ))),
+        Some(s) => Ok(s.clone()),
+    }
 }

@@ -28,6 +28,10 @@ pub(super) trait Stepper<'a> {
     fn sensitivities(&mut self, _t: f64) -> Result<Option<Vec<Vec<f64>>>, SolverError> {
         Ok(None)
     }
+    /// The sensitivities' derivatives `s_i'` at the time last returned (IDAS).
+    fn sensitivity_derivatives(&mut self, _t: f64) -> Result<Option<Vec<Vec<f64>>>, SolverError> {
+        Ok(None)
+    }
     /// The sensitivities' counters, read at the end.
     fn sensitivity_stats(&mut self) -> Result<Option<SensitivityStats>, SolverError> {
         Ok(None)
@@ -66,7 +70,7 @@ pub(super) fn drive<'a, S: Stepper<'a>>(
             solution.t.push(tout);
             solution.y.push(y.to_vec());
             push_derivative(&mut solution, session);
-            push_sensitivities(&mut sens.at_outputs, session, t)?;
+            push_output_sensitivities(&mut sens, session, t)?;
             continue;
         }
         loop {
@@ -128,7 +132,7 @@ pub(super) fn drive<'a, S: Stepper<'a>>(
         solution.t.push(t);
         solution.y.push(y.to_vec());
         push_derivative(&mut solution, session);
-        push_sensitivities(&mut sens.at_outputs, session, t)?;
+        push_output_sensitivities(&mut sens, session, t)?;
     }
     solution.stats = session.stats()?;
     if let Some(stats) = session.sensitivity_stats()? {
@@ -150,6 +154,19 @@ fn push_sensitivities<'a, S: Stepper<'a>>(
 ) -> Result<(), SolverError> {
     if let Some(s) = session.sensitivities(t)? {
         to.push(s);
+    }
+    Ok(())
+}
+
+/// The sensitivities and, where the session has them, their derivatives at an output.
+fn push_output_sensitivities<'a, S: Stepper<'a>>(
+    sens: &mut Sensitivities,
+    session: &mut S,
+    t: f64,
+) -> Result<(), SolverError> {
+    push_sensitivities(&mut sens.at_outputs, session, t)?;
+    if let Some(sp) = session.sensitivity_derivatives(t)? {
+        sens.derivatives_at_outputs.push(sp);
     }
     Ok(())
 }

@@ -7,7 +7,9 @@ use super::owners::{AbsTolerance, Context, IdaMemory, LinearSolver, Matrix};
 use super::owners::{UserData, Vector};
 use super::trampolines::{self, CallbackData, System};
 use crate::solver::Shape;
-use crate::solver::{DaeOptions, DaeSystem, JacobianMode, SolverError, SolverStats};
+use crate::solver::{
+    DaeOptions, DaeSystem, JacobianMode, SensitivityStats, SolverError, SolverStats,
+};
 use std::ffi::{c_int, c_long};
 use sundials_sys as sys;
 
@@ -17,15 +19,17 @@ const PKG: Package = Package::Ida;
 /// declaration order): integrator memory, linear solver, matrix, vectors, user data, context.
 #[derive(Debug)]
 pub(super) struct IdaSession<'a> {
-    mem: IdaMemory,
+    pub(super) mem: IdaMemory,
+    /// IDAS's forward sensitivities, when asked for.
+    pub(super) sens: Option<super::idas::DaeSensitivity>,
     linear_solver: Option<LinearSolver>,
     matrix: Option<Matrix>,
     y: Vector,
     yp: Vector,
     id: Option<Vector>,
     atol: AbsTolerance,
-    data: UserData<'a>,
-    ctx: Context,
+    pub(super) data: UserData<'a>,
+    pub(super) ctx: Context,
     nroots: usize,
 }
 
@@ -60,6 +64,7 @@ impl<'a> IdaSession<'a> {
         // is a field, so an early return frees them in field order, like a normal end.
         let mut session = Self {
             mem,
+            sens: None,
             linear_solver: None,
             matrix: None,
             y,
@@ -137,8 +142,8 @@ impl<'a> IdaSession<'a> {
         Ok(())
     }
 
-    /// `IDACalcIC(IDA_YA_YDP_INIT)` towards `tout1`, then the corrected y and y' into the
-    /// session's vectors (so that outputs at t0 see them).
+    /// `IDACalcIC(IDA_YA_YDP_INIT)` towards `tout1`, then the corrected y and y' (and
+    /// sensitivities) into the session's vectors (so that outputs at t0 see them).
     pub(super) fn consistent_initial_conditions(
         &mut self,
         t0: f64,
@@ -149,7 +154,7 @@ impl<'a> IdaSession<'a> {
         let d = &mut self.data;
         call!(d, PKG, t0, IDACalcIC(m, IDA_YA_YDP_INIT, tout1))?;
         call!(d, PKG, t0, IDAGetConsistentIC(m, y, yp))?;
-        Ok(())
+        self.consistent_sensitivities(t0)
     }
 }
 
@@ -182,6 +187,18 @@ impl<'a> Stepper<'a> for IdaSession<'a> {
         &mut self.data
     }
 
+    fn sensitivities(&mut self, t: f64) -> Result<Option<Vec<Vec<f64>>>, SolverError> {
+        self.read_sensitivities(t, 0)
+    }
+
+    fn sensitivity_derivatives(&mut self, t: f64) -> Result<Option<Vec<Vec<f64>>>, SolverError> {
+        self.read_sensitivities(t, 1)
+    }
+
+    fn sensitivity_stats(&mut self) -> Result<Option<SensitivityStats>, SolverError> {
+        self.finish_sensitivities()
+    }
+
     fn stats(&mut self) -> Result<SolverStats, SolverError> {
         use sys::*;
         let (m, d) = (self.mem.as_ptr(), &mut self.data);
@@ -209,6 +226,9 @@ impl<'a> Stepper<'a> for IdaSession<'a> {
         call!(d, PKG, t, IDAGetLastOrder(m, &mut s.last_order))?;
         call!(d, PKG, t, IDAGetLastStep(m, &mut s.last_step))?;
         call!(d, PKG, t, IDAGetActualInitStep(m, &mut s.initial_step))?;
+        call!(d, PKG, t, IDAGetCurrentStep(m, &mut s.current_step))?;
+        call!(d, PKG, t, IDAGetCurrentOrder(m, &mut s.current_order))?;
+        s.ic_backtracks = counter(m, IDAGetNumBacktrackOps, "IDAGetNumBacktrackOps", PKG, t, d)?;
         Ok(s)
     }
 }

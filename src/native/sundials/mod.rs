@@ -9,7 +9,8 @@
 //! * `check`: the return-code chokepoint. Every SUNDIALS return code passes `check`, which
 //!   builds a [`SolverError`](crate::solver::SolverError) with the function, the flag's name,
 //!   the time reached and SUNDIALS's own message (or the callback's failure that caused it).
-//! * `cvodes`: CVODES's forward sensitivities on a CVODE session.
+//! * `cvodes`, `idas`: CVODES's and IDAS's forward sensitivities on a CVODE or IDA session;
+//!   `sensitivity`: what the two share.
 //! * `cvode`, `erkstep`, `arkstep`, `ida`, `kinsol`: one session per integrator (and KINSOL), owning everything it uses, with fields
 //!   declared in the order SUNDIALS frees them (Rust drops fields in declaration order).
 //! * `drive`: the output loop the integrators share.
@@ -25,9 +26,11 @@ mod dense_lu;
 mod drive;
 mod erkstep;
 mod ida;
+mod idas;
 mod kinsol;
 mod owners;
 mod raw;
+mod sensitivity;
 #[cfg(test)]
 mod tests;
 mod trampolines;
@@ -97,7 +100,9 @@ pub(crate) fn integrate_sensitivities(
     Ok(solution)
 }
 
-/// Runs IDA on a DAE (see [`crate::solver::solve_dae`], which validates the arguments first).
+/// Runs IDA on a DAE (see [`crate::solver::solve_dae`], which validates the arguments first),
+/// with IDAS's forward sensitivities when `sensitivity` has their options and setup (see
+/// [`crate::solver::solve_dae_sensitivities`]).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn integrate_dae(
     system: &mut dyn DaeSystem,
@@ -109,13 +114,23 @@ pub(crate) fn integrate_dae(
     output_times: &[f64],
     options: &DaeOptions,
     observer: &mut dyn FnMut(f64, &[f64]),
+    sensitivity: Option<(&SensitivityOptions, SensitivitySetup)>,
 ) -> Result<Solution, SolverError> {
     let mut s = ida::IdaSession::new(system, shape, t0, y0, yp0, differential, options)?;
+    let mut params = None;
+    if let Some((sens, setup)) = sensitivity {
+        params = Some(setup.params.clone());
+        s.init_sensitivities(t0, sens, setup)?;
+    }
     if options.consistent_initial_conditions {
         let tout1 = output_times.iter().copied().find(|t| *t > t0);
         s.consistent_initial_conditions(t0, tout1.unwrap_or(t0))?;
     }
-    drive::drive(&mut s, t0, output_times, observer)
+    let mut solution = drive::drive(&mut s, t0, output_times, observer)?;
+    if let (Some(sens), Some(params)) = (solution.sensitivities.as_mut(), params) {
+        sens.params = params;
+    }
+    Ok(solution)
 }
 
 /// Runs KINSOL on `F(u) = 0` from the guess in `u` (see [`crate::solver::solve_nonlinear`],

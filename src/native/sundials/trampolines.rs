@@ -44,7 +44,7 @@ impl System<'_> {
     }
 
     /// The DAE (an ODE session never registers the DAE callbacks), checked as by `ode`.
-    fn dae(&mut self, n: usize) -> Result<&mut dyn DaeSystem, ModelError> {
+    pub(super) fn dae(&mut self, n: usize) -> Result<&mut dyn DaeSystem, ModelError> {
         match self {
             System::Dae(s) => {
                 same_size("dim()", s.dim(), n)?;
@@ -98,8 +98,8 @@ pub(super) struct CallbackData<'a> {
     pub(super) message: Option<String>,
     /// SUNDIALS's warnings (at most [`MAX_WARNINGS`]).
     pub(super) warnings: Vec<String>,
-    /// Forward sensitivities' parameters, when CVODES integrates them.
-    pub(super) sens: Option<super::cvodes::SensData>,
+    /// Forward sensitivities' parameters, when CVODES or IDAS integrates them.
+    pub(super) sens: Option<super::sensitivity::SensData>,
 }
 
 const MAX_WARNINGS: usize = 20;
@@ -157,10 +157,10 @@ impl<'a> CallbackData<'a> {
     ) -> c_int {
         let (n, nroots) = (self.n, self.nroots);
         let (system, sens) = (&mut self.system, &mut self.sens);
-        // CVODES's difference quotients perturb the parameters in place: every callback
-        // sees the values of the moment.
+        // CVODES's and IDAS's difference quotients perturb the parameters in place: every
+        // callback sees the values of the moment.
         let run = || {
-            super::cvodes::push_parameters(sens, system, n)?;
+            super::sensitivity::push_parameters(sens, system, n)?;
             body(system, n, nroots)
         };
         let (code, failure) = match catch_unwind(AssertUnwindSafe(run)) {

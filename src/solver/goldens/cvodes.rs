@@ -537,12 +537,48 @@ pub fn roberts_fsa_mismatches(
     c_build: &[(&str, f64)],
     runs: &[Solution],
 ) -> Vec<String> {
-    let golden = |name: &str, out: f64| {
-        c_build
+    let last = runs
+        .last()
+        .map(|l| (roberts_fsa_counts(l), roberts_fsa_times(&l.stats).to_vec()));
+    let golden = FsaGolden {
+        rows,
+        counts,
+        times,
+        c_build,
+    };
+    fsa_mismatches(&golden, runs, 0, last)
+}
+
+/// A forward-sensitivity example's golden tables: output rows, final counters and times by
+/// name, and the C build's values that replace the `.out`'s by name.
+#[derive(Debug, Clone, Copy)]
+pub struct FsaGolden<'g> {
+    pub rows: &'g [FsaRow],
+    pub counts: &'g [(&'g str, u64)],
+    pub times: &'g [(&'g str, f64)],
+    pub c_build: &'g [(&'g str, f64)],
+}
+
+impl FsaGolden<'_> {
+    /// The golden value of `name`: the C build's where it has one, else the `.out`'s.
+    pub fn value(&self, name: &str, out: f64) -> f64 {
+        self.c_build
             .iter()
             .find(|(n, _)| *n == name)
             .map_or(out, |(_, v)| *v)
-    };
+    }
+}
+
+/// The mismatches of [`roberts_fsa_mismatches`] for any forward-sensitivity example: row k
+/// is output `first + k` of `runs[k]`, and `last` holds the final counters and times of the
+/// last run by name.
+#[allow(clippy::type_complexity)]
+pub fn fsa_mismatches(
+    golden: &FsaGolden<'_>,
+    runs: &[Solution],
+    first: usize,
+    last: Option<(Vec<(&str, u64)>, Vec<(&str, f64)>)>,
+) -> Vec<String> {
     use super::prints_as;
     let mut bad = Vec::new();
     let mut check = |ok: bool, what: String| {
@@ -550,18 +586,19 @@ pub fn roberts_fsa_mismatches(
             bad.push(what);
         }
     };
+    let rows = golden.rows;
     check(
         runs.len() == rows.len(),
         format!("{} runs for {} rows", runs.len(), rows.len()),
     );
     for (k, (row, sol)) in rows.iter().zip(runs).enumerate() {
-        let (Some(y), Some(sens)) = (sol.y.get(k), sol.sensitivities.as_ref()) else {
+        let (Some(y), Some(sens)) = (sol.y.get(first + k), sol.sensitivities.as_ref()) else {
             check(false, format!("output {} missing", k + 1));
             continue;
         };
         let s = &sol.stats;
         check(
-            prints_as(sol.t[k], row.t, 4),
+            prints_as(sol.t[first + k], row.t, 4),
             format!("T at output {}", k + 1),
         );
         check(
@@ -582,22 +619,23 @@ pub fn roberts_fsa_mismatches(
                 format!("y{} {} vs {} at t = {}", c + 1, y[c], row.y[c], row.t),
             );
             for i in 0..3 {
-                let v = sens.at_outputs.get(k).map_or(f64::NAN, |s| s[i][c]);
+                let v = sens.at_outputs.get(first + k).map_or(f64::NAN, |s| s[i][c]);
                 let name = format!("sensitivity {} of y{} at output {}", i + 1, c + 1, k + 1);
-                let g = golden(&name, row.s[i][c]);
+                let g = golden.value(&name, row.s[i][c]);
                 check(prints_as(v, g, 5), format!("{name}: {v} vs {g}"));
             }
         }
     }
-    if let Some(last) = runs.last() {
-        let ours = roberts_fsa_counts(last);
-        for (name, golden) in counts {
+    if let Some((ours, our_times)) = last {
+        for (name, g) in golden.counts {
             let v = ours.iter().find(|(n, _)| n == name).map(|(_, v)| *v);
-            check(v == Some(*golden), format!("{name}: {v:?} vs {golden}"));
+            check(v == Some(*g), format!("{name}: {v:?} vs {g}"));
         }
-        for ((name, v), (_, out)) in roberts_fsa_times(&last.stats).iter().zip(times) {
-            let g = golden(name, *out);
-            check(prints_as(*v, g, 16), format!("{name}: {v} vs {g}"));
+        for (name, out) in golden.times {
+            let v = our_times.iter().find(|(n, _)| n == name).map(|(_, v)| *v);
+            let g = golden.value(name, *out);
+            let ok = v.is_some_and(|v| prints_as(v, g, 16));
+            check(ok, format!("{name}: {v:?} vs {g}"));
         }
     }
     bad

@@ -2,19 +2,21 @@
 //! `/usr/share/doc/libsundials-dev/examples/**.out` files, and the runs that reproduce them
 //! through this crate's solver layer. One copy serves the tests and `space-elevator selftest`.
 //!
-//! One file per SUNDIALS package (cvode, arkode, ida, kinsol); the printed-digit comparisons
+//! One file per SUNDIALS package (cvode, cvodes, arkode, ida, idas, kinsol); the printed-digit comparisons
 //! they share are here. Built for tests and with the `selftest` feature (which `cli` enables).
 
 mod arkode;
 mod cvode;
 mod cvodes;
 mod ida;
+mod idas;
 mod kinsol;
 
 pub use arkode::*;
 pub use cvode::*;
 pub use cvodes::*;
 pub use ida::*;
+pub use idas::*;
 pub use kinsol::*;
 
 /// Whether `value` prints as `printed` with C's `%.{decimals}f` (fixed decimals).
