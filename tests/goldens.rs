@@ -322,37 +322,17 @@ fn cvs_roberts_fsa_matches_sundials_output_simultaneous_and_staggered1() {
 /// against that C build (no `.out` ships for it): every number it prints but the quadrature's.
 #[test]
 fn idas_roberts_fsa_matches_sundials_output_staggered_and_simultaneous() {
-    use space_elevator::solver::SensitivityMethod;
-    let runs: Vec<_> = (1..=IDAS_FSA_STG.len())
-        .map(|k| run_idas_fsa(SensitivityMethod::Staggered, k).expect("the DAE integrates"))
-        .collect();
-    let bad = idas_fsa_mismatches(
-        &IDAS_FSA_STG_IC,
-        &IDAS_FSA_STG,
-        &IDAS_FSA_STG_COUNTS,
-        &IDAS_FSA_STG_TIMES,
-        &runs,
-    );
-    assert!(
-        bad.is_empty(),
-        "staggered: {} mismatches:\n{}",
-        bad.len(),
-        bad.join("\n")
-    );
-    let runs: Vec<_> = (1..=IDAS_FSA_SIM.len())
-        .map(|k| run_idas_fsa(SensitivityMethod::Simultaneous, k).expect("the DAE integrates"))
-        .collect();
-    let bad = idas_fsa_mismatches(
-        &IDAS_FSA_SIM_IC,
-        &IDAS_FSA_SIM,
-        &IDAS_FSA_SIM_COUNTS,
-        &IDAS_FSA_SIM_TIMES,
-        &runs,
-    );
-    assert!(
-        bad.is_empty(),
-        "simultaneous: {} mismatches:\n{}",
-        bad.len(),
-        bad.join("\n")
-    );
+    let cases = idas_fsa_cases();
+    for (method, ic, rows, counts, times) in cases {
+        let runs: Vec<_> = (1..=rows.len())
+            .map(|k| run_idas_fsa(method, k).expect("the DAE integrates"))
+            .collect();
+        let bad = idas_fsa_mismatches(ic, rows, counts, times, &runs);
+        assert!(
+            bad.is_empty(),
+            "{method:?}: {} mismatches:\n{}",
+            bad.len(),
+            bad.join("\n")
+        );
+    }
 }

@@ -186,6 +186,27 @@ fn cvs_roberts_fsa() -> Result<Check, SolverError> {
     })
 }
 
+fn idas_roberts_fsa() -> Result<Check, SolverError> {
+    let cases = idas_fsa_cases();
+    let (mut bad, mut steps) = (0, Vec::new());
+    for (method, ic, rows, counts, times) in cases {
+        let runs = (1..=rows.len())
+            .map(|k| run_idas_fsa(method, k))
+            .collect::<Result<Vec<_>, _>>()?;
+        bad += idas_fsa_mismatches(ic, rows, counts, times, &runs).len();
+        steps.push(runs.last().map_or(0, |s| s.stats.steps));
+    }
+    Ok(Check {
+        problem: "idasRoberts_FSA_dns",
+        method: "IDAS + 3 sensitivities, consistent IC, stg, sim",
+        ok: bad == 0,
+        detail: format!(
+            "steps {}/{} (golden {}/{}), {bad} printed numbers differ",
+            steps[0], steps[1], IDAS_FSA_STG_COUNTS[0].1, IDAS_FSA_SIM_COUNTS[0].1
+        ),
+    })
+}
+
 pub fn run() -> Result<(), Failure> {
     let mut text = format!(
         "SUNDIALS {SUNDIALS_VERSION} (Debian libsundials-dev), against its example outputs:\n"
@@ -198,6 +219,7 @@ pub fn run() -> Result<(), Failure> {
         adv_diff,
         ark_robertson,
         ida_roberts,
+        idas_roberts_fsa,
         kin_laplace,
         kin_fertron,
     ] {

@@ -43,13 +43,13 @@ pub trait DaeSystem {
     /// Parameters `p` of `F(t, y, y'; p)` for forward sensitivities
     /// ([`solve_dae_sensitivities`](super::solve_dae_sensitivities)). Their
     /// [`exact_rhs`](Parameters::exact_rhs) is the ODEs'; a DAE's own sensitivity equations
-    /// are its [`sensitivity_residual`](Self::sensitivity_residual).
+    /// are its [`exact_sensitivity_residual`](Self::exact_sensitivity_residual).
     fn parameters(&mut self) -> Option<&mut dyn Parameters> {
         None
     }
 
     /// The exact sensitivity residual; without it IDAS uses difference quotients.
-    fn sensitivity_residual(&mut self) -> Option<&mut dyn DaeSensitivityResidual> {
+    fn exact_sensitivity_residual(&mut self) -> Option<&mut dyn DaeSensitivityResidual> {
         None
     }
 }

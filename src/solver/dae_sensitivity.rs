@@ -3,7 +3,7 @@
 //! state by the same BDF method ([`solve_dae_sensitivities`]).
 //!
 //! A DAE offers its parameters through [`DaeSystem::parameters`] (the [`Parameters`] of the
-//! ODEs) and its sensitivity residual through [`DaeSystem::sensitivity_residual`]; without
+//! ODEs) and its sensitivity residual through [`DaeSystem::exact_sensitivity_residual`]; without
 //! the latter IDAS uses difference quotients, perturbing the parameters through
 //! [`Parameters::set_param_values`].
 
@@ -12,7 +12,7 @@ use super::sensitivity::setup_of;
 use super::{DaeOptions, DaeSystem, ModelError, Solution, SolverError};
 use super::{SensitivityMethod, SensitivityOptions};
 
-/// The exact sensitivity residual of a DAE ([`DaeSystem::sensitivity_residual`]), IDAS's
+/// The exact sensitivity residual of a DAE ([`DaeSystem::exact_sensitivity_residual`]), IDAS's
 /// `IDASensResFn` one sensitivity at a time.
 pub trait DaeSensitivityResidual {
     /// Writes `rs = (∂F/∂y) s + (∂F/∂y') s' + ∂F/∂p_i` at `(t, y, y')` for parameter `i` (an
@@ -55,7 +55,7 @@ pub fn solve_dae_sensitivities(
                 .into(),
         ));
     }
-    let (dim, has_exact) = (system.dim(), system.sensitivity_residual().is_some());
+    let (dim, has_exact) = (system.dim(), system.exact_sensitivity_residual().is_some());
     let Some(parameters) = system.parameters() else {
         return Err(SolverError::Input(
             "the DAE declares no parameters (DaeSystem::parameters)".into(),
@@ -64,7 +64,7 @@ pub fn solve_dae_sensitivities(
     let setup = setup_of(
         parameters,
         has_exact,
-        "the DAE has no exact sensitivity residual (DaeSystem::sensitivity_residual)",
+        "the DAE has no exact sensitivity residual (DaeSystem::exact_sensitivity_residual)",
         dim,
         sensitivity,
     )?;

@@ -329,7 +329,7 @@ impl DaeSystem for IdaRobertsonParams {
         Some(self)
     }
 
-    fn sensitivity_residual(&mut self) -> Option<&mut dyn DaeSensitivityResidual> {
+    fn exact_sensitivity_residual(&mut self) -> Option<&mut dyn DaeSensitivityResidual> {
         Some(self)
     }
 }

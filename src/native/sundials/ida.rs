@@ -2,10 +2,11 @@
 //! direct solver).
 
 use super::check::{attach_direct_solver, c_value, call, counter, root_info, CounterFn, Package};
+use super::dae_trampolines as trampolines;
 use super::drive::Stepper;
 use super::owners::{AbsTolerance, Context, IdaMemory, LinearSolver, Matrix};
 use super::owners::{UserData, Vector};
-use super::trampolines::{self, CallbackData, System};
+use super::trampolines::{error_handler, CallbackData, System};
 use crate::solver::Shape;
 use crate::solver::{
     DaeOptions, DaeSystem, JacobianMode, SensitivityStats, SolverError, SolverStats,
@@ -91,12 +92,7 @@ impl<'a> IdaSession<'a> {
         use sys::*;
         let (m, ud) = (self.mem.as_ptr(), self.data.as_ptr());
         let (y, yp, d) = (self.y.as_ptr(), self.yp.as_ptr(), &mut self.data);
-        call!(
-            d,
-            PKG,
-            t0,
-            IDASetErrHandlerFn(m, Some(trampolines::error_handler), ud)
-        )?;
+        call!(d, PKG, t0, IDASetErrHandlerFn(m, Some(error_handler), ud))?;
         call!(d, PKG, t0, IDASetUserData(m, ud))?;
         call!(
             d,

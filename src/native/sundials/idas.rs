@@ -68,7 +68,7 @@ unsafe extern "C" fn sensitivity_residual(
                     let rs = vector_mut(*rrs.add(k), n, "resS")?;
                     let res = system
                         .dae(n)?
-                        .sensitivity_residual()
+                        .exact_sensitivity_residual()
                         .ok_or_else(|| gone("its exact sensitivity residual"))?;
                     res.sensitivity_residual(t, y, yp, r, param, s, sp, rs)?;
                 }

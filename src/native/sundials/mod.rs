@@ -3,9 +3,10 @@
 //! * `raw`: the bindgen output for ARKODE's ERKStep and ARKStep (nothing else).
 //! * `owners`: one RAII owner per SUNDIALS object (context, vector, matrix, linear solver,
 //!   integrator memory) and of the boxed callback data, each freeing its object on drop.
-//! * `trampolines`: the `extern "C"` callbacks. Each runs inside `catch_unwind`; a panic or a
-//!   model error is stored in the callback data, the callback returns SUNDIALS's failure code
-//!   and the error comes back as an `Err` once the C call has returned. Nothing unwinds into C.
+//! * `trampolines` (and `dae_trampolines`, IDA's): the `extern "C"` callbacks. Each runs
+//!   inside `catch_unwind`; a panic or a model error is stored in the callback data, the
+//!   callback returns SUNDIALS's failure code and the error comes back as an `Err` once the C
+//!   call has returned. Nothing unwinds into C.
 //! * `check`: the return-code chokepoint. Every SUNDIALS return code passes `check`, which
 //!   builds a [`SolverError`](crate::solver::SolverError) with the function, the flag's name,
 //!   the time reached and SUNDIALS's own message (or the callback's failure that caused it).
@@ -22,6 +23,7 @@ mod arkstep;
 mod check;
 mod cvode;
 mod cvodes;
+mod dae_trampolines;
 mod dense_lu;
 mod drive;
 mod erkstep;

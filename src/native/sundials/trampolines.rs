@@ -69,7 +69,7 @@ impl System<'_> {
 
 /// A size a callback reads again, against the one the integration started with (SUNDIALS's
 /// buffers have that size): another one is a fatal error naming both.
-fn same_size(what: &str, now: usize, start: usize) -> Result<(), ModelError> {
+pub(super) fn same_size(what: &str, now: usize, start: usize) -> Result<(), ModelError> {
     if now == start {
         Ok(())
     } else {
@@ -285,7 +285,10 @@ pub(super) unsafe fn vector_mut<'a>(
 ///
 /// # Safety
 /// `jac` must be NULL or a live `SUNMatrix` whose data nobody else touches during `'a`.
-unsafe fn matrix_view<'a>(jac: sys::SUNMatrix, n: usize) -> Result<JacobianMatrix<'a>, ModelError> {
+pub(super) unsafe fn matrix_view<'a>(
+    jac: sys::SUNMatrix,
+    n: usize,
+) -> Result<JacobianMatrix<'a>, ModelError> {
     let bad = |what: String| Err(ModelError::fatal(format!("SUNDIALS passed {what}")));
     if jac.is_null() {
         return bad("no Jacobian matrix".into());
@@ -537,87 +540,6 @@ pub(super) unsafe extern "C" fn jacobian_implicit(
             jac.jacobian_implicit(t, y, fy, j)
         };
         jacobian_of("implicit Jacobian", body, t, y, fy, jac, user_data)
-    }
-}
-
-/// `IDAResFn`: `r = F(t, y, y')`.
-pub(super) unsafe extern "C" fn residual(
-    t: sys::realtype,
-    y: sys::N_Vector,
-    yp: sys::N_Vector,
-    r: sys::N_Vector,
-    user_data: *mut c_void,
-) -> c_int {
-    // SAFETY: user_data is our CallbackData, as for `rhs`; y, y' and r are distinct serial
-    // vectors that nobody else touches while the callback runs.
-    unsafe {
-        with_data(user_data, -1, |data| {
-            data.guard("residual", t, |system, n, _| {
-                let (y, yp) = (vector(y, n, "y")?, vector(yp, n, "y'")?);
-                system.dae(n)?.residual(t, y, yp, vector_mut(r, n, "r")?)
-            })
-        })
-    }
-}
-
-/// `IDARootFn`: `gout = g(t, y, y')`.
-pub(super) unsafe extern "C" fn dae_roots(
-    t: sys::realtype,
-    y: sys::N_Vector,
-    yp: sys::N_Vector,
-    gout: *mut sys::realtype,
-    user_data: *mut c_void,
-) -> c_int {
-    // SAFETY: as for `roots`; `gout` has room for the `nroots` functions registered with
-    // IDARootInit (the stored count, checked against the system's answer now).
-    unsafe {
-        with_data(user_data, -1, |data| {
-            data.guard("root functions", t, |system, n, nroots| {
-                let (y, yp) = (vector(y, n, "y")?, vector(yp, n, "y'")?);
-                if gout.is_null() {
-                    return Err(ModelError::fatal("SUNDIALS passed no array for the roots"));
-                }
-                let roots = system
-                    .dae(n)?
-                    .roots()
-                    .ok_or_else(|| gone("root functions"))?;
-                same_size("number of root functions", roots.dae_root_count(), nroots)?;
-                let g = std::slice::from_raw_parts_mut(gout, nroots);
-                roots.dae_root_values(t, y, yp, g)
-            })
-        })
-    }
-}
-
-/// `IDALsJacFn`: `dF/dy + c_j dF/dy'` into IDA's dense or band matrix, zeroed first.
-#[allow(clippy::too_many_arguments)]
-pub(super) unsafe extern "C" fn dae_jacobian(
-    t: sys::realtype,
-    cj: sys::realtype,
-    y: sys::N_Vector,
-    yp: sys::N_Vector,
-    r: sys::N_Vector,
-    jac: sys::SUNMatrix,
-    user_data: *mut c_void,
-    _tmp1: sys::N_Vector,
-    _tmp2: sys::N_Vector,
-    _tmp3: sys::N_Vector,
-) -> c_int {
-    // SAFETY: as for `jacobian`; `jac` is the matrix attached to IDA's linear solver.
-    unsafe {
-        with_data(user_data, -1, |data| {
-            data.guard("Jacobian", t, |system, n, _| {
-                let (y, yp) = (vector(y, n, "y")?, vector(yp, n, "y'")?);
-                let r = vector(r, n, "F(t, y, y')")?;
-                let mut view = matrix_view(jac, n)?;
-                view.fill_zero();
-                let jac = system
-                    .dae(n)?
-                    .analytic_jacobian()
-                    .ok_or_else(|| gone("its analytic Jacobian"))?;
-                jac.iteration_matrix(t, cj, y, yp, r, &mut view)
-            })
-        })
     }
 }
 

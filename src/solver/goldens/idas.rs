@@ -421,6 +421,37 @@ pub const IDAS_FSA_SIM_TIMES: [(&str, f64); 6] = [
     ("Jac evals per NLS iter", 0.09020902090209021),
 ];
 
+/// One run of the example with its golden tables: corrector, consistent initial conditions,
+/// output rows, final counters and times.
+pub type IdasFsaCase = (
+    SensitivityMethod,
+    &'static FsaInitial,
+    &'static [FsaRow],
+    &'static [(&'static str, u64)],
+    &'static [(&'static str, f64)],
+);
+
+/// Staggered (the `.out`) and simultaneous (the C build), as [`IdasFsaCase`]s.
+pub fn idas_fsa_cases() -> [IdasFsaCase; 2] {
+    use SensitivityMethod::{Simultaneous, Staggered};
+    [
+        (
+            Staggered,
+            &IDAS_FSA_STG_IC,
+            &IDAS_FSA_STG,
+            &IDAS_FSA_STG_COUNTS,
+            &IDAS_FSA_STG_TIMES,
+        ),
+        (
+            Simultaneous,
+            &IDAS_FSA_SIM_IC,
+            &IDAS_FSA_SIM,
+            &IDAS_FSA_SIM_COUNTS,
+            &IDAS_FSA_SIM_TIMES,
+        ),
+    ]
+}
+
 /// The settings of `idasRoberts_FSA_dns.c`: rtol 1e-6, atol (1e-8, 1e-14, 1e-6), IDA's
 /// default 500 steps, dense Newton with difference-quotient Jacobians, consistent initial
 /// conditions (`IDA_YA_YDP_INIT` towards the first output); the sensitivities by the
