@@ -314,3 +314,25 @@ fn cvs_roberts_fsa_matches_sundials_output_simultaneous_and_staggered1() {
         }
     }
 }
+
+/// idasRoberts_FSA_dns, staggered with full error control: every printed number it
+/// reproduces of `idasRoberts_FSA_dns_-sensi_stg_t.out` (the consistent initial conditions of
+/// the state and the sensitivities, the 12 output blocks, the final counters and times; the
+/// C example built on this library prints the same file), and the simultaneous corrector
+/// against that C build (no `.out` ships for it): every number it prints but the quadrature's.
+#[test]
+fn idas_roberts_fsa_matches_sundials_output_staggered_and_simultaneous() {
+    let cases = idas_fsa_cases();
+    for (method, ic, rows, counts, times) in cases {
+        let runs: Vec<_> = (1..=rows.len())
+            .map(|k| run_idas_fsa(method, k).expect("the DAE integrates"))
+            .collect();
+        let bad = idas_fsa_mismatches(ic, rows, counts, times, &runs);
+        assert!(
+            bad.is_empty(),
+            "{method:?}: {} mismatches:\n{}",
+            bad.len(),
+            bad.join("\n")
+        );
+    }
+}
