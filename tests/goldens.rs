@@ -314,3 +314,17 @@ fn cvs_roberts_fsa_matches_sundials_output_simultaneous_and_staggered1() {
         }
     }
 }
+
+/// `cvodes/serial/cvsRoberts_ASAi_dns.out`: G, ncheck, both backward runs' blocks (returned
+/// t, λ, y, dG/dp) and every run's final statistics. The C example built against this
+/// library prints that file byte for byte, so nothing is taken from elsewhere.
+#[test]
+fn cvs_roberts_asai_dns_matches_sundials_output() {
+    let sol = run_roberts_asa().expect("the adjoint example runs");
+    let bad = roberts_asa_mismatches(&sol);
+    assert!(bad.is_empty(), "printed numbers that differ: {bad:#?}");
+    assert_eq!(sol.forward.t, vec![4.0e7]);
+    for b in &sol.backward {
+        assert_eq!(b.t, vec![40.0, 0.0], "CV_NORMAL returns at tout");
+    }
+}

@@ -1,9 +1,11 @@
 //! The solver layer every model and benchmark plugs into: one ODE-system trait, the
 //! integrators SUNDIALS provides (CVODE BDF/Adams, ARKODE ERKStep and ARKStep), their options, statistics
 //! and errors; IDA for DAEs ([`DaeSystem`]) and KINSOL for nonlinear systems `F(u) = 0`
-//! ([`NonlinearSystem`], [`solve_nonlinear`]). This module is safe Rust; the FFI lives in
+//! ([`NonlinearSystem`], [`solve_nonlinear`]); CVODES's forward ([`solve_sensitivities`])
+//! and adjoint ([`solve_adjoint`]) sensitivities. This module is safe Rust; the FFI lives in
 //! [`crate::sundials`].
 
+mod adjoint;
 mod dae;
 mod error;
 #[cfg(any(test, feature = "selftest"))]
@@ -16,6 +18,12 @@ mod options;
 pub mod problems;
 mod sensitivity;
 
+pub(crate) use adjoint::AdjointSetup;
+pub use adjoint::{
+    solve_adjoint, AdjointInterpolation, AdjointJacobian, AdjointOptions, AdjointQuadrature,
+    AdjointSolution, AdjointStats, AdjointSystem, BackwardOptions, BackwardRun, BackwardSolution,
+    Quadrature, QuadratureTolerances,
+};
 pub use dae::{solve_dae, solve_dae_observed, DaeJacobian, DaeOptions, DaeRoots, DaeSystem};
 pub use error::{ModelError, SolverError};
 pub use matrix::{JacobianMatrix, JacobianStructure};
@@ -83,6 +91,16 @@ pub trait OdeSystem {
 
     /// Parameters `p` of `f(t, y; p)` for forward sensitivities ([`solve_sensitivities`]).
     fn parameters(&mut self) -> Option<&mut dyn Parameters> {
+        None
+    }
+
+    /// A quadrature `q' = g(t, y)` integrated with the forward run of [`solve_adjoint`].
+    fn quadrature(&mut self) -> Option<&mut dyn Quadrature> {
+        None
+    }
+
+    /// The adjoint problem [`solve_adjoint`]'s backward runs integrate.
+    fn adjoint(&mut self) -> Option<&mut dyn AdjointSystem> {
         None
     }
 }

@@ -2,6 +2,7 @@
 //! Each is written from its mathematical definition (the SUNDIALS example it mirrors is
 //! named so that its `.out` file can serve as a golden).
 
+use super::{AdjointJacobian, AdjointQuadrature, AdjointSystem, Quadrature};
 use super::{DaeJacobian, DaeRoots, DaeSystem, ImplicitJacobian, Jacobian, JacobianMatrix};
 use super::{JacobianStructure, ModelError, OdeSystem, Roots, SplitRhs};
 use super::{Parameters, SensitivityRhs};
@@ -92,6 +93,14 @@ impl OdeSystem for RobertsonParams {
     fn parameters(&mut self) -> Option<&mut dyn Parameters> {
         Some(self)
     }
+
+    fn quadrature(&mut self) -> Option<&mut dyn Quadrature> {
+        Some(self)
+    }
+
+    fn adjoint(&mut self) -> Option<&mut dyn AdjointSystem> {
+        Some(self)
+    }
 }
 
 impl Jacobian for RobertsonParams {
@@ -162,6 +171,87 @@ impl SensitivityRhs for RobertsonParams {
             }
         }
         sdot.copy_from_slice(&[sd1, sd2, sd3]);
+        Ok(())
+    }
+}
+
+/// `cvsRoberts_ASAi_dns.c`'s functional `G = ∫ g dt` with `g(t, y) = y3`.
+impl Quadrature for RobertsonParams {
+    fn quadrature_count(&self) -> usize {
+        1
+    }
+
+    fn quadrature_rhs(&mut self, _t: f64, y: &[f64], qdot: &mut [f64]) -> Result<(), ModelError> {
+        qdot[0] = y[2];
+        Ok(())
+    }
+}
+
+/// The adjoint of `G = ∫ y3 dt` as `cvsRoberts_ASAi_dns.c` writes it (its `fB`, `JacB` and
+/// `fQB`, the same arithmetic): `λ' = −(∂f/∂y)ᵀ λ − (∂g/∂y)ᵀ`, `μ' = (∂f/∂p)ᵀ λ`, so that
+/// `dG/dp = −μ(t0)` from `λ = μ = 0` at the end.
+impl AdjointSystem for RobertsonParams {
+    fn adjoint_rhs(
+        &mut self,
+        _t: f64,
+        y: &[f64],
+        l: &[f64],
+        ldot: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let [p1, p2, p3] = self.p;
+        let (l21, l32) = (l[1] - l[0], l[2] - l[1]);
+        ldot[0] = -p1 * l21;
+        ldot[1] = p2 * y[2] * l21 - 2.0 * p3 * y[1] * l32;
+        ldot[2] = p2 * y[1] * l21 - 1.0;
+        Ok(())
+    }
+
+    fn adjoint_jacobian(&mut self) -> Option<&mut dyn AdjointJacobian> {
+        Some(self)
+    }
+
+    fn adjoint_quadrature(&mut self) -> Option<&mut dyn AdjointQuadrature> {
+        Some(self)
+    }
+}
+
+impl AdjointJacobian for RobertsonParams {
+    fn adjoint_jacobian(
+        &mut self,
+        _t: f64,
+        y: &[f64],
+        _l: &[f64],
+        _ldot: &[f64],
+        j: &mut JacobianMatrix<'_>,
+    ) -> Result<(), ModelError> {
+        let [p1, p2, p3] = self.p;
+        j.set(0, 0, p1);
+        j.set(0, 1, -p1);
+        j.set(1, 0, -p2 * y[2]);
+        j.set(1, 1, p2 * y[2] + 2.0 * p3 * y[1]);
+        j.set(1, 2, -2.0 * p3 * y[1]);
+        j.set(2, 0, -p2 * y[1]);
+        j.set(2, 1, p2 * y[1]);
+        Ok(())
+    }
+}
+
+impl AdjointQuadrature for RobertsonParams {
+    fn adjoint_quadrature_count(&self) -> usize {
+        3
+    }
+
+    fn adjoint_quadrature_rhs(
+        &mut self,
+        _t: f64,
+        y: &[f64],
+        l: &[f64],
+        mudot: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let (l21, l32) = (l[1] - l[0], l[2] - l[1]);
+        mudot[0] = y[0] * l21;
+        mudot[1] = -(y[1] * y[2]) * l21;
+        mudot[2] = y[1] * y[1] * l32;
         Ok(())
     }
 }

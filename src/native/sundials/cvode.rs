@@ -22,9 +22,12 @@ pub(super) struct CvodeSession<'a> {
     pub(super) mem: CvodeMemory,
     /// CVODES's forward sensitivities, when asked for.
     pub(super) sens: Option<super::cvodes::ForwardSensitivity>,
+    /// CVODES's adjoint parts (quadrature, backward problem), when asked for: their
+    /// vectors, matrix and linear solver outlive the memory, which frees the adjoint memory.
+    pub(super) adjoint: Option<super::cvodes_adjoint::AdjointParts>,
     linear_solver: Option<LinearSolver>,
     matrix: Option<Matrix>,
-    y: Vector,
+    pub(super) y: Vector,
     atol: AbsTolerance,
     pub(super) data: UserData<'a>,
     pub(super) ctx: Context,
@@ -59,6 +62,7 @@ impl<'a> CvodeSession<'a> {
         let mut session = Self {
             mem,
             sens: None,
+            adjoint: None,
             linear_solver: None,
             matrix: None,
             y,
@@ -217,50 +221,57 @@ impl<'a> Stepper<'a> for CvodeSession<'a> {
     }
 
     fn stats(&mut self) -> Result<SolverStats, SolverError> {
-        use sys::*;
-        let m = self.mem.as_ptr();
-        let mut t = 0.0;
-        call!(
-            &mut self.data,
-            PKG,
-            f64::NAN,
-            CVodeGetCurrentTime(m, &mut t)
-        )?;
-        let d = &mut self.data;
-        let mut count = |get: CounterFn, name| counter(m, get, name, PKG, t, d);
-        let mut s = SolverStats {
-            steps: count(CVodeGetNumSteps, "CVodeGetNumSteps")?,
-            rhs_evals: count(CVodeGetNumRhsEvals, "CVodeGetNumRhsEvals")?,
-            rhs_evals_jacobian: count(CVodeGetNumLinRhsEvals, "CVodeGetNumLinRhsEvals")?,
-            jac_evals: count(CVodeGetNumJacEvals, "CVodeGetNumJacEvals")?,
-            lin_setups: count(CVodeGetNumLinSolvSetups, "CVodeGetNumLinSolvSetups")?,
-            nonlin_iters: count(CVodeGetNumNonlinSolvIters, "CVodeGetNumNonlinSolvIters")?,
-            nonlin_conv_fails: count(
-                CVodeGetNumNonlinSolvConvFails,
-                "CVodeGetNumNonlinSolvConvFails",
-            )?,
-            err_test_fails: count(CVodeGetNumErrTestFails, "CVodeGetNumErrTestFails")?,
-            stab_lim_order_reductions: count(
-                CVodeGetNumStabLimOrderReds,
-                "CVodeGetNumStabLimOrderReds",
-            )?,
-            current_time: t,
-            ..SolverStats::default()
-        };
-        if self.nroots > 0 {
-            s.root_evals = count(CVodeGetNumGEvals, "CVodeGetNumGEvals")?;
-        }
-        if let Some(ls) = &self.linear_solver {
-            ls.add_newton_counts(&mut s);
-        }
-        // A failed attempt failed its error test or its nonlinear solve ("NLS step fails",
-        // not the solver's convergence failures "NLS fails", of which a step may have several).
-        s.nonlin_step_fails = count(CVodeGetNumStepSolveFails, "CVodeGetNumStepSolveFails")?;
-        s.step_attempts = s.steps + s.err_test_fails + s.nonlin_step_fails;
-        let d = &mut self.data;
-        call!(d, PKG, t, CVodeGetLastOrder(m, &mut s.last_order))?;
-        call!(d, PKG, t, CVodeGetLastStep(m, &mut s.last_step))?;
-        call!(d, PKG, t, CVodeGetActualInitStep(m, &mut s.initial_step))?;
-        Ok(s)
+        let ls = self.linear_solver.as_ref();
+        cvode_stats(self.mem.as_ptr(), &mut self.data, self.nroots, ls)
     }
+}
+
+/// The counters of the CVODE memory `m`: a session's, or a backward problem's (from
+/// `CVodeGetAdjCVodeBmem`), with `nroots` root functions and, for a session with its own
+/// Newton solver, that `linear_solver`'s counts.
+pub(super) fn cvode_stats(
+    m: *mut std::ffi::c_void,
+    data: &mut UserData<'_>,
+    nroots: usize,
+    linear_solver: Option<&LinearSolver>,
+) -> Result<SolverStats, SolverError> {
+    use sys::*;
+    let mut t = 0.0;
+    call!(data, PKG, f64::NAN, CVodeGetCurrentTime(m, &mut t))?;
+    let d = &mut *data;
+    let mut count = |get: CounterFn, name| counter(m, get, name, PKG, t, d);
+    let mut s = SolverStats {
+        steps: count(CVodeGetNumSteps, "CVodeGetNumSteps")?,
+        rhs_evals: count(CVodeGetNumRhsEvals, "CVodeGetNumRhsEvals")?,
+        rhs_evals_jacobian: count(CVodeGetNumLinRhsEvals, "CVodeGetNumLinRhsEvals")?,
+        jac_evals: count(CVodeGetNumJacEvals, "CVodeGetNumJacEvals")?,
+        lin_setups: count(CVodeGetNumLinSolvSetups, "CVodeGetNumLinSolvSetups")?,
+        nonlin_iters: count(CVodeGetNumNonlinSolvIters, "CVodeGetNumNonlinSolvIters")?,
+        nonlin_conv_fails: count(
+            CVodeGetNumNonlinSolvConvFails,
+            "CVodeGetNumNonlinSolvConvFails",
+        )?,
+        err_test_fails: count(CVodeGetNumErrTestFails, "CVodeGetNumErrTestFails")?,
+        stab_lim_order_reductions: count(
+            CVodeGetNumStabLimOrderReds,
+            "CVodeGetNumStabLimOrderReds",
+        )?,
+        current_time: t,
+        ..SolverStats::default()
+    };
+    if nroots > 0 {
+        s.root_evals = count(CVodeGetNumGEvals, "CVodeGetNumGEvals")?;
+    }
+    if let Some(ls) = linear_solver {
+        ls.add_newton_counts(&mut s);
+    }
+    // A failed attempt failed its error test or its nonlinear solve ("NLS step fails",
+    // not the solver's convergence failures "NLS fails", of which a step may have several).
+    s.nonlin_step_fails = count(CVodeGetNumStepSolveFails, "CVodeGetNumStepSolveFails")?;
+    s.step_attempts = s.steps + s.err_test_fails + s.nonlin_step_fails;
+    let d = &mut *data;
+    call!(d, PKG, t, CVodeGetLastOrder(m, &mut s.last_order))?;
+    call!(d, PKG, t, CVodeGetLastStep(m, &mut s.last_step))?;
+    call!(d, PKG, t, CVodeGetActualInitStep(m, &mut s.initial_step))?;
+    Ok(s)
 }

@@ -10,6 +10,8 @@
 //!   builds a [`SolverError`](crate::solver::SolverError) with the function, the flag's name,
 //!   the time reached and SUNDIALS's own message (or the callback's failure that caused it).
 //! * `cvodes`: CVODES's forward sensitivities on a CVODE session.
+//! * `cvodes_adjoint`: CVODES's adjoint sensitivities (quadratures, checkpointed forward
+//!   run, backward problems) on a CVODE session.
 //! * `cvode`, `erkstep`, `arkstep`, `ida`, `kinsol`: one session per integrator (and KINSOL), owning everything it uses, with fields
 //!   declared in the order SUNDIALS frees them (Rust drops fields in declaration order).
 //! * `drive`: the output loop the integrators share.
@@ -21,6 +23,7 @@ mod arkstep;
 mod check;
 mod cvode;
 mod cvodes;
+mod cvodes_adjoint;
 mod dense_lu;
 mod drive;
 mod erkstep;
@@ -36,6 +39,8 @@ mod vector_ops;
 use crate::solver::{DaeOptions, DaeSystem, Method, OdeSystem, Solution, SolverError};
 use crate::solver::{NonlinearOptions, NonlinearStats, NonlinearSystem};
 use crate::solver::{SensitivityOptions, SensitivitySetup, Shape, SolverOptions};
+
+pub(crate) use cvodes_adjoint::integrate_adjoint;
 
 /// The SUNDIALS version the crate was bound against (read from Debian's headers).
 pub const SUNDIALS_VERSION: &str = env!("SPACE_ELEVATOR_SUNDIALS_VERSION");

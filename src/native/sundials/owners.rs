@@ -117,7 +117,7 @@ impl Vector {
         unsafe { std::slice::from_raw_parts(sys::N_VGetArrayPointer(self.ptr), self.len) }
     }
 
-    fn as_mut_slice(&mut self) -> &mut [f64] {
+    pub(super) fn as_mut_slice(&mut self) -> &mut [f64] {
         // SAFETY: as for as_slice, and `&mut self` makes this the only reference.
         unsafe { std::slice::from_raw_parts_mut(sys::N_VGetArrayPointer(self.ptr), self.len) }
     }

@@ -285,7 +285,10 @@ pub(super) unsafe fn vector_mut<'a>(
 ///
 /// # Safety
 /// `jac` must be NULL or a live `SUNMatrix` whose data nobody else touches during `'a`.
-unsafe fn matrix_view<'a>(jac: sys::SUNMatrix, n: usize) -> Result<JacobianMatrix<'a>, ModelError> {
+pub(super) unsafe fn matrix_view<'a>(
+    jac: sys::SUNMatrix,
+    n: usize,
+) -> Result<JacobianMatrix<'a>, ModelError> {
     let bad = |what: String| Err(ModelError::fatal(format!("SUNDIALS passed {what}")));
     if jac.is_null() {
         return bad("no Jacobian matrix".into());

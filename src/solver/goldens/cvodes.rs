@@ -453,23 +453,7 @@ pub fn run_roberts_fsa(method: SensitivityMethod, outputs: usize) -> Result<Solu
 /// The statistics of a run by the names [`ROBERTS_FSA_SIM_COUNTS`] and
 /// [`ROBERTS_FSA_STG1_COUNTS`] give them (the first 15, or all for staggered-1).
 pub fn roberts_fsa_counts(sol: &Solution) -> Vec<(&'static str, u64)> {
-    let s = &sol.stats;
-    let mut v = vec![
-        ("Steps", s.steps),
-        ("Error test fails", s.err_test_fails),
-        ("NLS step fails", s.nonlin_step_fails),
-        (
-            "Last method order",
-            u64::try_from(s.last_order).unwrap_or(0),
-        ),
-        ("RHS fn evals", s.rhs_evals),
-        ("NLS iters", s.nonlin_iters),
-        ("NLS fails", s.nonlin_conv_fails),
-        ("LS setups", s.lin_setups),
-        ("Jac fn evals", s.jac_evals),
-        ("LS RHS fn evals", s.rhs_evals_jacobian),
-        ("Stab. lim. order reductions", s.stab_lim_order_reductions),
-    ];
+    let mut v = cvode_counts(&sol.stats);
     let Some(sens) = &sol.sensitivities else {
         return v;
     };
@@ -514,6 +498,27 @@ pub fn roberts_fsa_counts(sol: &Solution) -> Vec<(&'static str, u64)> {
         v.extend(names.iter().copied().zip(values.iter().copied()));
     }
     v
+}
+
+/// The counters `CVodePrintAllStats` prints of a CVODE run without sensitivities, by its
+/// names (the direct solvers' only: no preconditioner or Krylov counters).
+pub fn cvode_counts(s: &SolverStats) -> Vec<(&'static str, u64)> {
+    vec![
+        ("Steps", s.steps),
+        ("Error test fails", s.err_test_fails),
+        ("NLS step fails", s.nonlin_step_fails),
+        (
+            "Last method order",
+            u64::try_from(s.last_order).unwrap_or(0),
+        ),
+        ("RHS fn evals", s.rhs_evals),
+        ("NLS iters", s.nonlin_iters),
+        ("NLS fails", s.nonlin_conv_fails),
+        ("LS setups", s.lin_setups),
+        ("Jac fn evals", s.jac_evals),
+        ("LS RHS fn evals", s.rhs_evals_jacobian),
+        ("Stab. lim. order reductions", s.stab_lim_order_reductions),
+    ]
 }
 
 /// The times of a run as [`ROBERTS_FSA_SIM_TIMES`] names them.

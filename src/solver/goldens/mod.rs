@@ -8,12 +8,14 @@
 mod arkode;
 mod cvode;
 mod cvodes;
+mod cvodes_adjoint;
 mod ida;
 mod kinsol;
 
 pub use arkode::*;
 pub use cvode::*;
 pub use cvodes::*;
+pub use cvodes_adjoint::*;
 pub use ida::*;
 pub use kinsol::*;
 
