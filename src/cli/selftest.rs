@@ -186,6 +186,29 @@ fn cvs_roberts_fsa() -> Result<Check, SolverError> {
     })
 }
 
+fn cvs_roberts_asa() -> Result<Check, SolverError> {
+    let sol = run_roberts_asa()?;
+    let bad = roberts_asa_mismatches(&sol).len();
+    let steps: Vec<String> = std::iter::once(&sol.forward.stats)
+        .chain(sol.backward.iter().map(|b| &b.stats))
+        .map(|s| s.steps.to_string())
+        .collect();
+    let golden: Vec<String> = std::iter::once(ROBERTS_ASA_FORWARD_COUNTS[0].1)
+        .chain(ROBERTS_ASA_BACKWARD.iter().map(|b| b.counts[0].1))
+        .map(|s| s.to_string())
+        .collect();
+    Ok(Check {
+        problem: "cvsRoberts_ASAi_dns",
+        method: "CVODES BDF, checkpoints, 2 backward runs",
+        ok: bad == 0,
+        detail: format!(
+            "steps {} (golden {}), {bad} printed numbers differ",
+            steps.join("/"),
+            golden.join("/")
+        ),
+    })
+}
+
 pub fn run() -> Result<(), Failure> {
     let mut text = format!(
         "SUNDIALS {SUNDIALS_VERSION} (Debian libsundials-dev), against its example outputs:\n"
@@ -194,6 +217,7 @@ pub fn run() -> Result<(), Failure> {
     for check in [
         roberts,
         cvs_roberts_fsa,
+        cvs_roberts_asa,
         analytic,
         adv_diff,
         ark_robertson,

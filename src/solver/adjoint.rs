@@ -58,7 +58,7 @@ pub trait AdjointSystem {
 pub trait AdjointJacobian {
     /// Writes `∂λ'/∂λ` at `(t, y, λ)` into `jac` (entries start at zero; dense, or banded
     /// with the forward system's bandwidths swapped); `lambda_dot` is `λ'(t, y, λ)`.
-    fn adjoint_jacobian(
+    fn jacobian_adjoint(
         &mut self,
         t: f64,
         y: &[f64],

@@ -216,7 +216,7 @@ impl AdjointSystem for RobertsonParams {
 }
 
 impl AdjointJacobian for RobertsonParams {
-    fn adjoint_jacobian(
+    fn jacobian_adjoint(
         &mut self,
         _t: f64,
         y: &[f64],

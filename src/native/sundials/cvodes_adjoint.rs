@@ -450,7 +450,7 @@ unsafe extern "C" fn adjoint_jacobian(
                 let jac = adjoint_of(system, n)?
                     .adjoint_jacobian()
                     .ok_or_else(|| gone("its adjoint's analytic Jacobian"))?;
-                jac.adjoint_jacobian(t, y, lambda, lambda_dot, &mut view)
+                jac.jacobian_adjoint(t, y, lambda, lambda_dot, &mut view)
             })
         })
     }
