@@ -8,6 +8,7 @@
 mod arkode;
 mod cvode;
 mod cvodes;
+mod cvodes_adjoint;
 mod ida;
 mod idas;
 mod kinsol;
@@ -15,6 +16,7 @@ mod kinsol;
 pub use arkode::*;
 pub use cvode::*;
 pub use cvodes::*;
+pub use cvodes_adjoint::*;
 pub use ida::*;
 pub use idas::*;
 pub use kinsol::*;
