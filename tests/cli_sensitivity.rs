@@ -72,10 +72,11 @@ fn json_has_outputs_sensitivities_and_elasticities_in_si() {
 
 #[test]
 fn bad_requests_are_refused_with_the_reason() {
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 7] = [
+        (&["--param", "climbers[0].color"], "has no value for it"),
         (
-            &["--param", "climbers[0].color"],
-            "differentiates base.mass_kg",
+            &["--param", "climbers[3].mass_kg"],
+            "climbers has 1 entries",
         ),
         (
             &["--param", "base.mass_kg", "--param", "base.mass_kg"],
@@ -89,16 +90,16 @@ fn bad_requests_are_refused_with_the_reason() {
             &["--param", "base.mass_kg", "--output", "tip_speed"],
             "--output tip_speed",
         ),
+        // A key the rigid model does not differentiate goes to rebuilt models, whose step is
+        // relative: a value of 0 cannot move.
         (
             &[
                 "--param",
-                "base.mass_kg",
-                "--set",
-                "run.method=\"erk-dp\"",
-                "--set",
-                "model=\"elastic\"",
+                "base.anchor_damping_n_s_m",
+                "--param",
+                "ribbon.stress_pa",
             ],
-            "declares no differentiable parameters",
+            "value of 0",
         ),
         (&[], "--param"),
     ];

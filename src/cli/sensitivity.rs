@@ -36,16 +36,13 @@ pub fn run(args: SensitivityArgs) -> Result<(), Failure> {
     for w in model.warnings() {
         super::note(format_args!("warning: {w}"));
     }
-    let mut result = forward_sensitivities(
-        model.as_mut(),
-        &scenario.run,
-        &scenario.releases,
-        &args.params,
-    )
-    .map_err(|e| match e.source {
-        space_elevator::solver::SolverError::Input(_) if e.t_s == 0.0 => Failure::input(e),
-        _ => Failure::run(e),
-    })?;
+    let mut result =
+        forward_sensitivities(model.as_mut(), &scenario, &args.params).map_err(|e| {
+            match e.source {
+                space_elevator::solver::SolverError::Input(_) if e.t_s == 0.0 => Failure::input(e),
+                _ => Failure::run(e),
+            }
+        })?;
     if !args.outputs.is_empty() {
         let known: Vec<String> = result.outputs.iter().map(|o| o.name.clone()).collect();
         if let Some(bad) = args.outputs.iter().find(|o| !known.contains(o)) {

@@ -79,12 +79,14 @@ impl RunError {
     }
 }
 
+mod rebuilt;
 mod roots;
 mod segments;
 mod sensitivity;
 mod summary;
 mod table;
 
+pub use rebuilt::*;
 pub use roots::*;
 pub use segments::*;
 pub use sensitivity::*;

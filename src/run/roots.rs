@@ -37,6 +37,9 @@ pub(super) fn release_roots(releases: &[ReleaseSpec]) -> Vec<(usize, RootSpec)> 
 /// model has one) its residual form. The model's root count is read once, here.
 pub(super) struct WithRoots<'a> {
     pub(super) model: &'a mut dyn Model,
+    /// Parameters in place of the model's own (models rebuilt from the scenario:
+    /// [`super::rebuilt::Rebuilt`]).
+    pub(super) parameters: Option<&'a mut dyn crate::solver::Parameters>,
     pub(super) roots: Vec<RootSpec>,
     /// Number of the model's own root functions, read when the run started.
     pub(super) events: usize,
@@ -65,6 +68,7 @@ impl<'a> WithRoots<'a> {
             extrema: model.extrema().map_or(0, |e| e.extremum_keys().len()),
             validity: model.validity_count(),
             model,
+            parameters: None,
             roots,
             dae_structure,
         }
@@ -343,7 +347,10 @@ impl OdeSystem for WithRoots<'_> {
         Some(self)
     }
     fn parameters(&mut self) -> Option<&mut dyn crate::solver::Parameters> {
-        self.model.parameters()
+        match &mut self.parameters {
+            Some(p) => Some(&mut **p),
+            None => self.model.parameters(),
+        }
     }
 }
 

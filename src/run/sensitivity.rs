@@ -19,8 +19,10 @@
 //! restarts (a jump in speed), and events that change the state are refused: their jump
 //! conditions are not built yet.
 
+use super::rebuilt::Rebuilt;
 use super::*;
 use crate::model::libration::C64;
+use crate::scenario::Scenario;
 use crate::solver::{Parameters, SensitivityMethod};
 
 /// One output of a sensitivity run: its value and its derivative with respect to each key.
@@ -44,19 +46,25 @@ pub struct SensitivityRun {
     pub sensitivity_stats: SensitivityStats,
 }
 
-/// The outputs [`forward_sensitivities`] can differentiate.
-pub const SENSITIVITY_OUTPUTS: [&str; 2] = ["residual_libration_rad", "max_abs_libration_rad"];
+/// Where the derivatives ∂f/∂p come from.
+enum Source {
+    /// The model's own parameters (indices of its [`Parameters`]), exact.
+    Own(Vec<usize>),
+    /// Models rebuilt from the scenario with each key moved ([`Rebuilt`]).
+    Rebuilt(Box<Rebuilt>),
+}
 
-/// Integrates `model` as `run` does, with the forward sensitivities of its state to the
-/// parameters `keys` (scenario keys among [`Model::parameter_keys`]), and differentiates
-/// the residual libration, the largest |α| and the model's extrema.
+/// Integrates the scenario's `model` as `run` does, with the forward sensitivities of its
+/// state to the scenario keys `keys`, and differentiates the residual libration, the largest
+/// |α| and the model's extrema. Keys the model differentiates itself
+/// ([`Model::parameter_keys`]) have its exact ∂f/∂p; any other numeric key of the scenario
+/// is differentiated through models rebuilt with it moved ([`Rebuilt`]).
 pub fn forward_sensitivities(
     model: &mut dyn Model,
-    run: &RunParams,
-    releases: &[ReleaseSpec],
+    scenario: &Scenario,
     keys: &[String],
 ) -> Result<SensitivityRun, RunError> {
-    let params = parameter_indices(model, keys)?;
+    let (run, releases) = (&scenario.run, &scenario.releases);
     if !releases.is_empty() {
         return Err(RunError::refused(
             "sensitivities of runs with releases are not differentiated yet (a release \
@@ -64,6 +72,14 @@ pub fn forward_sensitivities(
                 .into(),
         ));
     }
+    let own =
+        model.parameters().is_some() && keys.iter().all(|k| model.parameter_keys().contains(k));
+    let mut source = if own || keys.is_empty() {
+        Source::Own(parameter_indices(model, keys)?)
+    } else {
+        check_keys(keys)?;
+        Source::Rebuilt(Box::new(Rebuilt::new(scenario, keys)?))
+    };
     let omega = model.omega();
     let climbers = model.climbers().to_vec();
     let (t_end, schedule) = span(model, run, releases)?;
@@ -72,13 +88,26 @@ pub fn forward_sensitivities(
     if !matches!(options.method, Method::Bdf | Method::Adams) {
         options.method = Method::Bdf;
     }
+    let y0 = model.initial_state().to_vec();
+    let (params, values, initial, how) = match &source {
+        Source::Own(p) => (
+            p.clone(),
+            parameter_values(model, p)?,
+            vec![vec![0.0; y0.len()]; p.len()],
+            "the model's exact ∂f/∂p",
+        ),
+        Source::Rebuilt(r) => (
+            (0..keys.len()).collect(),
+            r.values.clone(),
+            r.initial(y0.len())?,
+            "∂f/∂p by central differences of models rebuilt with each key moved by 1e-4",
+        ),
+    };
     let method = format!(
-        "forward (CVODES {:?}, simultaneous corrector)",
+        "forward (CVODES {:?}, simultaneous corrector; {how})",
         options.method
     );
     let integrator = Integrator::Ode(options);
-    let y0 = model.initial_state().to_vec();
-    let values = parameter_values(model, &params)?;
     let track = SensTrack::new(
         crate::solver::SensitivityOptions {
             method: SensitivityMethod::Simultaneous,
@@ -86,10 +115,13 @@ pub fn forward_sensitivities(
             params: params.clone(),
             ..Default::default()
         },
-        vec![vec![0.0; y0.len()]; params.len()],
+        initial,
     );
     let (seg, layout) = {
         let mut system = WithRoots::new(&mut *model, Vec::new());
+        if let Source::Rebuilt(r) = &mut source {
+            system.parameters = Some(r.as_mut());
+        }
         let layout = system.layout();
         let seg = integrate_segmented_with(
             &mut system,
@@ -104,10 +136,10 @@ pub fn forward_sensitivities(
     };
     let mut outputs = Vec::new();
     let last = last_arrival(&climbers).filter(|la| *la <= tau_end);
-    if let Some(r) = residual_sensitivity(model, &seg, last, &params)? {
+    if let Some(r) = residual_sensitivity(model, &mut source, &seg, last)? {
         outputs.push(r);
     }
-    outputs.extend(maxima_sensitivities(model, &seg, layout, params.len()));
+    outputs.extend(maxima_sensitivities(model, &mut source, &seg, layout)?);
     let track = seg.sens.as_ref().expect("the run carried sensitivities");
     Ok(SensitivityRun {
         keys: keys.to_vec(),
@@ -117,6 +149,16 @@ pub fn forward_sensitivities(
         stats: seg.stats.clone(),
         sensitivity_stats: track.stats.clone(),
     })
+}
+
+/// Keys named once each.
+fn check_keys(keys: &[String]) -> Result<(), RunError> {
+    for (i, k) in keys.iter().enumerate() {
+        if keys[..i].contains(k) {
+            return Err(RunError::refused(format!("--param {k}: given twice")));
+        }
+    }
+    Ok(())
 }
 
 fn parameter_indices(model: &mut dyn Model, keys: &[String]) -> Result<Vec<usize>, RunError> {
@@ -196,11 +238,39 @@ fn step(value: f64) -> f64 {
     1e-6 * value.abs().max(1.0)
 }
 
+/// The mode's coordinate of `y` and the last arrival in the model with parameter `j` moved
+/// by `sign` · h, and h.
+fn perturbed(
+    model: &mut dyn Model,
+    source: &mut Source,
+    j: usize,
+    sign: f64,
+    y: &[f64],
+) -> Result<(Option<C64>, Option<f64>, f64), RunError> {
+    let look = |m: &mut dyn Model| {
+        let c = m.libration_mode().map(|q| q.coordinate(y));
+        (c, last_arrival(m.climbers()))
+    };
+    match source {
+        Source::Own(params) => {
+            let i = params[j];
+            let h = step(all_values(model)?[i]);
+            let (c, a) = with_parameter(model, i, sign * h, look)?;
+            Ok((c, a, h))
+        }
+        Source::Rebuilt(r) => {
+            let h = r.steps[j];
+            let (c, a) = look(r.pairs[j][usize::from(sign < 0.0)].as_mut());
+            Ok((c, a, h))
+        }
+    }
+}
+
 fn residual_sensitivity(
     model: &mut dyn Model,
+    source: &mut Source,
     seg: &Segmented,
     last: Option<f64>,
-    params: &[usize],
 ) -> Result<Option<OutputSensitivity>, RunError> {
     let track = seg.sens.as_ref().expect("the run carried sensitivities");
     let Some(k) = last.and_then(|la| {
@@ -216,7 +286,6 @@ fn residual_sensitivity(
     };
     let c = mode.coordinate(y);
     let amplitude = 2.0 * c.norm();
-    let p = all_values(model)?;
     let tau_a = seg.marks[k].1;
     // The state's rate at the arrival: where a parameter moves the arrival, the state there
     // moves by y' dτ_a/dp besides s.
@@ -224,21 +293,13 @@ fn residual_sensitivity(
     model
         .rhs(tau_a, y, &mut rate)
         .map_err(|e| RunError::model(tau_a, model.omega(), e))?;
-    let mut derivatives = Vec::with_capacity(params.len());
-    for (j, &i) in params.iter().enumerate() {
-        let h = step(p[i]);
-        let mut moved = [C64::new(0.0, 0.0); 2];
-        let mut arrival = [tau_a; 2];
-        for ((m, a), d) in moved.iter_mut().zip(&mut arrival).zip([h, -h]) {
-            let (coordinate, at) = with_parameter(model, i, d, |m| {
-                let c = m.libration_mode().map(|q| q.coordinate(y));
-                (c, last_arrival(m.climbers()))
-            })?;
-            *m = coordinate.unwrap_or(c);
-            *a = at.unwrap_or(tau_a);
-        }
-        let shift = (arrival[0] - arrival[1]) / (2.0 * h);
-        let moved_state: Vec<f64> = s[j].iter().zip(&rate).map(|(s, r)| s + r * shift).collect();
+    let mut derivatives = Vec::with_capacity(s.len());
+    for (j, sj) in s.iter().enumerate() {
+        let (cp, ap, h) = perturbed(model, source, j, 1.0, y)?;
+        let (cm, am, _) = perturbed(model, source, j, -1.0, y)?;
+        let moved = [cp.unwrap_or(c), cm.unwrap_or(c)];
+        let shift = (ap.unwrap_or(tau_a) - am.unwrap_or(tau_a)) / (2.0 * h);
+        let moved_state: Vec<f64> = sj.iter().zip(&rate).map(|(s, r)| s + r * shift).collect();
         let dc = mode.coordinate_of_difference(&moved_state) + (moved[0] - moved[1]) / (2.0 * h);
         derivatives.push(2.0 * (c.conj() * dc).re / c.norm());
     }
@@ -274,13 +335,56 @@ fn along(q: &mut dyn FnMut(&[f64]) -> f64, y: &[f64], s: &[Vec<f64>]) -> (f64, V
 /// other extrema's maximum.
 type Candidate<'a> = (f64, &'a [f64], &'a [Vec<f64>], bool, bool);
 
-/// The largest |q| of the libration and of each of the model's extrema, with derivatives.
+/// Output `k` of the model at (τ, y): 0 the libration α, then the model's extrema.
+fn output_of(model: &mut dyn Model, k: usize, tau: f64, y: &[f64]) -> f64 {
+    if k == 0 {
+        return model.libration(y)[0];
+    }
+    let mut q = vec![0.0; model.extrema().map_or(0, |e| e.extremum_keys().len())];
+    if let Some(e) = model.extrema() {
+        e.extremum_values(tau, y, &mut q);
+    }
+    q[k - 1]
+}
+
+/// ∂q/∂p_j at fixed (τ, y): where the output itself depends on the parameter (a finite
+/// element's stress is E ε; its tip extension is taken from an equilibrium that moves).
+fn direct(
+    model: &mut dyn Model,
+    source: &mut Source,
+    j: usize,
+    k: usize,
+    tau: f64,
+    y: &[f64],
+) -> Result<f64, RunError> {
+    let (plus, minus, h) = match source {
+        Source::Own(params) => {
+            let i = params[j];
+            let h = step(all_values(model)?[i]);
+            let plus = with_parameter(model, i, h, |m| output_of(m, k, tau, y))?;
+            let minus = with_parameter(model, i, -h, |m| output_of(m, k, tau, y))?;
+            (plus, minus, h)
+        }
+        Source::Rebuilt(r) => {
+            let [a, b] = &mut r.pairs[j];
+            (
+                output_of(a.as_mut(), k, tau, y),
+                output_of(b.as_mut(), k, tau, y),
+                r.steps[j],
+            )
+        }
+    };
+    Ok((plus - minus) / (2.0 * h))
+}
+
+/// The largest |q| of the libration and of each of the model's extrema, with derivatives:
+/// sign(q) ((∂q/∂y) s + ∂q/∂p) where the largest is.
 fn maxima_sensitivities(
     model: &mut dyn Model,
+    source: &mut Source,
     seg: &Segmented,
     layout: RootLayout,
-    n: usize,
-) -> Vec<OutputSensitivity> {
+) -> Result<Vec<OutputSensitivity>, RunError> {
     let track = seg.sens.as_ref().expect("the run carried sensitivities");
     let first = layout.releases + layout.events;
     // Every instant a maximum may be at: rows, scheduled events, roots of the extrema.
@@ -296,53 +400,39 @@ fn maxima_sensitivities(
         let other = e.fired.iter().skip(first + EXTREMUM_ROOTS).any(|f| *f != 0);
         instants.push((e.t, &e.y, s, alpha, other));
     }
-    let best = |q: &mut dyn FnMut(f64, &[f64]) -> f64, which: usize| {
-        let mut top: Option<(f64, Vec<f64>)> = None;
-        for &(t, y, s, alpha, other) in &instants {
-            if !(if which == 0 { alpha } else { other }) {
-                continue;
-            }
-            let (v, d) = along(&mut |y: &[f64]| q(t, y), y, s);
-            if top.as_ref().is_none_or(|(m, _)| v.abs() > m.abs()) {
-                top = Some((v, d));
-            }
-        }
-        top.map(|(v, d)| {
-            let sign = if v < 0.0 { -1.0 } else { 1.0 };
-            (v.abs(), d.iter().map(|x| sign * x).collect::<Vec<f64>>())
-        })
-    };
-    let mut out = Vec::new();
-    if let Some((value, derivatives)) = best(&mut |_, y| model.libration(y)[0], 0) {
-        out.push(OutputSensitivity {
-            name: "max_abs_libration_rad".into(),
-            value,
-            derivatives,
-        });
-    }
     let keys: Vec<&'static str> = model
         .extrema()
         .map(|e| e.extremum_keys().to_vec())
         .unwrap_or_default();
-    for (k, key) in keys.iter().enumerate() {
-        if key.starts_with("min_") {
+    let names = std::iter::once("max_abs_libration_rad").chain(keys.iter().copied());
+    let mut out = Vec::new();
+    for (k, name) in names.enumerate() {
+        if name.starts_with("min_") {
             continue;
         }
-        let mut q = vec![0.0; keys.len()];
-        let mut value_of = |t: f64, y: &[f64]| {
-            if let Some(e) = model.extrema() {
-                e.extremum_values(t, y, &mut q);
+        let mut top: Option<(f64, usize)> = None;
+        for (n, &(t, y, _, alpha, other)) in instants.iter().enumerate() {
+            if !(if k == 0 { alpha } else { other }) {
+                continue;
             }
-            q[k]
-        };
-        if let Some((value, derivatives)) = best(&mut value_of, 1) {
-            out.push(OutputSensitivity {
-                name: (*key).to_string(),
-                value,
-                derivatives,
-            });
+            let v = output_of(model, k, t, y);
+            if top.is_none_or(|(m, _)| v.abs() > m.abs()) {
+                top = Some((v, n));
+            }
         }
+        let Some((v, n)) = top else { continue };
+        let (t, y, s, ..) = instants[n];
+        let (_, along_s) = along(&mut |y: &[f64]| output_of(model, k, t, y), y, s);
+        let sign = if v < 0.0 { -1.0 } else { 1.0 };
+        let mut derivatives = Vec::with_capacity(s.len());
+        for (j, d) in along_s.iter().enumerate() {
+            derivatives.push(sign * (d + direct(model, source, j, k, t, y)?));
+        }
+        out.push(OutputSensitivity {
+            name: name.to_string(),
+            value: v.abs(),
+            derivatives,
+        });
     }
-    debug_assert!(out.iter().all(|o| o.derivatives.len() == n));
-    out
+    Ok(out)
 }
