@@ -31,6 +31,7 @@ __all__ = [
     "launch",
     "bench",
     "sweep",
+    "sensitivity",
     "ScenarioError",
     "RunError",
     "SpaceElevatorError",
@@ -82,6 +83,24 @@ def modes(scenario=None, *, set=None, **flags):
     """Modes of the elastic ribbon (``space-elevator modes --json``) as a dict, e.g.
     ``modes(lateral_modes=40, convergence=True)``."""
     return _json_command("modes", scenario, set, flags)
+
+
+def sensitivity(scenario=None, params=(), *, outputs=(), method="forward", set=None):
+    """Derivatives of a run's outputs with respect to scenario keys (``space-elevator
+    sensitivity --json``): a dict ``{"outputs": {name: value}, "sensitivities": {output: {key:
+    d output/d key}}, "elasticities": {…}, "parameters": {key: value}, "method": …, "counts":
+    …}`` in SI, e.g. ``sensitivity("scenarios/thesis-fig4-2.toml", ["climbers[0].mass_kg",
+    "base.mass_kg"])``. ``outputs`` keeps the named ones (default: all the model gives).
+    """
+    if isinstance(params, str):
+        params = [params]
+    flags = []
+    for p in params:
+        flags += ["--param", p]
+    if outputs:
+        flags += ["--output", ",".join([outputs] if isinstance(outputs, str) else outputs)]
+    flags += ["--method", method, "--json"]
+    return _json.loads(_core.command("sensitivity", scenario, set, flags))
 
 
 def launch(scenario=None, *, set=None, **flags):

@@ -209,3 +209,26 @@ def test_errors_carry_the_message_the_cli_prints(tmp_path):
     assert cli.returncode == e.value.exit_code == 2
     assert cli.stderr.strip() == f"error: {e.value}"
     assert e.value.key == "climbers[0].sped_km_h"
+
+
+def test_sensitivity_returns_the_commands_json():
+    s = se.sensitivity(
+        FIG42,
+        ["climbers[0].mass_kg", "base.mass_kg"],
+        set={"run.duration_s": 1.728e6, "run.output_interval_s": 21600},
+    )
+    res = s["outputs"]["residual_libration_rad"]
+    d = s["sensitivities"]["residual_libration_rad"]["climbers[0].mass_kg"]
+    e = s["elasticities"]["residual_libration_rad"]["climbers[0].mass_kg"]
+    assert e == pytest.approx(d * 800.0 / res, rel=1e-12)
+    assert 0.9 < e < 1.1
+    assert s["method"].startswith("forward")
+    only = se.sensitivity(
+        FIG42,
+        "climbers[0].mass_kg",
+        outputs="max_abs_libration_rad",
+        set={"run.duration_s": 1.728e6},
+    )
+    assert list(only["outputs"]) == ["max_abs_libration_rad"]
+    with pytest.raises(se.SpaceElevatorError, match="has no value for it"):
+        se.sensitivity(FIG42, ["climbers[0].color"])
