@@ -69,6 +69,34 @@ impl RigidModel {
         v
     }
 
+    /// Parameter `i` of [`param_layout`](Self::param_layout), without building the list
+    /// (the sensitivity right-hand side allocates nothing).
+    fn param_at(&self, i: usize) -> Option<Param> {
+        const BASE: [Param; 4] = [
+            Param::BaseMass,
+            Param::AnchorStiffness,
+            Param::AnchorDamping,
+            Param::TorsionalStiffness,
+        ];
+        if let Some(p) = BASE.get(i) {
+            return Some(*p);
+        }
+        let mut at = BASE.len();
+        for (k, c) in self.climbers.iter().enumerate() {
+            if i == at {
+                return Some(Param::ClimberMass(k));
+            }
+            at += 1;
+            if c.legs.len() == 1 && c.legs[0].time_ratio > 0.0 {
+                if let Some((m, _)) = MOTIONS.get(i - at) {
+                    return Some(Param::Motion(k, *m));
+                }
+                at += MOTIONS.len();
+            }
+        }
+        None
+    }
+
     /// The scenario keys of the model's parameters, in [`Parameters`]' order.
     pub fn parameter_keys(&self) -> Vec<String> {
         self.param_layout()
@@ -252,9 +280,8 @@ impl SensitivityRhs for RigidModel {
         s: &[f64],
         sdot: &mut [f64],
     ) -> Result<(), ModelError> {
-        let p = *self
-            .param_layout()
-            .get(i)
+        let p = self
+            .param_at(i)
             .ok_or_else(|| ModelError::fatal(format!("parameter {i} of {}", self.param_count())))?;
         self.set_time(tau);
         let n = self.state_dim();
@@ -270,5 +297,26 @@ impl SensitivityRhs for RigidModel {
             sdot[3] = dbpp.eps;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn param_at_is_the_layout() {
+        let s = crate::scenario::Scenario::load(
+            std::path::Path::new("scenarios/thesis-fig4-5.toml"),
+            &[],
+        )
+        .unwrap();
+        let m = RigidModel::from_scenario(&s).unwrap();
+        let layout = m.param_layout();
+        assert!(layout.len() > 5);
+        for (i, p) in layout.iter().enumerate() {
+            assert_eq!(m.param_at(i), Some(*p), "{i}");
+        }
+        assert_eq!(m.param_at(layout.len()), None);
     }
 }
