@@ -219,3 +219,36 @@ fn the_elastic_ribbons_sensitivities_by_rebuilt_models_match_central_differences
     let resolved = check(&study);
     assert!(resolved >= 10, "{resolved} of 20 resolved");
 }
+
+#[test]
+fn the_elastic_ribbon_at_n5_m20_matches_central_differences() {
+    // N = 5, M = 20 on the Legendre basis, damped, to just past the arrival.
+    let study = Study {
+        file: "scenarios/thesis-fig5-5.toml",
+        value_tol: 1e-5,
+        outputs: &[
+            "residual_libration_rad",
+            "max_abs_libration_rad",
+            "max_abs_tip_extension_m",
+            "max_tension_base_n",
+        ],
+        keys: &[
+            "climbers[0].mass_kg",
+            "ribbon.modulus_pa",
+            "ribbon.max_area_m2",
+            "climbers[0].speed_km_h",
+            "climbers[0].time_ratio",
+        ],
+        values: &[800.0, 1.0e12, 1.0e-5, 280.0, 0.1],
+        steps: &[0.8, 1e9, 1e-8, 0.028, 1e-5],
+        fixed: &[
+            "run.duration_s=1.45e6",
+            "elastic.damping_ratio=0.01",
+            "elastic.longitudinal_modes=5",
+            "elastic.lateral_modes=20",
+            "elastic.basis=\"legendre\"",
+        ],
+    };
+    let resolved = check(&study);
+    assert!(resolved >= 12, "{resolved} of 20 resolved");
+}
