@@ -72,7 +72,8 @@ fn json_has_outputs_sensitivities_and_elasticities_in_si() {
 
 #[test]
 fn bad_requests_are_refused_with_the_reason() {
-    let cases: [(&[&str], &str); 7] = [
+    let cases: [(&[&str], &str); 8] = [
+        (&["--param", "run.rtol"], "not parameters of the model"),
         (&["--param", "climbers[0].color"], "has no value for it"),
         (
             &["--param", "climbers[3].mass_kg"],

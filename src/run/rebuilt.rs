@@ -76,6 +76,12 @@ impl Rebuilt {
         let text = scenario.to_toml();
         let (mut values, mut steps, mut pairs) = (Vec::new(), Vec::new(), Vec::new());
         for key in keys {
+            if key.starts_with("run.") || key == "model" {
+                return Err(RunError::refused(format!(
+                    "--param {key}: the run's settings are not parameters of the model (its \
+                     equations do not depend on them)"
+                )));
+            }
             let p = scenario_value(scenario, key)?;
             if p == 0.0 || !p.is_finite() {
                 return Err(RunError::refused(format!(
